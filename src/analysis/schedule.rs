@@ -1,0 +1,86 @@
+//! Sample times: log-spaced over the whole run, plus a dense linear band around t0 where the
+//! gas turns from cooling to aggregating. A pure function of its inputs, so a resumed run samples
+//! at exactly the same times.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Schedule {
+    /// First sample, in units of t0.
+    pub start_t0: f64,
+    /// Log-spaced samples per decade of time.
+    pub per_decade: u32,
+    /// The dense band [band_lo, band_hi] t0 ...
+    pub band_lo_t0: f64,
+    pub band_hi_t0: f64,
+    /// ... with this many evenly spaced samples.
+    pub band_samples: u32,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Schedule {
+            start_t0: 0.01,
+            per_decade: 20,
+            band_lo_t0: 0.5,
+            band_hi_t0: 2.0,
+            band_samples: 31,
+        }
+    }
+}
+
+impl Schedule {
+    /// Sample times in (0, t_end], sorted, distinct, ending exactly at `t_end`.
+    pub fn times(&self, t0: f64, t_end: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        if !(t_end > 0.0 && t0 > 0.0) {
+            return out;
+        }
+        let start = self.start_t0 * t0;
+        if self.per_decade > 0 && start < t_end {
+            let decades = (t_end / start).log10();
+            let steps = (decades * self.per_decade as f64).ceil() as u32;
+            for k in 0..=steps {
+                out.push(start * 10f64.powf(k as f64 / self.per_decade as f64));
+            }
+        }
+        if self.band_samples > 1 {
+            let (lo, hi) = (self.band_lo_t0 * t0, self.band_hi_t0 * t0);
+            for k in 0..self.band_samples {
+                out.push(lo + (hi - lo) * k as f64 / (self.band_samples - 1) as f64);
+            }
+        }
+        out.retain(|&t| t > 0.0 && t < t_end);
+        out.push(t_end);
+        out.sort_by(f64::total_cmp);
+        // Two samples closer than a part in 10^9 of the end time are one.
+        let eps = 1e-9 * t_end;
+        out.dedup_by(|a, b| (*a - *b).abs() <= eps);
+        if let Some(last) = out.last_mut() {
+            *last = t_end;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_spaced_with_a_dense_band_and_the_end() {
+        let s = Schedule::default();
+        let t = s.times(100.0, 1000.0);
+        assert!((t[0] - 1.0).abs() < 1e-12);
+        assert_eq!(*t.last().unwrap(), 1000.0);
+        assert!(t.windows(2).all(|w| w[0] < w[1]));
+        let band = t.iter().filter(|&&x| (50.0..=200.0).contains(&x)).count();
+        assert!(band >= 31, "{band}");
+        // Three decades at 20 per decade, plus the band (some log samples fall inside it).
+        assert!(t.len() >= 61 + 20 && t.len() <= 61 + 31, "{}", t.len());
+        assert_eq!(s.times(100.0, 1000.0), t, "a pure function");
+        // A run shorter than the first sample still ends with one sample.
+        assert_eq!(s.times(100.0, 0.5), vec![0.5]);
+    }
+}

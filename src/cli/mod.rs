@@ -1,0 +1,92 @@
+//! The command line: parses arguments, sets up tracing, dispatches, prints errors. One file per
+//! subcommand, each with its own argument struct. To add a command: a module here with an
+//! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
+
+mod sim;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(name = "sweep", version, about = "Ensemble campaigns of event-driven simulations of wet granular gases")]
+pub struct Cli {
+    /// More log output on stderr (-v info, -vv debug); RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one simulation without the store (for users and benchmarks).
+    Sim(sim::Args),
+}
+
+fn init_tracing(verbose: u8) {
+    let default = match verbose {
+        0 => "warn",
+        1 => "info",
+        _ => "debug",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+/// Entry point of the binary: exit code 0 on success, 1 on an error, 2 on a usage error.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_tracing(cli.verbose);
+    let result = match cli.command {
+        Command::Sim(args) => sim::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // A closed pipe (`sweep sim ... | head`) is not an error.
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// A fraction given as `0.0195` or as a percentage `1.95%`.
+pub(crate) fn parse_fraction(s: &str) -> Result<f64, String> {
+    let (num, scale) = match s.strip_suffix('%') {
+        Some(p) => (p.trim(), 0.01),
+        None => (s.trim(), 1.0),
+    };
+    let x: f64 = num.parse().map_err(|_| format!("{s:?} is not a number (write 0.0195 or 1.95%)"))?;
+    Ok(x * scale)
+}
+
+/// CPU time of this process in seconds (all threads).
+pub(crate) fn cpu_seconds() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the pointer we own.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn fractions_and_percentages() {
+        assert_eq!(super::parse_fraction("0.0195"), Ok(0.0195));
+        assert!((super::parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
+        assert!(super::parse_fraction("abc").unwrap_err().contains("abc"));
+    }
+}

@@ -1,0 +1,179 @@
+//! The cell grid: a cube cut into cells at least d_c wide, each holding an intrusive doubly
+//! linked list of the particles whose centres it contains.
+//!
+//! A pair within d_c is always in the same or adjacent cells, so the 27 cells around a particle
+//! hold every partner it can meet next (bonded partners included, as a bond is never longer than
+//! d_c). Every axis has at least 5 cells, so the neighbour cells of a periodic axis are distinct
+//! and the minimum image of a neighbour is the adjacent one.
+
+use super::params::MIN_CELLS;
+
+pub const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Cells per axis.
+    pub n: [u32; 3],
+    /// Cell side per axis (the box is a cube, so all equal, but kept per axis for clarity).
+    pub side: f64,
+    pub periodic: [bool; 3],
+    head: Vec<u32>,
+    next: Vec<u32>,
+    prev: Vec<u32>,
+}
+
+impl Grid {
+    /// A grid over a cube of side `l` with cells no narrower than `min_side`, close to `target`.
+    pub fn new(l: f64, min_side: f64, target: f64, periodic: [bool; 3], particles: usize) -> Self {
+        // Never narrower than min_side; the parameters are checked for room for MIN_CELLS cells.
+        let per_axis = ((l / target.max(min_side)).floor() as u32).max(MIN_CELLS);
+        let per_axis = per_axis.min((l / min_side).floor() as u32);
+        debug_assert!(per_axis >= MIN_CELLS, "box of side {l} too small for cells of {min_side}");
+        Self::with_cells(l, per_axis, periodic, particles)
+    }
+
+    /// A grid of `per_axis` cells on every axis.
+    pub fn with_cells(l: f64, per_axis: u32, periodic: [bool; 3], particles: usize) -> Self {
+        let cells = (per_axis as usize).pow(3);
+        Grid {
+            n: [per_axis; 3],
+            side: l / per_axis as f64,
+            periodic,
+            head: vec![NONE; cells],
+            next: vec![NONE; particles],
+            prev: vec![NONE; particles],
+        }
+    }
+
+    pub fn cell_count(&self) -> usize {
+        self.head.len()
+    }
+
+    #[inline]
+    pub fn index(&self, c: [u32; 3]) -> u32 {
+        c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
+    }
+
+    #[inline]
+    pub fn coords(&self, cell: u32) -> [u32; 3] {
+        let x = cell % self.n[0];
+        let yz = cell / self.n[0];
+        [x, yz % self.n[1], yz / self.n[1]]
+    }
+
+    /// The cell holding a position (clamped into the grid on non-periodic axes).
+    pub fn cell_of(&self, r: [f64; 3]) -> u32 {
+        let mut c = [0u32; 3];
+        for k in 0..3 {
+            let x = (r[k] / self.side).floor();
+            let x = x.clamp(0.0, (self.n[k] - 1) as f64) as u32;
+            c[k] = x;
+        }
+        self.index(c)
+    }
+
+    #[inline]
+    pub fn first(&self, cell: u32) -> u32 {
+        self.head[cell as usize]
+    }
+
+    #[inline]
+    pub fn next(&self, i: u32) -> u32 {
+        self.next[i as usize]
+    }
+
+    pub fn insert(&mut self, i: u32, cell: u32) {
+        let h = self.head[cell as usize];
+        self.next[i as usize] = h;
+        self.prev[i as usize] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i;
+        }
+        self.head[cell as usize] = i;
+    }
+
+    pub fn remove(&mut self, i: u32, cell: u32) {
+        let (p, n) = (self.prev[i as usize], self.next[i as usize]);
+        if p == NONE {
+            self.head[cell as usize] = n;
+        } else {
+            self.next[p as usize] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+    }
+
+    /// The neighbour coordinates of `c` on axis `k` at offset `o` in -1..=1, if it exists.
+    #[inline]
+    pub fn shifted(&self, c: u32, k: usize, o: i32) -> Option<u32> {
+        let n = self.n[k] as i32;
+        let x = c as i32 + o;
+        if (0..n).contains(&x) {
+            Some(x as u32)
+        } else if self.periodic[k] {
+            Some(x.rem_euclid(n) as u32)
+        } else {
+            None
+        }
+    }
+
+    /// Calls `f` on every cell of the 3 x 3 x 3 block around `c`; with `slab = Some((k, o))`, only
+    /// on the 3 x 3 face of that block at offset `o` on axis `k` (the cells a crossing brings in).
+    #[inline]
+    pub fn for_each_neighbour_cell(&self, c: [u32; 3], slab: Option<(usize, i32)>, mut f: impl FnMut(u32)) {
+        let range = |k: usize| match slab {
+            Some((sk, o)) if sk == k => o..=o,
+            _ => -1..=1,
+        };
+        for oz in range(2) {
+            let Some(z) = self.shifted(c[2], 2, oz) else { continue };
+            for oy in range(1) {
+                let Some(y) = self.shifted(c[1], 1, oy) else { continue };
+                for ox in range(0) {
+                    let Some(x) = self.shifted(c[0], 0, ox) else { continue };
+                    f(self.index([x, y, z]));
+                }
+            }
+        }
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        (self.head.capacity() + self.next.capacity() + self.prev.capacity()) * 4
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lists_and_neighbours() {
+        let mut g = Grid::new(30.0, 4.28, 4.28, [true, true, false], 4);
+        assert_eq!(g.n, [7, 7, 7]);
+        assert!(g.side >= 4.28);
+        for i in 0..4 {
+            g.insert(i, 5);
+        }
+        g.remove(2, 5);
+        g.remove(3, 5);
+        let mut seen = vec![];
+        let mut j = g.first(5);
+        while j != NONE {
+            seen.push(j);
+            j = g.next(j);
+        }
+        assert_eq!(seen, vec![1, 0]);
+        // A corner cell: x and y wrap, z is cut at the wall.
+        let mut cells = vec![];
+        g.for_each_neighbour_cell([0, 0, 0], None, |c| cells.push(c));
+        assert_eq!(cells.len(), 18);
+        cells.sort();
+        cells.dedup();
+        assert_eq!(cells.len(), 18);
+        let mut face = vec![];
+        g.for_each_neighbour_cell([0, 0, 3], Some((0, -1)), |c| face.push(g.coords(c)));
+        assert_eq!(face.len(), 9);
+        assert!(face.iter().all(|c| c[0] == 6));
+    }
+}

@@ -1,0 +1,218 @@
+//! Checkpoints: the full state of a [`Sim`] as bytes, from which a restored simulator continues
+//! bit-identically. Taking one reads the state and changes nothing.
+//!
+//! Format (little endian): magic `SWEEPCK\0`, format version (u32), the parameters as JSON
+//! (u32 length + bytes), the clock and energy accounts, the event counters, then per particle its
+//! kinematics, its pending events and its bonds. The cell lists and the queue are rebuilt: the
+//! queue's pop order is a function of the keys alone, and pair predictions do not depend on the
+//! order of a cell's list (ties go to the lower id), so nothing of the trajectory is lost.
+
+use super::cells::{Grid, NONE};
+use super::queue::EventQueue;
+use super::{EventCounts, Kin, Pending, Sim};
+use super::{Params, params::D};
+
+const MAGIC: &[u8; 8] = b"SWEEPCK\0";
+const VERSION: u32 = 1;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("not a sweep checkpoint (bad magic bytes)")]
+    Magic,
+    #[error("checkpoint format version {0} is not supported (this build reads version {VERSION})")]
+    Version(u32),
+    #[error("checkpoint is truncated or corrupt: {0}")]
+    Corrupt(String),
+}
+
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn u32(&mut self, x: u32) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u64(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn f64(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_bits().to_le_bytes());
+    }
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], CheckpointError> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
+        let end = end.ok_or_else(|| CheckpointError::Corrupt(format!("needs {n} more bytes at offset {}", self.at)))?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn u8(&mut self) -> Result<u8, CheckpointError> {
+        Ok(self.take(1)?[0])
+    }
+    fn u32(&mut self) -> Result<u32, CheckpointError> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
+    }
+    fn u64(&mut self) -> Result<u64, CheckpointError> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+    fn f64(&mut self) -> Result<f64, CheckpointError> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
+
+fn counts_fields(c: &mut EventCounts) -> [&mut u64; 9] {
+    [
+        &mut c.core_collisions,
+        &mut c.bond_formations,
+        &mut c.captures,
+        &mut c.ruptures,
+        &mut c.dc_reflections,
+        &mut c.wall_hits,
+        &mut c.cell_crossings,
+        &mut c.stale,
+        &mut c.grazing,
+    ]
+}
+
+impl Sim {
+    /// The full state as bytes. Taking a checkpoint never changes the trajectory.
+    pub fn checkpoint(&self) -> Vec<u8> {
+        let mut w = Writer(Vec::with_capacity(self.kin.len() * 128 + 256));
+        w.0.extend_from_slice(MAGIC);
+        w.u32(VERSION);
+        let params = serde_json::to_vec(&self.params).expect("parameters serialise");
+        w.u32(params.len() as u32);
+        w.0.extend_from_slice(&params);
+        w.u32(self.grid.n[0]);
+        w.f64(self.now);
+        w.f64(self.e_initial);
+        w.f64(self.e_restitution);
+        let mut counts = self.counts;
+        for c in counts_fields(&mut counts) {
+            w.u64(*c);
+        }
+        for (k, p) in self.kin.iter().zip(&self.pending) {
+            for x in k.r.iter().chain(&k.v) {
+                w.f64(*x);
+            }
+            w.f64(k.t);
+            w.u32(k.count);
+            w.u32(k.cell);
+            w.f64(p.pair_t);
+            w.f64(p.other_t);
+            w.u32(p.partner);
+            w.u32(p.partner_count);
+            w.0.push(p.pair_kind);
+            w.0.push(p.other_kind);
+        }
+        for b in &self.bonds {
+            w.u32(b.len() as u32);
+            for &j in b {
+                w.u32(j);
+            }
+        }
+        w.0
+    }
+
+    /// A simulator restored from [`Sim::checkpoint`] bytes.
+    pub fn restore(bytes: &[u8]) -> Result<Sim, CheckpointError> {
+        let mut r = Reader { b: bytes, at: 0 };
+        if r.take(8).map_err(|_| CheckpointError::Magic)? != MAGIC {
+            return Err(CheckpointError::Magic);
+        }
+        let version = r.u32()?;
+        if version != VERSION {
+            return Err(CheckpointError::Version(version));
+        }
+        let len = r.u32()? as usize;
+        let params: Params = serde_json::from_slice(r.take(len)?)
+            .map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
+        let geo = params.validate().map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
+        let per_axis = r.u32()?;
+        if !(super::params::MIN_CELLS..=1 << 20).contains(&per_axis) || geo.l / per_axis as f64 <= geo.dc {
+            return Err(CheckpointError::Corrupt(format!("{per_axis} cells per axis do not fit the box")));
+        }
+        let n = params.n as usize;
+        let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
+        let mut grid = Grid::with_cells(geo.l, per_axis, periodic, n);
+        let now = r.f64()?;
+        let e_initial = r.f64()?;
+        let e_restitution = r.f64()?;
+        let mut counts = EventCounts::default();
+        for c in counts_fields(&mut counts) {
+            *c = r.u64()?;
+        }
+        let mut kin = Vec::with_capacity(n);
+        let mut pending = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut x = [0.0; 6];
+            for c in x.iter_mut() {
+                *c = r.f64()?;
+            }
+            let t = r.f64()?;
+            let count = r.u32()?;
+            let cell = r.u32()?;
+            if cell as usize >= grid.cell_count() {
+                return Err(CheckpointError::Corrupt(format!("particle {i} in cell {cell} of {}", grid.cell_count())));
+            }
+            kin.push(Kin { r: [x[0], x[1], x[2]], v: [x[3], x[4], x[5]], t, count, cell });
+            let p = Pending {
+                pair_t: r.f64()?,
+                other_t: r.f64()?,
+                partner: r.u32()?,
+                partner_count: r.u32()?,
+                pair_kind: r.u8()?,
+                other_kind: r.u8()?,
+            };
+            if p.pair_t.is_finite() && (p.partner as usize >= n || p.partner == NONE) {
+                return Err(CheckpointError::Corrupt(format!("particle {i} has partner {}", p.partner)));
+            }
+            pending.push(p);
+        }
+        let mut bonds = Vec::with_capacity(n);
+        for i in 0..n {
+            let m = r.u32()? as usize;
+            if m > n {
+                return Err(CheckpointError::Corrupt(format!("particle {i} has {m} bonds")));
+            }
+            let mut b = Vec::with_capacity(m);
+            for _ in 0..m {
+                let j = r.u32()?;
+                if j as usize >= n {
+                    return Err(CheckpointError::Corrupt(format!("particle {i} bonded to {j}")));
+                }
+                b.push(j);
+            }
+            bonds.push(b);
+        }
+        if r.at != bytes.len() {
+            return Err(CheckpointError::Corrupt(format!("{} trailing bytes", bytes.len() - r.at)));
+        }
+        for (i, k) in kin.iter().enumerate() {
+            grid.insert(i as u32, k.cell);
+        }
+        let keys: Vec<f64> = pending.iter().map(Pending::key).collect();
+        Ok(Sim {
+            l: geo.l,
+            dc: geo.dc,
+            zmin: D / 2.0,
+            zmax: geo.l - D / 2.0,
+            params,
+            now,
+            kin,
+            pending,
+            bonds,
+            grid,
+            queue: EventQueue::new(&keys),
+            counts,
+            e_initial,
+            e_restitution,
+        })
+    }
+}

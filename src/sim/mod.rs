@@ -1,0 +1,815 @@
+//! The event-driven simulator of the wet granular gas (MODEL.md, "Units and parameters",
+//! "Dynamics"). Pure and deterministic: this module does no I/O, knows nothing of async, SQL or
+//! files, and a ([`Params`], seed) pair gives a bit-identical run on a given build and platform.
+//!
+//! # How it works
+//! - Free flight between events; every particle carries its own clock (`Kin::t`) and is moved
+//!   only when an event changes its velocity (a cell crossing only relabels its cell).
+//! - Prediction ([`Sim::predict_pair`], root finding in [`kinematics`]) is kept apart from
+//!   execution ([`Sim::step`]).
+//! - One pending event per particle, kept in its [`Pending`] record: the earliest pair event
+//!   (validated on execution by the partner's collision counter) and the earliest cell crossing
+//!   or wall hit. The queue holds one key per particle ([`queue::EventQueue`]).
+//! - Invariant: for every pair that will next interact at time t, at least one of the two holds
+//!   an event no later than t. A particle whose velocity changes re-predicts against all 27
+//!   neighbour cells; a crossing scans only the 9 cells it brings into reach.
+//!
+//! # Adding a rule
+//! A new pair interaction is a new [`PairKind`]: predict it in `predict_pair`, apply it in
+//! `apply_pair`, count it in [`EventCounts`], and add a two-particle test in `tests/`.
+
+pub mod cells;
+mod checkpoint;
+mod init;
+pub mod kinematics;
+pub mod params;
+pub mod queue;
+
+pub use checkpoint::CheckpointError;
+pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
+
+use cells::{Grid, NONE};
+use kinematics::{time_to_approach, time_to_exit};
+use queue::EventQueue;
+use serde::Serialize;
+
+/// Hard-core collisions slower than this (normal relative speed) are elastic even when the
+/// restitution is below 1, so that a bonded cluster cannot collapse inelastically into infinitely
+/// many collisions in finite time (the "TC model" of inelastic hard spheres).
+pub const RESTITUTION_MIN_SPEED: f64 = 1e-3;
+
+/// An inward reflection at d_c whose normal speed is below this fraction of the relative speed is
+/// lifted to it (energy kept by the tangential part), so that rounding on the sphere cannot trap
+/// a grazing pair in repeated events at one instant. Counted as `grazing`.
+pub const GRAZING: f64 = 1e-6;
+
+/// Kinematic state of one particle: 64 bytes, one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub(crate) struct Kin {
+    /// Position at the particle's own time `t`.
+    r: [f64; 3],
+    v: [f64; 3],
+    t: f64,
+    /// Incremented whenever the velocity changes: predictions made against an older value are stale.
+    count: u32,
+    cell: u32,
+}
+
+/// What a pair event does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum PairKind {
+    /// Hard-core contact at d (forms a bond in the thin film model).
+    Core = 0,
+    /// An unbonded pair approaching through d_c (thick film model): the bond forms.
+    Capture = 1,
+    /// A bonded pair reaching d_c moving apart: rupture or inward reflection.
+    Exit = 2,
+}
+
+impl PairKind {
+    fn from_u8(x: u8) -> Option<PairKind> {
+        match x {
+            0 => Some(PairKind::Core),
+            1 => Some(PairKind::Capture),
+            2 => Some(PairKind::Exit),
+            _ => None,
+        }
+    }
+}
+
+/// Single-particle events: `2 k + (v_k > 0)` is a cell crossing on axis k; walls follow.
+const WALL_LOW: u8 = 6;
+const WALL_HIGH: u8 = 7;
+const NO_EVENT: u8 = 255;
+
+/// The pending events of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Pending {
+    pair_t: f64,
+    other_t: f64,
+    partner: u32,
+    partner_count: u32,
+    pair_kind: u8,
+    other_kind: u8,
+}
+
+impl Pending {
+    const EMPTY: Pending = Pending {
+        pair_t: f64::INFINITY,
+        other_t: f64::INFINITY,
+        partner: NONE,
+        partner_count: 0,
+        pair_kind: NO_EVENT,
+        other_kind: NO_EVENT,
+    };
+
+    #[inline]
+    fn key(&self) -> f64 {
+        self.pair_t.min(self.other_t)
+    }
+}
+
+/// Events executed so far, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct EventCounts {
+    /// Hard-core collisions (thin film bond formations among them).
+    pub core_collisions: u64,
+    /// Bonds formed (thin film: at a core collision; thick film: at a capture through d_c).
+    pub bond_formations: u64,
+    /// Thick film captures at d_c (a pair event of its own; each is also a bond formation).
+    pub captures: u64,
+    pub ruptures: u64,
+    /// Inward reflections of a bonded pair at d_c.
+    pub dc_reflections: u64,
+    pub wall_hits: u64,
+    pub cell_crossings: u64,
+    /// Pair events found stale on execution (the partner moved on) and re-predicted.
+    pub stale: u64,
+    /// Inward reflections lifted off the grazing angle (see [`GRAZING`]).
+    pub grazing: u64,
+}
+
+impl EventCounts {
+    /// Pair events: core collisions, captures, ruptures, reflections at d_c.
+    pub fn pair_events(&self) -> u64 {
+        self.core_collisions + self.captures + self.ruptures + self.dc_reflections
+    }
+    /// Every executed event (pair events, wall hits, cell crossings; stale pops not counted).
+    pub fn total(&self) -> u64 {
+        self.pair_events() + self.wall_hits + self.cell_crossings
+    }
+}
+
+/// What one call of [`Sim::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// An event was executed.
+    Event,
+    /// A stale pair event was discarded and its particle re-predicted.
+    Stale,
+    /// Nothing will ever happen (no particle moves).
+    Idle,
+}
+
+/// A consistent picture of the gas at one time; reading it never changes the simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    pub t: f64,
+    /// Box side.
+    pub l: f64,
+    pub boundary: Boundary,
+    /// Positions, wrapped into the box on periodic axes.
+    pub r: Vec<[f64; 3]>,
+    pub v: Vec<[f64; 3]>,
+    /// Bonded pairs (i < j), sorted.
+    pub bonds: Vec<(u32, u32)>,
+}
+
+/// The simulator.
+#[derive(Clone, Debug)]
+pub struct Sim {
+    params: Params,
+    l: f64,
+    dc: f64,
+    zmin: f64,
+    zmax: f64,
+    now: f64,
+    kin: Vec<Kin>,
+    pending: Vec<Pending>,
+    bonds: Vec<Vec<u32>>,
+    grid: Grid,
+    queue: EventQueue,
+    counts: EventCounts,
+    e_initial: f64,
+    /// Kinetic energy removed by restitution < 1 (the only loss besides ruptures).
+    e_restitution: f64,
+}
+
+/// Default cell side, in units of the mean interparticle distance density^(-1/3), when that is
+/// wider than d_c. Chosen by measurement: see BENCHMARKS.md ("cell size").
+pub const CELL_FACTOR: f64 = 1.0;
+
+impl Sim {
+    /// A new simulation in its initial state (MODEL.md, "Initial state"), from parameters and seed.
+    pub fn new(params: &Params) -> Result<Sim, ParamError> {
+        Self::with_cell_factor(params, CELL_FACTOR)
+    }
+
+    /// As [`Sim::new`], with the cell side set to `factor` mean interparticle distances (but never
+    /// below d_c). Changes the cost of a run, not its physics.
+    pub fn with_cell_factor(params: &Params, factor: f64) -> Result<Sim, ParamError> {
+        let geo = params.validate()?;
+        let (r, v) = init::initial_state(params, &geo)?;
+        Ok(Self::assemble(params, geo, factor, r, v, &[]))
+    }
+
+    /// A simulation from an explicit state (for hand-built cases): `params.n` must equal the
+    /// number of particles; the box side follows from `params.phi` as usual.
+    pub fn from_state(
+        params: &Params,
+        r: Vec<[f64; 3]>,
+        v: Vec<[f64; 3]>,
+        bonds: &[(u32, u32)],
+    ) -> Result<Sim, ParamError> {
+        let geo = params.validate()?;
+        let bad = |name: &'static str, value: String, why: &str| ParamError::Invalid {
+            name,
+            value,
+            why: why.into(),
+        };
+        if r.len() != params.n as usize || v.len() != r.len() {
+            return Err(bad("n", params.n.to_string(), "does not match the number of positions and velocities"));
+        }
+        for (i, p) in r.iter().enumerate() {
+            for k in 0..3 {
+                let (lo, hi) = if params.boundary.periodic(k) { (0.0, geo.l) } else { (D / 2.0, geo.l - D / 2.0) };
+                if !(p[k] >= lo && p[k] <= hi && (p[k] < hi || !params.boundary.periodic(k))) {
+                    return Err(bad("r", format!("{p:?}"), &format!("particle {i} lies outside the box")));
+                }
+            }
+        }
+        for &(i, j) in bonds {
+            if i == j || i.max(j) as usize >= r.len() {
+                return Err(bad("bonds", format!("({i}, {j})"), "not a pair of distinct particles"));
+            }
+        }
+        let sim = Self::assemble(params, geo, CELL_FACTOR, r, v, bonds);
+        sim.validate().map_err(|e| bad("r", "(state)".into(), &e))?;
+        Ok(sim)
+    }
+
+    fn assemble(params: &Params, geo: Geometry, factor: f64, r: Vec<[f64; 3]>, v: Vec<[f64; 3]>, bonds: &[(u32, u32)]) -> Sim {
+        let n = r.len();
+        let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
+        let spacing = geo.density.powf(-1.0 / 3.0);
+        // A hair above d_c, so that rounding of positions near a cell face never hides a partner.
+        let min_side = geo.dc * (1.0 + 1e-9);
+        let mut grid = Grid::new(geo.l, min_side, factor * spacing, periodic, n);
+        let mut kin = Vec::with_capacity(n);
+        for i in 0..n {
+            let cell = grid.cell_of(r[i]);
+            grid.insert(i as u32, cell);
+            kin.push(Kin { r: r[i], v: v[i], t: 0.0, count: 0, cell });
+        }
+        let mut bond_lists = vec![Vec::new(); n];
+        for &(i, j) in bonds {
+            if !bond_lists[i as usize].contains(&j) {
+                bond_lists[i as usize].push(j);
+                bond_lists[j as usize].push(i);
+            }
+        }
+        let mut sim = Sim {
+            params: params.clone(),
+            l: geo.l,
+            dc: geo.dc,
+            zmin: D / 2.0,
+            zmax: geo.l - D / 2.0,
+            now: 0.0,
+            kin,
+            pending: vec![Pending::EMPTY; n],
+            bonds: bond_lists,
+            grid,
+            queue: EventQueue::new(&vec![f64::INFINITY; n]),
+            counts: EventCounts::default(),
+            e_initial: 0.0,
+            e_restitution: 0.0,
+        };
+        sim.e_initial = sim.kinetic_energy();
+        for i in 0..n as u32 {
+            sim.repredict(i);
+        }
+        sim
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// Current simulation time.
+    pub fn now(&self) -> f64 {
+        self.now
+    }
+    pub fn box_side(&self) -> f64 {
+        self.l
+    }
+    pub fn counts(&self) -> EventCounts {
+        self.counts
+    }
+    pub fn len(&self) -> usize {
+        self.kin.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.kin.is_empty()
+    }
+    /// Kinetic energy at t = 0.
+    pub fn initial_energy(&self) -> f64 {
+        self.e_initial
+    }
+    /// Kinetic energy removed by hard-core restitution below 1 so far.
+    pub fn restitution_loss(&self) -> f64 {
+        self.e_restitution
+    }
+    /// Cells per axis and cell side of the spatial index.
+    pub fn grid_shape(&self) -> ([u32; 3], f64) {
+        (self.grid.n, self.grid.side)
+    }
+
+    /// Total kinetic energy sum m v^2 / 2 (velocities are constant between events).
+    pub fn kinetic_energy(&self) -> f64 {
+        0.5 * MASS * self.kin.iter().map(|k| dot(k.v, k.v)).sum::<f64>()
+    }
+
+    /// Granular temperature T = (1 / 3N) sum m v^2.
+    pub fn temperature(&self) -> f64 {
+        2.0 * self.kinetic_energy() / (3.0 * self.kin.len() as f64)
+    }
+
+    /// Total momentum.
+    pub fn momentum(&self) -> [f64; 3] {
+        let mut p = [0.0; 3];
+        for k in &self.kin {
+            for a in 0..3 {
+                p[a] += MASS * k.v[a];
+            }
+        }
+        p
+    }
+
+    /// Number of bonded pairs.
+    pub fn bond_count(&self) -> usize {
+        self.bonds.iter().map(Vec::len).sum::<usize>() / 2
+    }
+
+    /// Position of particle `i` at time `t` (not wrapped).
+    #[inline]
+    fn position_at(&self, i: u32, t: f64) -> [f64; 3] {
+        let k = &self.kin[i as usize];
+        add_scaled(k.r, k.v, t - k.t)
+    }
+
+    /// The state at the current time, without changing the simulation.
+    pub fn snapshot(&self) -> Snapshot {
+        let mut r = Vec::with_capacity(self.kin.len());
+        for i in 0..self.kin.len() as u32 {
+            let mut p = self.position_at(i, self.now);
+            for (k, x) in p.iter_mut().enumerate() {
+                if self.params.boundary.periodic(k) {
+                    *x = x.rem_euclid(self.l);
+                    if *x >= self.l {
+                        *x = 0.0;
+                    }
+                }
+            }
+            r.push(p);
+        }
+        let mut bonds: Vec<(u32, u32)> = self
+            .bonds
+            .iter()
+            .enumerate()
+            .flat_map(|(i, b)| b.iter().filter(move |&&j| (i as u32) < j).map(move |&j| (i as u32, j)))
+            .collect();
+        bonds.sort_unstable();
+        Snapshot {
+            t: self.now,
+            l: self.l,
+            boundary: self.params.boundary,
+            r,
+            v: self.kin.iter().map(|k| k.v).collect(),
+            bonds,
+        }
+    }
+
+    /// Bytes of heap and struct memory held, over all particles.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Sim>()
+            + self.kin.capacity() * std::mem::size_of::<Kin>()
+            + self.pending.capacity() * std::mem::size_of::<Pending>()
+            + self.bonds.capacity() * std::mem::size_of::<Vec<u32>>()
+            + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>()
+            + self.grid.heap_bytes()
+            + self.queue.heap_bytes()
+    }
+
+    /// Time of the next event to execute, if any.
+    pub fn next_event_time(&self) -> Option<f64> {
+        let (t, _) = self.queue.peek();
+        t.is_finite().then_some(t)
+    }
+
+    /// Executes every event up to and including time `t`, then sets the clock to `t`.
+    pub fn advance_to(&mut self, t: f64) {
+        self.advance(t, u64::MAX);
+    }
+
+    /// Executes the events up to and including time `t`, at most `max_events` of them (stale pops
+    /// do not count), and returns how many it executed. When all were done the clock is set to
+    /// `t`; when the budget ran out first it stays at the last event.
+    pub fn advance(&mut self, t: f64, max_events: u64) -> u64 {
+        let mut done = 0;
+        while done < max_events {
+            match self.next_event_time() {
+                Some(te) if te <= t => {}
+                _ => {
+                    if t > self.now {
+                        self.now = t;
+                    }
+                    return done;
+                }
+            }
+            if self.step() == Step::Event {
+                done += 1;
+            }
+        }
+        if self.next_event_time().is_none_or(|te| te > t) && t > self.now {
+            self.now = t;
+        }
+        done
+    }
+
+    /// Executes `events` events (stale pops do not count). Returns how many were executed (fewer
+    /// only if nothing moves any more).
+    pub fn advance_events(&mut self, events: u64) -> u64 {
+        let mut done = 0;
+        while done < events {
+            match self.step() {
+                Step::Event => done += 1,
+                Step::Stale => {}
+                Step::Idle => break,
+            }
+        }
+        done
+    }
+
+    /// Executes or discards the earliest pending event.
+    pub fn step(&mut self) -> Step {
+        let (t, i) = self.queue.peek();
+        if !t.is_finite() {
+            return Step::Idle;
+        }
+        let p = self.pending[i as usize];
+        if p.pair_t <= p.other_t {
+            let j = p.partner;
+            if self.kin[j as usize].count != p.partner_count {
+                self.counts.stale += 1;
+                self.now = t;
+                self.repredict(i);
+                return Step::Stale;
+            }
+            self.now = t;
+            self.apply_pair(i, j, PairKind::from_u8(p.pair_kind).expect("pair kind"), t);
+        } else {
+            self.now = t;
+            self.apply_single(i, p.other_kind, t);
+        }
+        Step::Event
+    }
+
+    #[inline]
+    fn move_to(&mut self, i: u32, t: f64) {
+        let k = &mut self.kin[i as usize];
+        k.r = add_scaled(k.r, k.v, t - k.t);
+        k.t = t;
+    }
+
+    #[inline]
+    fn is_bonded(&self, i: u32, j: u32) -> bool {
+        self.bonds[i as usize].contains(&j)
+    }
+
+    fn bond(&mut self, i: u32, j: u32) {
+        self.bonds[i as usize].push(j);
+        self.bonds[j as usize].push(i);
+    }
+
+    fn unbond(&mut self, i: u32, j: u32) {
+        let bi = &mut self.bonds[i as usize];
+        let p = bi.iter().position(|&x| x == j).expect("bond to break exists");
+        bi.swap_remove(p);
+        let bj = &mut self.bonds[j as usize];
+        let p = bj.iter().position(|&x| x == i).expect("bond to break exists");
+        bj.swap_remove(p);
+    }
+
+    /// Minimum-image separation r_j - r_i of two positions at one time.
+    #[inline]
+    fn separation(&self, ri: [f64; 3], rj: [f64; 3]) -> [f64; 3] {
+        let mut dr = [rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]];
+        let half = 0.5 * self.l;
+        for (k, x) in dr.iter_mut().enumerate() {
+            if self.grid.periodic[k] {
+                if *x > half {
+                    *x -= self.l;
+                } else if *x < -half {
+                    *x += self.l;
+                }
+            }
+        }
+        dr
+    }
+
+    /// The next event of the pair (i, j) from their current trajectories: its time and kind.
+    ///
+    /// Both are brought to the current time, where they sit in adjacent cells: with at least 5
+    /// cells per axis the minimum image is then the adjacent one, and the straight relative path
+    /// to the event stays within half a box, so the image is right for the whole flight. (Taken
+    /// at an older clock instead, the image can be wrong: a pair may close in by more than L/2.)
+    #[inline]
+    fn predict_pair(&self, i: u32, j: u32) -> Option<(f64, PairKind)> {
+        let a = &self.kin[i as usize];
+        let b = &self.kin[j as usize];
+        let tr = self.now;
+        let dr = self.separation(add_scaled(a.r, a.v, tr - a.t), add_scaled(b.r, b.v, tr - b.t));
+        let dv = sub(b.v, a.v);
+        let rv = dot(dr, dv);
+        let bonded = self.is_bonded(i, j);
+        if rv >= 0.0 && !bonded {
+            return None;
+        }
+        let r2 = dot(dr, dr);
+        let v2 = dot(dv, dv);
+        let (dt, kind) = if bonded {
+            match time_to_approach(r2, rv, v2, D * D) {
+                Some(dt) => (dt, PairKind::Core),
+                None => (time_to_exit(r2, rv, v2, self.dc * self.dc)?, PairKind::Exit),
+            }
+        } else {
+            match self.params.film {
+                Film::Thin => (time_to_approach(r2, rv, v2, D * D)?, PairKind::Core),
+                Film::Thick => (time_to_approach(r2, rv, v2, self.dc * self.dc)?, PairKind::Capture),
+            }
+        };
+        Some((tr + dt, kind))
+    }
+
+    /// Offers the pair (i, j) to i's pending pair event; keeps the earlier, ties to the lower id.
+    #[inline]
+    fn offer(&self, i: u32, j: u32, best: &mut Pending) {
+        if let Some((t, kind)) = self.predict_pair(i, j) {
+            if t < best.pair_t || (t == best.pair_t && j < best.partner) {
+                best.pair_t = t;
+                best.partner = j;
+                best.partner_count = self.kin[j as usize].count;
+                best.pair_kind = kind as u8;
+            }
+        }
+    }
+
+    /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
+    fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
+        let c = self.grid.coords(self.kin[i as usize].cell);
+        self.grid.for_each_neighbour_cell(c, slab, |cell| {
+            let mut j = self.grid.first(cell);
+            while j != NONE {
+                if j != i {
+                    self.offer(i, j, best);
+                }
+                j = self.grid.next(j);
+            }
+        });
+    }
+
+    /// The next cell crossing or wall hit of particle i.
+    fn next_single(&self, i: u32) -> (f64, u8) {
+        let k = &self.kin[i as usize];
+        let c = self.grid.coords(k.cell);
+        let mut best = (f64::INFINITY, NO_EVENT);
+        for a in 0..3 {
+            let v = k.v[a];
+            if v == 0.0 {
+                continue;
+            }
+            let up = v > 0.0;
+            let (target, kind) = if !self.grid.periodic[a] && up && c[a] == self.grid.n[a] - 1 {
+                (self.zmax, WALL_HIGH)
+            } else if !self.grid.periodic[a] && !up && c[a] == 0 {
+                (self.zmin, WALL_LOW)
+            } else {
+                let face = if up { c[a] + 1 } else { c[a] };
+                (face as f64 * self.grid.side, 2 * a as u8 + up as u8)
+            };
+            let t = (k.t + (target - k.r[a]) / v).max(self.now);
+            if t < best.0 {
+                best = (t, kind);
+            }
+        }
+        best
+    }
+
+    /// Re-predicts every event of particle i from scratch and re-keys it in the queue.
+    fn repredict(&mut self, i: u32) {
+        let mut p = Pending::EMPTY;
+        self.scan(i, None, &mut p);
+        (p.other_t, p.other_kind) = self.next_single(i);
+        self.pending[i as usize] = p;
+        self.queue.update(i, p.key());
+    }
+
+    fn apply_single(&mut self, i: u32, kind: u8, t: f64) {
+        if kind == WALL_LOW || kind == WALL_HIGH {
+            self.counts.wall_hits += 1;
+            self.move_to(i, t);
+            let z = if kind == WALL_LOW { self.zmin } else { self.zmax };
+            let k = &mut self.kin[i as usize];
+            k.r[2] = z;
+            k.v[2] = -k.v[2];
+            k.count = k.count.wrapping_add(1);
+            self.repredict(i);
+            return;
+        }
+        // A cell crossing: relabel the cell (wrapping the position on a periodic face), scan the
+        // face of cells it brings into reach, keep the earlier of that and the pending pair event.
+        self.counts.cell_crossings += 1;
+        let axis = (kind / 2) as usize;
+        let offset = if kind % 2 == 1 { 1 } else { -1 };
+        let old = self.kin[i as usize].cell;
+        let mut c = self.grid.coords(old);
+        let n = self.grid.n[axis];
+        if offset == 1 && c[axis] == n - 1 {
+            c[axis] = 0;
+            self.kin[i as usize].r[axis] -= self.l;
+        } else if offset == -1 && c[axis] == 0 {
+            c[axis] = n - 1;
+            self.kin[i as usize].r[axis] += self.l;
+        } else {
+            c[axis] = (c[axis] as i32 + offset) as u32;
+        }
+        let new = self.grid.index(c);
+        self.grid.remove(i, old);
+        self.grid.insert(i, new);
+        self.kin[i as usize].cell = new;
+        let mut p = self.pending[i as usize];
+        self.scan(i, Some((axis, offset)), &mut p);
+        (p.other_t, p.other_kind) = self.next_single(i);
+        self.pending[i as usize] = p;
+        self.queue.update(i, p.key());
+    }
+
+    fn apply_pair(&mut self, i: u32, j: u32, kind: PairKind, t: f64) {
+        self.move_to(i, t);
+        self.move_to(j, t);
+        let (a, b) = (self.kin[i as usize], self.kin[j as usize]);
+        let dr = self.separation(a.r, b.r);
+        let dist = dot(dr, dr).sqrt();
+        let nrm = [dr[0] / dist, dr[1] / dist, dr[2] / dist];
+        let dv = sub(b.v, a.v);
+        let vn = dot(dv, nrm);
+        // The change of the normal relative speed; v_i -= dvn/2 n, v_j += dvn/2 n conserve momentum.
+        let mut dvn = 0.0;
+        let mut tangential_fix = None;
+        match kind {
+            PairKind::Core => {
+                self.counts.core_collisions += 1;
+                if vn < 0.0 {
+                    let e = if -vn > RESTITUTION_MIN_SPEED { self.params.restitution } else { 1.0 };
+                    dvn = -(1.0 + e) * vn;
+                    self.e_restitution += 0.5 * MU * (1.0 - e * e) * vn * vn;
+                }
+                if self.params.film == Film::Thin && !self.is_bonded(i, j) {
+                    self.bond(i, j);
+                    self.counts.bond_formations += 1;
+                }
+            }
+            PairKind::Capture => {
+                self.counts.captures += 1;
+                self.counts.bond_formations += 1;
+                self.bond(i, j);
+            }
+            PairKind::Exit => {
+                if vn > 0.0 && 0.5 * MU * vn * vn > DE {
+                    self.counts.ruptures += 1;
+                    dvn = (vn * vn - 2.0 * DE / MU).sqrt() - vn;
+                    self.unbond(i, j);
+                } else {
+                    self.counts.dc_reflections += 1;
+                    let speed = dot(dv, dv).sqrt();
+                    let out = if vn > 0.0 { -vn } else { vn };
+                    if out > -GRAZING * speed {
+                        self.counts.grazing += 1;
+                        tangential_fix = Some((vn, GRAZING * speed));
+                    } else {
+                        dvn = out - vn;
+                    }
+                }
+            }
+        }
+        if let Some((vn, vmin)) = tangential_fix {
+            // New relative velocity: -vmin along n, the tangential part scaled to keep |dv|.
+            let vt = [dv[0] - vn * nrm[0], dv[1] - vn * nrm[1], dv[2] - vn * nrm[2]];
+            let vt2 = dot(vt, vt);
+            let s = if vt2 > 0.0 { ((vt2 + vn * vn - vmin * vmin).max(0.0) / vt2).sqrt() } else { 0.0 };
+            let new_dv = [vt[0] * s - vmin * nrm[0], vt[1] * s - vmin * nrm[1], vt[2] * s - vmin * nrm[2]];
+            let cm = [0.5 * (a.v[0] + b.v[0]), 0.5 * (a.v[1] + b.v[1]), 0.5 * (a.v[2] + b.v[2])];
+            self.kin[i as usize].v = add_scaled(cm, new_dv, -0.5);
+            self.kin[j as usize].v = add_scaled(cm, new_dv, 0.5);
+        } else if dvn != 0.0 {
+            let h = 0.5 * dvn;
+            self.kin[i as usize].v = add_scaled(a.v, nrm, -h);
+            self.kin[j as usize].v = add_scaled(b.v, nrm, h);
+        }
+        if kind != PairKind::Capture {
+            for x in [i, j] {
+                let k = &mut self.kin[x as usize];
+                k.count = k.count.wrapping_add(1);
+            }
+        }
+        self.repredict(i);
+        self.repredict(j);
+    }
+
+    #[doc(hidden)]
+    pub fn debug_particle(&self, i: u32) -> String {
+        format!(
+            "{i}: {:?} pending {:?} key {} bonds {:?}",
+            self.kin[i as usize],
+            self.pending[i as usize],
+            self.queue.key(i),
+            self.bonds[i as usize]
+        )
+    }
+
+    #[doc(hidden)]
+    pub fn debug_top(&self) -> u32 {
+        self.queue.peek().1
+    }
+
+    #[doc(hidden)]
+    pub fn debug_predict(&self, i: u32, j: u32) -> String {
+        format!("{:?}", self.predict_pair(i, j))
+    }
+
+    /// Checks the exact invariants at the current time; an `Err` says which one broke and where.
+    /// Costs O(N) with the cell grid. Meant for tests and debugging.
+    pub fn validate(&self) -> Result<(), String> {
+        let d2 = (D * (1.0 - 1e-9)).powi(2);
+        let dc2 = (self.dc * (1.0 + 1e-9)).powi(2);
+        let n = self.kin.len() as u32;
+        let pos: Vec<[f64; 3]> = (0..n).map(|i| self.position_at(i, self.now)).collect();
+        for i in 0..n {
+            let k = &self.kin[i as usize];
+            if k.t > self.now {
+                return Err(format!("particle {i} has clock {} after now {}", k.t, self.now));
+            }
+            // The cell label agrees with the position (up to rounding at a face).
+            let c = self.grid.coords(k.cell);
+            for a in 0..3 {
+                let lo = c[a] as f64 * self.grid.side;
+                let tol = 1e-9 * self.grid.side;
+                if pos[i as usize][a] < lo - tol || pos[i as usize][a] > lo + self.grid.side + tol {
+                    return Err(format!("particle {i} at {:?} is outside its cell {c:?}", pos[i as usize]));
+                }
+            }
+            if !self.grid.periodic[2] && (pos[i as usize][2] < self.zmin - 1e-9 || pos[i as usize][2] > self.zmax + 1e-9) {
+                return Err(format!("particle {i} at z = {} is beyond a wall", pos[i as usize][2]));
+            }
+            for &j in &self.bonds[i as usize] {
+                if !self.bonds[j as usize].contains(&i) {
+                    return Err(format!("bond ({i}, {j}) is one-sided"));
+                }
+                let dr = self.separation(pos[i as usize], pos[j as usize]);
+                if dot(dr, dr) > dc2 {
+                    return Err(format!("bonded pair ({i}, {j}) at distance {} > d_c = {}", dot(dr, dr).sqrt(), self.dc));
+                }
+            }
+            let mut err = None;
+            self.grid.for_each_neighbour_cell(c, None, |cell| {
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    if j > i && err.is_none() {
+                        let dr = self.separation(pos[i as usize], pos[j as usize]);
+                        if dot(dr, dr) < d2 {
+                            err = Some(format!("pair ({i}, {j}) overlaps: distance {} < d", dot(dr, dr).sqrt()));
+                        }
+                    }
+                    j = self.grid.next(j);
+                }
+            });
+            if let Some(e) = err {
+                return Err(e);
+            }
+            let p = &self.pending[i as usize];
+            if self.queue.key(i) != p.key() {
+                return Err(format!("queue key of particle {i} is not its earliest pending event"));
+            }
+            if p.key() < self.now {
+                return Err(format!("particle {i} has a pending event at {} before now {}", p.key(), self.now));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[inline]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline]
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+fn add_scaled(a: [f64; 3], v: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] + v[0] * s, a[1] + v[1] * s, a[2] + v[2] * s]
+}

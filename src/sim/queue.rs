@@ -1,0 +1,172 @@
+//! The event queue: one entry per particle, keyed by the time of its earliest pending event.
+//!
+//! An indexed binary min-heap: `update` moves a particle's key in O(log N), so a re-predicted
+//! particle replaces its entry instead of leaving a stale one behind. Keys are ordered by
+//! `f64::total_cmp` with the particle id as tie-break, so the pop order is a total order that
+//! depends on the keys alone (not on the history of the heap): a queue rebuilt from a checkpoint
+//! pops in exactly the same order. A particle with no event has key `f64::INFINITY`.
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    t: f64,
+    id: u32,
+}
+
+#[inline]
+fn before(a: Entry, b: Entry) -> bool {
+    match a.t.total_cmp(&b.t) {
+        std::cmp::Ordering::Less => true,
+        std::cmp::Ordering::Greater => false,
+        std::cmp::Ordering::Equal => a.id < b.id,
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct EventQueue {
+    heap: Vec<Entry>,
+    pos: Vec<u32>,
+}
+
+impl EventQueue {
+    /// A queue holding particle `i` at key `keys[i]`.
+    pub fn new(keys: &[f64]) -> Self {
+        let heap: Vec<Entry> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| Entry { t, id: i as u32 })
+            .collect();
+        let pos = (0..keys.len() as u32).collect();
+        let mut q = EventQueue { heap, pos };
+        for p in (0..q.heap.len() / 2).rev() {
+            q.sift_down(p);
+        }
+        q
+    }
+
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.heap.is_empty()
+    }
+
+    /// The particle with the earliest key, and the key.
+    #[inline]
+    pub fn peek(&self) -> (f64, u32) {
+        let e = self.heap[0];
+        (e.t, e.id)
+    }
+
+    /// The key of particle `id`.
+    pub fn key(&self, id: u32) -> f64 {
+        self.heap[self.pos[id as usize] as usize].t
+    }
+
+    /// Sets the key of particle `id`.
+    #[inline]
+    pub fn update(&mut self, id: u32, t: f64) {
+        let p = self.pos[id as usize] as usize;
+        let old = self.heap[p];
+        let new = Entry { t, id };
+        self.heap[p] = new;
+        if before(new, old) {
+            self.sift_up(p);
+        } else {
+            self.sift_down(p);
+        }
+    }
+
+    #[inline]
+    fn place(&mut self, p: usize, e: Entry) {
+        self.heap[p] = e;
+        self.pos[e.id as usize] = p as u32;
+    }
+
+    fn sift_up(&mut self, mut p: usize) {
+        let e = self.heap[p];
+        while p > 0 {
+            let parent = (p - 1) / 2;
+            let pe = self.heap[parent];
+            if !before(e, pe) {
+                break;
+            }
+            self.place(p, pe);
+            p = parent;
+        }
+        self.place(p, e);
+    }
+
+    fn sift_down(&mut self, mut p: usize) {
+        let n = self.heap.len();
+        let e = self.heap[p];
+        loop {
+            let l = 2 * p + 1;
+            if l >= n {
+                break;
+            }
+            let r = l + 1;
+            let c = if r < n && before(self.heap[r], self.heap[l]) { r } else { l };
+            let ce = self.heap[c];
+            if !before(ce, e) {
+                break;
+            }
+            self.place(p, ce);
+            p = c;
+        }
+        self.place(p, e);
+    }
+
+    /// Bytes held by the queue.
+    pub fn heap_bytes(&self) -> usize {
+        self.heap.capacity() * std::mem::size_of::<Entry>() + self.pos.capacity() * 4
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use std::collections::BTreeSet;
+
+    /// The obviously correct reference: an ordered set of (time bits, id).
+    struct Reference {
+        set: BTreeSet<(u64, u32)>,
+        keys: Vec<f64>,
+    }
+
+    // Times here are non-negative, where the bit pattern orders like the value.
+    fn bits(t: f64) -> u64 {
+        t.to_bits()
+    }
+
+    #[test]
+    fn agrees_with_a_reference_queue() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let n = 257;
+        let keys: Vec<f64> = (0..n).map(|_| rng.random_range(0..50) as f64).collect();
+        let mut q = EventQueue::new(&keys);
+        let mut r = Reference {
+            set: keys.iter().enumerate().map(|(i, &t)| (bits(t), i as u32)).collect(),
+            keys: keys.clone(),
+        };
+        for step in 0..20000 {
+            let (t, id) = q.peek();
+            let &(rt, rid) = r.set.iter().next().unwrap();
+            assert_eq!((bits(t), id), (rt, rid), "step {step}");
+            // Re-key the top (like an executed event) and one random particle (like a partner).
+            for who in [id, rng.random_range(0..n as u32)] {
+                let nt = if rng.random_bool(0.05) {
+                    f64::INFINITY
+                } else {
+                    t + rng.random_range(0..20) as f64 // many ties on purpose
+                };
+                r.set.remove(&(bits(r.keys[who as usize]), who));
+                r.keys[who as usize] = nt;
+                r.set.insert((bits(nt), who));
+                q.update(who, nt);
+                assert_eq!(q.key(who), nt);
+            }
+        }
+    }
+}
