@@ -1,0 +1,159 @@
+//! Exact invariants over a million events, both film models: energy falls by dE per rupture and
+//! by nothing else, x and y momentum are conserved, no overlap, bonds within d_c, bit-identical
+//! reruns, and checkpoints that neither change the trajectory nor lose anything.
+
+use sweep::sim::{Film, Params, Sim};
+
+fn params(film: Film, seed: u64) -> Params {
+    Params { film, n: 1500, seed, ..Params::default() }
+}
+
+fn check_invariants(film: Film) {
+    let p = params(film, 11);
+    let mut sim = Sim::new(&p).unwrap();
+    let e0 = sim.kinetic_energy();
+    let p0 = sim.momentum();
+    let scale: f64 = (p.n as f64 * 2.0 * e0).sqrt(); // sum |m v| is of this order
+    assert!((sim.temperature() / p.temperature0 - 1.0).abs() < 1e-12, "T starts at T0");
+    sim.validate().unwrap();
+    let mut done = 0;
+    while done < 1_000_000 {
+        done += sim.advance_events(50_000);
+        sim.validate().unwrap_or_else(|e| panic!("{film} film after {done} events: {e}"));
+        let c = sim.counts();
+        let lost = e0 - sim.kinetic_energy();
+        let expect = c.ruptures as f64 * sweep::sim::DE;
+        assert!(
+            (lost - expect).abs() <= 1e-9 * expect.max(1.0),
+            "{film} film: energy lost {lost}, ruptures x dE {expect}"
+        );
+        let m = sim.momentum();
+        for k in 0..2 {
+            assert!((m[k] - p0[k]).abs() < 1e-10 * scale, "{film} film: momentum {k} drifted: {m:?}");
+        }
+    }
+    let c = sim.counts();
+    assert!(c.ruptures > 10_000 && c.core_collisions > 10_000 && c.dc_reflections > 10_000, "{c:?}");
+    assert!(c.wall_hits > 0 && c.cell_crossings > 0);
+    match film {
+        Film::Thin => assert_eq!(c.captures, 0),
+        Film::Thick => assert_eq!(c.captures, c.bond_formations),
+    }
+    // Every bond formed is either still there or ruptured.
+    assert_eq!(c.bond_formations, c.ruptures + sim.bond_count() as u64);
+}
+
+#[test]
+fn invariants_thin_film() {
+    check_invariants(Film::Thin);
+}
+
+#[test]
+fn invariants_thick_film() {
+    check_invariants(Film::Thick);
+}
+
+#[test]
+fn restitution_loss_is_accounted_for() {
+    let p = Params { restitution: 0.8, n: 800, ..params(Film::Thin, 5) };
+    let mut sim = Sim::new(&p).unwrap();
+    let e0 = sim.kinetic_energy();
+    sim.advance_events(300_000);
+    sim.validate().unwrap();
+    let lost = e0 - sim.kinetic_energy();
+    let expect = sim.counts().ruptures as f64 + sim.restitution_loss();
+    assert!(sim.restitution_loss() > 1.0);
+    assert!((lost - expect).abs() <= 1e-9 * expect, "lost {lost}, accounted {expect}");
+}
+
+#[test]
+fn same_seed_same_bits_other_seed_other_run() {
+    for film in [Film::Thin, Film::Thick] {
+        let run = |seed| {
+            let mut s = Sim::new(&params(film, seed)).unwrap();
+            s.advance_events(200_000);
+            s.checkpoint()
+        };
+        let a = run(3);
+        assert_eq!(a, run(3), "{film}: two runs with one seed differ");
+        assert_ne!(a, run(4), "{film}: the seed does not matter");
+    }
+}
+
+#[test]
+fn checkpoint_restore_continue_is_bit_identical() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = params(film, 21);
+        let mut straight = Sim::new(&p).unwrap();
+        straight.advance_events(400_000);
+
+        // Same run, but checkpoints and snapshots taken along the way (they must change nothing),
+        // and restored from a checkpoint half way.
+        let mut first = Sim::new(&p).unwrap();
+        for _ in 0..10 {
+            first.advance_events(20_000);
+            let _ = first.checkpoint();
+            let _ = first.snapshot();
+        }
+        let bytes = first.checkpoint();
+        let mut restored = Sim::restore(&bytes).unwrap();
+        assert_eq!(restored.checkpoint(), bytes, "{film}: restore loses state");
+        restored.advance_events(200_000);
+        assert_eq!(restored.checkpoint(), straight.checkpoint(), "{film}: restored run diverged");
+        assert_eq!(restored.counts(), straight.counts());
+        restored.validate().unwrap();
+    }
+}
+
+#[test]
+fn advancing_to_sample_times_does_not_change_the_trajectory() {
+    let p = params(Film::Thick, 8);
+    let mut a = Sim::new(&p).unwrap();
+    let mut b = Sim::new(&p).unwrap();
+    let t_end = 0.3 * p.t0_theory();
+    a.advance_to(t_end);
+    for k in 1..=50 {
+        b.advance_to(t_end * k as f64 / 50.0);
+        let _ = b.snapshot();
+    }
+    assert_eq!(a.checkpoint(), b.checkpoint());
+}
+
+#[test]
+fn corrupt_checkpoints_are_refused() {
+    let sim = Sim::new(&Params { n: 100, ..Params::default() }).unwrap();
+    let bytes = sim.checkpoint();
+    assert!(matches!(Sim::restore(b"not a checkpoint"), Err(sweep::sim::CheckpointError::Magic)));
+    let e = Sim::restore(&bytes[..bytes.len() - 3]).unwrap_err();
+    assert!(e.to_string().contains("truncated or corrupt"), "{e}");
+    let mut newer = bytes.clone();
+    newer[8] = 99;
+    assert!(matches!(Sim::restore(&newer), Err(sweep::sim::CheckpointError::Version(99))));
+}
+
+#[test]
+fn snapshot_is_consistent() {
+    let p = params(Film::Thin, 2);
+    let mut sim = Sim::new(&p).unwrap();
+    sim.advance_to(0.5 * p.t0_theory());
+    let s = sim.snapshot();
+    assert_eq!(s.r.len(), p.n as usize);
+    assert_eq!(s.bonds.len(), sim.bond_count());
+    let l = s.l;
+    for &(i, j) in &s.bonds {
+        assert!(i < j);
+        let mut d2 = 0.0;
+        for k in 0..3 {
+            let mut dx = s.r[j as usize][k] - s.r[i as usize][k];
+            if k < 2 {
+                dx -= l * (dx / l).round();
+            }
+            d2 += dx * dx;
+        }
+        assert!(d2.sqrt() <= 1.07 * 4.0 * (1.0 + 1e-9), "bond ({i}, {j}) at {}", d2.sqrt());
+    }
+    for r in &s.r {
+        assert!(r[0] >= 0.0 && r[0] < l && r[1] >= 0.0 && r[1] < l);
+        assert!(r[2] >= 2.0 - 1e-9 && r[2] <= l - 2.0 + 1e-9);
+    }
+}

@@ -1,0 +1,6 @@
+//! The integration suite: one test crate (one link), a module per area.
+
+mod cli;
+mod invariants;
+mod physics;
+mod two_body;
