@@ -35,7 +35,10 @@ pub fn fit_t0(t: &[f64], temperature: &[f64], t_initial: f64, t_min: f64) -> Res
         .map(|(&ti, &tt)| (ti, (tt / t_initial).sqrt()))
         .collect();
     if pts.len() < 3 {
-        return Err(FitError::TooFewPoints { got: pts.len(), need: 3 });
+        return Err(FitError::TooFewPoints {
+            got: pts.len(),
+            need: 3,
+        });
     }
     let stt: f64 = pts.iter().map(|(x, _)| x * x).sum();
     let sty: f64 = pts.iter().map(|(x, y)| x * (1.0 - y)).sum();
@@ -69,7 +72,9 @@ mod tests {
         let t: Vec<f64> = (1..200).map(|k| k as f64 * 4.0).collect();
         let temp: Vec<f64> = t
             .iter()
-            .map(|&x| temp0 * (1.0 - x / t0).max(0.0).powi(2) * (1.0 + 0.01 * (rng.random::<f64>() - 0.5)))
+            .map(|&x| {
+                temp0 * (1.0 - x / t0).max(0.0).powi(2) * (1.0 + 0.01 * (rng.random::<f64>() - 0.5))
+            })
             .collect();
         let f = fit_t0(&t, &temp, temp0, 5.0).unwrap();
         assert!((f.value / t0 - 1.0).abs() < 3e-3, "{f:?}");
@@ -77,6 +82,9 @@ mod tests {
         assert!(f.window.1 <= t0 * (1.0 - (5.0f64 / 45.0).sqrt()) + 4.0);
         assert!(fit_t0(&t[..2], &temp[..2], temp0, 5.0).is_err());
         let flat = vec![temp0; t.len()];
-        assert!(matches!(fit_t0(&t, &flat, temp0, 5.0), Err(FitError::NoDecay { .. })));
+        assert!(matches!(
+            fit_t0(&t, &flat, temp0, 5.0),
+            Err(FitError::NoDecay { .. })
+        ));
     }
 }

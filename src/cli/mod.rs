@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
-#[command(name = "sweep", version, about = "Ensemble campaigns of event-driven simulations of wet granular gases")]
+#[command(
+    name = "sweep",
+    version,
+    about = "Ensemble campaigns of event-driven simulations of wet granular gases"
+)]
 pub struct Cli {
     /// More log output on stderr (-v info, -vv debug); RUST_LOG overrides.
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
@@ -66,13 +70,18 @@ pub(crate) fn parse_fraction(s: &str) -> Result<f64, String> {
         Some(p) => (p.trim(), 0.01),
         None => (s.trim(), 1.0),
     };
-    let x: f64 = num.parse().map_err(|_| format!("{s:?} is not a number (write 0.0195 or 1.95%)"))?;
+    let x: f64 = num
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number (write 0.0195 or 1.95%)"))?;
     Ok(x * scale)
 }
 
 /// CPU time of this process in seconds (all threads).
 pub(crate) fn cpu_seconds() -> f64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     // SAFETY: clock_gettime writes one timespec into the pointer we own.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
     if rc != 0 {

@@ -64,8 +64,7 @@ pub struct Args {
     cell_factor: Option<f64>,
 }
 
-const SERIES_HEADER: &str =
-    "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings";
+const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings";
 
 pub fn run(a: Args) -> Result<()> {
     let params = Params {
@@ -87,7 +86,10 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     if !(a.warmup_t0.is_finite() && a.warmup_t0 >= 0.0) {
-        bail!("invalid --warmup-t0 {}: must be zero or positive", a.warmup_t0);
+        bail!(
+            "invalid --warmup-t0 {}: must be zero or positive",
+            a.warmup_t0
+        );
     }
     let setup = Instant::now();
     let mut sim = match a.cell_factor {
@@ -95,7 +97,11 @@ pub fn run(a: Args) -> Result<()> {
         None => Sim::new(&params),
     }
     .context("cannot set up the simulation")?;
-    tracing::info!(seconds = setup.elapsed().as_secs_f64(), n = params.n, "initial state placed");
+    tracing::info!(
+        seconds = setup.elapsed().as_secs_f64(),
+        n = params.n,
+        "initial state placed"
+    );
     let e_kin_initial = sim.kinetic_energy();
 
     let warm = Instant::now();
@@ -107,18 +113,26 @@ pub fn run(a: Args) -> Result<()> {
     let start_counts = sim.counts();
     let e_kin_start = sim.kinetic_energy();
 
-    let t_end = a.t_end.map(|t| start_t + t).or(a.t_end_t0.map(|x| start_t + x * t0));
+    let t_end = a
+        .t_end
+        .map(|t| start_t + t)
+        .or(a.t_end_t0.map(|x| start_t + x * t0));
     let mut budget = a.max_events.unwrap_or(u64::MAX);
     // With only an event budget, sample over a long horizon until the budget runs out.
     let horizon = t_end.unwrap_or(start_t + 1e4 * t0);
     let samples: Vec<f64> = if a.series.is_some() || a.validate {
-        Schedule::default().times(t0, horizon).into_iter().filter(|&t| t > start_t).collect()
+        Schedule::default()
+            .times(t0, horizon)
+            .into_iter()
+            .filter(|&t| t > start_t)
+            .collect()
     } else {
         vec![horizon]
     };
     let mut series = match &a.series {
         Some(path) => {
-            let f = std::fs::File::create(path).with_context(|| format!("cannot create the series file {}", path.display()))?;
+            let f = std::fs::File::create(path)
+                .with_context(|| format!("cannot create the series file {}", path.display()))?;
             let mut w = std::io::BufWriter::new(f);
             writeln!(w, "{SERIES_HEADER}")?;
             Some((w, path))
@@ -131,7 +145,8 @@ pub fn run(a: Args) -> Result<()> {
     for &ts in &samples {
         budget -= sim.advance(ts, budget);
         if a.validate {
-            sim.validate().map_err(|e| anyhow::anyhow!("invariant broken at t = {}: {e}", sim.now()))?;
+            sim.validate()
+                .map_err(|e| anyhow::anyhow!("invariant broken at t = {}: {e}", sim.now()))?;
         }
         if let Some((w, path)) = series.as_mut() {
             let c = sim.counts();
@@ -159,7 +174,8 @@ pub fn run(a: Args) -> Result<()> {
     let wall_seconds = wall.elapsed().as_secs_f64();
     let cpu_seconds = super::cpu_seconds() - cpu0;
     if let Some((mut w, path)) = series {
-        w.flush().with_context(|| format!("cannot write the series file {}", path.display()))?;
+        w.flush()
+            .with_context(|| format!("cannot write the series file {}", path.display()))?;
     }
 
     let c = sim.counts();
@@ -201,7 +217,14 @@ pub fn run(a: Args) -> Result<()> {
         writeln!(
             o,
             "{} film, phi = {}, n = {}, d_c = {} d, seed {}: t = {:.4} ({:.3} t0, t0 = {:.3})",
-            params.film, params.phi, params.n, params.d_c, params.seed, sim.now(), sim.now() / t0, t0
+            params.film,
+            params.phi,
+            params.n,
+            params.d_c,
+            params.seed,
+            sim.now(),
+            sim.now() / t0,
+            t0
         )?;
         writeln!(
             o,

@@ -28,7 +28,10 @@ impl Grid {
         // Never narrower than min_side; the parameters are checked for room for MIN_CELLS cells.
         let per_axis = ((l / target.max(min_side)).floor() as u32).max(MIN_CELLS);
         let per_axis = per_axis.min((l / min_side).floor() as u32);
-        debug_assert!(per_axis >= MIN_CELLS, "box of side {l} too small for cells of {min_side}");
+        debug_assert!(
+            per_axis >= MIN_CELLS,
+            "box of side {l} too small for cells of {min_side}"
+        );
         Self::with_cells(l, per_axis, periodic, particles)
     }
 
@@ -121,17 +124,28 @@ impl Grid {
     /// Calls `f` on every cell of the 3 x 3 x 3 block around `c`; with `slab = Some((k, o))`, only
     /// on the 3 x 3 face of that block at offset `o` on axis `k` (the cells a crossing brings in).
     #[inline]
-    pub fn for_each_neighbour_cell(&self, c: [u32; 3], slab: Option<(usize, i32)>, mut f: impl FnMut(u32)) {
+    pub fn for_each_neighbour_cell(
+        &self,
+        c: [u32; 3],
+        slab: Option<(usize, i32)>,
+        mut f: impl FnMut(u32),
+    ) {
         let range = |k: usize| match slab {
             Some((sk, o)) if sk == k => o..=o,
             _ => -1..=1,
         };
         for oz in range(2) {
-            let Some(z) = self.shifted(c[2], 2, oz) else { continue };
+            let Some(z) = self.shifted(c[2], 2, oz) else {
+                continue;
+            };
             for oy in range(1) {
-                let Some(y) = self.shifted(c[1], 1, oy) else { continue };
+                let Some(y) = self.shifted(c[1], 1, oy) else {
+                    continue;
+                };
                 for ox in range(0) {
-                    let Some(x) = self.shifted(c[0], 0, ox) else { continue };
+                    let Some(x) = self.shifted(c[0], 0, ox) else {
+                        continue;
+                    };
                     f(self.index([x, y, z]));
                 }
             }

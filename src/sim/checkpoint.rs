@@ -47,7 +47,9 @@ struct Reader<'a> {
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8], CheckpointError> {
         let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
-        let end = end.ok_or_else(|| CheckpointError::Corrupt(format!("needs {n} more bytes at offset {}", self.at)))?;
+        let end = end.ok_or_else(|| {
+            CheckpointError::Corrupt(format!("needs {n} more bytes at offset {}", self.at))
+        })?;
         let s = &self.b[self.at..end];
         self.at = end;
         Ok(s)
@@ -133,10 +135,16 @@ impl Sim {
         let len = r.u32()? as usize;
         let params: Params = serde_json::from_slice(r.take(len)?)
             .map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
-        let geo = params.validate().map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
+        let geo = params
+            .validate()
+            .map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
         let per_axis = r.u32()?;
-        if !(super::params::MIN_CELLS..=1 << 20).contains(&per_axis) || geo.l / per_axis as f64 <= geo.dc {
-            return Err(CheckpointError::Corrupt(format!("{per_axis} cells per axis do not fit the box")));
+        if !(super::params::MIN_CELLS..=1 << 20).contains(&per_axis)
+            || geo.l / per_axis as f64 <= geo.dc
+        {
+            return Err(CheckpointError::Corrupt(format!(
+                "{per_axis} cells per axis do not fit the box"
+            )));
         }
         let n = params.n as usize;
         let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
@@ -159,9 +167,18 @@ impl Sim {
             let count = r.u32()?;
             let cell = r.u32()?;
             if cell as usize >= grid.cell_count() {
-                return Err(CheckpointError::Corrupt(format!("particle {i} in cell {cell} of {}", grid.cell_count())));
+                return Err(CheckpointError::Corrupt(format!(
+                    "particle {i} in cell {cell} of {}",
+                    grid.cell_count()
+                )));
             }
-            kin.push(Kin { r: [x[0], x[1], x[2]], v: [x[3], x[4], x[5]], t, count, cell });
+            kin.push(Kin {
+                r: [x[0], x[1], x[2]],
+                v: [x[3], x[4], x[5]],
+                t,
+                count,
+                cell,
+            });
             let p = Pending {
                 pair_t: r.f64()?,
                 other_t: r.f64()?,
@@ -171,7 +188,10 @@ impl Sim {
                 other_kind: r.u8()?,
             };
             if p.pair_t.is_finite() && (p.partner as usize >= n || p.partner == NONE) {
-                return Err(CheckpointError::Corrupt(format!("particle {i} has partner {}", p.partner)));
+                return Err(CheckpointError::Corrupt(format!(
+                    "particle {i} has partner {}",
+                    p.partner
+                )));
             }
             pending.push(p);
         }
@@ -179,20 +199,27 @@ impl Sim {
         for i in 0..n {
             let m = r.u32()? as usize;
             if m > n {
-                return Err(CheckpointError::Corrupt(format!("particle {i} has {m} bonds")));
+                return Err(CheckpointError::Corrupt(format!(
+                    "particle {i} has {m} bonds"
+                )));
             }
             let mut b = Vec::with_capacity(m);
             for _ in 0..m {
                 let j = r.u32()?;
                 if j as usize >= n {
-                    return Err(CheckpointError::Corrupt(format!("particle {i} bonded to {j}")));
+                    return Err(CheckpointError::Corrupt(format!(
+                        "particle {i} bonded to {j}"
+                    )));
                 }
                 b.push(j);
             }
             bonds.push(b);
         }
         if r.at != bytes.len() {
-            return Err(CheckpointError::Corrupt(format!("{} trailing bytes", bytes.len() - r.at)));
+            return Err(CheckpointError::Corrupt(format!(
+                "{} trailing bytes",
+                bytes.len() - r.at
+            )));
         }
         for (i, k) in kin.iter().enumerate() {
             grid.insert(i as u32, k.cell);

@@ -10,7 +10,10 @@ use super::params::{D, Geometry, MASS, ParamError, Params};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-pub(crate) fn initial_state(p: &Params, geo: &Geometry) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), ParamError> {
+pub(crate) fn initial_state(
+    p: &Params,
+    geo: &Geometry,
+) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), ParamError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(p.seed);
     let n = p.n as usize;
     let l = geo.l;
@@ -18,7 +21,11 @@ pub(crate) fn initial_state(p: &Params, geo: &Geometry) -> Result<(Vec<[f64; 3]>
     let min = geo.dc * (1.0 + 1e-9);
     let mut grid = Grid::new(l, min, min, periodic, n);
     let mut r: Vec<[f64; 3]> = Vec::with_capacity(n);
-    let (zlo, zhi) = if periodic[2] { (0.0, l) } else { (D / 2.0, l - D / 2.0) };
+    let (zlo, zhi) = if periodic[2] {
+        (0.0, l)
+    } else {
+        (D / 2.0, l - D / 2.0)
+    };
     let dc2 = geo.dc * geo.dc;
     let budget = 2000 * n as u64 + 1_000_000;
     let mut attempts = 0u64;

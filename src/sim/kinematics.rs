@@ -33,7 +33,11 @@ pub fn time_to_exit(r2: f64, b: f64, v2: f64, s2: f64) -> Option<f64> {
     }
     let c = r2 - s2;
     let q = (b * b - v2 * c).max(0.0).sqrt();
-    let t = if b <= 0.0 { (-b + q) / v2 } else { -c / (b + q) };
+    let t = if b <= 0.0 {
+        (-b + q) / v2
+    } else {
+        -c / (b + q)
+    };
     Some(t.max(0.0))
 }
 

@@ -220,19 +220,35 @@ impl Sim {
             why: why.into(),
         };
         if r.len() != params.n as usize || v.len() != r.len() {
-            return Err(bad("n", params.n.to_string(), "does not match the number of positions and velocities"));
+            return Err(bad(
+                "n",
+                params.n.to_string(),
+                "does not match the number of positions and velocities",
+            ));
         }
         for (i, p) in r.iter().enumerate() {
             for k in 0..3 {
-                let (lo, hi) = if params.boundary.periodic(k) { (0.0, geo.l) } else { (D / 2.0, geo.l - D / 2.0) };
+                let (lo, hi) = if params.boundary.periodic(k) {
+                    (0.0, geo.l)
+                } else {
+                    (D / 2.0, geo.l - D / 2.0)
+                };
                 if !(p[k] >= lo && p[k] <= hi && (p[k] < hi || !params.boundary.periodic(k))) {
-                    return Err(bad("r", format!("{p:?}"), &format!("particle {i} lies outside the box")));
+                    return Err(bad(
+                        "r",
+                        format!("{p:?}"),
+                        &format!("particle {i} lies outside the box"),
+                    ));
                 }
             }
         }
         for &(i, j) in bonds {
             if i == j || i.max(j) as usize >= r.len() {
-                return Err(bad("bonds", format!("({i}, {j})"), "not a pair of distinct particles"));
+                return Err(bad(
+                    "bonds",
+                    format!("({i}, {j})"),
+                    "not a pair of distinct particles",
+                ));
             }
         }
         let sim = Self::assemble(params, geo, CELL_FACTOR, r, v, bonds);
@@ -240,7 +256,14 @@ impl Sim {
         Ok(sim)
     }
 
-    fn assemble(params: &Params, geo: Geometry, factor: f64, r: Vec<[f64; 3]>, v: Vec<[f64; 3]>, bonds: &[(u32, u32)]) -> Sim {
+    fn assemble(
+        params: &Params,
+        geo: Geometry,
+        factor: f64,
+        r: Vec<[f64; 3]>,
+        v: Vec<[f64; 3]>,
+        bonds: &[(u32, u32)],
+    ) -> Sim {
         let n = r.len();
         let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
         let spacing = geo.density.powf(-1.0 / 3.0);
@@ -251,7 +274,13 @@ impl Sim {
         for i in 0..n {
             let cell = grid.cell_of(r[i]);
             grid.insert(i as u32, cell);
-            kin.push(Kin { r: r[i], v: v[i], t: 0.0, count: 0, cell });
+            kin.push(Kin {
+                r: r[i],
+                v: v[i],
+                t: 0.0,
+                count: 0,
+                cell,
+            });
         }
         let mut bond_lists = vec![Vec::new(); n];
         for &(i, j) in bonds {
@@ -367,7 +396,11 @@ impl Sim {
             .bonds
             .iter()
             .enumerate()
-            .flat_map(|(i, b)| b.iter().filter(move |&&j| (i as u32) < j).map(move |&j| (i as u32, j)))
+            .flat_map(|(i, b)| {
+                b.iter()
+                    .filter(move |&&j| (i as u32) < j)
+                    .map(move |&j| (i as u32, j))
+            })
             .collect();
         bonds.sort_unstable();
         Snapshot {
@@ -484,10 +517,16 @@ impl Sim {
 
     fn unbond(&mut self, i: u32, j: u32) {
         let bi = &mut self.bonds[i as usize];
-        let p = bi.iter().position(|&x| x == j).expect("bond to break exists");
+        let p = bi
+            .iter()
+            .position(|&x| x == j)
+            .expect("bond to break exists");
         bi.swap_remove(p);
         let bj = &mut self.bonds[j as usize];
-        let p = bj.iter().position(|&x| x == i).expect("bond to break exists");
+        let p = bj
+            .iter()
+            .position(|&x| x == i)
+            .expect("bond to break exists");
         bj.swap_remove(p);
     }
 
@@ -519,7 +558,10 @@ impl Sim {
         let a = &self.kin[i as usize];
         let b = &self.kin[j as usize];
         let tr = self.now;
-        let dr = self.separation(add_scaled(a.r, a.v, tr - a.t), add_scaled(b.r, b.v, tr - b.t));
+        let dr = self.separation(
+            add_scaled(a.r, a.v, tr - a.t),
+            add_scaled(b.r, b.v, tr - b.t),
+        );
         let dv = sub(b.v, a.v);
         let rv = dot(dr, dv);
         let bonded = self.is_bonded(i, j);
@@ -536,7 +578,10 @@ impl Sim {
         } else {
             match self.params.film {
                 Film::Thin => (time_to_approach(r2, rv, v2, D * D)?, PairKind::Core),
-                Film::Thick => (time_to_approach(r2, rv, v2, self.dc * self.dc)?, PairKind::Capture),
+                Film::Thick => (
+                    time_to_approach(r2, rv, v2, self.dc * self.dc)?,
+                    PairKind::Capture,
+                ),
             }
         };
         Some((tr + dt, kind))
@@ -609,7 +654,11 @@ impl Sim {
         if kind == WALL_LOW || kind == WALL_HIGH {
             self.counts.wall_hits += 1;
             self.move_to(i, t);
-            let z = if kind == WALL_LOW { self.zmin } else { self.zmax };
+            let z = if kind == WALL_LOW {
+                self.zmin
+            } else {
+                self.zmax
+            };
             let k = &mut self.kin[i as usize];
             k.r[2] = z;
             k.v[2] = -k.v[2];
@@ -661,7 +710,11 @@ impl Sim {
             PairKind::Core => {
                 self.counts.core_collisions += 1;
                 if vn < 0.0 {
-                    let e = if -vn > RESTITUTION_MIN_SPEED { self.params.restitution } else { 1.0 };
+                    let e = if -vn > RESTITUTION_MIN_SPEED {
+                        self.params.restitution
+                    } else {
+                        1.0
+                    };
                     dvn = -(1.0 + e) * vn;
                     self.e_restitution += 0.5 * MU * (1.0 - e * e) * vn * vn;
                 }
@@ -695,11 +748,27 @@ impl Sim {
         }
         if let Some((vn, vmin)) = tangential_fix {
             // New relative velocity: -vmin along n, the tangential part scaled to keep |dv|.
-            let vt = [dv[0] - vn * nrm[0], dv[1] - vn * nrm[1], dv[2] - vn * nrm[2]];
+            let vt = [
+                dv[0] - vn * nrm[0],
+                dv[1] - vn * nrm[1],
+                dv[2] - vn * nrm[2],
+            ];
             let vt2 = dot(vt, vt);
-            let s = if vt2 > 0.0 { ((vt2 + vn * vn - vmin * vmin).max(0.0) / vt2).sqrt() } else { 0.0 };
-            let new_dv = [vt[0] * s - vmin * nrm[0], vt[1] * s - vmin * nrm[1], vt[2] * s - vmin * nrm[2]];
-            let cm = [0.5 * (a.v[0] + b.v[0]), 0.5 * (a.v[1] + b.v[1]), 0.5 * (a.v[2] + b.v[2])];
+            let s = if vt2 > 0.0 {
+                ((vt2 + vn * vn - vmin * vmin).max(0.0) / vt2).sqrt()
+            } else {
+                0.0
+            };
+            let new_dv = [
+                vt[0] * s - vmin * nrm[0],
+                vt[1] * s - vmin * nrm[1],
+                vt[2] * s - vmin * nrm[2],
+            ];
+            let cm = [
+                0.5 * (a.v[0] + b.v[0]),
+                0.5 * (a.v[1] + b.v[1]),
+                0.5 * (a.v[2] + b.v[2]),
+            ];
             self.kin[i as usize].v = add_scaled(cm, new_dv, -0.5);
             self.kin[j as usize].v = add_scaled(cm, new_dv, 0.5);
         } else if dvn != 0.0 {
@@ -748,7 +817,10 @@ impl Sim {
         for i in 0..n {
             let k = &self.kin[i as usize];
             if k.t > self.now {
-                return Err(format!("particle {i} has clock {} after now {}", k.t, self.now));
+                return Err(format!(
+                    "particle {i} has clock {} after now {}",
+                    k.t, self.now
+                ));
             }
             // The cell label agrees with the position (up to rounding at a face).
             let c = self.grid.coords(k.cell);
@@ -756,11 +828,19 @@ impl Sim {
                 let lo = c[a] as f64 * self.grid.side;
                 let tol = 1e-9 * self.grid.side;
                 if pos[i as usize][a] < lo - tol || pos[i as usize][a] > lo + self.grid.side + tol {
-                    return Err(format!("particle {i} at {:?} is outside its cell {c:?}", pos[i as usize]));
+                    return Err(format!(
+                        "particle {i} at {:?} is outside its cell {c:?}",
+                        pos[i as usize]
+                    ));
                 }
             }
-            if !self.grid.periodic[2] && (pos[i as usize][2] < self.zmin - 1e-9 || pos[i as usize][2] > self.zmax + 1e-9) {
-                return Err(format!("particle {i} at z = {} is beyond a wall", pos[i as usize][2]));
+            if !self.grid.periodic[2]
+                && (pos[i as usize][2] < self.zmin - 1e-9 || pos[i as usize][2] > self.zmax + 1e-9)
+            {
+                return Err(format!(
+                    "particle {i} at z = {} is beyond a wall",
+                    pos[i as usize][2]
+                ));
             }
             for &j in &self.bonds[i as usize] {
                 if !self.bonds[j as usize].contains(&i) {
@@ -768,7 +848,11 @@ impl Sim {
                 }
                 let dr = self.separation(pos[i as usize], pos[j as usize]);
                 if dot(dr, dr) > dc2 {
-                    return Err(format!("bonded pair ({i}, {j}) at distance {} > d_c = {}", dot(dr, dr).sqrt(), self.dc));
+                    return Err(format!(
+                        "bonded pair ({i}, {j}) at distance {} > d_c = {}",
+                        dot(dr, dr).sqrt(),
+                        self.dc
+                    ));
                 }
             }
             let mut err = None;
@@ -778,7 +862,10 @@ impl Sim {
                     if j > i && err.is_none() {
                         let dr = self.separation(pos[i as usize], pos[j as usize]);
                         if dot(dr, dr) < d2 {
-                            err = Some(format!("pair ({i}, {j}) overlaps: distance {} < d", dot(dr, dr).sqrt()));
+                            err = Some(format!(
+                                "pair ({i}, {j}) overlaps: distance {} < d",
+                                dot(dr, dr).sqrt()
+                            ));
                         }
                     }
                     j = self.grid.next(j);
@@ -789,10 +876,16 @@ impl Sim {
             }
             let p = &self.pending[i as usize];
             if self.queue.key(i) != p.key() {
-                return Err(format!("queue key of particle {i} is not its earliest pending event"));
+                return Err(format!(
+                    "queue key of particle {i} is not its earliest pending event"
+                ));
             }
             if p.key() < self.now {
-                return Err(format!("particle {i} has a pending event at {} before now {}", p.key(), self.now));
+                return Err(format!(
+                    "particle {i} has a pending event at {} before now {}",
+                    p.key(),
+                    self.now
+                ));
             }
         }
         Ok(())

@@ -49,7 +49,9 @@ impl std::str::FromStr for Film {
         match s {
             "thin" => Ok(Film::Thin),
             "thick" => Ok(Film::Thick),
-            _ => Err(format!("unknown film model {s:?}: expected \"thin\" or \"thick\"")),
+            _ => Err(format!(
+                "unknown film model {s:?}: expected \"thin\" or \"thick\""
+            )),
         }
     }
 }
@@ -89,7 +91,9 @@ impl std::str::FromStr for Boundary {
         match s {
             "walls" => Ok(Boundary::Walls),
             "periodic" => Ok(Boundary::Periodic),
-            _ => Err(format!("unknown boundary {s:?}: expected \"walls\" or \"periodic\"")),
+            _ => Err(format!(
+                "unknown boundary {s:?}: expected \"walls\" or \"periodic\""
+            )),
         }
     }
 }
@@ -174,7 +178,11 @@ impl Params {
             return Err(invalid("n", self.n, "need at least 2 particles"));
         }
         if !(self.phi.is_finite() && self.phi > 0.0) {
-            return Err(invalid("phi", self.phi, "the volume fraction must be positive"));
+            return Err(invalid(
+                "phi",
+                self.phi,
+                "the volume fraction must be positive",
+            ));
         }
         if self.phi >= 0.3 {
             return Err(invalid(
@@ -192,13 +200,25 @@ impl Params {
             ));
         }
         if self.d_c > 3.0 {
-            return Err(invalid("d_c", self.d_c, "a bond longer than 3 d is outside the model"));
+            return Err(invalid(
+                "d_c",
+                self.d_c,
+                "a bond longer than 3 d is outside the model",
+            ));
         }
         if !(self.temperature0.is_finite() && self.temperature0 > 0.0) {
-            return Err(invalid("temperature0", self.temperature0, "T0 must be positive"));
+            return Err(invalid(
+                "temperature0",
+                self.temperature0,
+                "T0 must be positive",
+            ));
         }
         if !(self.restitution.is_finite() && self.restitution > 0.0 && self.restitution <= 1.0) {
-            return Err(invalid("restitution", self.restitution, "must lie in (0, 1]"));
+            return Err(invalid(
+                "restitution",
+                self.restitution,
+                "must lie in (0, 1]",
+            ));
         }
         let geo = self.geometry();
         let dc = geo.dc;
@@ -256,7 +276,8 @@ impl Params {
         };
         let sigma = std::f64::consts::PI * reach * reach;
         let density = self.geometry().density;
-        3.0 * (std::f64::consts::PI * MASS * self.temperature0).sqrt() / (2.0 * g * sigma * density * DE)
+        3.0 * (std::f64::consts::PI * MASS * self.temperature0).sqrt()
+            / (2.0 * g * sigma * density * DE)
     }
 }
 
@@ -276,14 +297,64 @@ mod tests {
     fn bad_parameters_are_named() {
         let ok = Params::default();
         check_err(Params { n: 1, ..ok.clone() }, "n");
-        check_err(Params { d_c: 1.0, ..ok.clone() }, "d_c");
-        check_err(Params { d_c: f64::NAN, ..ok.clone() }, "d_c");
-        check_err(Params { temperature0: 0.0, ..ok.clone() }, "temperature0");
-        check_err(Params { phi: -0.1, ..ok.clone() }, "phi");
-        check_err(Params { phi: 0.5, ..ok.clone() }, "phi");
-        check_err(Params { phi: 0.25, d_c: 1.2, ..ok.clone() }, "too dense");
-        check_err(Params { restitution: 1.5, ..ok.clone() }, "restitution");
-        check_err(Params { n: 2, phi: 0.01, ..ok.clone() }, "n");
+        check_err(
+            Params {
+                d_c: 1.0,
+                ..ok.clone()
+            },
+            "d_c",
+        );
+        check_err(
+            Params {
+                d_c: f64::NAN,
+                ..ok.clone()
+            },
+            "d_c",
+        );
+        check_err(
+            Params {
+                temperature0: 0.0,
+                ..ok.clone()
+            },
+            "temperature0",
+        );
+        check_err(
+            Params {
+                phi: -0.1,
+                ..ok.clone()
+            },
+            "phi",
+        );
+        check_err(
+            Params {
+                phi: 0.5,
+                ..ok.clone()
+            },
+            "phi",
+        );
+        check_err(
+            Params {
+                phi: 0.25,
+                d_c: 1.2,
+                ..ok.clone()
+            },
+            "too dense",
+        );
+        check_err(
+            Params {
+                restitution: 1.5,
+                ..ok.clone()
+            },
+            "restitution",
+        );
+        check_err(
+            Params {
+                n: 2,
+                phi: 0.01,
+                ..ok.clone()
+            },
+            "n",
+        );
         assert!(ok.validate().is_ok());
     }
 
@@ -302,9 +373,13 @@ mod tests {
         let phi: f64 = 0.0195;
         let n = phi / (std::f64::consts::PI * 64.0 / 6.0);
         let g = (2.0 - phi) / (2.0 * (1.0 - phi).powi(3));
-        let t0 = 3.0 * (std::f64::consts::PI * 45.0).sqrt() / (2.0 * g * 16.0 * std::f64::consts::PI * n);
+        let t0 = 3.0 * (std::f64::consts::PI * 45.0).sqrt()
+            / (2.0 * g * 16.0 * std::f64::consts::PI * n);
         assert!((p.t0_theory() / t0 - 1.0).abs() < 1e-12);
-        let thick = Params { film: Film::Thick, ..p };
+        let thick = Params {
+            film: Film::Thick,
+            ..p
+        };
         assert!((thick.t0_theory() * 1.07f64.powi(2) / t0 - 1.0).abs() < 1e-12);
     }
 }

@@ -106,7 +106,11 @@ impl EventQueue {
                 break;
             }
             let r = l + 1;
-            let c = if r < n && before(self.heap[r], self.heap[l]) { r } else { l };
+            let c = if r < n && before(self.heap[r], self.heap[l]) {
+                r
+            } else {
+                l
+            };
             let ce = self.heap[c];
             if !before(ce, e) {
                 break;
@@ -147,7 +151,11 @@ mod tests {
         let keys: Vec<f64> = (0..n).map(|_| rng.random_range(0..50) as f64).collect();
         let mut q = EventQueue::new(&keys);
         let mut r = Reference {
-            set: keys.iter().enumerate().map(|(i, &t)| (bits(t), i as u32)).collect(),
+            set: keys
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| (bits(t), i as u32))
+                .collect(),
             keys: keys.clone(),
         };
         for step in 0..20000 {

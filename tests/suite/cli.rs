@@ -12,15 +12,40 @@ fn sim_json_and_series() {
     std::fs::create_dir_all(&dir).unwrap();
     let series = dir.join("series.csv");
     let out = sweep()
-        .args(["sim", "--film", "thick", "--phi", "1.95%", "--n", "600", "--t-end-t0", "1.5", "--json", "--series"])
+        .args([
+            "sim",
+            "--film",
+            "thick",
+            "--phi",
+            "1.95%",
+            "--n",
+            "600",
+            "--t-end-t0",
+            "1.5",
+            "--json",
+            "--series",
+        ])
         .arg(&series)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
-        "events", "events_by_kind", "wall_seconds", "events_per_second", "ruptures", "e_kin_initial", "e_kin_final",
-        "t_end", "t0_theory", "temperature_final", "bytes_per_particle",
+        "events",
+        "events_by_kind",
+        "wall_seconds",
+        "events_per_second",
+        "ruptures",
+        "e_kin_initial",
+        "e_kin_final",
+        "t_end",
+        "t0_theory",
+        "temperature_final",
+        "bytes_per_particle",
     ] {
         assert!(v.get(key).is_some(), "missing {key} in {v}");
     }
@@ -32,11 +57,16 @@ fn sim_json_and_series() {
     let csv = std::fs::read_to_string(&series).unwrap();
     let mut lines = csv.lines();
     assert!(lines.next().unwrap().starts_with("t,temperature"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
     assert!(rows.len() > 50, "{} samples", rows.len());
     // Log-spaced from 0.01 t0, dense around t0, ending at the end time; T falls.
     assert!((rows[0][0] / t0 - 0.01).abs() < 1e-9);
-    let near_t0 = rows.iter().filter(|r| (0.5..=1.5).contains(&(r[0] / t0))).count();
+    let near_t0 = rows
+        .iter()
+        .filter(|r| (0.5..=1.5).contains(&(r[0] / t0)))
+        .count();
     assert!(near_t0 >= 25, "{near_t0} samples near t0");
     assert!(rows.last().unwrap()[1] < rows[0][1]);
     std::fs::remove_dir_all(&dir).ok();
@@ -44,17 +74,26 @@ fn sim_json_and_series() {
 
 #[test]
 fn sim_max_events_and_bad_parameters() {
-    let out = sweep().args(["sim", "--n", "300", "--max-events", "5000", "--json"]).output().unwrap();
+    let out = sweep()
+        .args(["sim", "--n", "300", "--max-events", "5000", "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["events"].as_u64(), Some(5000));
 
-    let out = sweep().args(["sim", "--d-c", "0.9", "--max-events", "10"]).output().unwrap();
+    let out = sweep()
+        .args(["sim", "--d-c", "0.9", "--max-events", "10"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("d_c = 0.9"), "{err}");
 
-    let out = sweep().args(["sim", "--phi", "0.28", "--n", "4000", "--max-events", "10"]).output().unwrap();
+    let out = sweep()
+        .args(["sim", "--phi", "0.28", "--n", "4000", "--max-events", "10"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("too high to place"));
 

@@ -5,7 +5,12 @@
 use sweep::sim::{Film, Params, Sim};
 
 fn params(film: Film, seed: u64) -> Params {
-    Params { film, n: 1500, seed, ..Params::default() }
+    Params {
+        film,
+        n: 1500,
+        seed,
+        ..Params::default()
+    }
 }
 
 fn check_invariants(film: Film) {
@@ -14,12 +19,16 @@ fn check_invariants(film: Film) {
     let e0 = sim.kinetic_energy();
     let p0 = sim.momentum();
     let scale: f64 = (p.n as f64 * 2.0 * e0).sqrt(); // sum |m v| is of this order
-    assert!((sim.temperature() / p.temperature0 - 1.0).abs() < 1e-12, "T starts at T0");
+    assert!(
+        (sim.temperature() / p.temperature0 - 1.0).abs() < 1e-12,
+        "T starts at T0"
+    );
     sim.validate().unwrap();
     let mut done = 0;
     while done < 1_000_000 {
         done += sim.advance_events(50_000);
-        sim.validate().unwrap_or_else(|e| panic!("{film} film after {done} events: {e}"));
+        sim.validate()
+            .unwrap_or_else(|e| panic!("{film} film after {done} events: {e}"));
         let c = sim.counts();
         let lost = e0 - sim.kinetic_energy();
         let expect = c.ruptures as f64 * sweep::sim::DE;
@@ -29,11 +38,17 @@ fn check_invariants(film: Film) {
         );
         let m = sim.momentum();
         for k in 0..2 {
-            assert!((m[k] - p0[k]).abs() < 1e-10 * scale, "{film} film: momentum {k} drifted: {m:?}");
+            assert!(
+                (m[k] - p0[k]).abs() < 1e-10 * scale,
+                "{film} film: momentum {k} drifted: {m:?}"
+            );
         }
     }
     let c = sim.counts();
-    assert!(c.ruptures > 10_000 && c.core_collisions > 10_000 && c.dc_reflections > 10_000, "{c:?}");
+    assert!(
+        c.ruptures > 10_000 && c.core_collisions > 10_000 && c.dc_reflections > 10_000,
+        "{c:?}"
+    );
     assert!(c.wall_hits > 0 && c.cell_crossings > 0);
     match film {
         Film::Thin => assert_eq!(c.captures, 0),
@@ -55,7 +70,11 @@ fn invariants_thick_film() {
 
 #[test]
 fn restitution_loss_is_accounted_for() {
-    let p = Params { restitution: 0.8, n: 800, ..params(Film::Thin, 5) };
+    let p = Params {
+        restitution: 0.8,
+        n: 800,
+        ..params(Film::Thin, 5)
+    };
     let mut sim = Sim::new(&p).unwrap();
     let e0 = sim.kinetic_energy();
     sim.advance_events(300_000);
@@ -63,7 +82,10 @@ fn restitution_loss_is_accounted_for() {
     let lost = e0 - sim.kinetic_energy();
     let expect = sim.counts().ruptures as f64 + sim.restitution_loss();
     assert!(sim.restitution_loss() > 1.0);
-    assert!((lost - expect).abs() <= 1e-9 * expect, "lost {lost}, accounted {expect}");
+    assert!(
+        (lost - expect).abs() <= 1e-9 * expect,
+        "lost {lost}, accounted {expect}"
+    );
 }
 
 #[test]
@@ -99,7 +121,11 @@ fn checkpoint_restore_continue_is_bit_identical() {
         let mut restored = Sim::restore(&bytes).unwrap();
         assert_eq!(restored.checkpoint(), bytes, "{film}: restore loses state");
         restored.advance_events(200_000);
-        assert_eq!(restored.checkpoint(), straight.checkpoint(), "{film}: restored run diverged");
+        assert_eq!(
+            restored.checkpoint(),
+            straight.checkpoint(),
+            "{film}: restored run diverged"
+        );
         assert_eq!(restored.counts(), straight.counts());
         restored.validate().unwrap();
     }
@@ -121,14 +147,24 @@ fn advancing_to_sample_times_does_not_change_the_trajectory() {
 
 #[test]
 fn corrupt_checkpoints_are_refused() {
-    let sim = Sim::new(&Params { n: 100, ..Params::default() }).unwrap();
+    let sim = Sim::new(&Params {
+        n: 100,
+        ..Params::default()
+    })
+    .unwrap();
     let bytes = sim.checkpoint();
-    assert!(matches!(Sim::restore(b"not a checkpoint"), Err(sweep::sim::CheckpointError::Magic)));
+    assert!(matches!(
+        Sim::restore(b"not a checkpoint"),
+        Err(sweep::sim::CheckpointError::Magic)
+    ));
     let e = Sim::restore(&bytes[..bytes.len() - 3]).unwrap_err();
     assert!(e.to_string().contains("truncated or corrupt"), "{e}");
     let mut newer = bytes.clone();
     newer[8] = 99;
-    assert!(matches!(Sim::restore(&newer), Err(sweep::sim::CheckpointError::Version(99))));
+    assert!(matches!(
+        Sim::restore(&newer),
+        Err(sweep::sim::CheckpointError::Version(99))
+    ));
 }
 
 #[test]
@@ -150,7 +186,11 @@ fn snapshot_is_consistent() {
             }
             d2 += dx * dx;
         }
-        assert!(d2.sqrt() <= 1.07 * 4.0 * (1.0 + 1e-9), "bond ({i}, {j}) at {}", d2.sqrt());
+        assert!(
+            d2.sqrt() <= 1.07 * 4.0 * (1.0 + 1e-9),
+            "bond ({i}, {j}) at {}",
+            d2.sqrt()
+        );
     }
     for r in &s.r {
         assert!(r[0] >= 0.0 && r[0] < l && r[1] >= 0.0 && r[1] < l);

@@ -8,7 +8,13 @@ use sweep::analysis::schedule::Schedule;
 use sweep::sim::{Film, Params, Sim};
 
 fn fitted_t0_ratio(film: Film) -> f64 {
-    let p = Params { film, n: 4096, phi: 0.0195, seed: 1, ..Params::default() };
+    let p = Params {
+        film,
+        n: 4096,
+        phi: 0.0195,
+        seed: 1,
+        ..Params::default()
+    };
     let t0 = p.t0_theory();
     let mut sim = Sim::new(&p).unwrap();
     let (mut t, mut temp) = (vec![], vec![]);
@@ -18,7 +24,12 @@ fn fitted_t0_ratio(film: Film) -> f64 {
         temp.push(sim.temperature());
     }
     let fit = fit_t0(&t, &temp, p.temperature0, 5.0).unwrap();
-    eprintln!("{film} film: t0 fitted {:.2} +- {:.2}, theory {t0:.2}, ratio {:.4}", fit.value, fit.stderr, fit.value / t0);
+    eprintln!(
+        "{film} film: t0 fitted {:.2} +- {:.2}, theory {t0:.2}, ratio {:.4}",
+        fit.value,
+        fit.stderr,
+        fit.value / t0
+    );
     fit.value / t0
 }
 

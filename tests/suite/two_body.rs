@@ -7,7 +7,13 @@ const D: f64 = 4.0;
 const DC: f64 = 1.07 * D;
 
 fn params(film: Film) -> Params {
-    Params { film, n: 2, phi: 0.005, boundary: Boundary::Periodic, ..Params::default() }
+    Params {
+        film,
+        n: 2,
+        phi: 0.005,
+        boundary: Boundary::Periodic,
+        ..Params::default()
+    }
 }
 
 fn box_side(film: Film) -> f64 {
@@ -38,7 +44,14 @@ fn head_on_rupture_with_the_exact_outgoing_speed() {
     s.advance_to(2.4 - 1e-9);
     assert_eq!(s.counts().core_collisions, 0);
     s.advance_to(2.4 + 1e-9);
-    assert_eq!((s.counts().core_collisions, s.counts().bond_formations, s.bond_count()), (1, 1, 1));
+    assert_eq!(
+        (
+            s.counts().core_collisions,
+            s.counts().bond_formations,
+            s.bond_count()
+        ),
+        (1, 1, 1)
+    );
     let t_dc = 2.4 + (DC - D) / 2.5;
     s.advance_to(t_dc - 1e-9);
     assert_eq!(s.counts().ruptures, 0);
@@ -57,7 +70,14 @@ fn inward_reflection_when_the_energy_is_short() {
     let mut s = pair(Film::Thin, 4.1, -1.5, 0.0, true);
     let t_dc = (DC - 4.1) / 1.5;
     s.advance_to(t_dc + 1e-9);
-    assert_eq!((s.counts().dc_reflections, s.counts().ruptures, s.bond_count()), (1, 0, 1));
+    assert_eq!(
+        (
+            s.counts().dc_reflections,
+            s.counts().ruptures,
+            s.bond_count()
+        ),
+        (1, 0, 1)
+    );
     let v = s.snapshot().v;
     assert!(close(v[0][0], 0.75) && close(v[1][0], -0.75), "{v:?}");
     let t_core = t_dc + (DC - D) / 1.5;
@@ -73,7 +93,11 @@ fn thin_film_pass_within_d_c_forms_no_bond() {
     let mut s = pair(Film::Thin, 10.0, 2.0, 4.1, false);
     s.advance_to(10.0);
     let c = s.counts();
-    assert_eq!((c.pair_events(), c.bond_formations, s.bond_count()), (0, 0, 0), "{c:?}");
+    assert_eq!(
+        (c.pair_events(), c.bond_formations, s.bond_count()),
+        (0, 0, 0),
+        "{c:?}"
+    );
     let v = s.snapshot().v;
     assert_eq!((v[0][0], v[1][0]), (1.0, -1.0));
 }
@@ -93,13 +117,23 @@ fn thick_film_capture_at_d_c() {
     assert_eq!((v[0][0], v[1][0]), (1.0, -1.0));
     // On the far side the normal speed 2 * 1.228 / 4.28 is short of 2: reflected, still bonded.
     s.advance_to(t_capture + 2.0 * (DC * DC - 4.1 * 4.1).sqrt() / 2.0 + 1e-9);
-    assert_eq!((s.counts().dc_reflections, s.counts().core_collisions, s.bond_count()), (1, 0, 1));
+    assert_eq!(
+        (
+            s.counts().dc_reflections,
+            s.counts().core_collisions,
+            s.bond_count()
+        ),
+        (1, 0, 1)
+    );
     s.validate().unwrap();
 }
 
 #[test]
 fn wall_bounce() {
-    let p = Params { boundary: Boundary::Walls, ..params(Film::Thin) };
+    let p = Params {
+        boundary: Boundary::Walls,
+        ..params(Film::Thin)
+    };
     let l = p.geometry().l;
     let r = vec![[5.0, 5.0, l / 2.0], [15.0, 15.0, l / 2.0]];
     let v = vec![[0.0, 0.0, 3.0], [0.0, 0.0, 0.0]];
@@ -132,7 +166,11 @@ fn pair_across_the_periodic_boundary() {
     assert_eq!((s.counts().core_collisions, s.bond_count()), (1, 1));
     let snap = s.snapshot();
     assert_eq!(snap.v[0][0], 1.0);
-    assert!(close(snap.r[0][0], 2.0 + 1e-9) && close(snap.r[1][0], l - 2.0 - 1e-9), "{:?}", snap.r);
+    assert!(
+        close(snap.r[0][0], 2.0 + 1e-9) && close(snap.r[1][0], l - 2.0 - 1e-9),
+        "{:?}",
+        snap.r
+    );
     // The bonded pair separates at 2 > 2 sqrt(dE / mu)... no: mu u^2 / 2 = 1 is not above dE, so it
     // is reflected at d_c, through the boundary again.
     s.advance_to(1.0 + (DC - D) / 2.0 + 1e-9);
@@ -143,10 +181,25 @@ fn pair_across_the_periodic_boundary() {
 #[test]
 fn explicit_states_are_checked() {
     let p = params(Film::Thin);
-    let overlap = Sim::from_state(&p, vec![[5.0, 5.0, 5.0], [7.0, 5.0, 5.0]], vec![[0.0; 3]; 2], &[]);
+    let overlap = Sim::from_state(
+        &p,
+        vec![[5.0, 5.0, 5.0], [7.0, 5.0, 5.0]],
+        vec![[0.0; 3]; 2],
+        &[],
+    );
     assert!(overlap.unwrap_err().to_string().contains("overlaps"));
-    let far_bond = Sim::from_state(&p, vec![[5.0, 5.0, 5.0], [15.0, 5.0, 5.0]], vec![[0.0; 3]; 2], &[(0, 1)]);
+    let far_bond = Sim::from_state(
+        &p,
+        vec![[5.0, 5.0, 5.0], [15.0, 5.0, 5.0]],
+        vec![[0.0; 3]; 2],
+        &[(0, 1)],
+    );
     assert!(far_bond.unwrap_err().to_string().contains("d_c"));
-    let outside = Sim::from_state(&p, vec![[-1.0, 5.0, 5.0], [15.0, 5.0, 5.0]], vec![[0.0; 3]; 2], &[]);
+    let outside = Sim::from_state(
+        &p,
+        vec![[-1.0, 5.0, 5.0], [15.0, 5.0, 5.0]],
+        vec![[0.0; 3]; 2],
+        &[],
+    );
     assert!(outside.unwrap_err().to_string().contains("outside the box"));
 }
