@@ -9,7 +9,7 @@
 
 use super::cells::{Grid, NONE};
 use super::queue::EventQueue;
-use super::{EventCounts, Kin, Pending, Sim};
+use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
 
 const MAGIC: &[u8; 8] = b"SWEEPCK\0";
@@ -85,7 +85,7 @@ fn counts_fields(c: &mut EventCounts) -> [&mut u64; 9] {
 impl Sim {
     /// The full state as bytes. Taking a checkpoint never changes the trajectory.
     pub fn checkpoint(&self) -> Vec<u8> {
-        let mut w = Writer(Vec::with_capacity(self.kin.len() * 128 + 256));
+        let mut w = Writer(Vec::with_capacity(self.slots.len() * 128 + 256));
         w.0.extend_from_slice(MAGIC);
         w.u32(VERSION);
         let params = serde_json::to_vec(&self.params).expect("parameters serialise");
@@ -99,7 +99,7 @@ impl Sim {
         for c in counts_fields(&mut counts) {
             w.u64(*c);
         }
-        for (k, p) in self.kin.iter().zip(&self.pending) {
+        for Slot { kin: k, pend: p } in &self.slots {
             for x in k.r.iter().chain(&k.v) {
                 w.f64(*x);
             }
@@ -232,8 +232,11 @@ impl Sim {
             zmax: geo.l - D / 2.0,
             params,
             now,
-            kin,
-            pending,
+            slots: kin
+                .into_iter()
+                .zip(pending)
+                .map(|(kin, pend)| Slot { kin, pend })
+                .collect(),
             bonds,
             grid,
             queue: EventQueue::new(&keys),

@@ -56,6 +56,14 @@ pub(crate) struct Kin {
     cell: u32,
 }
 
+/// Everything the event loop touches for one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(128))]
+pub(crate) struct Slot {
+    kin: Kin,
+    pend: Pending,
+}
+
 /// What a pair event does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
@@ -176,8 +184,9 @@ pub struct Sim {
     zmin: f64,
     zmax: f64,
     now: f64,
-    kin: Vec<Kin>,
-    pending: Vec<Pending>,
+    /// Per particle: kinematics and pending events, one 128-byte aligned record (two cache lines
+    /// that the prefetcher fetches together), so handling a particle costs one miss, not two.
+    slots: Vec<Slot>,
     bonds: Vec<Vec<u32>>,
     grid: Grid,
     queue: EventQueue,
@@ -189,7 +198,7 @@ pub struct Sim {
 
 /// Default cell side, in units of the mean interparticle distance density^(-1/3), when that is
 /// wider than d_c. Chosen by measurement: see BENCHMARKS.md ("cell size").
-pub const CELL_FACTOR: f64 = 1.0;
+pub const CELL_FACTOR: f64 = 0.5;
 
 impl Sim {
     /// A new simulation in its initial state (MODEL.md, "Initial state"), from parameters and seed.
@@ -296,8 +305,13 @@ impl Sim {
             zmin: D / 2.0,
             zmax: geo.l - D / 2.0,
             now: 0.0,
-            kin,
-            pending: vec![Pending::EMPTY; n],
+            slots: kin
+                .into_iter()
+                .map(|kin| Slot {
+                    kin,
+                    pend: Pending::EMPTY,
+                })
+                .collect(),
             bonds: bond_lists,
             grid,
             queue: EventQueue::new(&vec![f64::INFINITY; n]),
@@ -326,10 +340,10 @@ impl Sim {
         self.counts
     }
     pub fn len(&self) -> usize {
-        self.kin.len()
+        self.slots.len()
     }
     pub fn is_empty(&self) -> bool {
-        self.kin.is_empty()
+        self.slots.is_empty()
     }
     /// Kinetic energy at t = 0.
     pub fn initial_energy(&self) -> f64 {
@@ -346,18 +360,24 @@ impl Sim {
 
     /// Total kinetic energy sum m v^2 / 2 (velocities are constant between events).
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * MASS * self.kin.iter().map(|k| dot(k.v, k.v)).sum::<f64>()
+        0.5 * MASS
+            * self
+                .slots
+                .iter()
+                .map(|s| &s.kin)
+                .map(|k| dot(k.v, k.v))
+                .sum::<f64>()
     }
 
     /// Granular temperature T = (1 / 3N) sum m v^2.
     pub fn temperature(&self) -> f64 {
-        2.0 * self.kinetic_energy() / (3.0 * self.kin.len() as f64)
+        2.0 * self.kinetic_energy() / (3.0 * self.slots.len() as f64)
     }
 
     /// Total momentum.
     pub fn momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
-        for k in &self.kin {
+        for k in self.slots.iter().map(|s| &s.kin) {
             for a in 0..3 {
                 p[a] += MASS * k.v[a];
             }
@@ -373,14 +393,14 @@ impl Sim {
     /// Position of particle `i` at time `t` (not wrapped).
     #[inline]
     fn position_at(&self, i: u32, t: f64) -> [f64; 3] {
-        let k = &self.kin[i as usize];
+        let k = &self.slots[i as usize].kin;
         add_scaled(k.r, k.v, t - k.t)
     }
 
     /// The state at the current time, without changing the simulation.
     pub fn snapshot(&self) -> Snapshot {
-        let mut r = Vec::with_capacity(self.kin.len());
-        for i in 0..self.kin.len() as u32 {
+        let mut r = Vec::with_capacity(self.slots.len());
+        for i in 0..self.slots.len() as u32 {
             let mut p = self.position_at(i, self.now);
             for (k, x) in p.iter_mut().enumerate() {
                 if self.params.boundary.periodic(k) {
@@ -408,7 +428,7 @@ impl Sim {
             l: self.l,
             boundary: self.params.boundary,
             r,
-            v: self.kin.iter().map(|k| k.v).collect(),
+            v: self.slots.iter().map(|s| &s.kin).map(|k| k.v).collect(),
             bonds,
         }
     }
@@ -416,8 +436,7 @@ impl Sim {
     /// Bytes of heap and struct memory held, over all particles.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Sim>()
-            + self.kin.capacity() * std::mem::size_of::<Kin>()
-            + self.pending.capacity() * std::mem::size_of::<Pending>()
+            + self.slots.capacity() * std::mem::size_of::<Slot>()
             + self.bonds.capacity() * std::mem::size_of::<Vec<u32>>()
             + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>()
             + self.grid.heap_bytes()
@@ -480,10 +499,10 @@ impl Sim {
         if !t.is_finite() {
             return Step::Idle;
         }
-        let p = self.pending[i as usize];
+        let p = self.slots[i as usize].pend;
         if p.pair_t <= p.other_t {
             let j = p.partner;
-            if self.kin[j as usize].count != p.partner_count {
+            if self.slots[j as usize].kin.count != p.partner_count {
                 self.counts.stale += 1;
                 self.now = t;
                 self.repredict(i);
@@ -500,7 +519,7 @@ impl Sim {
 
     #[inline]
     fn move_to(&mut self, i: u32, t: f64) {
-        let k = &mut self.kin[i as usize];
+        let k = &mut self.slots[i as usize].kin;
         k.r = add_scaled(k.r, k.v, t - k.t);
         k.t = t;
     }
@@ -555,8 +574,8 @@ impl Sim {
     /// at an older clock instead, the image can be wrong: a pair may close in by more than L/2.)
     #[inline]
     fn predict_pair(&self, i: u32, j: u32) -> Option<(f64, PairKind)> {
-        let a = &self.kin[i as usize];
-        let b = &self.kin[j as usize];
+        let a = &self.slots[i as usize].kin;
+        let b = &self.slots[j as usize].kin;
         let tr = self.now;
         let dr = self.separation(
             add_scaled(a.r, a.v, tr - a.t),
@@ -594,7 +613,7 @@ impl Sim {
             if t < best.pair_t || (t == best.pair_t && j < best.partner) {
                 best.pair_t = t;
                 best.partner = j;
-                best.partner_count = self.kin[j as usize].count;
+                best.partner_count = self.slots[j as usize].kin.count;
                 best.pair_kind = kind as u8;
             }
         }
@@ -602,7 +621,7 @@ impl Sim {
 
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
     fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
-        let c = self.grid.coords(self.kin[i as usize].cell);
+        let c = self.grid.coords(self.slots[i as usize].kin.cell);
         self.grid.for_each_neighbour_cell(c, slab, |cell| {
             let mut j = self.grid.first(cell);
             while j != NONE {
@@ -616,7 +635,7 @@ impl Sim {
 
     /// The next cell crossing or wall hit of particle i.
     fn next_single(&self, i: u32) -> (f64, u8) {
-        let k = &self.kin[i as usize];
+        let k = &self.slots[i as usize].kin;
         let c = self.grid.coords(k.cell);
         let mut best = (f64::INFINITY, NO_EVENT);
         for a in 0..3 {
@@ -646,7 +665,7 @@ impl Sim {
         let mut p = Pending::EMPTY;
         self.scan(i, None, &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);
-        self.pending[i as usize] = p;
+        self.slots[i as usize].pend = p;
         self.queue.update(i, p.key());
     }
 
@@ -659,7 +678,7 @@ impl Sim {
             } else {
                 self.zmax
             };
-            let k = &mut self.kin[i as usize];
+            let k = &mut self.slots[i as usize].kin;
             k.r[2] = z;
             k.v[2] = -k.v[2];
             k.count = k.count.wrapping_add(1);
@@ -671,33 +690,33 @@ impl Sim {
         self.counts.cell_crossings += 1;
         let axis = (kind / 2) as usize;
         let offset = if kind % 2 == 1 { 1 } else { -1 };
-        let old = self.kin[i as usize].cell;
+        let old = self.slots[i as usize].kin.cell;
         let mut c = self.grid.coords(old);
         let n = self.grid.n[axis];
         if offset == 1 && c[axis] == n - 1 {
             c[axis] = 0;
-            self.kin[i as usize].r[axis] -= self.l;
+            self.slots[i as usize].kin.r[axis] -= self.l;
         } else if offset == -1 && c[axis] == 0 {
             c[axis] = n - 1;
-            self.kin[i as usize].r[axis] += self.l;
+            self.slots[i as usize].kin.r[axis] += self.l;
         } else {
             c[axis] = (c[axis] as i32 + offset) as u32;
         }
         let new = self.grid.index(c);
         self.grid.remove(i, old);
         self.grid.insert(i, new);
-        self.kin[i as usize].cell = new;
-        let mut p = self.pending[i as usize];
+        self.slots[i as usize].kin.cell = new;
+        let mut p = self.slots[i as usize].pend;
         self.scan(i, Some((axis, offset)), &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);
-        self.pending[i as usize] = p;
+        self.slots[i as usize].pend = p;
         self.queue.update(i, p.key());
     }
 
     fn apply_pair(&mut self, i: u32, j: u32, kind: PairKind, t: f64) {
         self.move_to(i, t);
         self.move_to(j, t);
-        let (a, b) = (self.kin[i as usize], self.kin[j as usize]);
+        let (a, b) = (self.slots[i as usize].kin, self.slots[j as usize].kin);
         let dr = self.separation(a.r, b.r);
         let dist = dot(dr, dr).sqrt();
         let nrm = [dr[0] / dist, dr[1] / dist, dr[2] / dist];
@@ -769,16 +788,16 @@ impl Sim {
                 0.5 * (a.v[1] + b.v[1]),
                 0.5 * (a.v[2] + b.v[2]),
             ];
-            self.kin[i as usize].v = add_scaled(cm, new_dv, -0.5);
-            self.kin[j as usize].v = add_scaled(cm, new_dv, 0.5);
+            self.slots[i as usize].kin.v = add_scaled(cm, new_dv, -0.5);
+            self.slots[j as usize].kin.v = add_scaled(cm, new_dv, 0.5);
         } else if dvn != 0.0 {
             let h = 0.5 * dvn;
-            self.kin[i as usize].v = add_scaled(a.v, nrm, -h);
-            self.kin[j as usize].v = add_scaled(b.v, nrm, h);
+            self.slots[i as usize].kin.v = add_scaled(a.v, nrm, -h);
+            self.slots[j as usize].kin.v = add_scaled(b.v, nrm, h);
         }
         if kind != PairKind::Capture {
             for x in [i, j] {
-                let k = &mut self.kin[x as usize];
+                let k = &mut self.slots[x as usize].kin;
                 k.count = k.count.wrapping_add(1);
             }
         }
@@ -790,8 +809,8 @@ impl Sim {
     pub fn debug_particle(&self, i: u32) -> String {
         format!(
             "{i}: {:?} pending {:?} key {} bonds {:?}",
-            self.kin[i as usize],
-            self.pending[i as usize],
+            self.slots[i as usize].kin,
+            self.slots[i as usize].pend,
             self.queue.key(i),
             self.bonds[i as usize]
         )
@@ -812,10 +831,10 @@ impl Sim {
     pub fn validate(&self) -> Result<(), String> {
         let d2 = (D * (1.0 - 1e-9)).powi(2);
         let dc2 = (self.dc * (1.0 + 1e-9)).powi(2);
-        let n = self.kin.len() as u32;
+        let n = self.slots.len() as u32;
         let pos: Vec<[f64; 3]> = (0..n).map(|i| self.position_at(i, self.now)).collect();
         for i in 0..n {
-            let k = &self.kin[i as usize];
+            let k = &self.slots[i as usize].kin;
             if k.t > self.now {
                 return Err(format!(
                     "particle {i} has clock {} after now {}",
@@ -874,7 +893,7 @@ impl Sim {
             if let Some(e) = err {
                 return Err(e);
             }
-            let p = &self.pending[i as usize];
+            let p = &self.slots[i as usize].pend;
             if self.queue.key(i) != p.key() {
                 return Err(format!(
                     "queue key of particle {i} is not its earliest pending event"

@@ -1,10 +1,13 @@
 //! The event queue: one entry per particle, keyed by the time of its earliest pending event.
 //!
-//! An indexed binary min-heap: `update` moves a particle's key in O(log N), so a re-predicted
+//! An indexed 4-ary min-heap (the four children of a node, 16 bytes each, share a cache line,
+//! and the tree is half as deep as a binary one): `update` moves a particle's key in O(log N), so a re-predicted
 //! particle replaces its entry instead of leaving a stale one behind. Keys are ordered by
 //! `f64::total_cmp` with the particle id as tie-break, so the pop order is a total order that
 //! depends on the keys alone (not on the history of the heap): a queue rebuilt from a checkpoint
 //! pops in exactly the same order. A particle with no event has key `f64::INFINITY`.
+
+const ARITY: usize = 4;
 
 #[derive(Clone, Copy, Debug)]
 struct Entry {
@@ -37,7 +40,7 @@ impl EventQueue {
             .collect();
         let pos = (0..keys.len() as u32).collect();
         let mut q = EventQueue { heap, pos };
-        for p in (0..q.heap.len() / 2).rev() {
+        for p in (0..q.heap.len().div_ceil(ARITY)).rev() {
             q.sift_down(p);
         }
         q
@@ -86,7 +89,7 @@ impl EventQueue {
     fn sift_up(&mut self, mut p: usize) {
         let e = self.heap[p];
         while p > 0 {
-            let parent = (p - 1) / 2;
+            let parent = (p - 1) / ARITY;
             let pe = self.heap[parent];
             if !before(e, pe) {
                 break;
@@ -101,16 +104,16 @@ impl EventQueue {
         let n = self.heap.len();
         let e = self.heap[p];
         loop {
-            let l = 2 * p + 1;
-            if l >= n {
+            let first = ARITY * p + 1;
+            if first >= n {
                 break;
             }
-            let r = l + 1;
-            let c = if r < n && before(self.heap[r], self.heap[l]) {
-                r
-            } else {
-                l
-            };
+            let mut c = first;
+            for k in first + 1..(first + ARITY).min(n) {
+                if before(self.heap[k], self.heap[c]) {
+                    c = k;
+                }
+            }
             let ce = self.heap[c];
             if !before(ce, e) {
                 break;

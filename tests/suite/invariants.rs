@@ -45,8 +45,9 @@ fn check_invariants(film: Film) {
         }
     }
     let c = sim.counts();
+    // Every rule was exercised many times (how many depends on the cell size, as crossings count).
     assert!(
-        c.ruptures > 10_000 && c.core_collisions > 10_000 && c.dc_reflections > 10_000,
+        c.ruptures > 10_000 && c.core_collisions > 10_000 && c.dc_reflections > 2_000,
         "{c:?}"
     );
     assert!(c.wall_hits > 0 && c.cell_crossings > 0);

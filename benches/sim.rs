@@ -1,0 +1,160 @@
+//! `cargo bench --bench sim`: simulator throughput, printed as the Markdown tables of
+//! BENCHMARKS.md. Pair events (core collisions, captures, ruptures, reflections at d_c) per
+//! CPU-second on one core, cell crossings counted apart, simulated time per CPU-second, and
+//! memory per particle; hot (from T0 = 45) and clustered (after a warm-up to 3 t0).
+//!
+//! Environment: SWEEP_BENCH_EVENTS (events per measurement, default 5e6), SWEEP_BENCH_REPEATS
+//! (default 3; medians are quoted), SWEEP_BENCH_LARGE=1 adds N = 1048576 (long: its warm-up to
+//! 3 t0 takes most of an hour here), SWEEP_BENCH_WARMUP_T0 (default 3).
+
+use sweep::sim::{Film, Params, Sim};
+
+fn cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into memory we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+struct Rate {
+    pair_per_s: f64,
+    crossings_per_s: f64,
+    sim_time_per_s: f64,
+}
+
+/// Runs `events` events from the current state and measures the rates; asserts the invariants
+/// after the measured loop so the work cannot be skipped.
+fn measure(sim: &mut Sim, events: u64) -> Rate {
+    let c0 = sim.counts();
+    let t0 = sim.now();
+    let e0 = sim.kinetic_energy();
+    let s = cpu_seconds();
+    let done = sim.advance_events(events);
+    let dt = cpu_seconds() - s;
+    assert_eq!(done, events);
+    let c = sim.counts();
+    let lost = e0 - sim.kinetic_energy();
+    let rupt = (c.ruptures - c0.ruptures) as f64;
+    assert!(
+        (lost - rupt).abs() <= 1e-9 * sim.initial_energy(),
+        "energy bookkeeping broke"
+    );
+    Rate {
+        pair_per_s: (c.pair_events() - c0.pair_events()) as f64 / dt,
+        crossings_per_s: (c.cell_crossings - c0.cell_crossings) as f64 / dt,
+        sim_time_per_s: (sim.now() - t0) / dt,
+    }
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(f64::total_cmp);
+    x[x.len() / 2]
+}
+
+fn main() {
+    let events: u64 = env("SWEEP_BENCH_EVENTS", 5_000_000);
+    let repeats: usize = env("SWEEP_BENCH_REPEATS", 3);
+    let warm: f64 = env("SWEEP_BENCH_WARMUP_T0", 3.0);
+    let mut sizes = vec![32768u32];
+    if std::env::var("SWEEP_BENCH_LARGE").is_ok_and(|v| v == "1") {
+        sizes.push(1_048_576);
+    }
+
+    println!(
+        "| N | film | state | pair events / CPU-s | cell crossings / CPU-s | sim time / CPU-s | bytes / particle |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for &n in &sizes {
+        for film in [Film::Thin, Film::Thick] {
+            let p = Params {
+                film,
+                n,
+                phi: 0.0195,
+                ..Params::default()
+            };
+            let mut sim = Sim::new(&p).unwrap();
+            let bytes = sim.memory_bytes() as f64 / n as f64;
+            let hot: Vec<Rate> = (0..repeats)
+                .map(|_| {
+                    let mut s = sim.clone();
+                    measure(&mut s, events)
+                })
+                .collect();
+            row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
+            let s = cpu_seconds();
+            sim.advance_to(warm * p.t0_theory());
+            let warm_s = cpu_seconds() - s;
+            let bytes = sim.memory_bytes() as f64 / n as f64;
+            let cl: Vec<Rate> = (0..repeats)
+                .map(|_| {
+                    let mut s = sim.clone();
+                    measure(&mut s, events)
+                })
+                .collect();
+            row(
+                n,
+                film,
+                &format!(
+                    "clustered (t = {warm} t0, T = {:.3}, warm-up {warm_s:.0} s)",
+                    sim.temperature()
+                ),
+                &cl,
+                bytes,
+            );
+        }
+    }
+
+    println!();
+    println!("Cell side (N = 32768, thin film, hot; the default is marked):");
+    println!();
+    println!("| cell factor | cell side | pair events / CPU-s | ratio to default |");
+    println!("|---|---|---|---|");
+    let p = Params {
+        n: 32768,
+        ..Params::default()
+    };
+    let factors = [0.36, 0.5, 0.7, 1.0, 1.4];
+    let mut rows = vec![];
+    for &f in &factors {
+        let sim = Sim::with_cell_factor(&p, f).unwrap();
+        let r = median(
+            (0..repeats)
+                .map(|_| measure(&mut sim.clone(), events / 2).pair_per_s)
+                .collect(),
+        );
+        rows.push((f, sim.grid_shape().1, r));
+    }
+    let def = rows
+        .iter()
+        .find(|r| r.0 == sweep::sim::CELL_FACTOR)
+        .map(|r| r.2)
+        .unwrap_or(f64::NAN);
+    for (f, side, r) in rows {
+        let mark = if f == sweep::sim::CELL_FACTOR {
+            " (default)"
+        } else {
+            ""
+        };
+        println!("| {f}{mark} | {side:.2} | {r:.3e} | {:.2} |", r / def);
+    }
+}
+
+fn row(n: u32, film: Film, state: &str, rates: &[Rate], bytes: f64) {
+    let m = |f: fn(&Rate) -> f64| median(rates.iter().map(f).collect());
+    println!(
+        "| {n} | {film} | {state} | {:.3e} | {:.3e} | {:.2} | {bytes:.0} |",
+        m(|r| r.pair_per_s),
+        m(|r| r.crossings_per_s),
+        m(|r| r.sim_time_per_s)
+    );
+}
