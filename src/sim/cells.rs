@@ -20,6 +20,10 @@ pub struct Grid {
     head: Vec<u32>,
     next: Vec<u32>,
     prev: Vec<u32>,
+    /// Index offsets of the 27 cells around an interior cell, and of the 9 cells of each face
+    /// (axis k, offset -1 at 2k, +1 at 2k + 1): interior cells need no wrapping or clipping.
+    block: [i32; 27],
+    faces: [[i32; 9]; 6],
 }
 
 impl Grid {
@@ -37,7 +41,33 @@ impl Grid {
 
     /// A grid of `per_axis` cells on every axis.
     pub fn with_cells(l: f64, per_axis: u32, periodic: [bool; 3], particles: usize) -> Self {
+        assert!(
+            per_axis <= 1 << 20,
+            "{per_axis} cells per axis is beyond the grid's range"
+        );
         let cells = (per_axis as usize).pow(3);
+        let n = per_axis as i32;
+        let delta = |o: [i32; 3]| o[0] + n * (o[1] + n * o[2]);
+        let mut block = [0; 27];
+        let mut faces = [[0; 9]; 6];
+        let mut at = 0;
+        let mut face_at = [0; 6];
+        for oz in -1..=1 {
+            for oy in -1..=1 {
+                for ox in -1..=1 {
+                    let o = [ox, oy, oz];
+                    block[at] = delta(o);
+                    at += 1;
+                    for k in 0..3 {
+                        if o[k] != 0 {
+                            let f = 2 * k + (o[k] > 0) as usize;
+                            faces[f][face_at[f]] = delta(o);
+                            face_at[f] += 1;
+                        }
+                    }
+                }
+            }
+        }
         Grid {
             n: [per_axis; 3],
             side: l / per_axis as f64,
@@ -45,6 +75,8 @@ impl Grid {
             head: vec![NONE; cells],
             next: vec![NONE; particles],
             prev: vec![NONE; particles],
+            block,
+            faces,
         }
     }
 
@@ -130,6 +162,17 @@ impl Grid {
         slab: Option<(usize, i32)>,
         mut f: impl FnMut(u32),
     ) {
+        if (0..3).all(|k| c[k] >= 1 && c[k] + 1 < self.n[k]) {
+            let base = self.index(c) as i32;
+            let offsets: &[i32] = match slab {
+                None => &self.block,
+                Some((k, o)) => &self.faces[2 * k + (o > 0) as usize],
+            };
+            for &d in offsets {
+                f((base + d) as u32);
+            }
+            return;
+        }
         let range = |k: usize| match slab {
             Some((sk, o)) if sk == k => o..=o,
             _ => -1..=1,
@@ -160,6 +203,43 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The interior fast path visits exactly the cells the general path does.
+    #[test]
+    fn interior_offsets_match_the_general_path() {
+        let g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 1);
+        let n = g.n[0];
+        for c in [[1, 1, 1], [3, 5, 7], [n - 2, n - 2, n - 2]] {
+            for slab in [
+                None,
+                Some((0, -1)),
+                Some((0, 1)),
+                Some((1, -1)),
+                Some((1, 1)),
+                Some((2, -1)),
+                Some((2, 1)),
+            ] {
+                let mut fast = vec![];
+                g.for_each_neighbour_cell(c, slab, |x| fast.push(x));
+                let mut slow = vec![];
+                let range = |k: usize| match slab {
+                    Some((sk, o)) if sk == k => o..=o,
+                    _ => -1..=1,
+                };
+                for oz in range(2) {
+                    for oy in range(1) {
+                        for ox in range(0) {
+                            let p = [c[0] as i32 + ox, c[1] as i32 + oy, c[2] as i32 + oz];
+                            slow.push(g.index(p.map(|x| x as u32)));
+                        }
+                    }
+                }
+                fast.sort();
+                slow.sort();
+                assert_eq!(fast, slow, "cell {c:?} slab {slab:?}");
+            }
+        }
+    }
 
     #[test]
     fn lists_and_neighbours() {

@@ -99,7 +99,10 @@ impl Sim {
         for c in counts_fields(&mut counts) {
             w.u64(*c);
         }
-        for Slot { kin: k, pend: p } in &self.slots {
+        for Slot {
+            kin: k, pend: p, ..
+        } in &self.slots
+        {
             for x in k.r.iter().chain(&k.v) {
                 w.f64(*x);
             }
@@ -235,7 +238,11 @@ impl Sim {
             slots: kin
                 .into_iter()
                 .zip(pending)
-                .map(|(kin, pend)| Slot { kin, pend })
+                .map(|(kin, pend)| Slot {
+                    kin,
+                    pend,
+                    cc: grid.coords(kin.cell),
+                })
                 .collect(),
             bonds,
             grid,

@@ -62,6 +62,8 @@ pub(crate) struct Kin {
 pub(crate) struct Slot {
     kin: Kin,
     pend: Pending,
+    /// Cell coordinates of `kin.cell`, kept to spare divisions in the event loop.
+    cc: [u32; 3],
 }
 
 /// What a pair event does.
@@ -310,6 +312,7 @@ impl Sim {
                 .map(|kin| Slot {
                     kin,
                     pend: Pending::EMPTY,
+                    cc: grid.coords(kin.cell),
                 })
                 .collect(),
             bonds: bond_lists,
@@ -621,7 +624,7 @@ impl Sim {
 
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
     fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
-        let c = self.grid.coords(self.slots[i as usize].kin.cell);
+        let c = self.slots[i as usize].cc;
         self.grid.for_each_neighbour_cell(c, slab, |cell| {
             let mut j = self.grid.first(cell);
             while j != NONE {
@@ -636,7 +639,7 @@ impl Sim {
     /// The next cell crossing or wall hit of particle i.
     fn next_single(&self, i: u32) -> (f64, u8) {
         let k = &self.slots[i as usize].kin;
-        let c = self.grid.coords(k.cell);
+        let c = self.slots[i as usize].cc;
         let mut best = (f64::INFINITY, NO_EVENT);
         for a in 0..3 {
             let v = k.v[a];
@@ -691,7 +694,7 @@ impl Sim {
         let axis = (kind / 2) as usize;
         let offset = if kind % 2 == 1 { 1 } else { -1 };
         let old = self.slots[i as usize].kin.cell;
-        let mut c = self.grid.coords(old);
+        let mut c = self.slots[i as usize].cc;
         let n = self.grid.n[axis];
         if offset == 1 && c[axis] == n - 1 {
             c[axis] = 0;
@@ -706,6 +709,7 @@ impl Sim {
         self.grid.remove(i, old);
         self.grid.insert(i, new);
         self.slots[i as usize].kin.cell = new;
+        self.slots[i as usize].cc = c;
         let mut p = self.slots[i as usize].pend;
         self.scan(i, Some((axis, offset)), &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);

@@ -1,27 +1,33 @@
 //! The event queue: one entry per particle, keyed by the time of its earliest pending event.
 //!
 //! An indexed 4-ary min-heap (the four children of a node, 16 bytes each, share a cache line,
-//! and the tree is half as deep as a binary one): `update` moves a particle's key in O(log N), so a re-predicted
-//! particle replaces its entry instead of leaving a stale one behind. Keys are ordered by
-//! `f64::total_cmp` with the particle id as tie-break, so the pop order is a total order that
-//! depends on the keys alone (not on the history of the heap): a queue rebuilt from a checkpoint
-//! pops in exactly the same order. A particle with no event has key `f64::INFINITY`.
+//! and the tree is half as deep as a binary one): `update` moves a particle's key in O(log N), so
+//! a re-predicted particle replaces its entry instead of leaving a stale one behind. Keys (event
+//! times, never negative or NaN) are compared as integers with the particle id as tie-break, so
+//! the pop order is a total order that depends on the keys alone (not on the history of the
+//! heap): a queue rebuilt from a checkpoint pops in exactly the same order. A particle with no
+//! event has key `f64::INFINITY`.
 
 const ARITY: usize = 4;
 
+/// A key: the bit pattern of a non-negative time, which orders like the time itself (+inf last),
+/// so comparisons are integer comparisons.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
-    t: f64,
+    t: u64,
     id: u32,
 }
 
 #[inline]
+fn key_bits(t: f64) -> u64 {
+    debug_assert!(t >= 0.0, "event time {t} is negative or NaN");
+    // Adding +0 turns a -0 into +0, whose bit pattern is the smallest.
+    (t + 0.0).to_bits()
+}
+
+#[inline]
 fn before(a: Entry, b: Entry) -> bool {
-    match a.t.total_cmp(&b.t) {
-        std::cmp::Ordering::Less => true,
-        std::cmp::Ordering::Greater => false,
-        std::cmp::Ordering::Equal => a.id < b.id,
-    }
+    (a.t, a.id) < (b.t, b.id)
 }
 
 #[derive(Clone, Debug)]
@@ -36,7 +42,10 @@ impl EventQueue {
         let heap: Vec<Entry> = keys
             .iter()
             .enumerate()
-            .map(|(i, &t)| Entry { t, id: i as u32 })
+            .map(|(i, &t)| Entry {
+                t: key_bits(t),
+                id: i as u32,
+            })
             .collect();
         let pos = (0..keys.len() as u32).collect();
         let mut q = EventQueue { heap, pos };
@@ -58,12 +67,12 @@ impl EventQueue {
     #[inline]
     pub fn peek(&self) -> (f64, u32) {
         let e = self.heap[0];
-        (e.t, e.id)
+        (f64::from_bits(e.t), e.id)
     }
 
     /// The key of particle `id`.
     pub fn key(&self, id: u32) -> f64 {
-        self.heap[self.pos[id as usize] as usize].t
+        f64::from_bits(self.heap[self.pos[id as usize] as usize].t)
     }
 
     /// Sets the key of particle `id`.
@@ -71,7 +80,7 @@ impl EventQueue {
     pub fn update(&mut self, id: u32, t: f64) {
         let p = self.pos[id as usize] as usize;
         let old = self.heap[p];
-        let new = Entry { t, id };
+        let new = Entry { t: key_bits(t), id };
         self.heap[p] = new;
         if before(new, old) {
             self.sift_up(p);
