@@ -4,5 +4,7 @@
 //! To add a fit: a function in [`fit`] returning a [`fit::Fit`] (value, standard error, window,
 //! goodness) or a [`fit::FitError`] saying why there is no number, plus a known-answer test.
 
+pub mod clusters;
+pub mod energy;
 pub mod fit;
 pub mod schedule;

@@ -1,0 +1,276 @@
+//! Clusters of the neighbour graph (MODEL.md, "Observables at a sample time").
+//!
+//! Neighbours are bonded pairs whose relative kinetic energy mu |v_j - v_i|^2 / 2 is below dE
+//! (a passing pair that will break is not a neighbour). Clusters are the connected components
+//! (union-find, O(N + bonds)); a single particle is a cluster of mass 1. Positions are unwrapped
+//! through the neighbour bonds by breadth-first search; a cluster *spans* when two paths to one
+//! particle disagree by a box vector on a periodic axis (it wraps around the box).
+
+use crate::sim::{DE, MU, Snapshot};
+
+/// The neighbour graph and its connected components at one sample time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clusters {
+    /// Cluster index of every particle; clusters are numbered by their lowest particle.
+    pub label: Vec<u32>,
+    /// Mass (particle count) of every cluster.
+    pub mass: Vec<u32>,
+    /// Neighbours of every particle (its coordination number is the length).
+    pub coordination: Vec<u32>,
+    /// Positions unwrapped through the bonds of each cluster (a spanning cluster is unwrapped along
+    /// a spanning tree).
+    pub unwrapped: Vec<[f64; 3]>,
+    /// Whether each cluster wraps around a periodic axis.
+    pub spans: Vec<bool>,
+}
+
+/// Neighbour pairs (i < j) of a snapshot.
+pub fn neighbour_pairs(s: &Snapshot) -> Vec<(u32, u32)> {
+    s.bonds
+        .iter()
+        .copied()
+        .filter(|&(i, j)| {
+            let (a, b) = (s.v[i as usize], s.v[j as usize]);
+            let dv2: f64 = (0..3).map(|k| (b[k] - a[k]).powi(2)).sum();
+            0.5 * MU * dv2 < DE
+        })
+        .collect()
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[x as usize];
+        parent[x as usize] = parent[p as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+/// Clusters of the neighbour graph given by `pairs` over the particles of `s`.
+pub fn clusters(s: &Snapshot, pairs: &[(u32, u32)]) -> Clusters {
+    let n = s.r.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    for &(i, j) in pairs {
+        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+        if a != b {
+            // The lower root wins, so labels do not depend on the order of the pairs.
+            let (lo, hi) = (a.min(b), a.max(b));
+            parent[hi as usize] = lo;
+        }
+    }
+    // Adjacency in compressed form.
+    let mut start = vec![0u32; n + 1];
+    for &(i, j) in pairs {
+        start[i as usize + 1] += 1;
+        start[j as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; 2 * pairs.len()];
+    for &(i, j) in pairs {
+        adj[fill[i as usize] as usize] = j;
+        fill[i as usize] += 1;
+        adj[fill[j as usize] as usize] = i;
+        fill[j as usize] += 1;
+    }
+    let coordination: Vec<u32> = (0..n).map(|k| start[k + 1] - start[k]).collect();
+
+    let mut label = vec![u32::MAX; n];
+    let mut mass = Vec::new();
+    let mut spans = Vec::new();
+    let mut unwrapped = s.r.clone();
+    let mut seen = vec![false; n];
+    let mut queue = std::collections::VecDeque::new();
+    let l = s.l;
+    let periodic = [0, 1, 2].map(|k| s.boundary.periodic(k));
+    for root in 0..n {
+        if seen[root] {
+            continue;
+        }
+        debug_assert_eq!(find(&mut parent, root as u32), root as u32);
+        let id = mass.len() as u32;
+        let (mut m, mut wraps) = (0u32, false);
+        seen[root] = true;
+        queue.push_back(root as u32);
+        while let Some(i) = queue.pop_front() {
+            label[i as usize] = id;
+            m += 1;
+            let ui = unwrapped[i as usize];
+            for &j in &adj[start[i as usize] as usize..start[i as usize + 1] as usize] {
+                // Where j sits next to i along this bond.
+                let mut uj = [0.0; 3];
+                for k in 0..3 {
+                    let mut dx = s.r[j as usize][k] - s.r[i as usize][k];
+                    if periodic[k] {
+                        dx -= l * (dx / l).round();
+                    }
+                    uj[k] = ui[k] + dx;
+                }
+                if !seen[j as usize] {
+                    seen[j as usize] = true;
+                    unwrapped[j as usize] = uj;
+                    queue.push_back(j);
+                } else {
+                    // A second path to j: it agrees, or it went around the box.
+                    let known = unwrapped[j as usize];
+                    if (0..3).any(|k| (uj[k] - known[k]).abs() > 0.5 * l) {
+                        wraps = true;
+                    }
+                }
+            }
+        }
+        mass.push(m);
+        spans.push(wraps);
+    }
+    Clusters {
+        label,
+        mass,
+        coordination,
+        unwrapped,
+        spans,
+    }
+}
+
+/// Summary numbers of a cluster decomposition.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ClusterStats {
+    pub n_clusters: usize,
+    /// m_bar = sum m^2 N_m / sum m N_m.
+    pub mean_mass: f64,
+    pub largest_mass: u32,
+    pub largest_fraction: f64,
+    /// Whether any cluster spans the box.
+    pub spanning: bool,
+    /// Mean neighbours per particle, overall and in the largest cluster.
+    pub coordination: f64,
+    pub coordination_largest: f64,
+    /// (m, N_m) for every mass present, ascending.
+    pub mass_distribution: Vec<(u32, u32)>,
+    /// Particles with 0, 1, 2, ... neighbours.
+    pub coordination_histogram: Vec<u32>,
+}
+
+impl Clusters {
+    pub fn stats(&self) -> ClusterStats {
+        let n = self.label.len();
+        let mut dist = std::collections::BTreeMap::new();
+        for &m in &self.mass {
+            *dist.entry(m).or_insert(0u32) += 1;
+        }
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for (&m, &c) in &dist {
+            s1 += m as f64 * c as f64;
+            s2 += (m as f64).powi(2) * c as f64;
+        }
+        // Ties go to the lowest-numbered cluster.
+        let largest = (0..self.mass.len())
+            .max_by_key(|&c| (self.mass[c], std::cmp::Reverse(c)))
+            .unwrap_or(0);
+        let largest_mass = self.mass.get(largest).copied().unwrap_or(0);
+        let (mut z_all, mut z_big) = (0u64, 0u64);
+        let mut hist = Vec::new();
+        for (i, &z) in self.coordination.iter().enumerate() {
+            z_all += z as u64;
+            if self.label[i] == largest as u32 {
+                z_big += z as u64;
+            }
+            if hist.len() <= z as usize {
+                hist.resize(z as usize + 1, 0);
+            }
+            hist[z as usize] += 1;
+        }
+        ClusterStats {
+            n_clusters: self.mass.len(),
+            mean_mass: if s1 > 0.0 { s2 / s1 } else { 0.0 },
+            largest_mass,
+            largest_fraction: largest_mass as f64 / n.max(1) as f64,
+            spanning: self.spans.iter().any(|&s| s),
+            coordination: z_all as f64 / n.max(1) as f64,
+            coordination_largest: z_big as f64 / largest_mass.max(1) as f64,
+            mass_distribution: dist.into_iter().collect(),
+            coordination_histogram: hist,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Boundary;
+
+    /// A snapshot of particles at rest, with the given bonds.
+    fn snap(l: f64, r: Vec<[f64; 3]>, bonds: Vec<(u32, u32)>) -> Snapshot {
+        let n = r.len();
+        Snapshot {
+            t: 0.0,
+            l,
+            boundary: Boundary::Walls,
+            r,
+            v: vec![[0.0; 3]; n],
+            bonds,
+        }
+    }
+
+    fn chain(l: f64, count: u32, step: f64, x0: f64) -> Snapshot {
+        let r = (0..count)
+            .map(|k| [(x0 + k as f64 * step).rem_euclid(l), 10.0, 10.0])
+            .collect();
+        snap(l, r, (0..count - 1).map(|k| (k, k + 1)).collect())
+    }
+
+    #[test]
+    fn a_chain_across_the_boundary_unwraps_and_does_not_span() {
+        let s = chain(100.0, 10, 4.1, 80.0);
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(c.mass, vec![10]);
+        assert_eq!(c.spans, vec![false]);
+        for k in 0..10 {
+            assert!(
+                (c.unwrapped[k][0] - (80.0 + k as f64 * 4.1)).abs() < 1e-9,
+                "{:?}",
+                c.unwrapped[k]
+            );
+        }
+        let st = c.stats();
+        assert_eq!(
+            (st.n_clusters, st.largest_mass, st.spanning),
+            (1, 10, false)
+        );
+        assert!((st.coordination - 1.8).abs() < 1e-12);
+        assert_eq!(st.coordination_histogram, vec![0, 2, 8]);
+    }
+
+    #[test]
+    fn a_chain_that_wraps_around_spans() {
+        // 25 links of 4 close a ring around a box of side 100.
+        let mut s = chain(100.0, 25, 4.0, 0.0);
+        s.bonds.push((0, 24));
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(c.spans, vec![true]);
+        assert!(c.stats().spanning);
+    }
+
+    #[test]
+    fn masses_mean_mass_and_passing_pairs() {
+        // A trimer, a dimer whose partners fly apart fast (not neighbours), and a single.
+        let r = vec![
+            [10.0, 10.0, 10.0],
+            [14.0, 10.0, 10.0],
+            [18.0, 10.0, 10.0],
+            [40.0, 10.0, 10.0],
+            [44.0, 10.0, 10.0],
+            [70.0, 10.0, 10.0],
+        ];
+        let mut s = snap(100.0, r, vec![(0, 1), (1, 2), (3, 4)]);
+        s.v[4] = [3.0, 0.0, 0.0]; // mu v^2 / 2 = 2.25 > dE
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(c.mass, vec![3, 1, 1, 1]);
+        let st = c.stats();
+        assert_eq!(st.mass_distribution, vec![(1, 3), (3, 1)]);
+        assert!((st.mean_mass - 12.0 / 6.0).abs() < 1e-12);
+        assert!((st.largest_fraction - 0.5).abs() < 1e-12);
+        assert!((st.coordination_largest - 4.0 / 3.0).abs() < 1e-12);
+    }
+}
