@@ -7,13 +7,13 @@
 //! queue's pop order is a function of the keys alone, and pair predictions do not depend on the
 //! order of a cell's list (ties go to the lower id), so nothing of the trajectory is lost.
 
-use super::cells::{Grid, NONE};
+use super::cells::Grid;
 use super::queue::EventQueue;
 use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
 
 const MAGIC: &[u8; 8] = b"SWEEPCK\0";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
@@ -68,7 +68,7 @@ impl Reader<'_> {
     }
 }
 
-fn counts_fields(c: &mut EventCounts) -> [&mut u64; 9] {
+fn counts_fields(c: &mut EventCounts) -> [&mut u64; 10] {
     [
         &mut c.core_collisions,
         &mut c.bond_formations,
@@ -78,6 +78,7 @@ fn counts_fields(c: &mut EventCounts) -> [&mut u64; 9] {
         &mut c.wall_hits,
         &mut c.cell_crossings,
         &mut c.stale,
+        &mut c.rescans,
         &mut c.grazing,
     ]
 }
@@ -115,6 +116,11 @@ impl Sim {
             w.u32(p.partner_count);
             w.0.push(p.pair_kind);
             w.0.push(p.other_kind);
+            w.f64(p.pair2_t);
+            w.u32(p.partner2);
+            w.u32(p.partner2_count);
+            w.0.push(p.pair2_kind);
+            w.f64(p.horizon);
         }
         for b in &self.bonds {
             w.u32(b.len() as u32);
@@ -142,7 +148,7 @@ impl Sim {
             .validate()
             .map_err(|e| CheckpointError::Corrupt(format!("parameters: {e}")))?;
         let per_axis = r.u32()?;
-        if !(super::params::MIN_CELLS..=1 << 20).contains(&per_axis)
+        if !(super::params::MIN_CELLS..=u16::MAX as u32).contains(&per_axis)
             || geo.l / per_axis as f64 <= geo.dc
         {
             return Err(CheckpointError::Corrupt(format!(
@@ -189,8 +195,15 @@ impl Sim {
                 partner_count: r.u32()?,
                 pair_kind: r.u8()?,
                 other_kind: r.u8()?,
+                pair2_t: r.f64()?,
+                partner2: r.u32()?,
+                partner2_count: r.u32()?,
+                pair2_kind: r.u8()?,
+                horizon: r.f64()?,
             };
-            if p.pair_t.is_finite() && (p.partner as usize >= n || p.partner == NONE) {
+            if (p.pair_t.is_finite() && p.partner as usize >= n)
+                || (p.pair2_t.is_finite() && p.partner2 as usize >= n)
+            {
                 return Err(CheckpointError::Corrupt(format!(
                     "particle {i} has partner {}",
                     p.partner
@@ -241,7 +254,7 @@ impl Sim {
                 .map(|(kin, pend)| Slot {
                     kin,
                     pend,
-                    cc: grid.coords(kin.cell),
+                    cc: grid.coords(kin.cell).map(|x| x as u16),
                 })
                 .collect(),
             bonds,

@@ -56,15 +56,17 @@ pub(crate) struct Kin {
     cell: u32,
 }
 
-/// Everything the event loop touches for one particle.
+/// Everything the event loop touches for one particle (128 bytes: checked below).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(128))]
 pub(crate) struct Slot {
     kin: Kin,
     pend: Pending,
     /// Cell coordinates of `kin.cell`, kept to spare divisions in the event loop.
-    cc: [u32; 3],
+    cc: [u16; 3],
 }
+
+const _: () = assert!(std::mem::size_of::<Slot>() == 128);
 
 /// What a pair event does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,14 +96,26 @@ const WALL_LOW: u8 = 6;
 const WALL_HIGH: u8 = 7;
 const NO_EVENT: u8 = 255;
 
-/// The pending events of one particle.
+/// The pending events of one particle: its two earliest pair predictions (so that a stale first
+/// one usually falls back on the second instead of a rescan of 27 cells) and its next cell
+/// crossing or wall hit.
+///
+/// `horizon` is the earliest time among the predictions it dropped (beyond the two kept) since
+/// its last full scan. A kept prediction is the particle's true next pair event only if it is
+/// earlier than the horizon: a later one (say, found by a crossing after a stale pop) may hide a
+/// dropped earlier one, so then the particle rescans.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Pending {
     pair_t: f64,
     other_t: f64,
+    pair2_t: f64,
+    horizon: f64,
     partner: u32,
     partner_count: u32,
+    partner2: u32,
+    partner2_count: u32,
     pair_kind: u8,
+    pair2_kind: u8,
     other_kind: u8,
 }
 
@@ -109,15 +123,68 @@ impl Pending {
     const EMPTY: Pending = Pending {
         pair_t: f64::INFINITY,
         other_t: f64::INFINITY,
+        pair2_t: f64::INFINITY,
+        horizon: f64::INFINITY,
         partner: NONE,
         partner_count: 0,
+        partner2: NONE,
+        partner2_count: 0,
         pair_kind: NO_EVENT,
+        pair2_kind: NO_EVENT,
         other_kind: NO_EVENT,
     };
 
     #[inline]
     fn key(&self) -> f64 {
         self.pair_t.min(self.other_t)
+    }
+
+    /// Drops the first pair prediction; the second takes its place. Returns whether the new first
+    /// one can be trusted (it is earlier than everything dropped); if not, the caller rescans.
+    #[inline]
+    fn pop_pair(&mut self) -> bool {
+        self.pair_t = self.pair2_t;
+        self.partner = self.partner2;
+        self.partner_count = self.partner2_count;
+        self.pair_kind = self.pair2_kind;
+        self.pair2_t = f64::INFINITY;
+        self.partner2 = NONE;
+        self.partner2_count = 0;
+        self.pair2_kind = NO_EVENT;
+        self.pair_t.is_finite() && self.pair_t < self.horizon
+    }
+
+    /// Keeps the two earliest of the offered predictions, ordered by (time, partner); the time of
+    /// anything dropped lowers the horizon.
+    #[inline]
+    fn offer(&mut self, t: f64, j: u32, count: u32, kind: u8) {
+        if (t, j) < (self.pair_t, self.partner) {
+            if j != self.partner {
+                if j != self.partner2 {
+                    self.horizon = self.horizon.min(self.pair2_t);
+                }
+                self.pair2_t = self.pair_t;
+                self.partner2 = self.partner;
+                self.partner2_count = self.partner_count;
+                self.pair2_kind = self.pair_kind;
+            }
+            self.pair_t = t;
+            self.partner = j;
+            self.partner_count = count;
+            self.pair_kind = kind;
+        } else if j == self.partner {
+            // A second prediction of the kept first pair: the earlier one stands.
+        } else if (t, j) < (self.pair2_t, self.partner2) {
+            if j != self.partner2 {
+                self.horizon = self.horizon.min(self.pair2_t);
+            }
+            self.pair2_t = t;
+            self.partner2 = j;
+            self.partner2_count = count;
+            self.pair2_kind = kind;
+        } else if j != self.partner2 {
+            self.horizon = self.horizon.min(t);
+        }
     }
 }
 
@@ -135,8 +202,10 @@ pub struct EventCounts {
     pub dc_reflections: u64,
     pub wall_hits: u64,
     pub cell_crossings: u64,
-    /// Pair events found stale on execution (the partner moved on) and re-predicted.
+    /// Pair events found stale on execution (the partner moved on) and dropped.
     pub stale: u64,
+    /// Stale pops that left a particle without a kept prediction, so it rescanned its cells.
+    pub rescans: u64,
     /// Inward reflections lifted off the grazing angle (see [`GRAZING`]).
     pub grazing: u64,
 }
@@ -312,7 +381,7 @@ impl Sim {
                 .map(|kin| Slot {
                     kin,
                     pend: Pending::EMPTY,
-                    cc: grid.coords(kin.cell),
+                    cc: grid.coords(kin.cell).map(|x| x as u16),
                 })
                 .collect(),
             bonds: bond_lists,
@@ -508,7 +577,14 @@ impl Sim {
             if self.slots[j as usize].kin.count != p.partner_count {
                 self.counts.stale += 1;
                 self.now = t;
-                self.repredict(i);
+                let pend = &mut self.slots[i as usize].pend;
+                if pend.pop_pair() {
+                    let key = pend.key();
+                    self.queue.update(i, key);
+                } else {
+                    self.counts.rescans += 1;
+                    self.repredict(i);
+                }
                 return Step::Stale;
             }
             self.now = t;
@@ -609,22 +685,18 @@ impl Sim {
         Some((tr + dt, kind))
     }
 
-    /// Offers the pair (i, j) to i's pending pair event; keeps the earlier, ties to the lower id.
+    /// Offers the pair (i, j) to i's pending pair events (the two earliest are kept, ties to the
+    /// lower id).
     #[inline]
     fn offer(&self, i: u32, j: u32, best: &mut Pending) {
         if let Some((t, kind)) = self.predict_pair(i, j) {
-            if t < best.pair_t || (t == best.pair_t && j < best.partner) {
-                best.pair_t = t;
-                best.partner = j;
-                best.partner_count = self.slots[j as usize].kin.count;
-                best.pair_kind = kind as u8;
-            }
+            best.offer(t, j, self.slots[j as usize].kin.count, kind as u8);
         }
     }
 
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
     fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
-        let c = self.slots[i as usize].cc;
+        let c = self.slots[i as usize].cc.map(u32::from);
         self.grid.for_each_neighbour_cell(c, slab, |cell| {
             let mut j = self.grid.first(cell);
             while j != NONE {
@@ -639,7 +711,7 @@ impl Sim {
     /// The next cell crossing or wall hit of particle i.
     fn next_single(&self, i: u32) -> (f64, u8) {
         let k = &self.slots[i as usize].kin;
-        let c = self.slots[i as usize].cc;
+        let c = self.slots[i as usize].cc.map(u32::from);
         let mut best = (f64::INFINITY, NO_EVENT);
         for a in 0..3 {
             let v = k.v[a];
@@ -694,7 +766,7 @@ impl Sim {
         let axis = (kind / 2) as usize;
         let offset = if kind % 2 == 1 { 1 } else { -1 };
         let old = self.slots[i as usize].kin.cell;
-        let mut c = self.slots[i as usize].cc;
+        let mut c = self.slots[i as usize].cc.map(u32::from);
         let n = self.grid.n[axis];
         if offset == 1 && c[axis] == n - 1 {
             c[axis] = 0;
@@ -709,7 +781,7 @@ impl Sim {
         self.grid.remove(i, old);
         self.grid.insert(i, new);
         self.slots[i as usize].kin.cell = new;
-        self.slots[i as usize].cc = c;
+        self.slots[i as usize].cc = c.map(|x| x as u16);
         let mut p = self.slots[i as usize].pend;
         self.scan(i, Some((axis, offset)), &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);

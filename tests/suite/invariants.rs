@@ -198,3 +198,43 @@ fn snapshot_is_consistent() {
         assert!(r[2] >= 2.0 - 1e-9 && r[2] <= l - 2.0 + 1e-9);
     }
 }
+
+/// The million-event runs above stay in the hot gas; this one goes into the clustered regime
+/// (bonded pairs rattling, many stale predictions), where a bookkeeping slip once let a bonded
+/// pair stretch past d_c. Validated every 20 000 events; no inward reflection may need the
+/// grazing regularisation (it would mean a pair was found outside its well).
+#[test]
+fn invariants_in_the_clustered_regime() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 600,
+            seed: 17,
+            ..Params::default()
+        };
+        let mut sim = Sim::new(&p).unwrap();
+        let e0 = sim.kinetic_energy();
+        let t_end = 2.5 * p.t0_theory();
+        while sim.now() < t_end {
+            sim.advance(t_end, 20_000);
+            sim.validate()
+                .unwrap_or_else(|e| panic!("{film} film at t = {}: {e}", sim.now()));
+            let lost = e0 - sim.kinetic_energy();
+            assert!(
+                (lost - sim.counts().ruptures as f64).abs() <= 1e-9 * e0,
+                "{film}: energy"
+            );
+        }
+        let c = sim.counts();
+        assert_eq!(c.grazing, 0, "{film}: {c:?}");
+        assert!(
+            sim.temperature() < 1.0,
+            "{film}: not clustered yet, T = {}",
+            sim.temperature()
+        );
+        assert!(
+            c.stale > c.rescans && c.rescans > 0,
+            "{film}: the fallback was not exercised: {c:?}"
+        );
+    }
+}
