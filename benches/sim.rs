@@ -4,8 +4,10 @@
 //! memory per particle; hot (from T0 = 45) and clustered (after a warm-up to 3 t0).
 //!
 //! Environment: SWEEP_BENCH_EVENTS (events per measurement, default 5e6), SWEEP_BENCH_REPEATS
-//! (default 3; medians are quoted), SWEEP_BENCH_LARGE=1 adds N = 1048576 (long: its warm-up to
-//! 3 t0 takes most of an hour here), SWEEP_BENCH_WARMUP_T0 (default 3).
+//! (default 3; medians are quoted), SWEEP_BENCH_LARGE=1 adds N = 1048576 hot (its clustered
+//! state needs hours of warm-up here: SWEEP_BENCH_LARGE_CLUSTERED=1), SWEEP_BENCH_WARMUP_T0
+//! (default 3). The warmed-up states are cached as checkpoints in target/bench-cache/ (the
+//! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here).
 
 use sweep::sim::{Film, Params, Sim};
 
@@ -91,8 +93,25 @@ fn main() {
                 })
                 .collect();
             row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
+            if n > 100_000 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
+            {
+                continue;
+            }
+            let cache =
+                std::path::PathBuf::from(format!("target/bench-cache/{film}-{n}-{warm}t0.ck"));
             let s = cpu_seconds();
-            sim.advance_to(warm * p.t0_theory());
+            sim = match std::fs::read(&cache)
+                .ok()
+                .and_then(|b| Sim::restore(&b).ok())
+            {
+                Some(cached) if cached.params() == &p => cached,
+                _ => {
+                    sim.advance_to(warm * p.t0_theory());
+                    std::fs::create_dir_all("target/bench-cache").ok();
+                    std::fs::write(&cache, sim.checkpoint()).ok();
+                    sim
+                }
+            };
             let warm_s = cpu_seconds() - s;
             let bytes = sim.memory_bytes() as f64 / n as f64;
             let cl: Vec<Rate> = (0..repeats)

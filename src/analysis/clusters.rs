@@ -274,3 +274,127 @@ mod tests {
         assert!((st.coordination_largest - 4.0 / 3.0).abs() < 1e-12);
     }
 }
+
+/// Radius of gyration sqrt(<|r - r_cm|^2>) of every cluster, from the unwrapped positions.
+pub fn radii_of_gyration(c: &Clusters) -> Vec<f64> {
+    let k = c.mass.len();
+    let mut sum = vec![[0.0f64; 3]; k];
+    let mut sum2 = vec![0.0f64; k];
+    for (i, &lab) in c.label.iter().enumerate() {
+        let r = c.unwrapped[i];
+        for a in 0..3 {
+            sum[lab as usize][a] += r[a];
+        }
+        sum2[lab as usize] += r.iter().map(|x| x * x).sum::<f64>();
+    }
+    (0..k)
+        .map(|q| {
+            let m = c.mass[q] as f64;
+            let cm2: f64 = sum[q].iter().map(|s| (s / m).powi(2)).sum();
+            (sum2[q] / m - cm2).max(0.0).sqrt()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod gyration_tests {
+    use super::*;
+    use crate::analysis::fit::fit_fractal_dimension;
+    use crate::sim::Boundary;
+
+    fn snap_at_rest(r: Vec<[f64; 3]>, bonds: Vec<(u32, u32)>) -> Snapshot {
+        let n = r.len();
+        Snapshot {
+            t: 0.0,
+            l: 1000.0,
+            boundary: Boundary::Walls,
+            r,
+            v: vec![[0.0; 3]; n],
+            bonds,
+        }
+    }
+
+    /// Sub-clusters of growing size cut from one structure: (mass, r_g) pairs for the D_f fit.
+    fn growing(points: &[[f64; 3]], order: &[usize], bond_len: f64) -> Vec<(u32, f64)> {
+        let mut out = vec![];
+        for m in [8usize, 16, 32, 64, 128, 256, 512] {
+            if m > order.len() {
+                break;
+            }
+            let r: Vec<[f64; 3]> = order[..m].iter().map(|&k| points[k]).collect();
+            let mut bonds = vec![];
+            for i in 0..m {
+                for j in i + 1..m {
+                    let d2: f64 = (0..3).map(|a| (r[i][a] - r[j][a]).powi(2)).sum();
+                    if d2 <= (bond_len * 1.01).powi(2) {
+                        bonds.push((i as u32, j as u32));
+                    }
+                }
+            }
+            let s = snap_at_rest(r, bonds.clone());
+            let c = clusters(&s, &bonds);
+            assert_eq!(c.mass.len(), 1, "a connected piece");
+            out.push((m as u32, radii_of_gyration(&c)[0]));
+        }
+        out
+    }
+
+    fn by_distance(points: &[[f64; 3]], centre: [f64; 3]) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        let d = |k: usize| {
+            (0..3)
+                .map(|a| (points[k][a] - centre[a]).powi(2))
+                .sum::<f64>()
+        };
+        order.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
+        order
+    }
+
+    #[test]
+    fn chain_sheet_and_ball_have_dimensions_one_two_three() {
+        let dd = 4.0;
+        // A straight chain, grown from one end.
+        let chain: Vec<[f64; 3]> = (0..512).map(|k| [k as f64 * dd, 0.0, 0.0]).collect();
+        let f1 =
+            fit_fractal_dimension(&growing(&chain, &(0..512).collect::<Vec<_>>(), dd), 2).unwrap();
+        // A flat triangular sheet, grown as discs.
+        let mut sheet = vec![];
+        for a in -20i32..=20 {
+            for b in -20i32..=20 {
+                sheet.push([
+                    dd * (a as f64 + 0.5 * b as f64),
+                    dd * 3f64.sqrt() / 2.0 * b as f64,
+                    0.0,
+                ]);
+            }
+        }
+        let f2 =
+            fit_fractal_dimension(&growing(&sheet, &by_distance(&sheet, [0.0; 3]), dd), 2).unwrap();
+        // A compact FCC ball, grown as balls.
+        let mut fcc = vec![];
+        let a0 = dd * 2f64.sqrt();
+        for x in -6i32..=6 {
+            for y in -6i32..=6 {
+                for z in -6i32..=6 {
+                    for o in [
+                        [0.0, 0.0, 0.0],
+                        [0.5, 0.5, 0.0],
+                        [0.5, 0.0, 0.5],
+                        [0.0, 0.5, 0.5],
+                    ] {
+                        fcc.push([
+                            a0 * (x as f64 + o[0]),
+                            a0 * (y as f64 + o[1]),
+                            a0 * (z as f64 + o[2]),
+                        ]);
+                    }
+                }
+            }
+        }
+        let f3 =
+            fit_fractal_dimension(&growing(&fcc, &by_distance(&fcc, [0.0; 3]), dd), 2).unwrap();
+        assert!((f1.value - 1.0).abs() < 0.05, "chain {f1:?}");
+        assert!((f2.value - 2.0).abs() < 0.1, "sheet {f2:?}");
+        assert!((f3.value - 3.0).abs() < 0.15, "fcc {f3:?}");
+    }
+}

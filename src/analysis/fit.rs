@@ -88,3 +88,220 @@ mod tests {
         ));
     }
 }
+
+/// Least squares y = a + b x: (a, b, standard error of b, rms residual).
+fn linear(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let b = sxy / sxx;
+    let a = my - b * mx;
+    let ss: f64 = x.iter().zip(y).map(|(u, v)| (v - a - b * u).powi(2)).sum();
+    let se = if x.len() > 2 {
+        (ss / (n - 2.0) / sxx).sqrt()
+    } else {
+        f64::NAN
+    };
+    (a, b, se, (ss / n).sqrt())
+}
+
+/// Aggregation: r_g ~ m^(1/D_f). Fits log r_g against log m over the given clusters (mass,
+/// radius of gyration) with mass >= `m_min`; D_f = 1 / slope. The window is in mass.
+pub fn fit_fractal_dimension(clusters: &[(u32, f64)], m_min: u32) -> Result<Fit, FitError> {
+    let pts: Vec<(f64, f64)> = clusters
+        .iter()
+        .filter(|&&(m, rg)| m >= m_min && rg > 0.0)
+        .map(|&(m, rg)| ((m as f64).ln(), rg.ln()))
+        .collect();
+    let distinct = {
+        let mut ms: Vec<u64> = pts.iter().map(|p| p.0.to_bits()).collect();
+        ms.sort_unstable();
+        ms.dedup();
+        ms.len()
+    };
+    if pts.len() < 3 || distinct < 2 {
+        return Err(FitError::TooFewPoints {
+            got: pts.len().min(distinct),
+            need: 3,
+        });
+    }
+    let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+    let (_, b, se, rms) = linear(&x, &y);
+    if !(b > 0.0) {
+        return Err(FitError::NoDecay { slope: b });
+    }
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    Ok(Fit {
+        value: 1.0 / b,
+        stderr: se / (b * b),
+        window: (lo.exp(), hi.exp()),
+        points: pts.len(),
+        rms,
+    })
+}
+
+/// int_a^b exp(1/x) dx for 0 < a, b (Simpson's rule in u = 1/x, where it is exp(u) / u^2).
+fn integral_exp_inv(a: f64, b: f64) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let (ua, ub) = (1.0 / a, 1.0 / b);
+    let k = 256;
+    let h = (ub - ua) / k as f64;
+    let f = |u: f64| u.exp() / (u * u);
+    let mut s = f(ua) + f(ub);
+    for i in 1..k {
+        s += f(ua + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    // dx = -du / u^2, so int_a^b exp(1/x) dx = -int_ua^ub exp(u) / u^2 du.
+    -s * h / 3.0
+}
+
+/// Late cooling dT/dt = -gamma exp(-dE / T) (dE = 1), integrated:
+/// int_{T1}^{T} exp(1/x) dx = -gamma (t - t1), with (t1, T1) the first sample at or below
+/// `t_max_temperature` (T well below dE). Least squares through the origin on the samples after it.
+pub fn fit_gamma(t: &[f64], temperature: &[f64], t_max_temperature: f64) -> Result<Fit, FitError> {
+    let first = temperature
+        .iter()
+        .position(|&x| x <= t_max_temperature && x > 0.0);
+    let Some(k1) = first else {
+        return Err(FitError::TooFewPoints { got: 0, need: 3 });
+    };
+    let (t1, temp1) = (t[k1], temperature[k1]);
+    let pts: Vec<(f64, f64)> = (k1 + 1..t.len())
+        .filter(|&k| temperature[k] > 0.0)
+        .map(|k| (t[k] - t1, integral_exp_inv(temp1, temperature[k])))
+        .collect();
+    if pts.len() < 3 {
+        return Err(FitError::TooFewPoints {
+            got: pts.len(),
+            need: 3,
+        });
+    }
+    let sxx: f64 = pts.iter().map(|p| p.0 * p.0).sum();
+    let sxy: f64 = pts.iter().map(|p| p.0 * p.1).sum();
+    let gamma = -sxy / sxx;
+    if !(gamma > 0.0) {
+        return Err(FitError::NoDecay { slope: -gamma });
+    }
+    let ss: f64 = pts.iter().map(|p| (p.1 + gamma * p.0).powi(2)).sum();
+    let se = (ss / (pts.len() - 1) as f64 / sxx).sqrt();
+    Ok(Fit {
+        value: gamma,
+        stderr: se,
+        window: (t1, t[t.len() - 1]),
+        points: pts.len(),
+        rms: (ss / pts.len() as f64).sqrt(),
+    })
+}
+
+/// Cluster growth n_cl ~ (t - t*)^(-xi) on the samples with t in `window`: t* is found by a
+/// scan of candidate values below the window (the one with the least residual of the linear fit
+/// of log n_cl against log(t - t*)), then xi = -slope. Returns (xi, t*).
+pub fn fit_growth(
+    t: &[f64],
+    n_clusters: &[f64],
+    window: (f64, f64),
+) -> Result<(Fit, f64), FitError> {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(n_clusters)
+        .filter(|&(&x, &n)| x >= window.0 && x <= window.1 && n > 0.0)
+        .map(|(&x, &n)| (x, n))
+        .collect();
+    if pts.len() < 4 {
+        return Err(FitError::TooFewPoints {
+            got: pts.len(),
+            need: 4,
+        });
+    }
+    let start = pts[0].0;
+    let mut best: Option<(f64, f64, f64, f64, f64)> = None; // (rms, t*, slope, se, .)
+    let steps = 400;
+    for s in 0..steps {
+        // t* from 0 up to just below the first point of the window.
+        let ts = start * (s as f64 / steps as f64);
+        let x: Vec<f64> = pts.iter().map(|p| (p.0 - ts).ln()).collect();
+        let y: Vec<f64> = pts.iter().map(|p| p.1.ln()).collect();
+        let (_, b, se, rms) = linear(&x, &y);
+        if best.is_none_or(|bst| rms < bst.0) {
+            best = Some((rms, ts, b, se, 0.0));
+        }
+    }
+    let (rms, ts, b, se, _) = best.expect("at least one candidate");
+    if !(b < 0.0) {
+        return Err(FitError::NoDecay { slope: -b });
+    }
+    Ok((
+        Fit {
+            value: -b,
+            stderr: se,
+            window,
+            points: pts.len(),
+            rms,
+        },
+        ts,
+    ))
+}
+
+#[cfg(test)]
+mod more_tests {
+    use super::*;
+
+    #[test]
+    fn fractal_dimension_from_gyration() {
+        // r_g = 0.8 m^(1/2) exactly: D_f = 2.
+        let c: Vec<(u32, f64)> = (2..200).map(|m| (m, 0.8 * (m as f64).sqrt())).collect();
+        let f = fit_fractal_dimension(&c, 2).unwrap();
+        assert!((f.value - 2.0).abs() < 1e-9, "{f:?}");
+        assert!(fit_fractal_dimension(&[(5, 1.0), (5, 1.1)], 2).is_err());
+    }
+
+    #[test]
+    fn integral_of_exp_inverse() {
+        // Against a fine trapezoid sum in x on [0.2, 0.5].
+        let (a, b) = (0.5f64, 0.2f64);
+        let n = 200_000;
+        let h = (b - a) / n as f64;
+        let mut s = 0.5 * ((1.0 / a).exp() + (1.0 / b).exp());
+        for i in 1..n {
+            s += (1.0 / (a + i as f64 * h)).exp();
+        }
+        let trap = s * h;
+        assert!((integral_exp_inv(a, b) / trap - 1.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn recovers_gamma_from_the_late_law() {
+        // Integrate dT/dt = -gamma exp(-1/T) by small Euler steps, sample, fit.
+        let gamma = 0.7;
+        let (mut t, mut temp) = (0.0f64, 0.4f64);
+        let (mut ts, mut tt) = (vec![], vec![]);
+        let dt = 0.5;
+        for step in 0..2_000_000u64 {
+            if step % 20_000 == 0 {
+                ts.push(t);
+                tt.push(temp);
+            }
+            temp -= dt * gamma * (-1.0 / temp).exp();
+            t += dt;
+        }
+        let f = fit_gamma(&ts, &tt, 0.4).unwrap();
+        assert!((f.value / gamma - 1.0).abs() < 1e-3, "{f:?}");
+    }
+
+    #[test]
+    fn recovers_xi_and_t_star() {
+        let (xi, t_star) = (2.0, 300.0);
+        let t: Vec<f64> = (0..60).map(|k| 400.0 * 1.04f64.powi(k)).collect();
+        let n: Vec<f64> = t.iter().map(|&x| 5e7 * (x - t_star).powf(-xi)).collect();
+        let (f, ts) = fit_growth(&t, &n, (400.0, 1e5)).unwrap();
+        assert!((f.value - xi).abs() < 0.01, "{f:?}");
+        assert!((ts - t_star).abs() < 5.0, "{ts}");
+    }
+}
