@@ -7,4 +7,5 @@
 pub mod clusters;
 pub mod energy;
 pub mod fit;
+pub mod fractal;
 pub mod schedule;

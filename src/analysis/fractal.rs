@@ -1,0 +1,244 @@
+//! Fractal structure of the largest cluster: box counting on particle centres, and partial
+//! clusters grown by breadth-first search (MODEL.md, "Observables at a sample time").
+
+use super::clusters::Clusters;
+use super::fit::{Fit, FitError};
+use rand::{RngExt, SeedableRng};
+use std::collections::HashSet;
+
+/// N_box(L_box): boxes of side L_box needed to cover the points, for geometric box sides from
+/// `l_min` to `l_max` (`per_factor_two` sizes per doubling).
+pub fn box_counts(
+    points: &[[f64; 3]],
+    l_min: f64,
+    l_max: f64,
+    per_factor_two: u32,
+) -> Vec<(f64, u64)> {
+    let mut out = vec![];
+    if points.is_empty() || !(l_min > 0.0 && l_max >= l_min) {
+        return out;
+    }
+    let lo = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
+    let steps = ((l_max / l_min).log2() * per_factor_two as f64).floor() as u32;
+    let mut seen = HashSet::with_capacity(points.len());
+    for s in 0..=steps {
+        let side = l_min * 2f64.powf(s as f64 / per_factor_two as f64);
+        seen.clear();
+        for p in points {
+            let key = [0, 1, 2].map(|a| ((p[a] - lo[a]) / side).floor() as i64);
+            seen.insert(key);
+        }
+        out.push((side, seen.len() as u64));
+    }
+    out
+}
+
+/// Fits log N_box against log L_box with two straight segments meeting at a crossover L_co
+/// (the breakpoint with the least squared residual, each segment with at least 3 points).
+/// Returns (D_f below the crossover, the slope magnitude above it, L_co).
+pub fn fit_box_counting(counts: &[(f64, u64)]) -> Result<(Fit, Fit, f64), FitError> {
+    let pts: Vec<(f64, f64)> = counts
+        .iter()
+        .filter(|c| c.1 > 1)
+        .map(|&(l, n)| (l.ln(), (n as f64).ln()))
+        .collect();
+    if pts.len() < 6 {
+        return Err(FitError::TooFewPoints {
+            got: pts.len(),
+            need: 6,
+        });
+    }
+    let seg = |p: &[(f64, f64)]| -> (f64, f64, f64, f64) {
+        let n = p.len() as f64;
+        let (mx, my) = (
+            p.iter().map(|q| q.0).sum::<f64>() / n,
+            p.iter().map(|q| q.1).sum::<f64>() / n,
+        );
+        let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
+        let b = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
+        let ss: f64 = p.iter().map(|q| (q.1 - my - b * (q.0 - mx)).powi(2)).sum();
+        (
+            b,
+            (ss / (n - 2.0).max(1.0) / sxx).sqrt(),
+            ss,
+            (ss / n).sqrt(),
+        )
+    };
+    let mut best: Option<(f64, usize)> = None;
+    for k in 3..=pts.len() - 3 {
+        let total = seg(&pts[..k]).2 + seg(&pts[k..]).2;
+        if best.is_none_or(|b| total < b.0) {
+            best = Some((total, k));
+        }
+    }
+    let (_, k) = best.expect("at least one breakpoint");
+    let (b1, se1, _, rms1) = seg(&pts[..k]);
+    let (b2, se2, _, rms2) = seg(&pts[k..]);
+    let l_co = (0.5 * (pts[k - 1].0 + pts[k].0)).exp();
+    let below = Fit {
+        value: -b1,
+        stderr: se1,
+        window: (pts[0].0.exp(), pts[k - 1].0.exp()),
+        points: k,
+        rms: rms1,
+    };
+    let above = Fit {
+        value: -b2,
+        stderr: se2,
+        window: (pts[k].0.exp(), pts[pts.len() - 1].0.exp()),
+        points: pts.len() - k,
+        rms: rms2,
+    };
+    Ok((below, above, l_co))
+}
+
+/// Partial clusters of cluster `which`: from `starts` random members (seeded), grow by
+/// breadth-first search through neighbours, and record after each layer the mass m(i) and
+/// radius of gyration r_g(i) (unwrapped positions). Returns, per layer i, the averages over the
+/// starts still growing at that layer: (layer, mean m, mean r_g, starts averaged).
+pub fn partial_clusters(
+    c: &Clusters,
+    adjacency: &[Vec<u32>],
+    which: u32,
+    starts: usize,
+    seed: u64,
+) -> Vec<(u32, f64, f64, u32)> {
+    let members: Vec<u32> = (0..c.label.len() as u32)
+        .filter(|&i| c.label[i as usize] == which)
+        .collect();
+    if members.is_empty() {
+        return vec![];
+    }
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut sums: Vec<(f64, f64, u32)> = vec![];
+    let mut mark = vec![u32::MAX; c.label.len()];
+    for s in 0..starts as u32 {
+        let start = members[rng.random_range(0..members.len())];
+        let mut layer = vec![start];
+        mark[start as usize] = s;
+        let (mut m, mut sum, mut sum2) = (0.0f64, [0.0f64; 3], 0.0f64);
+        let mut depth = 0usize;
+        while !layer.is_empty() {
+            for &i in &layer {
+                let r = c.unwrapped[i as usize];
+                m += 1.0;
+                for a in 0..3 {
+                    sum[a] += r[a];
+                }
+                sum2 += r.iter().map(|x| x * x).sum::<f64>();
+            }
+            let rg = (sum2 / m - sum.iter().map(|x| (x / m).powi(2)).sum::<f64>())
+                .max(0.0)
+                .sqrt();
+            if sums.len() <= depth {
+                sums.push((0.0, 0.0, 0));
+            }
+            sums[depth].0 += m;
+            sums[depth].1 += rg;
+            sums[depth].2 += 1;
+            let mut next = vec![];
+            for &i in &layer {
+                for &j in &adjacency[i as usize] {
+                    if mark[j as usize] != s {
+                        mark[j as usize] = s;
+                        next.push(j);
+                    }
+                }
+            }
+            layer = next;
+            depth += 1;
+        }
+    }
+    sums.iter()
+        .enumerate()
+        .map(|(k, &(m, rg, n))| (k as u32, m / n as f64, rg / n as f64, n))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_counting_of_a_sheet_and_a_ball() {
+        let dd = 4.0;
+        // A 200 x 200 square sheet of spacing 4: dimension 2 from the spacing up to its size,
+        // then one box; a 40^3 cubic block: dimension 3.
+        let sheet: Vec<[f64; 3]> = (0..200 * 200)
+            .map(|k| [dd * (k % 200) as f64, dd * (k / 200) as f64, 0.0])
+            .collect();
+        let counts = box_counts(&sheet, dd, 200.0 * dd, 2);
+        let (below, _, _) = fit_box_counting(&counts).unwrap();
+        assert!((below.value - 2.0).abs() < 0.1, "{below:?}");
+        let block: Vec<[f64; 3]> = (0..40 * 40 * 40)
+            .map(|k| {
+                [
+                    dd * (k % 40) as f64,
+                    dd * ((k / 40) % 40) as f64,
+                    dd * (k / 1600) as f64,
+                ]
+            })
+            .collect();
+        let (below, _, _) = fit_box_counting(&box_counts(&block, dd, 40.0 * dd, 2)).unwrap();
+        assert!((below.value - 3.0).abs() < 0.15, "{below:?}");
+        // A line: dimension 1.
+        let line: Vec<[f64; 3]> = (0..4000).map(|k| [dd * k as f64, 0.0, 0.0]).collect();
+        let (below, _, _) = fit_box_counting(&box_counts(&line, dd, 4000.0 * dd, 2)).unwrap();
+        assert!((below.value - 1.0).abs() < 0.05, "{below:?}");
+    }
+
+    #[test]
+    fn crossover_between_two_regimes() {
+        // Synthetic counts: slope -2 up to L = 64, slope -3 beyond.
+        let counts: Vec<(f64, u64)> = (0..14)
+            .map(|k| {
+                let l = 4.0 * 2f64.powf(k as f64 / 2.0);
+                let n = if l <= 64.0 {
+                    1e9 * l.powi(-2)
+                } else {
+                    1e9 * 64f64.powi(-2) * (l / 64.0).powi(-3)
+                };
+                (l, n.round() as u64)
+            })
+            .collect();
+        let (below, above, l_co) = fit_box_counting(&counts).unwrap();
+        assert!(
+            (below.value - 2.0).abs() < 0.01 && (above.value - 3.0).abs() < 0.01,
+            "{below:?} {above:?}"
+        );
+        assert!(l_co > 45.0 && l_co < 91.0, "{l_co}");
+    }
+
+    #[test]
+    fn partial_clusters_of_a_chain_grow_linearly() {
+        use crate::analysis::clusters::clusters;
+        use crate::sim::{Boundary, Snapshot};
+        let n = 101u32;
+        let r: Vec<[f64; 3]> = (0..n).map(|k| [4.0 * k as f64, 0.0, 0.0]).collect();
+        let bonds: Vec<(u32, u32)> = (0..n - 1).map(|k| (k, k + 1)).collect();
+        let s = Snapshot {
+            t: 0.0,
+            l: 1000.0,
+            boundary: Boundary::Walls,
+            r,
+            v: vec![[0.0; 3]; n as usize],
+            bonds: bonds.clone(),
+        };
+        let c = clusters(&s, &bonds);
+        let mut adj = vec![vec![]; n as usize];
+        for &(i, j) in &bonds {
+            adj[i as usize].push(j);
+            adj[j as usize].push(i);
+        }
+        let layers = partial_clusters(&c, &adj, 0, 100, 9);
+        assert_eq!(layers[0], (0, 1.0, 0.0, 100));
+        // Layer 1 of a chain: 3 particles (2 at an end), never more.
+        assert!(layers[1].1 > 2.0 && layers[1].1 <= 3.0);
+        assert_eq!(
+            layers,
+            partial_clusters(&c, &adj, 0, 100, 9),
+            "seeded, so reproducible"
+        );
+        assert!(layers.iter().all(|l| l.1 <= (2 * l.0 + 1) as f64));
+    }
+}
