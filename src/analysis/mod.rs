@@ -8,4 +8,5 @@ pub mod clusters;
 pub mod energy;
 pub mod fit;
 pub mod fractal;
+pub mod observe;
 pub mod schedule;

@@ -2,6 +2,7 @@
 //! subcommand, each with its own argument struct. To add a command: a module here with an
 //! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
 
+mod check;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,9 @@ pub struct Cli {
 enum Command {
     /// Run one simulation without the store (for users and benchmarks).
     Sim(sim::Args),
+    /// Observe one simulation at every sample, fit t0, gamma, D_f, xi, t_c, and compare with the
+    /// paper (long: the physics check of the analysis).
+    Check(check::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -47,6 +51,7 @@ pub fn main() -> ExitCode {
     init_tracing(cli.verbose);
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
+        Command::Check(args) => check::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

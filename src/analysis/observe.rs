@@ -1,0 +1,190 @@
+//! Everything measured at one sample time, from a snapshot, and the fits over a whole run.
+//! To add an observable: a field in [`Observation`], computed in [`observe`], with a unit test of
+//! its own module; the store and report pick it up from here.
+
+use super::clusters::{ClusterStats, clusters, neighbour_pairs, radii_of_gyration};
+use super::energy::{Partition, partition};
+use super::fit::{Fit, FitError, fit_fractal_dimension, fit_gamma, fit_growth, fit_t0};
+use super::fractal::{box_counts, fit_box_counting};
+use crate::sim::{D, Snapshot};
+use serde::Serialize;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Observation {
+    pub t: f64,
+    pub temperature: f64,
+    pub partition: Partition,
+    pub clusters: ClusterStats,
+    /// (mass, radius of gyration) of every cluster of mass >= 2.
+    pub gyration: Vec<(u32, f64)>,
+}
+
+/// Granular temperature T = (1 / 3N) sum m v^2 of a snapshot.
+pub fn temperature(s: &Snapshot) -> f64 {
+    let sum: f64 =
+        s.v.iter()
+            .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            .sum();
+    crate::sim::MASS * sum / (3.0 * s.v.len() as f64)
+}
+
+pub fn observe(s: &Snapshot) -> Observation {
+    let pairs = neighbour_pairs(s);
+    let c = clusters(s, &pairs);
+    let rg = radii_of_gyration(&c);
+    let gyration = c
+        .mass
+        .iter()
+        .zip(&rg)
+        .filter(|(m, _)| **m >= 2)
+        .map(|(&m, &r)| (m, r))
+        .collect();
+    Observation {
+        t: s.t,
+        temperature: temperature(s),
+        partition: partition(s, &c),
+        clusters: c.stats(),
+        gyration,
+    }
+}
+
+/// Box counting of the largest cluster of a snapshot (unwrapped centres), box sides from d / 2
+/// to the box side, 4 per doubling.
+pub fn largest_cluster_box_counts(s: &Snapshot) -> Vec<(f64, u64)> {
+    let pairs = neighbour_pairs(s);
+    let c = clusters(s, &pairs);
+    let Some(big) = (0..c.mass.len()).max_by_key(|&k| (c.mass[k], std::cmp::Reverse(k))) else {
+        return vec![];
+    };
+    let pts: Vec<[f64; 3]> = (0..c.label.len())
+        .filter(|&i| c.label[i] == big as u32)
+        .map(|i| c.unwrapped[i])
+        .collect();
+    box_counts(&pts, D / 2.0, s.l, 4)
+}
+
+/// A fit, or why there is none: what the store and the report keep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Fitted {
+    Value(Fit),
+    Missing { reason: String },
+}
+
+impl From<Result<Fit, FitError>> for Fitted {
+    fn from(r: Result<Fit, FitError>) -> Self {
+        match r {
+            Ok(f) => Fitted::Value(f),
+            Err(e) => Fitted::Missing {
+                reason: e.to_string(),
+            },
+        }
+    }
+}
+
+/// The exponents of one run, each with its window, error and goodness, or the reason it is missing.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Exponents {
+    pub t0: Fitted,
+    pub t0_theory: f64,
+    pub gamma: Fitted,
+    pub d_f: Fitted,
+    pub d_f_box: Fitted,
+    pub d_f_box_above: Fitted,
+    pub l_co: Option<f64>,
+    pub xi: Fitted,
+    pub t_star: Option<f64>,
+    /// The first sample time with a spanning cluster.
+    pub t_c: Option<f64>,
+    /// Mean coordination at the first sample with T < 0.06 dE.
+    pub coordination_asymptotic: Option<f64>,
+}
+
+/// The window rules, documented and overridable.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Windows {
+    /// t0 is fitted on the samples with T above this (T well above dE).
+    pub t0_min_temperature: f64,
+    /// gamma is fitted from the first sample with T at or below this to the end.
+    pub gamma_max_temperature: f64,
+    /// D_f (gyration) and xi use t0 * [growth_from_t0, ...] up to t_c (or the end).
+    pub growth_from_t0: f64,
+    /// Smallest cluster mass in the D_f fit.
+    pub d_f_min_mass: u32,
+    /// The asymptotic coordination is read at the first sample with T below this.
+    pub asymptotic_temperature: f64,
+}
+
+impl Default for Windows {
+    fn default() -> Self {
+        Windows {
+            t0_min_temperature: 5.0,
+            gamma_max_temperature: 0.5,
+            growth_from_t0: 1.0,
+            d_f_min_mass: 3,
+            asymptotic_temperature: 0.06,
+        }
+    }
+}
+
+/// All fits of a run from its observations (in time order) and the final box counts.
+pub fn exponents(
+    obs: &[Observation],
+    final_boxes: &[(f64, u64)],
+    t0_theory: f64,
+    temperature0: f64,
+    w: &Windows,
+) -> Exponents {
+    let t: Vec<f64> = obs.iter().map(|o| o.t).collect();
+    let temp: Vec<f64> = obs.iter().map(|o| o.temperature).collect();
+    let t_c = obs.iter().find(|o| o.clusters.spanning).map(|o| o.t);
+    let from = w.growth_from_t0 * t0_theory;
+    let to = t_c.unwrap_or(f64::INFINITY);
+    let gyr: Vec<(u32, f64)> = obs
+        .iter()
+        .filter(|o| o.t > from && o.t < to)
+        .flat_map(|o| o.gyration.iter().copied())
+        .collect();
+    let n_cl: Vec<f64> = obs.iter().map(|o| o.clusters.n_clusters as f64).collect();
+    let (xi, t_star) = match fit_growth(&t, &n_cl, (from, to.min(t.last().copied().unwrap_or(0.0))))
+    {
+        Ok((f, ts)) => (Fitted::Value(f), Some(ts)),
+        Err(e) => (
+            Fitted::Missing {
+                reason: e.to_string(),
+            },
+            None,
+        ),
+    };
+    // Below d every particle is a box of its own (a plateau, not structure): fit from d up.
+    let boxes: Vec<(f64, u64)> = final_boxes.iter().copied().filter(|b| b.0 >= D * (1.0 - 1e-12)).collect();
+    let (d_f_box, d_f_box_above, l_co) = match fit_box_counting(&boxes) {
+        Ok((a, b, l)) => (Fitted::Value(a), Fitted::Value(b), Some(l)),
+        Err(e) => (
+            Fitted::Missing {
+                reason: e.to_string(),
+            },
+            Fitted::Missing {
+                reason: e.to_string(),
+            },
+            None,
+        ),
+    };
+    Exponents {
+        t0: fit_t0(&t, &temp, temperature0, w.t0_min_temperature).into(),
+        t0_theory,
+        gamma: fit_gamma(&t, &temp, w.gamma_max_temperature).into(),
+        d_f: fit_fractal_dimension(&gyr, w.d_f_min_mass).into(),
+        d_f_box,
+        d_f_box_above,
+        l_co,
+        xi,
+        t_star,
+        t_c,
+        coordination_asymptotic: obs
+            .iter()
+            .find(|o| o.temperature < w.asymptotic_temperature)
+            .map(|o| o.clusters.coordination),
+    }
+}
