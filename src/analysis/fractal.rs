@@ -4,7 +4,6 @@
 use super::clusters::Clusters;
 use super::fit::{Fit, FitError};
 use rand::{RngExt, SeedableRng};
-use std::collections::HashSet;
 
 /// N_box(L_box): boxes of side L_box needed to cover the points, for geometric box sides from
 /// `l_min` to `l_max` (`per_factor_two` sizes per doubling).
@@ -19,17 +18,38 @@ pub fn box_counts(
         return out;
     }
     let lo = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
-    let steps = ((l_max / l_min).log2() * per_factor_two as f64).floor() as u32;
-    let mut seen = HashSet::with_capacity(points.len());
-    for s in 0..=steps {
-        let side = l_min * 2f64.powf(s as f64 / per_factor_two as f64);
-        seen.clear();
-        for p in points {
-            let key = [0, 1, 2].map(|a| ((p[a] - lo[a]) / side).floor() as i64);
-            seen.insert(key);
+    // Box coordinates packed 21 bits per axis into one integer. Sides come in `per_factor_two`
+    // phases of doubling sizes; within a phase the boxes nest (floor(x / 2s) = floor(floor(x / s) / 2)
+    // for x >= 0), so each coarser level is made from the deduplicated keys of the finer one.
+    const FIELD: u64 = (1 << 21) - 1;
+    let halve =
+        |k: u64| ((k & FIELD) >> 1) | (((k >> 21) & FIELD) >> 1) << 21 | ((k >> 42) >> 1) << 42;
+    for q in 0..per_factor_two {
+        let mut side = l_min * 2f64.powf(q as f64 / per_factor_two as f64);
+        if side > l_max * (1.0 + 1e-12) {
+            break;
         }
-        out.push((side, seen.len() as u64));
+        let mut keys: Vec<u64> = points
+            .iter()
+            .map(|p| {
+                let c = [0, 1, 2].map(|a| (((p[a] - lo[a]) / side).floor() as u64).min(FIELD));
+                c[0] | c[1] << 21 | c[2] << 42
+            })
+            .collect();
+        loop {
+            keys.sort_unstable();
+            keys.dedup();
+            out.push((side, keys.len() as u64));
+            side *= 2.0;
+            if side > l_max * (1.0 + 1e-12) {
+                break;
+            }
+            for k in keys.iter_mut() {
+                *k = halve(*k);
+            }
+        }
     }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
 }
 
@@ -185,6 +205,24 @@ mod tests {
         let line: Vec<[f64; 3]> = (0..4000).map(|k| [dd * k as f64, 0.0, 0.0]).collect();
         let (below, _, _) = fit_box_counting(&box_counts(&line, dd, 4000.0 * dd, 2)).unwrap();
         assert!((below.value - 1.0).abs() < 0.05, "{below:?}");
+    }
+
+    #[test]
+    fn nested_counting_equals_direct_counting() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let pts: Vec<[f64; 3]> = (0..5000)
+            .map(|_| [0, 1, 2].map(|_| rng.random::<f64>() * 300.0))
+            .collect();
+        let lo = [0, 1, 2].map(|a| pts.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
+        for (side, n) in box_counts(&pts, 2.0, 300.0, 4) {
+            let mut direct: Vec<[i64; 3]> = pts
+                .iter()
+                .map(|p| [0, 1, 2].map(|a| ((p[a] - lo[a]) / side).floor() as i64))
+                .collect();
+            direct.sort_unstable();
+            direct.dedup();
+            assert_eq!(n, direct.len() as u64, "side {side}");
+        }
     }
 
     #[test]

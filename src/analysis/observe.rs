@@ -158,7 +158,11 @@ pub fn exponents(
         ),
     };
     // Below d every particle is a box of its own (a plateau, not structure): fit from d up.
-    let boxes: Vec<(f64, u64)> = final_boxes.iter().copied().filter(|b| b.0 >= D * (1.0 - 1e-12)).collect();
+    let boxes: Vec<(f64, u64)> = final_boxes
+        .iter()
+        .copied()
+        .filter(|b| b.0 >= D * (1.0 - 1e-12))
+        .collect();
     let (d_f_box, d_f_box_above, l_co) = match fit_box_counting(&boxes) {
         Ok((a, b, l)) => (Fitted::Value(a), Fitted::Value(b), Some(l)),
         Err(e) => (
