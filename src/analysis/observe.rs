@@ -89,6 +89,8 @@ pub struct Exponents {
     pub t0_theory: f64,
     pub gamma: Fitted,
     pub d_f: Fitted,
+    /// D_f from the clusters of each sample alone, in t0 < t < t_c: (t, fit).
+    pub d_f_by_sample: Vec<(f64, Fitted)>,
     pub d_f_box: Fitted,
     pub d_f_box_above: Fitted,
     pub l_co: Option<f64>,
@@ -180,6 +182,16 @@ pub fn exponents(
         t0_theory,
         gamma: fit_gamma(&t, &temp, w.gamma_max_temperature).into(),
         d_f: fit_fractal_dimension(&gyr, w.d_f_min_mass).into(),
+        d_f_by_sample: obs
+            .iter()
+            .filter(|o| o.t > from && o.t < to)
+            .map(|o| {
+                (
+                    o.t,
+                    fit_fractal_dimension(&o.gyration, w.d_f_min_mass).into(),
+                )
+            })
+            .collect(),
         d_f_box,
         d_f_box_above,
         l_co,
@@ -190,5 +202,97 @@ pub fn exponents(
             .iter()
             .find(|o| o.temperature < w.asymptotic_temperature)
             .map(|o| o.clusters.coordination),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::energy::Partition;
+
+    /// Observations that follow the paper's laws exactly: Haff cooling to t0 then the late law,
+    /// n_cl ~ (t - t*)^-2 after t0, clusters with r_g = m^(1/2), a spanning cluster from 4 t0.
+    fn synthetic(t0: f64) -> Vec<Observation> {
+        let (temp0, n, t_star) = (45.0, 1e5, 0.9 * t0);
+        let mut out = vec![];
+        let mut late_t: f64 = 0.3;
+        let mut last_t: f64 = 0.0;
+        for k in 1..=500 {
+            let t = t0 * 0.01 * 1.015f64.powi(k);
+            let temperature = if t < 0.8 * t0 {
+                temp0 * (1.0 - t / t0).powi(2)
+            } else {
+                // dT/dt = -gamma exp(-1/T), gamma = 0.5, by small steps from the last sample.
+                let mut tt = last_t.max(0.8 * t0);
+                while tt < t {
+                    late_t -= 0.01 * 0.5 * (-1.0 / late_t).exp();
+                    tt += 0.01;
+                }
+                late_t
+            };
+            last_t = t;
+            let n_cl = if t > t0 {
+                (n * ((t - t_star) / (t0 - t_star)).powf(-2.0)).max(1.0)
+            } else {
+                n
+            };
+            let gyration = (2..40).map(|m| (m, (m as f64).sqrt())).collect();
+            out.push(Observation {
+                t,
+                temperature,
+                partition: Partition {
+                    t_trans: 0.0,
+                    t_rot: 0.0,
+                    t_int: 0.0,
+                    f_trans: 0,
+                    f_rot: 0,
+                    f_int: 0,
+                },
+                clusters: ClusterStats {
+                    n_clusters: n_cl.round() as usize,
+                    mean_mass: 1.0,
+                    largest_mass: 1,
+                    largest_fraction: 0.0,
+                    spanning: t >= 4.0 * t0,
+                    coordination: 2.5,
+                    coordination_largest: 3.0,
+                    mass_distribution: vec![],
+                    coordination_histogram: vec![],
+                },
+                gyration,
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn exponents_of_synthetic_laws() {
+        let t0 = 500.0;
+        let obs = synthetic(t0);
+        let boxes: Vec<(f64, u64)> = (0..16)
+            .map(|k| (2.0 * 2f64.powi(k), (1e8 / 4f64.powi(k)).max(2.0) as u64))
+            .collect();
+        let e = exponents(&obs, &boxes, t0, 45.0, &Windows::default());
+        let v = |f: &Fitted| match f {
+            Fitted::Value(x) => x.value,
+            Fitted::Missing { reason } => panic!("missing: {reason}"),
+        };
+        assert!((v(&e.t0) / t0 - 1.0).abs() < 1e-3, "{:?}", e.t0);
+        assert!((v(&e.d_f) - 2.0).abs() < 1e-6);
+        assert!((v(&e.xi) - 2.0).abs() < 0.05, "{:?}", e.xi);
+        assert!(
+            (e.t_star.unwrap() / (0.9 * t0) - 1.0).abs() < 0.05,
+            "{:?}",
+            e.t_star
+        );
+        let t_c = e.t_c.unwrap();
+        assert!(t_c >= 4.0 * t0 && t_c < 4.1 * t0);
+        assert!((v(&e.gamma) / 0.5 - 1.0).abs() < 0.05, "{:?}", e.gamma);
+        assert!(!e.d_f_by_sample.is_empty());
+        // Too little data: a reason, not a number.
+        let e = exponents(&obs[..2], &[], t0, 45.0, &Windows::default());
+        assert!(
+            matches!(e.t0, Fitted::Missing { .. }) && matches!(e.d_f_box, Fitted::Missing { .. })
+        );
     }
 }
