@@ -4,6 +4,9 @@
 //! - [`analysis`]: fits and sampling schedules (pure).
 //! - [`cli`]: the command line, the only place that touches files, the terminal and the clock.
 
+// `!(x > 0.0)` is how this code rejects NaN along with the out-of-range values: keep it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analysis;
 pub mod cli;
 pub mod sim;
