@@ -881,27 +881,6 @@ impl Sim {
         self.repredict(j);
     }
 
-    #[doc(hidden)]
-    pub fn debug_particle(&self, i: u32) -> String {
-        format!(
-            "{i}: {:?} pending {:?} key {} bonds {:?}",
-            self.slots[i as usize].kin,
-            self.slots[i as usize].pend,
-            self.queue.key(i),
-            self.bonds[i as usize]
-        )
-    }
-
-    #[doc(hidden)]
-    pub fn debug_top(&self) -> u32 {
-        self.queue.peek().1
-    }
-
-    #[doc(hidden)]
-    pub fn debug_predict(&self, i: u32, j: u32) -> String {
-        format!("{:?}", self.predict_pair(i, j))
-    }
-
     /// Checks the exact invariants at the current time; an `Err` says which one broke and where.
     /// Costs O(N) with the cell grid. Meant for tests and debugging.
     pub fn validate(&self) -> Result<(), String> {
