@@ -91,6 +91,21 @@ mod tests {
 
 /// Least squares y = a + b x: (a, b, standard error of b, rms residual).
 fn linear(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
+    let l = line(x, y);
+    (l.intercept, l.slope, l.slope_stderr, l.rms)
+}
+
+/// A straight line fitted by least squares.
+pub(crate) struct Line {
+    pub intercept: f64,
+    pub slope: f64,
+    pub slope_stderr: f64,
+    /// Sum of squared residuals, and its root mean square.
+    pub ss: f64,
+    pub rms: f64,
+}
+
+pub(crate) fn line(x: &[f64], y: &[f64]) -> Line {
     let n = x.len() as f64;
     let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
@@ -103,7 +118,13 @@ fn linear(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
     } else {
         f64::NAN
     };
-    (a, b, se, (ss / n).sqrt())
+    Line {
+        intercept: a,
+        slope: b,
+        slope_stderr: se,
+        ss,
+        rms: (ss / n).sqrt(),
+    }
 }
 
 /// Aggregation: r_g ~ m^(1/D_f). Fits log r_g against log m over the given clusters (mass,

@@ -2,7 +2,7 @@
 //! clusters grown by breadth-first search (MODEL.md, "Observables at a sample time").
 
 use super::clusters::Clusters;
-use super::fit::{Fit, FitError};
+use super::fit::{Fit, FitError, line};
 use rand::{RngExt, SeedableRng};
 
 /// N_box(L_box): boxes of side L_box needed to cover the points, for geometric box sides from
@@ -68,21 +68,10 @@ pub fn fit_box_counting(counts: &[(f64, u64)]) -> Result<(Fit, Fit, f64), FitErr
             need: 6,
         });
     }
-    let seg = |p: &[(f64, f64)]| -> (f64, f64, f64, f64) {
-        let n = p.len() as f64;
-        let (mx, my) = (
-            p.iter().map(|q| q.0).sum::<f64>() / n,
-            p.iter().map(|q| q.1).sum::<f64>() / n,
-        );
-        let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
-        let b = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
-        let ss: f64 = p.iter().map(|q| (q.1 - my - b * (q.0 - mx)).powi(2)).sum();
-        (
-            b,
-            (ss / (n - 2.0).max(1.0) / sxx).sqrt(),
-            ss,
-            (ss / n).sqrt(),
-        )
+    let seg = |p: &[(f64, f64)]| {
+        let (x, y): (Vec<f64>, Vec<f64>) = p.iter().copied().unzip();
+        let l = line(&x, &y);
+        (l.slope, l.slope_stderr, l.ss, l.rms)
     };
     let mut best: Option<(f64, usize)> = None;
     for k in 3..=pts.len() - 3 {
