@@ -222,12 +222,13 @@ pub fn fit_gamma(t: &[f64], temperature: &[f64], t_max_temperature: f64) -> Resu
 }
 
 /// Cluster growth n_cl ~ (t - t*)^(-xi) on the samples with t in `window`: t* is found by a
-/// scan of candidate values below the window (the one with the least residual of the linear fit
-/// of log n_cl against log(t - t*)), then xi = -slope. Returns (xi, t*).
+/// scan of candidate values from `t_star_min` up to just below the window (the one with the least
+/// residual of the linear fit of log n_cl against log(t - t*)), then xi = -slope. Returns (xi, t*).
 pub fn fit_growth(
     t: &[f64],
     n_clusters: &[f64],
     window: (f64, f64),
+    t_star_min: f64,
 ) -> Result<(Fit, f64), FitError> {
     let pts: Vec<(f64, f64)> = t
         .iter()
@@ -245,8 +246,9 @@ pub fn fit_growth(
     let mut best: Option<(f64, f64, f64, f64, f64)> = None; // (rms, t*, slope, se, .)
     let steps = 400;
     for s in 0..steps {
-        // t* from 0 up to just below the first point of the window.
-        let ts = start * (s as f64 / steps as f64);
+        // t* from t_star_min up to just below the first point of the window.
+        let lo = t_star_min.clamp(0.0, start);
+        let ts = lo + (start - lo) * (s as f64 / steps as f64);
         let x: Vec<f64> = pts.iter().map(|p| (p.0 - ts).ln()).collect();
         let y: Vec<f64> = pts.iter().map(|p| p.1.ln()).collect();
         let (_, b, se, rms) = linear(&x, &y);
@@ -321,7 +323,13 @@ mod more_tests {
         let (xi, t_star) = (2.0, 300.0);
         let t: Vec<f64> = (0..60).map(|k| 400.0 * 1.04f64.powi(k)).collect();
         let n: Vec<f64> = t.iter().map(|&x| 5e7 * (x - t_star).powf(-xi)).collect();
-        let (f, ts) = fit_growth(&t, &n, (400.0, 1e5)).unwrap();
+        let (f, ts) = fit_growth(&t, &n, (400.0, 1e5), 0.0).unwrap();
+        assert!((f.value - xi).abs() < 0.01, "{f:?}");
+        // A band that holds the true t* finds it too; one above it cannot.
+        let (f, ts_band) = fit_growth(&t, &n, (400.0, 1e5), 250.0).unwrap();
+        assert!((ts_band - t_star).abs() < 5.0 && (f.value - xi).abs() < 0.01);
+        let (_, ts_high) = fit_growth(&t, &n, (400.0, 1e5), 350.0).unwrap();
+        assert!(ts_high >= 350.0);
         assert!((f.value - xi).abs() < 0.01, "{f:?}");
         assert!((ts - t_star).abs() < 5.0, "{ts}");
     }

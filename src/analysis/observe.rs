@@ -114,6 +114,8 @@ pub struct Windows {
     pub growth_from_t0: f64,
     /// Smallest cluster mass in the D_f fit.
     pub d_f_min_mass: u32,
+    /// t* is searched in [t_star_min_t0 t0, start of the growth window] ("t* fitted near t0").
+    pub t_star_min_t0: f64,
     /// The asymptotic coordination is read at the first sample with T below this.
     pub asymptotic_temperature: f64,
 }
@@ -125,6 +127,7 @@ impl Default for Windows {
             gamma_max_temperature: 0.5,
             growth_from_t0: 1.0,
             d_f_min_mass: 3,
+            t_star_min_t0: 0.5,
             asymptotic_temperature: 0.06,
         }
     }
@@ -149,8 +152,8 @@ pub fn exponents(
         .flat_map(|o| o.gyration.iter().copied())
         .collect();
     let n_cl: Vec<f64> = obs.iter().map(|o| o.clusters.n_clusters as f64).collect();
-    let (xi, t_star) = match fit_growth(&t, &n_cl, (from, to.min(t.last().copied().unwrap_or(0.0))))
-    {
+    let window = (from, to.min(t.last().copied().unwrap_or(0.0)));
+    let (xi, t_star) = match fit_growth(&t, &n_cl, window, w.t_star_min_t0 * t0_theory) {
         Ok((f, ts)) => (Fitted::Value(f), Some(ts)),
         Err(e) => (
             Fitted::Missing {

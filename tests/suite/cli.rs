@@ -101,3 +101,42 @@ fn sim_max_events_and_bad_parameters() {
     let out = sweep().args(["sim"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn check_reports_every_exponent_or_a_reason() {
+    let out = sweep()
+        .args(["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = &v["exponents"];
+    for key in ["t0", "gamma", "d_f", "d_f_box", "xi"] {
+        let f = &e[key];
+        assert!(
+            f.get("value").is_some()
+                || f.get("reason")
+                    .and_then(|r| r.as_str())
+                    .is_some_and(|r| !r.is_empty()),
+            "{key}: neither a value nor a reason: {f}"
+        );
+    }
+    // Early cooling is in the window of this short run.
+    let ratio = e["t0"]["value"].as_f64().unwrap() / e["t0_theory"].as_f64().unwrap();
+    assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("PASS t0 / t0_theory within 5 %") || err.contains("FAIL t0"),
+        "{err}"
+    );
+    assert_eq!(
+        err.lines()
+            .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL"))
+            .count(),
+        5
+    );
+}
