@@ -6,34 +6,36 @@ fn sweep() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sweep"))
 }
 
+/// Runs a command that must succeed; its stdout parsed as JSON, and its stderr.
+fn run_json(cmd: &mut Command) -> (serde_json::Value, String) {
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    (serde_json::from_slice(&out.stdout).unwrap(), err)
+}
+
 #[test]
 fn sim_json_and_series() {
     let dir = std::env::temp_dir().join(format!("sweep-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let series = dir.join("series.csv");
-    let out = sweep()
-        .args([
-            "sim",
-            "--film",
-            "thick",
-            "--phi",
-            "1.95%",
-            "--n",
-            "600",
-            "--t-end-t0",
-            "1.5",
-            "--json",
-            "--series",
-        ])
-        .arg(&series)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (v, _) = run_json(
+        sweep()
+            .args([
+                "sim",
+                "--film",
+                "thick",
+                "--phi",
+                "1.95%",
+                "--n",
+                "600",
+                "--t-end-t0",
+                "1.5",
+                "--json",
+                "--series",
+            ])
+            .arg(&series),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "events",
         "events_by_kind",
@@ -104,16 +106,8 @@ fn sim_max_events_and_bad_parameters() {
 
 #[test]
 fn check_reports_every_exponent_or_a_reason() {
-    let out = sweep()
-        .args(["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (v, err) =
+        run_json(sweep().args(["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"]));
     let e = &v["exponents"];
     for key in ["t0", "gamma", "d_f", "d_f_box", "xi"] {
         let f = &e[key];
@@ -128,7 +122,6 @@ fn check_reports_every_exponent_or_a_reason() {
     // Early cooling is in the window of this short run.
     let ratio = e["t0"]["value"].as_f64().unwrap() / e["t0_theory"].as_f64().unwrap();
     assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("PASS t0 / t0_theory within 5 %") || err.contains("FAIL t0"),
         "{err}"
