@@ -251,11 +251,7 @@ impl Sim {
             slots: kin
                 .into_iter()
                 .zip(pending)
-                .map(|(kin, pend)| Slot {
-                    kin,
-                    pend,
-                    cc: grid.coords(kin.cell).map(|x| x as u16),
-                })
+                .map(|(kin, pend)| Slot::new(kin, pend, &grid))
                 .collect(),
             bonds,
             grid,

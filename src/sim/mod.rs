@@ -68,6 +68,17 @@ pub(crate) struct Slot {
 
 const _: () = assert!(std::mem::size_of::<Slot>() == 128);
 
+impl Slot {
+    /// A particle's record, its cell coordinates derived from its cell index.
+    fn new(kin: Kin, pend: Pending, grid: &Grid) -> Slot {
+        Slot {
+            kin,
+            pend,
+            cc: grid.coords(kin.cell).map(|x| x as u16),
+        }
+    }
+}
+
 /// What a pair event does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
@@ -378,11 +389,7 @@ impl Sim {
             now: 0.0,
             slots: kin
                 .into_iter()
-                .map(|kin| Slot {
-                    kin,
-                    pend: Pending::EMPTY,
-                    cc: grid.coords(kin.cell).map(|x| x as u16),
-                })
+                .map(|kin| Slot::new(kin, Pending::EMPTY, &grid))
                 .collect(),
             bonds: bond_lists,
             grid,
@@ -436,8 +443,7 @@ impl Sim {
             * self
                 .slots
                 .iter()
-                .map(|s| &s.kin)
-                .map(|k| dot(k.v, k.v))
+                .map(|s| dot(s.kin.v, s.kin.v))
                 .sum::<f64>()
     }
 
@@ -500,7 +506,7 @@ impl Sim {
             l: self.l,
             boundary: self.params.boundary,
             r,
-            v: self.slots.iter().map(|s| &s.kin).map(|k| k.v).collect(),
+            v: self.slots.iter().map(|s| s.kin.v).collect(),
             bonds,
         }
     }
