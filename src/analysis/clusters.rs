@@ -134,7 +134,7 @@ pub fn clusters(s: &Snapshot, pairs: &[(u32, u32)]) -> Clusters {
 }
 
 /// Summary numbers of a cluster decomposition.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ClusterStats {
     pub n_clusters: usize,
     /// m_bar = sum m^2 N_m / sum m N_m.

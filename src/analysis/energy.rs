@@ -10,7 +10,7 @@
 use super::clusters::Clusters;
 use crate::sim::{MASS, Snapshot};
 
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Partition {
     pub t_trans: f64,
     pub t_rot: f64,

@@ -9,7 +9,7 @@ use super::fractal::{box_counts, fit_box_counting};
 use crate::sim::{D, Snapshot};
 use serde::Serialize;
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Observation {
     pub t: f64,
     pub temperature: f64,

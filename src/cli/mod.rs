@@ -3,7 +3,12 @@
 //! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
 
 mod check;
+mod plan;
+mod query;
+mod rows;
+mod run;
 mod sim;
+mod status;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,6 +23,9 @@ pub struct Cli {
     /// More log output on stderr (-v info, -vv debug); RUST_LOG overrides.
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     verbose: u8,
+    /// The result database (SQLite).
+    #[arg(long, env = "SWEEP_DB", default_value = "sweep.sqlite", global = true)]
+    db: std::path::PathBuf,
     #[command(subcommand)]
     command: Command,
 }
@@ -29,6 +37,14 @@ enum Command {
     /// Observe one simulation at every sample, fit t0, gamma, D_f, xi, t_c, and compare with the
     /// paper (long: the physics check of the analysis).
     Check(check::Args),
+    /// Expand a sweep file into jobs in the database (only new jobs are added).
+    Plan(plan::Args),
+    /// Run the pending jobs (of a sweep file, after planning it) on all cores; resumable.
+    Run(run::Args),
+    /// Jobs by state over the grid, CPU time spent and left, per campaign.
+    Status(status::Args),
+    /// Read-only SQL on the database, as a table, CSV or JSON.
+    Query(query::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -52,6 +68,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Check(args) => check::run(args),
+        Command::Plan(args) => plan::run(args, &cli.db),
+        Command::Run(args) => run::run(args, &cli.db),
+        Command::Status(args) => status::run(args, &cli.db),
+        Command::Query(args) => query::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -69,8 +89,16 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// The async runtime of the store: two threads are plenty for one SQLite file.
+pub(crate) fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+}
+
 /// A fraction given as `0.0195` or as a percentage `1.95%`.
-pub(crate) fn parse_fraction(s: &str) -> Result<f64, String> {
+pub fn parse_fraction(s: &str) -> Result<f64, String> {
     let (num, scale) = match s.strip_suffix('%') {
         Some(p) => (p.trim(), 0.01),
         None => (s.trim(), 1.0),

@@ -1,0 +1,82 @@
+//! One job: a simulation's parameters with everything that decides its stored results, and its id.
+
+use crate::analysis::observe::Windows;
+use crate::analysis::schedule::Schedule;
+use crate::sim::Params;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// Everything that determines a job's samples and fits: two jobs with equal specs store equal
+/// results, so the spec's hash is the job's id.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JobSpec {
+    pub params: Params,
+    /// End time in multiples of t0_theory.
+    pub t_end_t0: f64,
+    pub schedule: Schedule,
+    /// Stop at the first sample with T below this (the late stage reached).
+    pub stop_temperature: Option<f64>,
+    pub windows: Windows,
+}
+
+impl JobSpec {
+    /// The canonical text of the spec: JSON with the fields in declaration order and floats in
+    /// their shortest round-trip form, so the same spec always gives the same bytes.
+    pub fn canonical(&self) -> String {
+        serde_json::to_string(self).expect("a job spec serialises")
+    }
+
+    /// The job id: the first 16 hex digits (64 bits) of SHA-256 over a versioned canonical text.
+    /// Collisions are negligible (p ~ 3e-10 for 10^5 jobs).
+    pub fn id(&self) -> String {
+        let mut h = Sha256::new();
+        h.update(b"sweep-job-v1\n");
+        h.update(self.canonical().as_bytes());
+        let digest = h.finalize();
+        digest[..8].iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    pub fn t0_theory(&self) -> f64 {
+        self.params.t0_theory()
+    }
+
+    /// The sample times of the job (a pure function of the spec).
+    pub fn sample_times(&self) -> Vec<f64> {
+        let t0 = self.t0_theory();
+        self.schedule.times(t0, self.t_end_t0 * t0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> JobSpec {
+        JobSpec {
+            params: Params::default(),
+            t_end_t0: 3.0,
+            schedule: Schedule::default(),
+            stop_temperature: None,
+            windows: Windows::default(),
+        }
+    }
+
+    #[test]
+    fn the_id_is_a_stable_hash_of_every_field() {
+        let a = spec();
+        assert_eq!(a.id().len(), 16);
+        assert_eq!(a.id(), spec().id());
+        let back: JobSpec = serde_json::from_str(&a.canonical()).unwrap();
+        assert_eq!(back.id(), a.id(), "the canonical text round-trips");
+        let mut b = spec();
+        b.params.seed = 2;
+        assert_ne!(a.id(), b.id());
+        let mut c = spec();
+        c.windows.t0_min_temperature = 4.0;
+        assert_ne!(a.id(), c.id());
+        let mut d = spec();
+        d.params.phi = f64::from_bits(d.params.phi.to_bits() + 1);
+        assert_ne!(a.id(), d.id(), "one ulp of phi is another job");
+    }
+}

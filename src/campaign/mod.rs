@@ -1,0 +1,9 @@
+//! Campaigns: sweep files expanded into jobs, job ids, and the runner of one job. Pure like
+//! [`crate::sim`] and [`crate::analysis`]: no SQL, no files, no clock, no async.
+
+pub mod job;
+pub mod runner;
+pub mod spec;
+
+pub use job::JobSpec;
+pub use spec::{Campaign, SpecError, parse};

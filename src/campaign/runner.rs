@@ -1,0 +1,288 @@
+//! Runs one job: the simulation advanced to each sample time, observed, and fitted at the end.
+//! Pure: it talks to the outside only through a [`Sink`] (where samples and checkpoints go, and
+//! whether to stop), so the store, the clock and signals stay in the caller.
+
+use super::job::JobSpec;
+use crate::analysis::clusters::{clusters, neighbour_pairs};
+use crate::analysis::fractal::partial_clusters;
+use crate::analysis::observe::{Exponents, Observation, exponents, largest_cluster_box_counts, observe};
+use crate::sim::{EventCounts, Sim};
+use serde::{Deserialize, Serialize};
+
+/// Events executed between two looks at the sink (stop or checkpoint requests): about 10 ms.
+pub const CHUNK_EVENTS: u64 = 20_000;
+/// Start particles of the partial clusters of the final largest cluster (MODEL.md: 100).
+pub const PARTIAL_STARTS: usize = 100;
+
+/// What the runner reports while it works.
+pub trait Sink {
+    /// The observation at sample `index` (0-based, in schedule order) with the counters then.
+    fn sample(&mut self, index: usize, obs: &Observation, counts: &EventCounts);
+    /// A checkpoint from which [`run`] continues bit-identically; `next_sample` samples are done.
+    fn checkpoint(&mut self, next_sample: usize, state: Vec<u8>);
+    /// Called every [`CHUNK_EVENTS`] events with the counters so far.
+    fn progress(&mut self, _counts: &EventCounts) {}
+    /// Asked between chunks: write a checkpoint now (the runner calls [`Sink::checkpoint`]).
+    fn wants_checkpoint(&mut self) -> bool {
+        false
+    }
+    /// Asked between chunks: checkpoint and return [`Outcome::Stopped`].
+    fn wants_stop(&mut self) -> bool {
+        false
+    }
+}
+
+/// The results of a finished job.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JobResult {
+    pub exponents: Exponents,
+    /// Box counts of the final largest cluster: (box side, boxes).
+    pub box_counts: Vec<(f64, u64)>,
+    /// Partial clusters of the final largest cluster: (layer, mean m, mean r_g, starts).
+    pub partial_clusters: Vec<(u32, f64, f64, u32)>,
+    pub counts: EventCounts,
+    pub t_end: f64,
+    pub samples: usize,
+    /// Whether the stopping rule ended the job before `t_end_t0`.
+    pub stopped_early: bool,
+}
+
+pub enum Outcome {
+    Done(Box<JobResult>),
+    /// Stopped on request after a checkpoint was handed to the sink.
+    Stopped,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Params(#[from] crate::sim::ParamError),
+    #[error("the checkpoint cannot be read: {0}")]
+    Checkpoint(String),
+    #[error("the checkpoint belongs to another job")]
+    ForeignCheckpoint,
+}
+
+/// The resumable state of a job: the simulator and the observations made so far.
+#[derive(Serialize, Deserialize)]
+struct State {
+    spec_id: String,
+    next_sample: usize,
+    observations: Vec<Observation>,
+}
+
+const STATE_MAGIC: &[u8; 8] = b"SWEEPJB1";
+
+fn encode(state: &State, sim: &Sim) -> Vec<u8> {
+    let head = serde_json::to_vec(state).expect("job state serialises");
+    let body = sim.checkpoint();
+    let mut out = Vec::with_capacity(16 + head.len() + body.len());
+    out.extend_from_slice(STATE_MAGIC);
+    out.extend_from_slice(&(head.len() as u64).to_le_bytes());
+    out.extend_from_slice(&head);
+    out.extend_from_slice(&body);
+    out
+}
+
+fn decode(bytes: &[u8]) -> Result<(State, Sim), JobError> {
+    let bad = |m: &str| JobError::Checkpoint(m.to_string());
+    if bytes.len() < 16 || &bytes[..8] != STATE_MAGIC {
+        return Err(bad("not a sweep job checkpoint"));
+    }
+    let len = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
+    let head = bytes.get(16..16usize.saturating_add(len)).ok_or_else(|| bad("truncated"))?;
+    let state: State = serde_json::from_slice(head).map_err(|e| bad(&e.to_string()))?;
+    let sim = Sim::restore(&bytes[16 + len..]).map_err(|e| bad(&e.to_string()))?;
+    Ok((state, sim))
+}
+
+/// Runs `spec` from the start, or from `resume` (a checkpoint this function handed out).
+pub fn run(spec: &JobSpec, resume: Option<&[u8]>, sink: &mut dyn Sink) -> Result<Outcome, JobError> {
+    let id = spec.id();
+    let (mut state, mut sim) = match resume {
+        Some(bytes) => {
+            let (s, sim) = decode(bytes)?;
+            if s.spec_id != id || sim.params() != &spec.params {
+                return Err(JobError::ForeignCheckpoint);
+            }
+            (s, sim)
+        }
+        None => (
+            State {
+                spec_id: id,
+                next_sample: 0,
+                observations: vec![],
+            },
+            Sim::new(&spec.params)?,
+        ),
+    };
+    let times = spec.sample_times();
+    let t0 = spec.t0_theory();
+    let mut stopped_early = false;
+    while state.next_sample < times.len() {
+        let ts = times[state.next_sample];
+        loop {
+            // Fewer events than the budget: every event up to ts is done and the clock is at ts.
+            let done = sim.advance(ts, CHUNK_EVENTS);
+            sink.progress(&sim.counts());
+            if done < CHUNK_EVENTS {
+                break;
+            }
+            if sink.wants_stop() {
+                sink.checkpoint(state.next_sample, encode(&state, &sim));
+                return Ok(Outcome::Stopped);
+            }
+            if sink.wants_checkpoint() {
+                sink.checkpoint(state.next_sample, encode(&state, &sim));
+            }
+        }
+        sim.advance_to(ts);
+        let obs = observe(&sim.snapshot());
+        sink.sample(state.next_sample, &obs, &sim.counts());
+        let cold = spec
+            .stop_temperature
+            .is_some_and(|limit| obs.temperature < limit);
+        state.observations.push(obs);
+        state.next_sample += 1;
+        if cold && state.next_sample < times.len() {
+            stopped_early = true;
+            break;
+        }
+        if state.next_sample < times.len() {
+            if sink.wants_stop() {
+                sink.checkpoint(state.next_sample, encode(&state, &sim));
+                return Ok(Outcome::Stopped);
+            }
+            if sink.wants_checkpoint() {
+                sink.checkpoint(state.next_sample, encode(&state, &sim));
+            }
+        }
+    }
+    let snap = sim.snapshot();
+    let box_counts = largest_cluster_box_counts(&snap);
+    let pairs = neighbour_pairs(&snap);
+    let c = clusters(&snap, &pairs);
+    let partial = match (0..c.mass.len()).max_by_key(|&k| (c.mass[k], std::cmp::Reverse(k))) {
+        Some(big) => {
+            let mut adjacency = vec![vec![]; snap.r.len()];
+            for &(i, j) in &pairs {
+                adjacency[i as usize].push(j);
+                adjacency[j as usize].push(i);
+            }
+            partial_clusters(&c, &adjacency, big as u32, PARTIAL_STARTS, spec.params.seed)
+        }
+        None => vec![],
+    };
+    let e = exponents(
+        &state.observations,
+        &box_counts,
+        t0,
+        spec.params.temperature0,
+        &spec.windows,
+    );
+    Ok(Outcome::Done(Box::new(JobResult {
+        exponents: e,
+        box_counts,
+        partial_clusters: partial,
+        counts: sim.counts(),
+        t_end: sim.now(),
+        samples: state.observations.len(),
+        stopped_early,
+    })))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::observe::Windows;
+    use crate::analysis::schedule::Schedule;
+    use crate::sim::Params;
+
+    #[derive(Default)]
+    struct Record {
+        samples: Vec<(usize, Observation)>,
+        checkpoints: Vec<(usize, Vec<u8>)>,
+        stop_after_checkpoints: Option<usize>,
+        asks: usize,
+    }
+
+    impl Sink for Record {
+        fn sample(&mut self, index: usize, obs: &Observation, _: &EventCounts) {
+            self.samples.push((index, obs.clone()));
+        }
+        fn checkpoint(&mut self, next: usize, state: Vec<u8>) {
+            self.checkpoints.push((next, state));
+        }
+        fn wants_checkpoint(&mut self) -> bool {
+            self.asks += 1;
+            self.asks % 7 == 0
+        }
+        fn wants_stop(&mut self) -> bool {
+            self.stop_after_checkpoints
+                .is_some_and(|k| self.checkpoints.len() >= k)
+        }
+    }
+
+    fn spec() -> JobSpec {
+        JobSpec {
+            params: Params {
+                n: 300,
+                phi: 0.02,
+                ..Params::default()
+            },
+            t_end_t0: 1.5,
+            schedule: Schedule::default(),
+            stop_temperature: None,
+            windows: Windows::default(),
+        }
+    }
+
+    fn done(o: Outcome) -> JobResult {
+        match o {
+            Outcome::Done(r) => *r,
+            Outcome::Stopped => panic!("stopped"),
+        }
+    }
+
+    #[test]
+    fn a_stopped_and_resumed_job_equals_a_straight_one() {
+        let s = spec();
+        let mut straight = Record::default();
+        let a = done(run(&s, None, &mut straight).unwrap());
+        assert_eq!(a.samples, s.sample_times().len());
+        assert!(straight.checkpoints.len() >= 3, "{}", straight.checkpoints.len());
+
+        let mut first = Record {
+            stop_after_checkpoints: Some(2),
+            ..Record::default()
+        };
+        assert!(matches!(run(&s, None, &mut first).unwrap(), Outcome::Stopped));
+        let (next, bytes) = first.checkpoints.last().unwrap().clone();
+        assert_eq!(first.samples.len(), next);
+        let mut second = Record::default();
+        let b = done(run(&s, Some(&bytes), &mut second).unwrap());
+        assert_eq!(a, b, "resumed results are identical");
+        let joined: Vec<_> = first.samples.iter().chain(&second.samples).cloned().collect();
+        assert_eq!(joined, straight.samples);
+
+        let mut other = spec();
+        other.params.seed = 9;
+        assert!(matches!(
+            run(&other, Some(&bytes), &mut Record::default()),
+            Err(JobError::ForeignCheckpoint)
+        ));
+        assert!(matches!(
+            run(&s, Some(b"garbage"), &mut Record::default()),
+            Err(JobError::Checkpoint(_))
+        ));
+    }
+
+    #[test]
+    fn the_stopping_rule_ends_a_cold_job() {
+        let mut s = spec();
+        s.stop_temperature = Some(40.0);
+        let r = done(run(&s, None, &mut Record::default()).unwrap());
+        assert!(r.stopped_early);
+        assert!(r.samples < s.sample_times().len());
+    }
+}

@@ -1,0 +1,468 @@
+//! Sweep files: a campaign name, a `[grid]` whose product is the jobs, and a `[run]` table.
+//! Parsing is pure (text in, jobs or one error out); every error names the file, line, key and
+//! value. The format is documented in `sweeps/README.md`.
+
+use super::job::JobSpec;
+use crate::analysis::observe::Windows;
+use crate::analysis::schedule::Schedule;
+use crate::sim::{Boundary, Film, ParamError, Params};
+use serde::Deserialize;
+use std::fmt;
+use std::ops::Range;
+use toml::{Spanned, Value};
+
+/// The most jobs one sweep file may expand to (a typo such as `seed = { first = 1, count =
+/// 1000000000 }` must not exhaust memory).
+pub const MAX_JOBS: usize = 2_000_000;
+
+/// A mistake in a sweep file, located.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct SpecError {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    /// The key, dotted (`grid.phi`), when the mistake is in one value.
+    pub key: Option<String>,
+    /// The offending value as written, when there is one.
+    pub value: Option<String>,
+    pub message: String,
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}: ", self.file, self.line, self.column)?;
+        match (&self.key, &self.value) {
+            (Some(k), Some(v)) => write!(f, "{k} = {v}: ")?,
+            (Some(k), None) => write!(f, "{k}: ")?,
+            _ => {}
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+/// A parsed and validated sweep file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Campaign {
+    pub name: String,
+    pub description: Option<String>,
+    /// The file's text, kept with the campaign.
+    pub text: String,
+    /// The jobs of the grid, in grid order (film, phi, n, d_c, seed; the last varies fastest).
+    pub jobs: Vec<JobSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: Spanned<String>,
+    description: Option<String>,
+    grid: Grid,
+    run: Run,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Grid {
+    film: Spanned<Value>,
+    phi: Spanned<Value>,
+    n: Spanned<Value>,
+    d_c: Option<Spanned<Value>>,
+    seed: Option<Spanned<Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Run {
+    t_end_t0: Spanned<f64>,
+    temperature0: Option<Spanned<f64>>,
+    boundary: Option<Spanned<String>>,
+    restitution: Option<Spanned<f64>>,
+    stop_temperature: Option<Spanned<f64>>,
+    #[serde(default)]
+    schedule: Option<Spanned<Schedule>>,
+    #[serde(default)]
+    windows: Option<Spanned<Windows>>,
+}
+
+/// Locates byte offsets of one file's text.
+struct Source<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn error(
+        &self,
+        span: Range<usize>,
+        key: Option<&str>,
+        value: Option<String>,
+        message: impl Into<String>,
+    ) -> SpecError {
+        let at = span.start.min(self.text.len());
+        let before = &self.text[..at];
+        let line = before.matches('\n').count() + 1;
+        let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+        SpecError {
+            file: self.file.to_string(),
+            line,
+            column,
+            key: key.map(str::to_string),
+            value,
+            message: message.into(),
+        }
+    }
+
+    fn value_error(&self, v: &Spanned<Value>, key: &str, shown: &Value, msg: &str) -> SpecError {
+        self.error(v.span(), Some(key), Some(show(shown)), msg)
+    }
+}
+
+fn show(v: &Value) -> String {
+    match v {
+        Value::String(s) => format!("{s:?}"),
+        other => other.to_string(),
+    }
+}
+
+/// The elements of a grid key: one value or a list of them, each converted by `f`.
+fn elements<T>(
+    src: &Source,
+    key: &str,
+    v: &Spanned<Value>,
+    f: impl Fn(&Value) -> Result<T, String>,
+) -> Result<Vec<T>, SpecError> {
+    let items: Vec<&Value> = match v.get_ref() {
+        Value::Array(a) => a.iter().collect(),
+        one => vec![one],
+    };
+    if items.is_empty() {
+        return Err(src.value_error(v, key, v.get_ref(), "the list is empty: give at least one value"));
+    }
+    let mut out = Vec::with_capacity(items.len());
+    for (k, item) in items.iter().enumerate() {
+        let name = match v.get_ref() {
+            Value::Array(_) => format!("{key}[{k}]"),
+            _ => key.to_string(),
+        };
+        out.push(f(item).map_err(|m| src.value_error(v, &name, item, &m))?);
+    }
+    Ok(out)
+}
+
+fn film(v: &Value) -> Result<Film, String> {
+    match v {
+        Value::String(s) => s.parse().map_err(|e: String| e),
+        _ => Err("expected \"thin\" or \"thick\"".into()),
+    }
+}
+
+/// A fraction: a number (0.0195) or a percentage string ("1.95%").
+fn fraction(v: &Value) -> Result<f64, String> {
+    match v {
+        Value::Float(x) => Ok(*x),
+        Value::Integer(i) => Ok(*i as f64),
+        Value::String(s) => crate::cli::parse_fraction(s),
+        _ => Err("expected a number (0.0195) or a percentage (\"1.95%\")".into()),
+    }
+}
+
+fn number(v: &Value) -> Result<f64, String> {
+    match v {
+        Value::Float(x) => Ok(*x),
+        Value::Integer(i) => Ok(*i as f64),
+        _ => Err("expected a number".into()),
+    }
+}
+
+fn count(v: &Value) -> Result<u32, String> {
+    match v {
+        Value::Integer(i) if *i >= 0 && *i <= u32::MAX as i64 => Ok(*i as u32),
+        Value::Integer(_) => Err(format!("must lie in 0..={}", u32::MAX)),
+        _ => Err("expected a whole number".into()),
+    }
+}
+
+fn seed_value(v: &Value) -> Result<u64, String> {
+    match v {
+        Value::Integer(i) if *i >= 0 => Ok(*i as u64),
+        Value::Integer(_) => Err("a seed is a non-negative whole number".into()),
+        _ => Err("expected a whole number".into()),
+    }
+}
+
+/// Seeds: a value, a list, or `{ first = 1, count = 20 }`.
+fn seeds(src: &Source, v: &Spanned<Value>) -> Result<Vec<u64>, SpecError> {
+    let Value::Table(t) = v.get_ref() else {
+        return elements(src, "grid.seed", v, seed_value);
+    };
+    let bad = |m: &str| src.value_error(v, "grid.seed", v.get_ref(), m);
+    for k in t.keys() {
+        if k != "first" && k != "count" {
+            return Err(bad(&format!(
+                "unknown key `{k}` in a seed range: expected `first` and `count`"
+            )));
+        }
+    }
+    let first = match t.get("first") {
+        Some(x) => seed_value(x).map_err(|m| bad(&m))?,
+        None => return Err(bad("a seed range needs `first`")),
+    };
+    let n = match t.get("count") {
+        Some(Value::Integer(c)) if *c >= 1 && (*c as u64) <= MAX_JOBS as u64 => *c as u64,
+        Some(_) => return Err(bad(&format!("`count` must be a whole number in 1..={MAX_JOBS}"))),
+        None => return Err(bad("a seed range needs `count`")),
+    };
+    let last = first
+        .checked_add(n - 1)
+        .ok_or_else(|| bad("the seed range runs past the largest seed"))?;
+    Ok((first..=last).collect())
+}
+
+/// Parses and validates a sweep file. `file` is the name used in messages.
+pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
+    let src = Source { file, text };
+    let raw: File = toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        src.error(span, None, None, e.message().trim().to_string())
+    })?;
+
+    let name = raw.name.get_ref().trim();
+    if name.is_empty() || name.chars().any(|c| c.is_control()) {
+        return Err(src.error(
+            raw.name.span(),
+            Some("name"),
+            Some(format!("{:?}", raw.name.get_ref())),
+            "a campaign name must be non-empty text without control characters",
+        ));
+    }
+
+    let g = &raw.grid;
+    let films = elements(&src, "grid.film", &g.film, film)?;
+    let phis = elements(&src, "grid.phi", &g.phi, fraction)?;
+    let ns = elements(&src, "grid.n", &g.n, count)?;
+    let dcs = match &g.d_c {
+        Some(v) => elements(&src, "grid.d_c", v, number)?,
+        None => vec![Params::default().d_c],
+    };
+    let seed_list = match &g.seed {
+        Some(v) => seeds(&src, v)?,
+        None => vec![1],
+    };
+    let total = [films.len(), phis.len(), ns.len(), dcs.len(), seed_list.len()]
+        .iter()
+        .try_fold(1usize, |acc, &k| acc.checked_mul(k))
+        .filter(|&t| t <= MAX_JOBS);
+    let Some(total) = total else {
+        return Err(src.error(
+            0..0,
+            Some("grid"),
+            None,
+            format!("the grid expands to more than {MAX_JOBS} jobs: split it into several files"),
+        ));
+    };
+
+    let r = &raw.run;
+    let t_end_t0 = *r.t_end_t0.get_ref();
+    if !(t_end_t0.is_finite() && t_end_t0 > 0.0) {
+        return Err(src.error(
+            r.t_end_t0.span(),
+            Some("run.t_end_t0"),
+            Some(t_end_t0.to_string()),
+            "the end time (in multiples of t0) must be positive",
+        ));
+    }
+    let boundary = match &r.boundary {
+        Some(b) => b.get_ref().parse::<Boundary>().map_err(|m| {
+            src.error(
+                b.span(),
+                Some("run.boundary"),
+                Some(format!("{:?}", b.get_ref())),
+                m,
+            )
+        })?,
+        None => Boundary::Walls,
+    };
+    if let Some(s) = &r.stop_temperature {
+        let x = *s.get_ref();
+        if !(x.is_finite() && x > 0.0) {
+            return Err(src.error(
+                s.span(),
+                Some("run.stop_temperature"),
+                Some(x.to_string()),
+                "must be a positive temperature (in units of dE)",
+            ));
+        }
+    }
+    let schedule = match &r.schedule {
+        Some(s) => {
+            check_schedule(s.get_ref()).map_err(|(k, v, m)| {
+                src.error(s.span(), Some(&format!("run.schedule.{k}")), Some(v), m)
+            })?;
+            s.get_ref().clone()
+        }
+        None => Schedule::default(),
+    };
+    let windows = r.windows.as_ref().map(|w| w.get_ref().clone()).unwrap_or_default();
+    let base = Params::default();
+    let temperature0 = r.temperature0.as_ref().map_or(base.temperature0, |t| *t.get_ref());
+    let restitution = r.restitution.as_ref().map_or(base.restitution, |t| *t.get_ref());
+
+    let mut jobs = Vec::with_capacity(total);
+    for &film in &films {
+        for (ip, &phi) in phis.iter().enumerate() {
+            for (inn, &n) in ns.iter().enumerate() {
+                for (id, &d_c) in dcs.iter().enumerate() {
+                    let params = Params {
+                        film,
+                        phi,
+                        n,
+                        d_c,
+                        seed: 0,
+                        temperature0,
+                        boundary,
+                        restitution,
+                    };
+                    // Seeds do not enter validation: check each point once.
+                    if let Err(e) = params.validate() {
+                        return Err(param_error(&src, &raw, e, ip, inn, id));
+                    }
+                    for &seed in &seed_list {
+                        jobs.push(JobSpec {
+                            params: Params {
+                                seed,
+                                ..params.clone()
+                            },
+                            t_end_t0,
+                            schedule: schedule.clone(),
+                            stop_temperature: r.stop_temperature.as_ref().map(|s| *s.get_ref()),
+                            windows: windows.clone(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    Ok(Campaign {
+        name: name.to_string(),
+        description: raw.description.clone(),
+        text: text.to_string(),
+        jobs,
+    })
+}
+
+/// Points an invalid parameter at the key it came from.
+fn param_error(src: &Source, raw: &File, e: ParamError, ip: usize, inn: usize, id: usize) -> SpecError {
+    let idx = |v: &Spanned<Value>, k: usize, key: &str| match v.get_ref() {
+        Value::Array(a) => (format!("{key}[{k}]"), a.get(k).map(show)),
+        one => (key.to_string(), Some(show(one))),
+    };
+    let (span, (key, value)) = match &e {
+        ParamError::Invalid { name, value, .. } => match *name {
+            "phi" => (raw.grid.phi.span(), idx(&raw.grid.phi, ip, "grid.phi")),
+            "n" => (raw.grid.n.span(), idx(&raw.grid.n, inn, "grid.n")),
+            "d_c" => match &raw.grid.d_c {
+                Some(v) => (v.span(), idx(v, id, "grid.d_c")),
+                None => (0..0, ("grid.d_c".into(), Some(value.clone()))),
+            },
+            "temperature0" => match &raw.run.temperature0 {
+                Some(v) => (v.span(), ("run.temperature0".into(), Some(value.clone()))),
+                None => (0..0, ("run.temperature0".into(), Some(value.clone()))),
+            },
+            "restitution" => match &raw.run.restitution {
+                Some(v) => (v.span(), ("run.restitution".into(), Some(value.clone()))),
+                None => (0..0, ("run.restitution".into(), Some(value.clone()))),
+            },
+            other => (0..0, (other.to_string(), Some(value.clone()))),
+        },
+        ParamError::TooDense { .. } => (raw.grid.phi.span(), idx(&raw.grid.phi, ip, "grid.phi")),
+    };
+    src.error(span, Some(&key), value, e.to_string())
+}
+
+fn check_schedule(s: &Schedule) -> Result<(), (&'static str, String, String)> {
+    if !(s.start_t0.is_finite() && s.start_t0 > 0.0) {
+        return Err(("start_t0", s.start_t0.to_string(), "must be positive".into()));
+    }
+    if s.per_decade == 0 || s.per_decade > 1000 {
+        return Err(("per_decade", s.per_decade.to_string(), "must lie in 1..=1000".into()));
+    }
+    if !(s.band_lo_t0.is_finite() && s.band_lo_t0 >= 0.0 && s.band_hi_t0 >= s.band_lo_t0) {
+        return Err((
+            "band_hi_t0",
+            s.band_hi_t0.to_string(),
+            format!("the band needs 0 <= band_lo_t0 <= band_hi_t0 (band_lo_t0 = {})", s.band_lo_t0),
+        ));
+    }
+    if s.band_samples > 100_000 {
+        return Err(("band_samples", s.band_samples.to_string(), "at most 100000".into()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+name = "t"
+[grid]
+film = ["thin", "thick"]
+phi = ["1.95%", 0.01]
+n = 1000
+seed = { first = 3, count = 2 }
+[run]
+t_end_t0 = 2
+"#;
+
+    #[test]
+    fn a_grid_is_the_product_of_its_keys() {
+        let c = parse("t.toml", GOOD).unwrap();
+        assert_eq!(c.name, "t");
+        assert_eq!(c.jobs.len(), 8);
+        assert_eq!(c.jobs[0].params.film, Film::Thin);
+        assert_eq!(c.jobs[0].params.seed, 3);
+        assert_eq!(c.jobs[1].params.seed, 4);
+        assert!((c.jobs[0].params.phi - 0.0195).abs() < 1e-15);
+        assert_eq!(c.jobs[0].params.d_c, 1.07);
+        assert_eq!(c.jobs[7].params.film, Film::Thick);
+        let ids: std::collections::HashSet<_> = c.jobs.iter().map(|j| j.id()).collect();
+        assert_eq!(ids.len(), 8);
+    }
+
+    fn err(text: &str) -> SpecError {
+        parse("bad.toml", text).unwrap_err()
+    }
+
+    #[test]
+    fn errors_name_file_line_key_and_value() {
+        let e = err(&GOOD.replace("n = 1000", "n = 1000\nspeed = 3"));
+        assert_eq!(e.line, 7, "{e}");
+        assert!(e.to_string().starts_with("bad.toml:7:"), "{e}");
+        assert!(e.message.contains("speed"), "{e}");
+
+        let e = err(&GOOD.replace("phi = [\"1.95%\", 0.01]", "phi = [\"1.95%\", 0.9]"));
+        assert_eq!(e.key.as_deref(), Some("grid.phi[1]"), "{e}");
+        assert_eq!(e.value.as_deref(), Some("0.9"));
+        assert_eq!(e.line, 5);
+
+        let e = err(&GOOD.replace("film = [\"thin\", \"thick\"]", "film = [\"thin\", \"wet\"]"));
+        assert_eq!(e.key.as_deref(), Some("grid.film[1]"), "{e}");
+        assert_eq!(e.value.as_deref(), Some("\"wet\""));
+
+        let e = err(&GOOD.replace("t_end_t0 = 2", "t_end_t0 = \"two\""));
+        assert_eq!(e.line, 9, "{e}");
+
+        let e = err(&GOOD.replace("n = 1000", "n = 1"));
+        assert_eq!(e.key.as_deref(), Some("grid.n"), "{e}");
+        assert!(e.message.contains("at least 2"), "{e}");
+
+        let e = err(&GOOD.replace("t_end_t0 = 2", "t_end_t0 = -1"));
+        assert_eq!(e.key.as_deref(), Some("run.t_end_t0"), "{e}");
+
+        let e = err(&GOOD.replace("count = 2", "count = 0"));
+        assert_eq!(e.key.as_deref(), Some("grid.seed"), "{e}");
+
+        let e = err(&GOOD.replace("[run]", "[run]\n[run.schedule]\nper_decade = 0"));
+        assert_eq!(e.key.as_deref(), Some("run.schedule.per_decade"), "{e}");
+    }
+}

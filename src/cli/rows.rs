@@ -1,0 +1,144 @@
+//! The mapping from the analysis' results to the store's rows (the one place that knows both).
+
+use crate::analysis::observe::{Fitted, Observation};
+use crate::campaign::JobSpec;
+use crate::campaign::runner::JobResult;
+use crate::sim::EventCounts;
+use crate::store::{Distribution, FitRow, JobRow, SampleRow};
+
+pub fn job_row(spec: &JobSpec) -> JobRow {
+    let p = &spec.params;
+    JobRow {
+        job_id: spec.id(),
+        spec: spec.canonical(),
+        film: p.film.as_str(),
+        phi: p.phi,
+        n: p.n,
+        d_c: p.d_c,
+        seed: p.seed,
+        temperature0: p.temperature0,
+        boundary: p.boundary.as_str(),
+        restitution: p.restitution,
+        t_end_t0: spec.t_end_t0,
+        t0_theory: spec.t0_theory(),
+    }
+}
+
+pub fn sample_row(idx: usize, o: &Observation, c: &EventCounts, t0: f64) -> SampleRow {
+    let p = &o.partition;
+    let k = &o.clusters;
+    SampleRow {
+        idx: idx as i64,
+        t: o.t,
+        t_over_t0: o.t / t0,
+        temperature: o.temperature,
+        t_trans: p.t_trans,
+        t_rot: p.t_rot,
+        t_int: p.t_int,
+        f_trans: p.f_trans as i64,
+        f_rot: p.f_rot as i64,
+        f_int: p.f_int as i64,
+        n_clusters: k.n_clusters as i64,
+        mean_mass: k.mean_mass,
+        largest_mass: k.largest_mass as i64,
+        largest_fraction: k.largest_fraction,
+        spanning: k.spanning,
+        coordination: k.coordination,
+        coordination_largest: k.coordination_largest,
+        counters: [
+            c.total() as i64,
+            c.core_collisions as i64,
+            c.bond_formations as i64,
+            c.captures as i64,
+            c.ruptures as i64,
+            c.dc_reflections as i64,
+            c.wall_hits as i64,
+            c.cell_crossings as i64,
+        ],
+    }
+}
+
+fn json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).expect("distributions serialise")
+}
+
+pub fn sample_distributions(idx: usize, o: &Observation) -> Vec<Distribution> {
+    let i = idx as i64;
+    vec![
+        (i, "mass", json(&o.clusters.mass_distribution)),
+        (i, "gyration", json(&o.gyration)),
+        (i, "coordination", json(&o.clusters.coordination_histogram)),
+    ]
+}
+
+fn fit_row(name: &'static str, f: &Fitted) -> FitRow {
+    match f {
+        Fitted::Value(v) => FitRow {
+            name,
+            value: Some(v.value),
+            stderr: Some(v.stderr),
+            window: Some(v.window),
+            points: Some(v.points as i64),
+            rms: Some(v.rms),
+            reason: None,
+        },
+        Fitted::Missing { reason } => FitRow {
+            name,
+            value: None,
+            stderr: None,
+            window: None,
+            points: None,
+            rms: None,
+            reason: Some(reason.clone()),
+        },
+    }
+}
+
+fn scalar(name: &'static str, v: Option<f64>, missing: &str) -> FitRow {
+    FitRow {
+        name,
+        value: v,
+        stderr: None,
+        window: None,
+        points: None,
+        rms: None,
+        reason: v.is_none().then(|| missing.to_string()),
+    }
+}
+
+pub fn fit_rows(r: &JobResult) -> Vec<FitRow> {
+    let e = &r.exponents;
+    vec![
+        fit_row("t0", &e.t0),
+        fit_row("gamma", &e.gamma),
+        fit_row("d_f", &e.d_f),
+        fit_row("d_f_box", &e.d_f_box),
+        fit_row("d_f_box_above", &e.d_f_box_above),
+        fit_row("xi", &e.xi),
+        scalar("t_star", e.t_star, "no growth fit"),
+        scalar("t_c", e.t_c, "no spanning cluster by the end of the run"),
+        scalar("l_co", e.l_co, "no box-counting fit"),
+        scalar(
+            "coordination_asymptotic",
+            e.coordination_asymptotic,
+            "T never fell below the asymptotic temperature",
+        ),
+    ]
+}
+
+pub fn final_distributions(r: &JobResult) -> Vec<Distribution> {
+    let by_sample: Vec<(f64, Option<f64>, Option<f64>)> = r
+        .exponents
+        .d_f_by_sample
+        .iter()
+        .map(|(t, f)| match f {
+            Fitted::Value(v) => (*t, Some(v.value), Some(v.stderr)),
+            Fitted::Missing { .. } => (*t, None, None),
+        })
+        .collect();
+    vec![
+        (-1, "box_counts", json(&r.box_counts)),
+        (-1, "partial_clusters", json(&r.partial_clusters)),
+        (-1, "d_f_by_sample", json(&by_sample)),
+    ]
+}

@@ -1,0 +1,149 @@
+//! `sweep status`: per campaign, jobs by state over the grid (phi by N), CPU time spent and an
+//! estimate of what is left.
+
+use crate::store::{PointStatus, open_read_only, status};
+use anyhow::Result;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Example:\n  sweep status\n  sweep status --campaign quick")]
+pub struct Args {
+    /// Only this campaign (default: all).
+    #[arg(long)]
+    pub campaign: Option<String>,
+}
+
+/// Bits of a float for use as an ordered map key (the grid values are positive).
+fn key(x: f64) -> u64 {
+    x.to_bits()
+}
+
+/// The remaining CPU seconds, scaled from the finished jobs by the work measure n * t_end_t0.
+fn remaining_cpu(points: &[PointStatus]) -> Option<f64> {
+    let (cpu, work): (f64, f64) = points
+        .iter()
+        .filter(|p| p.state == "done")
+        .fold((0.0, 0.0), |(c, w), p| (c + p.cpu_seconds, w + p.work));
+    if work <= 0.0 {
+        return None;
+    }
+    let left: f64 = points
+        .iter()
+        .filter(|p| p.state == "pending" || p.state == "running")
+        .map(|p| p.work)
+        .sum();
+    Some(cpu / work * left)
+}
+
+fn hours(s: f64) -> String {
+    if s < 3600.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.2} h", s / 3600.0)
+    }
+}
+
+pub fn render(c: &crate::store::CampaignStatus) -> String {
+    let mut by_state: BTreeMap<&str, i64> = BTreeMap::new();
+    let (mut events, mut cpu) = (0i64, 0.0f64);
+    for p in &c.points {
+        *by_state.entry(p.state.as_str()).or_default() += p.jobs;
+        events += p.events;
+        cpu += p.cpu_seconds;
+    }
+    let total: i64 = by_state.values().sum();
+    let get = |s: &str| by_state.get(s).copied().unwrap_or(0);
+    let mut out = format!(
+        "campaign {}: {total} jobs: {} done, {} running, {} pending, {} failed\n",
+        c.name,
+        get("done"),
+        get("running"),
+        get("pending"),
+        get("failed")
+    );
+    let left = remaining_cpu(&c.points);
+    let running = get("running");
+    out += &format!(
+        "  {events} events; CPU {} spent, {}; {}\n",
+        hours(cpu),
+        match left {
+            Some(l) if l <= 0.0 => "none left".into(),
+            Some(l) => format!("about {} left", hours(l)),
+            None => "no estimate of what is left until a job is done".into(),
+        },
+        match (left, running) {
+            (Some(l), r) if r > 0 => format!("ETA about {} at {r} running jobs", hours(l / r as f64)),
+            (Some(l), _) if l > 0.0 => "ETA unknown: no job is running".into(),
+            (None, _) if get("pending") + running > 0 => "ETA unknown".into(),
+            _ => "nothing left to run".into(),
+        }
+    );
+    // The grid: one table per film, phi down, n across.
+    let mut films: BTreeMap<&str, BTreeMap<u64, BTreeMap<i64, [i64; 4]>>> = BTreeMap::new();
+    for p in &c.points {
+        let cell = films
+            .entry(p.film.as_str())
+            .or_default()
+            .entry(key(p.phi))
+            .or_default()
+            .entry(p.n)
+            .or_default();
+        let k = match p.state.as_str() {
+            "done" => 0,
+            "running" => 1,
+            "pending" => 2,
+            _ => 3,
+        };
+        cell[k] += p.jobs;
+    }
+    for (film, rows) in &films {
+        let ns: std::collections::BTreeSet<i64> =
+            rows.values().flat_map(|r| r.keys().copied()).collect();
+        let mut table = vec![std::iter::once(format!("{film} film: phi \\ n"))
+            .chain(ns.iter().map(|n| n.to_string()))
+            .collect::<Vec<_>>()];
+        for (phi, cells) in rows {
+            let mut row = vec![format!("{}%", f64::from_bits(*phi) * 100.0)];
+            for n in &ns {
+                row.push(match cells.get(n) {
+                    None => "-".into(),
+                    Some(s) => {
+                        let mut t = format!("{}/{}", s[0], s.iter().sum::<i64>());
+                        if s[1] > 0 {
+                            t += &format!(" +{}r", s[1]);
+                        }
+                        if s[3] > 0 {
+                            t += &format!(" !{}f", s[3]);
+                        }
+                        t
+                    }
+                });
+            }
+            table.push(row);
+        }
+        out += &super::query::align(&table, 2);
+    }
+    out += "  (cells: done/total, +running, !failed)\n";
+    out
+}
+
+pub fn run(a: Args, db: &Path) -> Result<()> {
+    super::runtime()?.block_on(async {
+        let store = open_read_only(db).await?;
+        let names = match &a.campaign {
+            Some(c) => {
+                store.require_campaign(c).await?;
+                vec![c.clone()]
+            }
+            None => store.campaigns().await?,
+        };
+        if names.is_empty() {
+            println!("no campaigns in {}", store.path());
+        }
+        for name in names {
+            print!("{}", render(&status(&store, &name).await?));
+        }
+        anyhow::Ok(())
+    })
+}

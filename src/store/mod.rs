@@ -1,0 +1,601 @@
+//! The result store: one SQLite file through sqlx, the schema in `migrations/` (embedded).
+//! It knows tables and rows, not physics: callers hand it plain rows ([`SampleRow`], [`FitRow`],
+//! JSON distributions) and job specs as canonical text.
+//!
+//! Writers open every transaction as `BEGIN IMMEDIATE` (a deferred transaction that upgrades to
+//! a write lock cannot wait on the busy timeout), so several processes can share one file.
+
+mod open;
+mod query;
+mod status;
+
+pub use open::{APPLICATION_ID, open, open_read_only};
+pub use query::{Cell, QueryResult, read_only_query};
+pub use status::{CampaignStatus, PointStatus, status};
+
+use sqlx::sqlite::SqlitePool;
+use sqlx::{QueryBuilder, Row, Sqlite, Transaction};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("no database at {0} (plan a sweep first: `sweep plan sweeps/quick.toml`)")]
+    Missing(String),
+    #[error("{path} is not a SQLite database (corrupt or another kind of file): {detail}")]
+    NotSqlite { path: String, detail: String },
+    #[error("{path} is a SQLite database but not a sweep database (it has tables: {tables})")]
+    Foreign { path: String, tables: String },
+    #[error(
+        "{path} was written by a newer sweep (schema version {found}; this sweep {version} knows up to {known}): \
+         upgrade sweep to read it"
+    )]
+    Newer {
+        path: String,
+        found: i64,
+        known: i64,
+        version: &'static str,
+    },
+    #[error("no campaign named {0:?} in the database")]
+    NoCampaign(String),
+    #[error(transparent)]
+    Sql(#[from] sqlx::Error),
+    #[error(transparent)]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    #[error("{0}")]
+    Io(String),
+}
+
+pub type Result<T> = std::result::Result<T, StoreError>;
+
+/// The store: a pool of connections to one file.
+#[derive(Clone, Debug)]
+pub struct Store {
+    pool: SqlitePool,
+    path: String,
+}
+
+/// A job as planned: its id, canonical spec, and the columns users query by.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRow {
+    pub job_id: String,
+    pub spec: String,
+    pub film: &'static str,
+    pub phi: f64,
+    pub n: u32,
+    pub d_c: f64,
+    pub seed: u64,
+    pub temperature0: f64,
+    pub boundary: &'static str,
+    pub restitution: f64,
+    pub t_end_t0: f64,
+    pub t0_theory: f64,
+}
+
+/// Where a plan came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Provenance {
+    pub file: String,
+    pub file_text: String,
+    pub sweep_version: String,
+    pub git_commit: Option<String>,
+    pub host: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlanCounts {
+    pub total: u64,
+    /// Jobs added to this campaign by this plan.
+    pub new: u64,
+    /// Of the new ones, jobs that were already stored (from another campaign, maybe done).
+    pub shared: u64,
+}
+
+/// One row of `samples`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleRow {
+    pub idx: i64,
+    pub t: f64,
+    pub t_over_t0: f64,
+    pub temperature: f64,
+    pub t_trans: f64,
+    pub t_rot: f64,
+    pub t_int: f64,
+    pub f_trans: i64,
+    pub f_rot: i64,
+    pub f_int: i64,
+    pub n_clusters: i64,
+    pub mean_mass: f64,
+    pub largest_mass: i64,
+    pub largest_fraction: f64,
+    pub spanning: bool,
+    pub coordination: f64,
+    pub coordination_largest: f64,
+    /// events, core_collisions, bond_formations, captures, ruptures, dc_reflections, wall_hits,
+    /// cell_crossings.
+    pub counters: [i64; 8],
+}
+
+/// One row of `fits`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitRow {
+    pub name: &'static str,
+    pub value: Option<f64>,
+    pub stderr: Option<f64>,
+    pub window: Option<(f64, f64)>,
+    pub points: Option<i64>,
+    pub rms: Option<f64>,
+    pub reason: Option<String>,
+}
+
+/// A distribution: (sample index or -1 for the job, kind, JSON rows).
+pub type Distribution = (i64, &'static str, String);
+
+/// A job handed to a worker.
+#[derive(Clone, Debug)]
+pub struct Claimed {
+    pub job_id: String,
+    pub spec: String,
+    pub checkpoint: Option<Vec<u8>>,
+    pub attempts: i64,
+}
+
+/// A running job's claim as stored.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    pub job_id: String,
+    pub claimed_by: String,
+    pub heartbeat_at: f64,
+}
+
+/// What the single writer applies, in order, batched into transactions.
+#[derive(Debug)]
+pub enum Write {
+    Sample {
+        job_id: String,
+        row: SampleRow,
+        distributions: Vec<Distribution>,
+    },
+    Checkpoint {
+        job_id: String,
+        next_sample: i64,
+        state: Vec<u8>,
+    },
+    /// The final fits and distributions and the state `done`, in one transaction.
+    Done {
+        job_id: String,
+        worker: String,
+        fits: Vec<FitRow>,
+        distributions: Vec<Distribution>,
+        usage: Usage,
+    },
+    Failed {
+        job_id: String,
+        worker: String,
+        error: String,
+        usage: Usage,
+    },
+    /// Stopped on request after its checkpoint: back to `pending`.
+    Released {
+        job_id: String,
+        worker: String,
+        usage: Usage,
+    },
+}
+
+/// Resources a job used in one attempt.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Usage {
+    pub events: i64,
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+}
+
+impl Store {
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    pub fn pool(&self) -> &SqlitePool {
+        &self.pool
+    }
+
+    async fn write_tx(&self) -> Result<Transaction<'static, Sqlite>> {
+        Ok(self.pool.begin_with("BEGIN IMMEDIATE").await?)
+    }
+
+    /// Adds a campaign's jobs; what is already there is kept as it is.
+    pub async fn plan(
+        &self,
+        campaign: &str,
+        description: Option<&str>,
+        jobs: &[JobRow],
+        prov: &Provenance,
+    ) -> Result<PlanCounts> {
+        let mut tx = self.write_tx().await?;
+        sqlx::query(
+            "INSERT INTO campaigns (name, description, created_at)
+             VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+             ON CONFLICT (name) DO UPDATE SET description = COALESCE(excluded.description, description)",
+        )
+        .bind(campaign)
+        .bind(description)
+        .execute(&mut *tx)
+        .await?;
+        let start: i64 = sqlx::query_scalar(
+            "SELECT COALESCE(MAX(position) + 1, 0) FROM campaign_jobs WHERE campaign = ?1",
+        )
+        .bind(campaign)
+        .fetch_one(&mut *tx)
+        .await?;
+        let (mut inserted_jobs, mut linked) = (0u64, 0u64);
+        // 13 values per row: 500 rows stay far below SQLite's 32766 bound variables.
+        for (k, chunk) in jobs.chunks(500).enumerate() {
+            let mut q = QueryBuilder::<Sqlite>::new(
+                "INSERT INTO jobs (job_id, film, phi, n, d_c, seed, temperature0, boundary, \
+                 restitution, t_end_t0, t0_theory, spec) ",
+            );
+            q.push_values(chunk, |mut b, j| {
+                b.push_bind(j.job_id.clone())
+                    .push_bind(j.film)
+                    .push_bind(j.phi)
+                    .push_bind(j.n as i64)
+                    .push_bind(j.d_c)
+                    .push_bind(j.seed as i64)
+                    .push_bind(j.temperature0)
+                    .push_bind(j.boundary)
+                    .push_bind(j.restitution)
+                    .push_bind(j.t_end_t0)
+                    .push_bind(j.t0_theory)
+                    .push_bind(j.spec.clone());
+            });
+            q.push(" ON CONFLICT (job_id) DO NOTHING");
+            inserted_jobs += q.build().execute(&mut *tx).await?.rows_affected();
+
+            let mut q = QueryBuilder::<Sqlite>::new(
+                "INSERT INTO campaign_jobs (campaign, job_id, position) ",
+            );
+            q.push_values(chunk.iter().enumerate(), |mut b, (i, j)| {
+                b.push_bind(campaign)
+                    .push_bind(j.job_id.clone())
+                    .push_bind(start + (k * 500 + i) as i64);
+            });
+            q.push(" ON CONFLICT DO NOTHING");
+            linked += q.build().execute(&mut *tx).await?.rows_affected();
+        }
+        sqlx::query(
+            "INSERT INTO plans (campaign, file, file_text, sweep_version, git_commit, host, planned_at, \
+             jobs_total, jobs_new) VALUES (?1, ?2, ?3, ?4, ?5, ?6, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?7, ?8)",
+        )
+        .bind(campaign)
+        .bind(&prov.file)
+        .bind(&prov.file_text)
+        .bind(&prov.sweep_version)
+        .bind(&prov.git_commit)
+        .bind(&prov.host)
+        .bind(jobs.len() as i64)
+        .bind(linked as i64)
+        .execute(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(PlanCounts {
+            total: jobs.len() as u64,
+            new: linked,
+            shared: linked.saturating_sub(inserted_jobs),
+        })
+    }
+
+    /// Names of all campaigns, oldest first.
+    pub async fn campaigns(&self) -> Result<Vec<String>> {
+        Ok(
+            sqlx::query_scalar("SELECT name FROM campaigns ORDER BY created_at, name")
+                .fetch_all(&self.pool)
+                .await?,
+        )
+    }
+
+    pub async fn require_campaign(&self, name: &str) -> Result<()> {
+        let n: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM campaigns WHERE name = ?1")
+            .bind(name)
+            .fetch_one(&self.pool)
+            .await?;
+        if n == 0 {
+            return Err(StoreError::NoCampaign(name.to_string()));
+        }
+        Ok(())
+    }
+
+    /// Claims of running jobs (of `campaign`, or of all).
+    pub async fn running_claims(&self, campaign: Option<&str>) -> Result<Vec<Claim>> {
+        let rows = sqlx::query(
+            "SELECT j.job_id, j.claimed_by, j.heartbeat_at FROM jobs j
+             WHERE j.state = 'running' AND (?1 IS NULL OR EXISTS
+               (SELECT 1 FROM campaign_jobs cj WHERE cj.job_id = j.job_id AND cj.campaign = ?1))",
+        )
+        .bind(campaign)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| Claim {
+                job_id: r.get(0),
+                claimed_by: r.get::<Option<String>, _>(1).unwrap_or_default(),
+                heartbeat_at: r.get::<Option<f64>, _>(2).unwrap_or(0.0),
+            })
+            .collect())
+    }
+
+    /// Returns a stale claim to `pending`, only if it is still held by the same claimer.
+    pub async fn release_stale(&self, claim: &Claim) -> Result<bool> {
+        let mut tx = self.write_tx().await?;
+        let n = sqlx::query(
+            "UPDATE jobs SET state = 'pending', claimed_by = NULL
+             WHERE job_id = ?1 AND state = 'running' AND claimed_by = ?2",
+        )
+        .bind(&claim.job_id)
+        .bind(&claim.claimed_by)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        tx.commit().await?;
+        Ok(n == 1)
+    }
+
+    /// Failed jobs (of `campaign`, or all) back to `pending`; returns how many.
+    pub async fn retry_failed(&self, campaign: Option<&str>) -> Result<u64> {
+        let mut tx = self.write_tx().await?;
+        let n = sqlx::query(
+            "UPDATE jobs SET state = 'pending', error = NULL WHERE state = 'failed' AND (?1 IS NULL OR EXISTS
+               (SELECT 1 FROM campaign_jobs cj WHERE cj.job_id = jobs.job_id AND cj.campaign = ?1))",
+        )
+        .bind(campaign)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        tx.commit().await?;
+        Ok(n)
+    }
+
+    /// Atomically claims the next pending job: the longest first (N t_end_t0), then plan order.
+    pub async fn claim(
+        &self,
+        campaign: Option<&str>,
+        worker: &str,
+        host: &str,
+        now: f64,
+    ) -> Result<Option<Claimed>> {
+        let mut tx = self.write_tx().await?;
+        let row = sqlx::query(
+            "UPDATE jobs SET state = 'running', claimed_by = ?2, heartbeat_at = ?3,
+                    attempts = attempts + 1, host = ?4,
+                    started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+             WHERE job_id = (
+               SELECT j.job_id FROM jobs j JOIN campaign_jobs cj ON cj.job_id = j.job_id
+               WHERE j.state = 'pending' AND (?1 IS NULL OR cj.campaign = ?1)
+               ORDER BY j.n * j.t_end_t0 DESC, cj.campaign, cj.position LIMIT 1)
+             RETURNING job_id, spec, attempts",
+        )
+        .bind(campaign)
+        .bind(worker)
+        .bind(now)
+        .bind(host)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some(row) = row else {
+            tx.commit().await?;
+            return Ok(None);
+        };
+        let job_id: String = row.get(0);
+        let checkpoint: Option<Vec<u8>> =
+            sqlx::query_scalar("SELECT state FROM checkpoints WHERE job_id = ?1")
+                .bind(&job_id)
+                .fetch_optional(&mut *tx)
+                .await?;
+        tx.commit().await?;
+        Ok(Some(Claimed {
+            job_id,
+            spec: row.get(1),
+            checkpoint,
+            attempts: row.get(2),
+        }))
+    }
+
+    /// Marks this worker's running jobs alive, with their event counts.
+    pub async fn heartbeat(&self, worker: &str, now: f64, events: &[(String, i64)]) -> Result<()> {
+        let mut tx = self.write_tx().await?;
+        sqlx::query("UPDATE jobs SET heartbeat_at = ?2 WHERE claimed_by = ?1 AND state = 'running'")
+            .bind(worker)
+            .bind(now)
+            .execute(&mut *tx)
+            .await?;
+        for (job, ev) in events {
+            sqlx::query("UPDATE jobs SET events = ?3 WHERE job_id = ?1 AND claimed_by = ?2")
+                .bind(job)
+                .bind(worker)
+                .bind(ev)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// Applies a batch of writes in one transaction.
+    pub async fn apply(&self, batch: &[Write]) -> Result<()> {
+        let mut tx = self.write_tx().await?;
+        for w in batch {
+            apply_one(&mut tx, w).await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+}
+
+async fn insert_distributions(
+    tx: &mut Transaction<'static, Sqlite>,
+    job_id: &str,
+    d: &[Distribution],
+) -> Result<()> {
+    for (idx, kind, data) in d {
+        sqlx::query(
+            "INSERT INTO distributions (job_id, idx, kind, data) VALUES (?1, ?2, ?3, ?4)
+             ON CONFLICT DO NOTHING",
+        )
+        .bind(job_id)
+        .bind(idx)
+        .bind(*kind)
+        .bind(data)
+        .execute(&mut **tx)
+        .await?;
+    }
+    Ok(())
+}
+
+async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<()> {
+    match w {
+        Write::Sample {
+            job_id,
+            row: s,
+            distributions,
+        } => {
+            // A resumed job repeats the samples after its checkpoint: identical, so kept once.
+            let mut q = sqlx::query(
+                "INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
+                   f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
+                   coordination, coordination_largest, events, core_collisions, bond_formations, captures,
+                   ruptures, dc_reflections, wall_hits, cell_crossings)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
+                   ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26)
+                 ON CONFLICT (job_id, idx) DO NOTHING",
+            )
+            .bind(job_id)
+            .bind(s.idx)
+            .bind(s.t)
+            .bind(s.t_over_t0)
+            .bind(s.temperature)
+            .bind(s.t_trans)
+            .bind(s.t_rot)
+            .bind(s.t_int)
+            .bind(s.f_trans)
+            .bind(s.f_rot)
+            .bind(s.f_int)
+            .bind(s.n_clusters)
+            .bind(s.mean_mass)
+            .bind(s.largest_mass)
+            .bind(s.largest_fraction)
+            .bind(s.spanning)
+            .bind(s.coordination)
+            .bind(s.coordination_largest);
+            for c in s.counters {
+                q = q.bind(c);
+            }
+            q.execute(&mut **tx).await?;
+            insert_distributions(tx, job_id, distributions).await?;
+        }
+        Write::Checkpoint {
+            job_id,
+            next_sample,
+            state,
+        } => {
+            sqlx::query(
+                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
+                 VALUES (?1, ?2, ?3, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+                 ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample,
+                   state = excluded.state, saved_at = excluded.saved_at",
+            )
+            .bind(job_id)
+            .bind(next_sample)
+            .bind(state.as_slice())
+            .execute(&mut **tx)
+            .await?;
+        }
+        Write::Done {
+            job_id,
+            worker,
+            fits,
+            distributions,
+            usage,
+        } => {
+            let n = sqlx::query(
+                "UPDATE jobs SET state = 'done', claimed_by = NULL, error = NULL,
+                   finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'),
+                   events = ?3, cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                 WHERE job_id = ?1 AND claimed_by = ?2 AND state = 'running'",
+            )
+            .bind(job_id)
+            .bind(worker)
+            .bind(usage.events)
+            .bind(usage.cpu_seconds)
+            .bind(usage.wall_seconds)
+            .execute(&mut **tx)
+            .await?
+            .rows_affected();
+            if n == 0 {
+                // Our claim was taken over (we were thought dead): the other run stores it.
+                tracing::warn!(job_id, "claim lost before the job finished; its results are left to the new claimer");
+                return Ok(());
+            }
+            for f in fits {
+                sqlx::query(
+                    "INSERT INTO fits (job_id, name, value, stderr, window_lo, window_hi, points, rms, reason)
+                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
+                     ON CONFLICT (job_id, name) DO UPDATE SET value = excluded.value, stderr = excluded.stderr,
+                       window_lo = excluded.window_lo, window_hi = excluded.window_hi, points = excluded.points,
+                       rms = excluded.rms, reason = excluded.reason",
+                )
+                .bind(job_id)
+                .bind(f.name)
+                .bind(f.value)
+                .bind(f.stderr)
+                .bind(f.window.map(|w| w.0))
+                .bind(f.window.map(|w| w.1))
+                .bind(f.points)
+                .bind(f.rms)
+                .bind(&f.reason)
+                .execute(&mut **tx)
+                .await?;
+            }
+            insert_distributions(tx, job_id, distributions).await?;
+            sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1")
+                .bind(job_id)
+                .execute(&mut **tx)
+                .await?;
+        }
+        Write::Failed {
+            job_id,
+            worker,
+            error,
+            usage,
+        } => {
+            sqlx::query(
+                "UPDATE jobs SET state = 'failed', claimed_by = NULL, error = ?3,
+                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                 WHERE job_id = ?1 AND claimed_by = ?2",
+            )
+            .bind(job_id)
+            .bind(worker)
+            .bind(error)
+            .bind(usage.cpu_seconds)
+            .bind(usage.wall_seconds)
+            .execute(&mut **tx)
+            .await?;
+        }
+        Write::Released {
+            job_id,
+            worker,
+            usage,
+        } => {
+            sqlx::query(
+                "UPDATE jobs SET state = 'pending', claimed_by = NULL, events = ?3,
+                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                 WHERE job_id = ?1 AND claimed_by = ?2 AND state = 'running'",
+            )
+            .bind(job_id)
+            .bind(worker)
+            .bind(usage.events)
+            .bind(usage.cpu_seconds)
+            .bind(usage.wall_seconds)
+            .execute(&mut **tx)
+            .await?;
+        }
+    }
+    Ok(())
+}

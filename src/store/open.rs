@@ -1,0 +1,180 @@
+//! Opening a store: the file is checked to be a sweep database of a schema this build knows,
+//! then migrated. WAL journal, a busy timeout, foreign keys on.
+
+use super::{Result, Store, StoreError};
+use sqlx::migrate::Migrator;
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::{ConnectOptions, Connection, SqliteConnection};
+use std::path::Path;
+use std::str::FromStr;
+use std::time::Duration;
+
+/// `PRAGMA application_id` of a sweep database: "SWEP".
+pub const APPLICATION_ID: i64 = 0x5357_4550;
+
+static MIGRATOR: Migrator = sqlx::migrate!("./migrations");
+
+/// How long a writer waits for the lock before giving up.
+const BUSY_TIMEOUT: Duration = Duration::from_secs(60);
+
+fn options(path: &Path) -> SqliteConnectOptions {
+    SqliteConnectOptions::new()
+        .filename(path)
+        .journal_mode(SqliteJournalMode::Wal)
+        .synchronous(SqliteSynchronous::Normal)
+        .busy_timeout(BUSY_TIMEOUT)
+        .foreign_keys(true)
+}
+
+fn not_sqlite(path: &Path, e: &sqlx::Error) -> StoreError {
+    StoreError::NotSqlite {
+        path: path.display().to_string(),
+        detail: e.to_string(),
+    }
+}
+
+/// The newest schema version this build knows.
+pub fn known_version() -> i64 {
+    MIGRATOR.iter().map(|m| m.version).max().unwrap_or(0)
+}
+
+/// Checks what the file is before anything writes to it. Returns whether it is empty (new).
+async fn inspect(conn: &mut SqliteConnection, path: &Path) -> Result<bool> {
+    let app: i64 = sqlx::query_scalar("PRAGMA application_id")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(|e| not_sqlite(path, &e))?;
+    let tables: Vec<String> = sqlx::query_scalar(
+        "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name",
+    )
+    .fetch_all(&mut *conn)
+    .await
+    .map_err(|e| not_sqlite(path, &e))?;
+    if app != APPLICATION_ID {
+        if tables.is_empty() && app == 0 {
+            return Ok(true);
+        }
+        return Err(StoreError::Foreign {
+            path: path.display().to_string(),
+            tables: if tables.is_empty() {
+                format!("none; application_id {app:#x}")
+            } else {
+                tables.join(", ")
+            },
+        });
+    }
+    let found: i64 = sqlx::query_scalar("SELECT COALESCE(MAX(version), 0) FROM _sqlx_migrations")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(|e| not_sqlite(path, &e))?;
+    if found > known_version() {
+        return Err(StoreError::Newer {
+            path: path.display().to_string(),
+            found,
+            known: known_version(),
+            version: env!("CARGO_PKG_VERSION"),
+        });
+    }
+    Ok(false)
+}
+
+/// Holds an exclusive lock on `<db>.lock` so that two processes never migrate at once.
+struct FileLock {
+    _file: std::fs::File,
+}
+
+impl FileLock {
+    fn take(path: &Path) -> Result<FileLock> {
+        let lock = path.with_extension(match path.extension() {
+            Some(e) => format!("{}.lock", e.to_string_lossy()),
+            None => "lock".into(),
+        });
+        let f = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock)
+            .map_err(|e| StoreError::Io(format!("cannot open {}: {e}", lock.display())))?;
+        use std::os::fd::AsRawFd;
+        // SAFETY: flock on a descriptor we own; released when the file closes.
+        if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX) } != 0 {
+            return Err(StoreError::Io(format!(
+                "cannot lock {}: {}",
+                lock.display(),
+                std::io::Error::last_os_error()
+            )));
+        }
+        Ok(FileLock { _file: f })
+    }
+}
+
+/// Opens (and with `create`, creates) a store for reading and writing, migrating it to the
+/// newest schema. Refuses a file that is not a sweep database or is from a newer sweep.
+pub async fn open(path: &Path, create: bool) -> Result<Store> {
+    if !create && !path.exists() {
+        return Err(StoreError::Missing(path.display().to_string()));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.exists() {
+            return Err(StoreError::Io(format!(
+                "the folder {} of the database does not exist",
+                dir.display()
+            )));
+        }
+    }
+    let _lock = FileLock::take(path)?;
+    let opts = options(path).create_if_missing(create);
+    let mut conn = opts.connect().await.map_err(|e| not_sqlite(path, &e))?;
+    let fresh = inspect(&mut conn, path).await?;
+    MIGRATOR.run(&mut conn).await?;
+    if fresh {
+        sqlx::query(sqlx::AssertSqlSafe(format!(
+            "PRAGMA application_id = {APPLICATION_ID}"
+        )))
+        .execute(&mut conn)
+        .await?;
+    }
+    conn.close().await?;
+    let pool = SqlitePoolOptions::new()
+        .max_connections(4)
+        .connect_with(options(path))
+        .await?;
+    Ok(Store {
+        pool,
+        path: path.display().to_string(),
+    })
+}
+
+/// Opens a store read-only (for `sweep query` and `sweep status`): nothing is created or migrated.
+pub async fn open_read_only(path: &Path) -> Result<Store> {
+    if !path.exists() {
+        return Err(StoreError::Missing(path.display().to_string()));
+    }
+    let opts = SqliteConnectOptions::from_str("sqlite://")
+        .map_err(|e| not_sqlite(path, &e))?
+        .filename(path)
+        .read_only(true)
+        .busy_timeout(BUSY_TIMEOUT);
+    let mut conn = opts.clone().connect().await.map_err(|e| not_sqlite(path, &e))?;
+    if inspect(&mut conn, path).await? {
+        return Err(StoreError::Foreign {
+            path: path.display().to_string(),
+            tables: "none: an empty database".into(),
+        });
+    }
+    conn.close().await?;
+    let pool = SqlitePoolOptions::new()
+        .max_connections(2)
+        .after_connect(|c, _| {
+            Box::pin(async move {
+                sqlx::query("PRAGMA query_only = ON").execute(c).await?;
+                Ok(())
+            })
+        })
+        .connect_with(opts)
+        .await?;
+    Ok(Store {
+        pool,
+        path: path.display().to_string(),
+    })
+}

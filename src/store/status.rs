@@ -1,0 +1,54 @@
+//! Campaign progress by grid point and state, in one grouped query per campaign.
+
+use super::{Result, Store};
+use sqlx::Row;
+
+/// Jobs of one grid point (film, phi, n) in one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointStatus {
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub state: String,
+    pub jobs: i64,
+    pub events: i64,
+    pub cpu_seconds: f64,
+    /// Sum of n * t_end_t0: the work measure the estimate of remaining CPU time scales with.
+    pub work: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignStatus {
+    pub name: String,
+    pub points: Vec<PointStatus>,
+}
+
+pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
+    let rows = sqlx::query(
+        "SELECT j.film, j.phi, j.n, j.state, COUNT(*), COALESCE(SUM(j.events), 0),
+                COALESCE(SUM(j.cpu_seconds), 0.0), COALESCE(SUM(j.n * j.t_end_t0), 0.0)
+         FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
+         WHERE cj.campaign = ?1
+         GROUP BY j.film, j.phi, j.n, j.state
+         ORDER BY j.film, j.phi, j.n, j.state",
+    )
+    .bind(campaign)
+    .fetch_all(store.pool())
+    .await?;
+    Ok(CampaignStatus {
+        name: campaign.to_string(),
+        points: rows
+            .iter()
+            .map(|r| PointStatus {
+                film: r.get(0),
+                phi: r.get(1),
+                n: r.get(2),
+                state: r.get(3),
+                jobs: r.get(4),
+                events: r.get(5),
+                cpu_seconds: r.get(6),
+                work: r.get(7),
+            })
+            .collect(),
+    })
+}
