@@ -56,7 +56,7 @@ pub struct Campaign {
 struct File {
     name: Spanned<String>,
     description: Option<String>,
-    grid: Grid,
+    grid: Spanned<Grid>,
     run: Run,
 }
 
@@ -236,7 +236,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         ));
     }
 
-    let g = &raw.grid;
+    let g = raw.grid.get_ref();
     let films = elements(&src, "grid.film", &g.film, film)?;
     let phis = elements(&src, "grid.phi", &g.phi, fraction)?;
     let ns = elements(&src, "grid.n", &g.n, count)?;
@@ -254,7 +254,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         .filter(|&t| t <= MAX_JOBS);
     let Some(total) = total else {
         return Err(src.error(
-            0..0,
+            raw.grid.span(),
             Some("grid"),
             None,
             format!("the grid expands to more than {MAX_JOBS} jobs: split it into several files"),
@@ -358,9 +358,9 @@ fn param_error(src: &Source, raw: &File, e: ParamError, ip: usize, inn: usize, i
     };
     let (span, (key, value)) = match &e {
         ParamError::Invalid { name, value, .. } => match *name {
-            "phi" => (raw.grid.phi.span(), idx(&raw.grid.phi, ip, "grid.phi")),
-            "n" => (raw.grid.n.span(), idx(&raw.grid.n, inn, "grid.n")),
-            "d_c" => match &raw.grid.d_c {
+            "phi" => (raw.grid.get_ref().phi.span(), idx(&raw.grid.get_ref().phi, ip, "grid.phi")),
+            "n" => (raw.grid.get_ref().n.span(), idx(&raw.grid.get_ref().n, inn, "grid.n")),
+            "d_c" => match &raw.grid.get_ref().d_c {
                 Some(v) => (v.span(), idx(v, id, "grid.d_c")),
                 None => (0..0, ("grid.d_c".into(), Some(value.clone()))),
             },
@@ -374,7 +374,7 @@ fn param_error(src: &Source, raw: &File, e: ParamError, ip: usize, inn: usize, i
             },
             other => (0..0, (other.to_string(), Some(value.clone()))),
         },
-        ParamError::TooDense { .. } => (raw.grid.phi.span(), idx(&raw.grid.phi, ip, "grid.phi")),
+        ParamError::TooDense { .. } => (raw.grid.get_ref().phi.span(), idx(&raw.grid.get_ref().phi, ip, "grid.phi")),
     };
     src.error(span, Some(&key), value, e.to_string())
 }

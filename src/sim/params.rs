@@ -140,16 +140,25 @@ pub enum ParamError {
         value: String,
         why: String,
     },
-    #[error(
-        "phi = {phi} is too high to place n = {n} spheres with every pair farther apart than d_c = {d_c} d \
-         (random insertion stalled after placing {placed}); lower phi or d_c"
-    )]
+    #[error("{}", too_dense(*phi, *n, *d_c, *placed))]
     TooDense {
         phi: f64,
         n: u32,
         d_c: f64,
         placed: u32,
     },
+}
+
+fn too_dense(phi: f64, n: u32, d_c: f64, placed: u32) -> String {
+    let why = if placed == 0 {
+        "their exclusion spheres of diameter d_c would fill more than 30 % of the box, where random insertion stalls".to_string()
+    } else {
+        format!("random insertion stalled after placing {placed}")
+    };
+    format!(
+        "phi = {phi} is too high to place n = {n} spheres with every pair farther apart than d_c = {d_c} d \
+         ({why}); lower phi or d_c"
+    )
 }
 
 fn invalid(name: &'static str, value: impl fmt::Display, why: impl Into<String>) -> ParamError {

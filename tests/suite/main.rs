@@ -1,5 +1,6 @@
 //! The integration suite: one test crate (one link), a module per area.
 
+mod campaign;
 mod cli;
 mod invariants;
 mod physics;

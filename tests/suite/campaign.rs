@@ -1,0 +1,419 @@
+//! Campaigns through the real binary: planning, running, resuming, failing, two runners at once,
+//! bad sweep files and bad databases.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn sweep(db: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sweep"));
+    c.arg("--db").arg(db).env_remove("SWEEP_DB").env_remove("RUST_LOG");
+    c
+}
+
+fn ok(cmd: &mut Command) -> Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?} failed:\n{}",
+        cmd,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The result of a query as CSV text.
+fn csv(db: &Path, sql: &str) -> String {
+    String::from_utf8(ok(sweep(db).args(["query", "--csv", sql])).stdout).unwrap()
+}
+
+fn scalar(db: &Path, sql: &str) -> String {
+    csv(db, sql).lines().nth(1).unwrap_or("").to_string()
+}
+
+/// A small campaign: `films` x 2 phi x `seeds` seeds of N = `n`, to `t_end` t0.
+fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64) -> PathBuf {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"{name}\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = [\"1.95%\", \"3.9%\"]\nn = {n}\n\
+             seed = {seeds}\n[run]\nt_end_t0 = {t_end}\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// Everything a job stores that must be bit-identical between runs.
+fn results(db: &Path) -> String {
+    [
+        "select * from samples order by job_id, idx",
+        "select job_id, name, value, stderr, window_lo, window_hi, points, rms, reason from fits order by job_id, name",
+        "select * from distributions order by job_id, idx, kind",
+        "select * from exponents order by job_id",
+        "select job_id, state, events from jobs order by job_id",
+    ]
+    .iter()
+    .map(|q| csv(db, q))
+    .collect::<Vec<_>>()
+    .join("\n")
+}
+
+#[test]
+fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let a = sweep_file(dir.path(), "c", "[1, 2]", 300, 1.0);
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&a)));
+    assert!(e.contains("8 jobs") && e.contains("8 new, 0 already planned"), "{e}");
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&a)));
+    assert!(e.contains("0 new, 8 already planned"), "{e}");
+    // The same campaign with seeds 2..3: seed 3 is new.
+    let b = sweep_file(dir.path(), "c", "[2, 3]", 300, 1.0);
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&b)));
+    assert!(e.contains("4 new, 4 already planned"), "{e}");
+    assert_eq!(scalar(&db, "select count(*) from jobs"), "12");
+    assert_eq!(scalar(&db, "select count(*) from plans"), "3");
+    // Another campaign over the same points shares the jobs.
+    let c = sweep_file(dir.path(), "other", "[1, 2]", 300, 1.0);
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&c)));
+    assert!(e.contains("8 new") && e.contains("8 of them already stored"), "{e}");
+    assert_eq!(scalar(&db, "select count(*) from jobs"), "12");
+    // Provenance is kept with the file's text.
+    let p = csv(&db, "select sweep_version, host, file_text from plans where plan_id = 1");
+    assert!(p.contains(env!("CARGO_PKG_VERSION")) && p.contains("t_end_t0 = 1"), "{p}");
+    // A dry run writes nothing.
+    let d = sweep_file(dir.path(), "dry", "[7]", 300, 1.0);
+    ok(sweep(&db).arg("plan").arg("--dry-run").arg(&d));
+    assert_eq!(scalar(&db, "select count(*) from campaigns where name = 'dry'"), "0");
+    // The status table covers the grid.
+    let s = String::from_utf8(ok(sweep(&db).arg("status")).stdout).unwrap();
+    assert!(s.contains("campaign c: 12 jobs: 0 done, 0 running, 12 pending"), "{s}");
+    assert!(s.contains("1.95%") && s.contains("0/3"), "{s}");
+}
+
+fn file_state(db: &Path) -> Vec<(String, Option<Vec<u8>>)> {
+    ["", "-wal"]
+        .iter()
+        .map(|s| {
+            let p = format!("{}{s}", db.display());
+            (p.clone(), std::fs::read(&p).ok())
+        })
+        .collect()
+}
+
+#[test]
+fn bad_sweep_files_say_where_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad-sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&fixtures)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 12, "{files:?}");
+    let check = |db: &Path, existed: bool| {
+        for f in &files {
+            let text = std::fs::read_to_string(f).unwrap();
+            let expect: Vec<&str> = text
+                .lines()
+                .next()
+                .and_then(|l| l.strip_prefix("# expect: "))
+                .expect("each fixture starts with '# expect: '")
+                .split(" | ")
+                .collect();
+            let before = file_state(db);
+            for cmd in ["plan", "run"] {
+                let out = sweep(db).arg(cmd).arg(f).output().unwrap();
+                assert_eq!(out.status.code(), Some(1), "{} {cmd}", f.display());
+                let e = stderr(&out);
+                assert!(e.contains(&f.display().to_string()), "{e}");
+                for s in &expect {
+                    assert!(e.contains(s), "{}: expected {s:?} in: {e}", f.display());
+                }
+            }
+            assert_eq!(file_state(db), before, "{} changed the database", f.display());
+            assert_eq!(db.exists(), existed);
+        }
+    };
+    check(&db, false);
+    let good = sweep_file(dir.path(), "g", "[1]", 300, 1.0);
+    ok(sweep(&db).arg("plan").arg(&good));
+    check(&db, true);
+}
+
+#[test]
+fn bad_databases_are_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = sweep_file(dir.path(), "g", "[1]", 300, 1.0);
+    // Missing.
+    let missing = dir.path().join("missing.sqlite");
+    let e = stderr(&sweep(&missing).arg("status").output().unwrap());
+    assert!(e.contains("no database at") && e.contains("missing.sqlite"), "{e}");
+    assert!(!missing.exists());
+    // Not SQLite at all.
+    let junk = dir.path().join("junk.sqlite");
+    std::fs::write(&junk, vec![0x5a; 8192]).unwrap();
+    for args in [vec!["status"], vec!["query", "select 1"]] {
+        let out = sweep(&junk).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let e = stderr(&out);
+        assert!(e.contains("is not a SQLite database"), "{e}");
+    }
+    let out = sweep(&junk).arg("plan").arg(&good).output().unwrap();
+    assert!(stderr(&out).contains("is not a SQLite database"));
+    assert_eq!(std::fs::read(&junk).unwrap(), vec![0x5a; 8192], "left as it was");
+    // SQLite, but someone else's.
+    let foreign = dir.path().join("foreign.sqlite");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        use sqlx::ConnectOptions;
+        let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+            .filename(&foreign)
+            .create_if_missing(true)
+            .connect()
+            .await
+            .unwrap();
+        sqlx::query("create table people (name text)")
+            .execute(&mut c)
+            .await
+            .unwrap();
+    });
+    let e = stderr(&sweep(&foreign).arg("plan").arg(&good).output().unwrap());
+    assert!(e.contains("not a sweep database") && e.contains("people"), "{e}");
+    // A sweep database from a newer schema.
+    let newer = dir.path().join("newer.sqlite");
+    ok(sweep(&newer).arg("plan").arg(&good));
+    rt.block_on(async {
+        use sqlx::ConnectOptions;
+        let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+            .filename(&newer)
+            .connect()
+            .await
+            .unwrap();
+        sqlx::query(
+            "insert into _sqlx_migrations (version, description, success, checksum, execution_time) \
+             values (999, 'future', 1, x'00', 0)",
+        )
+        .execute(&mut c)
+        .await
+        .unwrap();
+    });
+    for args in [vec!["status"], vec!["run"]] {
+        let e = stderr(&sweep(&newer).args(&args).output().unwrap());
+        assert!(e.contains("newer sweep") && e.contains("999"), "{e}");
+    }
+    // Query is read-only.
+    let out = sweep(&newer)
+        .args(["query", "delete from jobs"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}
+
+#[test]
+fn a_campaign_runs_stores_everything_and_is_not_run_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let f = sweep_file(dir.path(), "r", "[1]", 250, 1.6);
+    let e = stderr(&ok(sweep(&db).arg("run").arg(&f).args(["--workers", "2"])));
+    assert!(e.contains("4 jobs done, 0 failed"), "{e}");
+    let samples: usize = scalar(&db, "select count(*) from samples").parse().unwrap();
+    assert!(samples > 4 * 50, "{samples}");
+    // Every sample has its distributions; every job its fits, exponents and no checkpoint.
+    assert_eq!(
+        scalar(&db, "select count(*) from distributions where idx >= 0"),
+        (3 * samples).to_string()
+    );
+    assert_eq!(scalar(&db, "select count(*) from fits"), "40");
+    assert_eq!(scalar(&db, "select count(*) from checkpoints"), "0");
+    assert_eq!(scalar(&db, "select count(*) from exponents where t0 > 0"), "4");
+    let ratio: f64 = scalar(&db, "select avg(t0 / t0_theory) from exponents").parse().unwrap();
+    assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+    let m = csv(&db, "select seeds, t0_ratio, t0_ratio_se from exponents_mean");
+    assert_eq!(m.lines().count(), 5, "{m}");
+    // Running again finds nothing to do.
+    let e = stderr(&ok(sweep(&db).arg("run").arg(&f)));
+    assert!(e.contains("0 new, 4 already planned") && e.contains("0 jobs done"), "{e}");
+    assert_eq!(scalar(&db, "select sum(attempts) from jobs"), "4");
+    // JSON output of a query.
+    let j: serde_json::Value = serde_json::from_slice(
+        &ok(sweep(&db).args(["query", "--json", "select job_id, n from jobs order by job_id"])).stdout,
+    )
+    .unwrap();
+    assert_eq!(j.as_array().unwrap().len(), 4);
+    assert_eq!(j[0]["n"], 250);
+}
+
+#[test]
+fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let f = sweep_file(dir.path(), "f", "[1]", 250, 1.0);
+    ok(sweep(&db).arg("plan").arg(&f));
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let set_spec = |sql: &'static str| {
+        rt.block_on(async {
+            use sqlx::ConnectOptions;
+            let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+                .filename(&db)
+                .connect()
+                .await
+                .unwrap();
+            sqlx::query(sql).execute(&mut c).await.unwrap();
+        })
+    };
+    // Break one job's stored spec.
+    set_spec(
+        "update jobs set spec = replace(spec, '\"t_end_t0\"', '\"t_end\"') \
+         where job_id = (select min(job_id) from jobs)",
+    );
+    let out = sweep(&db).arg("run").output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(e.contains("3 jobs done, 1 failed") && e.contains("--retry-failed"), "{e}");
+    let failed = csv(&db, "select attempts, error from jobs where state = 'failed'");
+    assert!(failed.contains("1,") && failed.contains("cannot be read"), "{failed}");
+    // Without --retry-failed nothing happens; with it, the repaired job runs.
+    set_spec("update jobs set spec = replace(spec, '\"t_end\"', '\"t_end_t0\"')");
+    let e = stderr(&ok(sweep(&db).arg("run")));
+    assert!(e.contains("0 jobs done"), "{e}");
+    let e = stderr(&ok(sweep(&db).args(["run", "--retry-failed"])));
+    assert!(e.contains("1 jobs done, 0 failed"), "{e}");
+    assert_eq!(
+        csv(&db, "select state, attempts from jobs where attempts = 2"),
+        "state,attempts\ndone,2\n"
+    );
+}
+
+#[test]
+fn two_runners_on_one_database_run_every_job_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let f = sweep_file(dir.path(), "two", "[1, 2, 3]", 250, 1.2);
+    ok(sweep(&db).arg("plan").arg(&f));
+    let spawn = || {
+        sweep(&db)
+            .args(["run", "--workers", "1", "--no-progress"])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert!(a.status.success() && b.status.success(), "{}\n{}", stderr(&a), stderr(&b));
+    let done = |o: &Output| -> u32 {
+        let e = stderr(o);
+        e.split(" jobs done").next().unwrap().rsplit(['\n', ' ']).next().unwrap().parse().unwrap()
+    };
+    let (na, nb) = (done(&a), done(&b));
+    assert_eq!(na + nb, 12, "{}\n{}", stderr(&a), stderr(&b));
+    assert!(na > 0 && nb > 0, "both runners worked: {na} + {nb}");
+    assert_eq!(
+        csv(&db, "select state, count(*), sum(attempts) from jobs group by state"),
+        "state,count(*),sum(attempts)\ndone,12,12\n"
+    );
+}
+
+/// Waits until `sql` returns a first cell that parses to at least `min`.
+fn wait_for(db: &Path, sql: &str, min: i64, limit: Duration) -> bool {
+    let t = Instant::now();
+    while t.elapsed() < limit {
+        if let Ok(o) = sweep(db).args(["query", "--csv", sql]).output() {
+            let text = String::from_utf8_lossy(&o.stdout);
+            if text.lines().nth(1).and_then(|l| l.parse::<i64>().ok()).is_some_and(|v| v >= min) {
+                return true;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    false
+}
+
+#[test]
+fn a_killed_campaign_resumes_to_identical_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.sqlite"), dir.path().join("b.sqlite"));
+    let f = dir.path().join("k.toml");
+    std::fs::write(
+        &f,
+        "name = \"k\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2]\n[run]\nt_end_t0 = 2.5\n",
+    )
+    .unwrap();
+    // The reference, uninterrupted, alongside the one that is killed.
+    let reference = sweep(&a)
+        .arg("run")
+        .arg(&f)
+        .args(["--workers", "1", "--no-progress"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut victim = sweep(&b)
+        .arg("run")
+        .arg(&f)
+        .args(["--workers", "1", "--checkpoint-every", "0.2", "--no-progress"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it in the middle of its first job, after a checkpoint and some samples beyond it.
+    assert!(
+        wait_for(&b, "select count(*) from checkpoints where next_sample >= 20", 1, Duration::from_secs(120)),
+        "no checkpoint appeared"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    victim.kill().unwrap(); // SIGKILL
+    victim.wait().unwrap();
+    assert_eq!(scalar(&b, "select count(*) from jobs where state = 'running'"), "1");
+    assert_eq!(scalar(&b, "select count(*) from jobs where state = 'done'"), "0");
+    // The next run sees the dead claimer and continues from the checkpoint.
+    let e = stderr(&ok(sweep(&b).args(["run", "--no-progress"])));
+    assert!(e.contains("abandoned") && e.contains("(1 resumed)"), "{e}");
+    assert!(e.contains("2 jobs done"), "{e}");
+    let r = reference.wait_with_output().unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(results(&a), results(&b), "resumed results differ from the reference");
+    assert_eq!(
+        scalar(&b, "select group_concat(attempts, ' ') from (select attempts from jobs order by attempts)"),
+        "1 2"
+    );
+}
+
+#[test]
+fn sigterm_checkpoints_and_releases_the_running_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let f = dir.path().join("t.toml");
+    std::fs::write(
+        &f,
+        "name = \"t\"\n[grid]\nfilm = \"thin\"\nphi = \"1.95%\"\nn = 400\n[run]\nt_end_t0 = 2.5\n",
+    )
+    .unwrap();
+    let child = sweep(&db)
+        .arg("run")
+        .arg(&f)
+        .args(["--workers", "1", "--no-progress"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for(&db, "select count(*) from samples", 30, Duration::from_secs(120)));
+    // SAFETY: sending SIGTERM to our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let out = child.wait_with_output().unwrap();
+    let e = stderr(&out);
+    assert!(out.status.success(), "{e}");
+    assert!(e.contains("checkpointed and released") && e.contains("run `sweep run` again"), "{e}");
+    assert_eq!(
+        csv(&db, "select state, claimed_by is null from jobs"),
+        "state,claimed_by is null\npending,1\n"
+    );
+    assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
+    let e = stderr(&ok(sweep(&db).args(["run", "--no-progress"])));
+    assert!(e.contains("1 jobs done") && e.contains("(1 resumed)"), "{e}");
+}
