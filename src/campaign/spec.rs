@@ -462,7 +462,7 @@ t_end_t0 = 2
         let e = err(&GOOD.replace("count = 2", "count = 0"));
         assert_eq!(e.key.as_deref(), Some("grid.seed"), "{e}");
 
-        let e = err(&GOOD.replace("[run]", "[run]\n[run.schedule]\nper_decade = 0"));
+        let e = err(&format!("{GOOD}[run.schedule]\nper_decade = 0\n"));
         assert_eq!(e.key.as_deref(), Some("run.schedule.per_decade"), "{e}");
     }
 }
