@@ -14,10 +14,10 @@ fn main() {
     let out = Command::new("git")
         .args(["rev-parse", "--short=12", "HEAD"])
         .output();
-    if let Ok(o) = out {
-        if o.status.success() {
-            let commit = String::from_utf8_lossy(&o.stdout).trim().to_string();
-            println!("cargo:rustc-env=SWEEP_GIT_COMMIT={commit}");
-        }
+    if let Ok(o) = out
+        && o.status.success()
+    {
+        let commit = String::from_utf8_lossy(&o.stdout).trim().to_string();
+        println!("cargo:rustc-env=SWEEP_GIT_COMMIT={commit}");
     }
 }

@@ -21,11 +21,12 @@ fn text(seeds: u32) -> String {
 }
 
 fn rows(c: &sweep::campaign::Campaign) -> Vec<JobRow> {
+    let config_id = c.run.id();
     c.jobs
         .iter()
         .map(|j| JobRow {
             job_id: j.id(),
-            spec: j.canonical(),
+            config_id: config_id.clone(),
             film: j.params.film.as_str(),
             phi: j.params.phi,
             n: j.params.n,
@@ -34,7 +35,7 @@ fn rows(c: &sweep::campaign::Campaign) -> Vec<JobRow> {
             temperature0: j.params.temperature0,
             boundary: j.params.boundary.as_str(),
             restitution: j.params.restitution,
-            t_end_t0: j.t_end_t0,
+            t_end_t0: j.run.t_end_t0,
             t0_theory: j.t0_theory(),
         })
         .collect()
@@ -88,15 +89,28 @@ fn main() {
         rt.block_on(async {
             let store = open(&db, true).await.unwrap();
             let t = Instant::now();
-            let counts = store.plan("bench", None, &r, &prov).await.unwrap();
+            let configs = vec![(c.run.id(), c.run.canonical())];
+            let counts = store
+                .plan("bench", None, &configs, &r, &prov)
+                .await
+                .unwrap();
             t_plan.push(t.elapsed().as_secs_f64());
             assert_eq!(counts.new, 100_000);
         });
     }
     let (p, q) = (median(t_parse), median(t_plan));
-    println!("| parse + expand + hash | 100000 jobs | {p:.3} | {:.0} jobs/s |", 1e5 / p);
-    println!("| plan into SQLite | 100000 jobs | {q:.3} | {:.0} jobs/s |", 1e5 / q);
-    println!("| planning total (`sweep plan`) | 100000 jobs | {:.3} | |", p + q);
+    println!(
+        "| parse + expand + hash | 100000 jobs | {p:.3} | {:.0} jobs/s |",
+        1e5 / p
+    );
+    println!(
+        "| plan into SQLite | 100000 jobs | {q:.3} | {:.0} jobs/s |",
+        1e5 / q
+    );
+    println!(
+        "| planning total (`sweep plan`) | 100000 jobs | {:.3} | |",
+        p + q
+    );
 
     let db = dir.path().join("plan0.sqlite");
     rt.block_on(async {
@@ -113,18 +127,33 @@ fn main() {
         // Claims.
         let t = Instant::now();
         for _ in 0..200 {
-            store.claim(Some("bench"), "w", "h", 0.0).await.unwrap().unwrap();
+            store
+                .claim(Some("bench"), "w", "h", 0.0)
+                .await
+                .unwrap()
+                .unwrap();
         }
         let c = t.elapsed().as_secs_f64();
-        println!("| claim one job | 200 claims of 100000 | {:.5} | {:.0} claims/s |", c / 200.0, 200.0 / c);
+        println!(
+            "| claim one job | 200 claims of 100000 | {:.5} | {:.0} claims/s |",
+            c / 200.0,
+            200.0 / c
+        );
         // Samples with distributions (JSON of 200 masses, 200 radii, 10 coordinations),
         // in batches of 100 writes as the writer drains its channel.
-        let ids: Vec<String> = sqlx::query_scalar("select job_id from jobs where state = 'running'")
-            .fetch_all(store.pool())
-            .await
-            .unwrap();
-        let mass: String = serde_json::to_string(&(1..=200).map(|m| (m, 3 * m)).collect::<Vec<_>>()).unwrap();
-        let gyr: String = serde_json::to_string(&(1..=200).map(|m| (m, (m as f64).sqrt())).collect::<Vec<_>>()).unwrap();
+        let ids: Vec<String> =
+            sqlx::query_scalar("select job_id from jobs where state = 'running'")
+                .fetch_all(store.pool())
+                .await
+                .unwrap();
+        let mass: String =
+            serde_json::to_string(&(1..=200).map(|m| (m, 3 * m)).collect::<Vec<_>>()).unwrap();
+        let gyr: String = serde_json::to_string(
+            &(1..=200)
+                .map(|m| (m, (m as f64).sqrt()))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap();
         let mut tw = vec![];
         for rep in 0..3 {
             let writes: Vec<Write> = ids
@@ -153,6 +182,9 @@ fn main() {
         }
         let n = (ids.len() * 20) as f64;
         let w = median(tw);
-        println!("| store samples (+3 distributions each) | {n} samples | {w:.3} | {:.0} samples/s |", n / w);
+        println!(
+            "| store samples (+3 distributions each) | {n} samples | {w:.3} | {:.0} samples/s |",
+            n / w
+        );
     });
 }

@@ -22,8 +22,16 @@ CREATE TABLE plans (
     jobs_new      INTEGER NOT NULL
 );
 
--- A job is one simulation; job_id is a hash of `spec` (its canonical parameters), so the same
--- point planned twice, or in two campaigns, is one job.
+-- How jobs are run and fitted (end time, sampling schedule, stopping rule, fit windows), as
+-- canonical JSON; one row per distinct `[run]` table, shared by all the jobs planned with it.
+CREATE TABLE run_configs (
+    config_id TEXT PRIMARY KEY,
+    config    TEXT NOT NULL
+);
+
+-- A job is one simulation; job_id is a hash of its canonical parameters (the columns film ..
+-- restitution and its run config), so the same point planned twice, or in two campaigns, is one
+-- job. priority = n * t_end_t0: longer jobs are claimed first.
 CREATE TABLE jobs (
     job_id       TEXT PRIMARY KEY,
     film         TEXT NOT NULL CHECK (film IN ('thin', 'thick')),
@@ -36,7 +44,8 @@ CREATE TABLE jobs (
     restitution  REAL NOT NULL,
     t_end_t0     REAL NOT NULL,
     t0_theory    REAL NOT NULL,
-    spec         TEXT NOT NULL,
+    config_id    TEXT NOT NULL REFERENCES run_configs(config_id),
+    priority     REAL NOT NULL,
     state        TEXT NOT NULL DEFAULT 'pending'
                  CHECK (state IN ('pending', 'running', 'done', 'failed')),
     attempts     INTEGER NOT NULL DEFAULT 0,
@@ -50,7 +59,7 @@ CREATE TABLE jobs (
     error        TEXT,
     host         TEXT
 );
-CREATE INDEX jobs_by_state ON jobs(state);
+CREATE INDEX jobs_by_state ON jobs(state, priority DESC);
 
 CREATE TABLE campaign_jobs (
     campaign TEXT NOT NULL REFERENCES campaigns(name),

@@ -6,18 +6,45 @@ use crate::sim::Params;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-/// Everything that determines a job's samples and fits: two jobs with equal specs store equal
-/// results, so the spec's hash is the job's id.
+/// How a job is run and fitted, shared by every grid point of a sweep file: stored once per
+/// campaign plan (table `run_configs`), not once per job.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JobSpec {
-    pub params: Params,
+pub struct RunConfig {
     /// End time in multiples of t0_theory.
     pub t_end_t0: f64,
     pub schedule: Schedule,
     /// Stop at the first sample with T below this (the late stage reached).
     pub stop_temperature: Option<f64>,
     pub windows: Windows,
+}
+
+impl RunConfig {
+    /// Canonical JSON text (fields in declaration order, shortest round-trip floats).
+    pub fn canonical(&self) -> String {
+        serde_json::to_string(self).expect("a run config serialises")
+    }
+    /// The config's id: 16 hex digits of SHA-256 over its canonical text.
+    pub fn id(&self) -> String {
+        hash(b"sweep-run-config-v1\n", &self.canonical())
+    }
+}
+
+/// Everything that determines a job's samples and fits: two jobs with equal specs store equal
+/// results, so the spec's hash is the job's id.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JobSpec {
+    pub params: Params,
+    pub run: RunConfig,
+}
+
+fn hash(domain: &[u8], text: &str) -> String {
+    let mut h = Sha256::new();
+    h.update(domain);
+    h.update(text.as_bytes());
+    let digest = h.finalize();
+    digest[..8].iter().map(|b| format!("{b:02x}")).collect()
 }
 
 impl JobSpec {
@@ -30,11 +57,7 @@ impl JobSpec {
     /// The job id: the first 16 hex digits (64 bits) of SHA-256 over a versioned canonical text.
     /// Collisions are negligible (p ~ 3e-10 for 10^5 jobs).
     pub fn id(&self) -> String {
-        let mut h = Sha256::new();
-        h.update(b"sweep-job-v1\n");
-        h.update(self.canonical().as_bytes());
-        let digest = h.finalize();
-        digest[..8].iter().map(|b| format!("{b:02x}")).collect()
+        hash(b"sweep-job-v1\n", &self.canonical())
     }
 
     pub fn t0_theory(&self) -> f64 {
@@ -44,7 +67,7 @@ impl JobSpec {
     /// The sample times of the job (a pure function of the spec).
     pub fn sample_times(&self) -> Vec<f64> {
         let t0 = self.t0_theory();
-        self.schedule.times(t0, self.t_end_t0 * t0)
+        self.run.schedule.times(t0, self.run.t_end_t0 * t0)
     }
 }
 
@@ -55,10 +78,12 @@ mod tests {
     fn spec() -> JobSpec {
         JobSpec {
             params: Params::default(),
-            t_end_t0: 3.0,
-            schedule: Schedule::default(),
-            stop_temperature: None,
-            windows: Windows::default(),
+            run: RunConfig {
+                t_end_t0: 3.0,
+                schedule: Schedule::default(),
+                stop_temperature: None,
+                windows: Windows::default(),
+            },
         }
     }
 
@@ -73,7 +98,7 @@ mod tests {
         b.params.seed = 2;
         assert_ne!(a.id(), b.id());
         let mut c = spec();
-        c.windows.t0_min_temperature = 4.0;
+        c.run.windows.t0_min_temperature = 4.0;
         assert_ne!(a.id(), c.id());
         let mut d = spec();
         d.params.phi = f64::from_bits(d.params.phi.to_bits() + 1);

@@ -5,5 +5,5 @@ pub mod job;
 pub mod runner;
 pub mod spec;
 
-pub use job::JobSpec;
+pub use job::{JobSpec, RunConfig};
 pub use spec::{Campaign, SpecError, parse};

@@ -5,7 +5,9 @@
 use super::job::JobSpec;
 use crate::analysis::clusters::{clusters, neighbour_pairs};
 use crate::analysis::fractal::partial_clusters;
-use crate::analysis::observe::{Exponents, Observation, exponents, largest_cluster_box_counts, observe};
+use crate::analysis::observe::{
+    Exponents, Observation, exponents, largest_cluster_box_counts, observe,
+};
 use crate::sim::{EventCounts, Sim};
 use serde::{Deserialize, Serialize};
 
@@ -90,14 +92,20 @@ fn decode(bytes: &[u8]) -> Result<(State, Sim), JobError> {
         return Err(bad("not a sweep job checkpoint"));
     }
     let len = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
-    let head = bytes.get(16..16usize.saturating_add(len)).ok_or_else(|| bad("truncated"))?;
+    let head = bytes
+        .get(16..16usize.saturating_add(len))
+        .ok_or_else(|| bad("truncated"))?;
     let state: State = serde_json::from_slice(head).map_err(|e| bad(&e.to_string()))?;
     let sim = Sim::restore(&bytes[16 + len..]).map_err(|e| bad(&e.to_string()))?;
     Ok((state, sim))
 }
 
 /// Runs `spec` from the start, or from `resume` (a checkpoint this function handed out).
-pub fn run(spec: &JobSpec, resume: Option<&[u8]>, sink: &mut dyn Sink) -> Result<Outcome, JobError> {
+pub fn run(
+    spec: &JobSpec,
+    resume: Option<&[u8]>,
+    sink: &mut dyn Sink,
+) -> Result<Outcome, JobError> {
     let id = spec.id();
     let (mut state, mut sim) = match resume {
         Some(bytes) => {
@@ -140,6 +148,7 @@ pub fn run(spec: &JobSpec, resume: Option<&[u8]>, sink: &mut dyn Sink) -> Result
         let obs = observe(&sim.snapshot());
         sink.sample(state.next_sample, &obs, &sim.counts());
         let cold = spec
+            .run
             .stop_temperature
             .is_some_and(|limit| obs.temperature < limit);
         state.observations.push(obs);
@@ -178,7 +187,7 @@ pub fn run(spec: &JobSpec, resume: Option<&[u8]>, sink: &mut dyn Sink) -> Result
         &box_counts,
         t0,
         spec.params.temperature0,
-        &spec.windows,
+        &spec.run.windows,
     );
     Ok(Outcome::Done(Box::new(JobResult {
         exponents: e,
@@ -196,6 +205,7 @@ mod tests {
     use super::*;
     use crate::analysis::observe::Windows;
     use crate::analysis::schedule::Schedule;
+    use crate::campaign::job::RunConfig;
     use crate::sim::Params;
 
     #[derive(Default)]
@@ -215,7 +225,7 @@ mod tests {
         }
         fn wants_checkpoint(&mut self) -> bool {
             self.asks += 1;
-            self.asks % 7 == 0
+            self.asks.is_multiple_of(7)
         }
         fn wants_stop(&mut self) -> bool {
             self.stop_after_checkpoints
@@ -230,10 +240,12 @@ mod tests {
                 phi: 0.02,
                 ..Params::default()
             },
-            t_end_t0: 1.5,
-            schedule: Schedule::default(),
-            stop_temperature: None,
-            windows: Windows::default(),
+            run: RunConfig {
+                t_end_t0: 1.5,
+                schedule: Schedule::default(),
+                stop_temperature: None,
+                windows: Windows::default(),
+            },
         }
     }
 
@@ -250,19 +262,31 @@ mod tests {
         let mut straight = Record::default();
         let a = done(run(&s, None, &mut straight).unwrap());
         assert_eq!(a.samples, s.sample_times().len());
-        assert!(straight.checkpoints.len() >= 3, "{}", straight.checkpoints.len());
+        assert!(
+            straight.checkpoints.len() >= 3,
+            "{}",
+            straight.checkpoints.len()
+        );
 
         let mut first = Record {
             stop_after_checkpoints: Some(2),
             ..Record::default()
         };
-        assert!(matches!(run(&s, None, &mut first).unwrap(), Outcome::Stopped));
+        assert!(matches!(
+            run(&s, None, &mut first).unwrap(),
+            Outcome::Stopped
+        ));
         let (next, bytes) = first.checkpoints.last().unwrap().clone();
         assert_eq!(first.samples.len(), next);
         let mut second = Record::default();
         let b = done(run(&s, Some(&bytes), &mut second).unwrap());
         assert_eq!(a, b, "resumed results are identical");
-        let joined: Vec<_> = first.samples.iter().chain(&second.samples).cloned().collect();
+        let joined: Vec<_> = first
+            .samples
+            .iter()
+            .chain(&second.samples)
+            .cloned()
+            .collect();
         assert_eq!(joined, straight.samples);
 
         let mut other = spec();
@@ -280,7 +304,7 @@ mod tests {
     #[test]
     fn the_stopping_rule_ends_a_cold_job() {
         let mut s = spec();
-        s.stop_temperature = Some(40.0);
+        s.run.stop_temperature = Some(40.0);
         let r = done(run(&s, None, &mut Record::default()).unwrap());
         assert!(r.stopped_early);
         assert!(r.samples < s.sample_times().len());

@@ -2,7 +2,7 @@
 //! Parsing is pure (text in, jobs or one error out); every error names the file, line, key and
 //! value. The format is documented in `sweeps/README.md`.
 
-use super::job::JobSpec;
+use super::job::{JobSpec, RunConfig};
 use crate::analysis::observe::Windows;
 use crate::analysis::schedule::Schedule;
 use crate::sim::{Boundary, Film, ParamError, Params};
@@ -47,6 +47,8 @@ pub struct Campaign {
     pub description: Option<String>,
     /// The file's text, kept with the campaign.
     pub text: String,
+    /// The file's `[run]` table: every job's run config.
+    pub run: RunConfig,
     /// The jobs of the grid, in grid order (film, phi, n, d_c, seed; the last varies fastest).
     pub jobs: Vec<JobSpec>,
 }
@@ -136,7 +138,12 @@ fn elements<T>(
         one => vec![one],
     };
     if items.is_empty() {
-        return Err(src.value_error(v, key, v.get_ref(), "the list is empty: give at least one value"));
+        return Err(src.value_error(
+            v,
+            key,
+            v.get_ref(),
+            "the list is empty: give at least one value",
+        ));
     }
     let mut out = Vec::with_capacity(items.len());
     for (k, item) in items.iter().enumerate() {
@@ -209,7 +216,11 @@ fn seeds(src: &Source, v: &Spanned<Value>) -> Result<Vec<u64>, SpecError> {
     };
     let n = match t.get("count") {
         Some(Value::Integer(c)) if *c >= 1 && (*c as u64) <= MAX_JOBS as u64 => *c as u64,
-        Some(_) => return Err(bad(&format!("`count` must be a whole number in 1..={MAX_JOBS}"))),
+        Some(_) => {
+            return Err(bad(&format!(
+                "`count` must be a whole number in 1..={MAX_JOBS}"
+            )));
+        }
         None => return Err(bad("a seed range needs `count`")),
     };
     let last = first
@@ -248,10 +259,16 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         Some(v) => seeds(&src, v)?,
         None => vec![1],
     };
-    let total = [films.len(), phis.len(), ns.len(), dcs.len(), seed_list.len()]
-        .iter()
-        .try_fold(1usize, |acc, &k| acc.checked_mul(k))
-        .filter(|&t| t <= MAX_JOBS);
+    let total = [
+        films.len(),
+        phis.len(),
+        ns.len(),
+        dcs.len(),
+        seed_list.len(),
+    ]
+    .iter()
+    .try_fold(1usize, |acc, &k| acc.checked_mul(k))
+    .filter(|&t| t <= MAX_JOBS);
     let Some(total) = total else {
         return Err(src.error(
             raw.grid.span(),
@@ -302,11 +319,27 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         }
         None => Schedule::default(),
     };
-    let windows = r.windows.as_ref().map(|w| w.get_ref().clone()).unwrap_or_default();
+    let windows = r
+        .windows
+        .as_ref()
+        .map(|w| w.get_ref().clone())
+        .unwrap_or_default();
     let base = Params::default();
-    let temperature0 = r.temperature0.as_ref().map_or(base.temperature0, |t| *t.get_ref());
-    let restitution = r.restitution.as_ref().map_or(base.restitution, |t| *t.get_ref());
+    let temperature0 = r
+        .temperature0
+        .as_ref()
+        .map_or(base.temperature0, |t| *t.get_ref());
+    let restitution = r
+        .restitution
+        .as_ref()
+        .map_or(base.restitution, |t| *t.get_ref());
 
+    let run = RunConfig {
+        t_end_t0,
+        schedule,
+        stop_temperature: r.stop_temperature.as_ref().map(|s| *s.get_ref()),
+        windows,
+    };
     let mut jobs = Vec::with_capacity(total);
     for &film in &films {
         for (ip, &phi) in phis.iter().enumerate() {
@@ -332,10 +365,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
                                 seed,
                                 ..params.clone()
                             },
-                            t_end_t0,
-                            schedule: schedule.clone(),
-                            stop_temperature: r.stop_temperature.as_ref().map(|s| *s.get_ref()),
-                            windows: windows.clone(),
+                            run: run.clone(),
                         });
                     }
                 }
@@ -346,20 +376,34 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         name: name.to_string(),
         description: raw.description.clone(),
         text: text.to_string(),
+        run,
         jobs,
     })
 }
 
 /// Points an invalid parameter at the key it came from.
-fn param_error(src: &Source, raw: &File, e: ParamError, ip: usize, inn: usize, id: usize) -> SpecError {
+fn param_error(
+    src: &Source,
+    raw: &File,
+    e: ParamError,
+    ip: usize,
+    inn: usize,
+    id: usize,
+) -> SpecError {
     let idx = |v: &Spanned<Value>, k: usize, key: &str| match v.get_ref() {
         Value::Array(a) => (format!("{key}[{k}]"), a.get(k).map(show)),
         one => (key.to_string(), Some(show(one))),
     };
     let (span, (key, value)) = match &e {
         ParamError::Invalid { name, value, .. } => match *name {
-            "phi" => (raw.grid.get_ref().phi.span(), idx(&raw.grid.get_ref().phi, ip, "grid.phi")),
-            "n" => (raw.grid.get_ref().n.span(), idx(&raw.grid.get_ref().n, inn, "grid.n")),
+            "phi" => (
+                raw.grid.get_ref().phi.span(),
+                idx(&raw.grid.get_ref().phi, ip, "grid.phi"),
+            ),
+            "n" => (
+                raw.grid.get_ref().n.span(),
+                idx(&raw.grid.get_ref().n, inn, "grid.n"),
+            ),
             "d_c" => match &raw.grid.get_ref().d_c {
                 Some(v) => (v.span(), idx(v, id, "grid.d_c")),
                 None => (0..0, ("grid.d_c".into(), Some(value.clone()))),
@@ -374,27 +418,45 @@ fn param_error(src: &Source, raw: &File, e: ParamError, ip: usize, inn: usize, i
             },
             other => (0..0, (other.to_string(), Some(value.clone()))),
         },
-        ParamError::TooDense { .. } => (raw.grid.get_ref().phi.span(), idx(&raw.grid.get_ref().phi, ip, "grid.phi")),
+        ParamError::TooDense { .. } => (
+            raw.grid.get_ref().phi.span(),
+            idx(&raw.grid.get_ref().phi, ip, "grid.phi"),
+        ),
     };
     src.error(span, Some(&key), value, e.to_string())
 }
 
 fn check_schedule(s: &Schedule) -> Result<(), (&'static str, String, String)> {
     if !(s.start_t0.is_finite() && s.start_t0 > 0.0) {
-        return Err(("start_t0", s.start_t0.to_string(), "must be positive".into()));
+        return Err((
+            "start_t0",
+            s.start_t0.to_string(),
+            "must be positive".into(),
+        ));
     }
     if s.per_decade == 0 || s.per_decade > 1000 {
-        return Err(("per_decade", s.per_decade.to_string(), "must lie in 1..=1000".into()));
+        return Err((
+            "per_decade",
+            s.per_decade.to_string(),
+            "must lie in 1..=1000".into(),
+        ));
     }
     if !(s.band_lo_t0.is_finite() && s.band_lo_t0 >= 0.0 && s.band_hi_t0 >= s.band_lo_t0) {
         return Err((
             "band_hi_t0",
             s.band_hi_t0.to_string(),
-            format!("the band needs 0 <= band_lo_t0 <= band_hi_t0 (band_lo_t0 = {})", s.band_lo_t0),
+            format!(
+                "the band needs 0 <= band_lo_t0 <= band_hi_t0 (band_lo_t0 = {})",
+                s.band_lo_t0
+            ),
         ));
     }
     if s.band_samples > 100_000 {
-        return Err(("band_samples", s.band_samples.to_string(), "at most 100000".into()));
+        return Err((
+            "band_samples",
+            s.band_samples.to_string(),
+            "at most 100000".into(),
+        ));
     }
     Ok(())
 }

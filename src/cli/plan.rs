@@ -7,7 +7,9 @@ use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Example:\n  sweep plan sweeps/quick.toml\n  sweep --db runs.sqlite plan sweeps/paper-small.toml")]
+#[command(
+    after_help = "Example:\n  sweep plan sweeps/quick.toml\n  sweep --db runs.sqlite plan sweeps/paper-small.toml"
+)]
 pub struct Args {
     /// The sweep file (TOML; see sweeps/README.md).
     pub file: PathBuf,
@@ -46,12 +48,22 @@ pub fn provenance(path: &Path, c: &Campaign) -> Provenance {
 
 /// Stores the campaign's jobs and says what was new.
 pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<PlanCounts> {
-    let rows: Vec<_> = c.jobs.iter().map(job_row).collect();
+    let config_id = c.run.id();
+    let rows: Vec<_> = c.jobs.iter().map(|j| job_row(j, &config_id)).collect();
     let counts = store
-        .plan(&c.name, c.description.as_deref(), &rows, &provenance(path, c))
+        .plan(
+            &c.name,
+            c.description.as_deref(),
+            &[(config_id.clone(), c.run.canonical())],
+            &rows,
+            &provenance(path, c),
+        )
         .await?;
     let shared = if counts.shared > 0 {
-        format!(" ({} of them already stored by another campaign)", counts.shared)
+        format!(
+            " ({} of them already stored by another campaign)",
+            counts.shared
+        )
     } else {
         String::new()
     };

@@ -6,7 +6,9 @@ use std::io::Write;
 use std::path::Path;
 
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Examples:\n  sweep query \"select phi, avg(t0 / t0_theory) from exponents group by phi\"\n  sweep query --csv \"select * from samples where job_id = '...'\" > samples.csv")]
+#[command(
+    after_help = "Examples:\n  sweep query \"select phi, avg(t0 / t0_theory) from exponents group by phi\"\n  sweep query --csv \"select * from samples where job_id = '...'\" > samples.csv"
+)]
 pub struct Args {
     /// One SQL statement (the database is opened read-only).
     pub sql: String,
@@ -33,9 +35,15 @@ fn json(c: &Cell) -> serde_json::Value {
     match c {
         Cell::Null => serde_json::Value::Null,
         Cell::Integer(i) => (*i).into(),
-        Cell::Real(x) => serde_json::Number::from_f64(*x).map_or(serde_json::Value::Null, Into::into),
+        Cell::Real(x) => {
+            serde_json::Number::from_f64(*x).map_or(serde_json::Value::Null, Into::into)
+        }
         Cell::Text(s) => s.clone().into(),
-        Cell::Blob(b) => b.iter().map(|x| format!("{x:02x}")).collect::<String>().into(),
+        Cell::Blob(b) => b
+            .iter()
+            .map(|x| format!("{x:02x}"))
+            .collect::<String>()
+            .into(),
     }
 }
 
@@ -51,7 +59,13 @@ fn csv_field(s: &str) -> String {
 pub fn align(rows: &[Vec<String>], indent: usize) -> String {
     let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
     let width: Vec<usize> = (0..cols)
-        .map(|k| rows.iter().filter_map(|r| r.get(k)).map(|s| s.chars().count()).max().unwrap_or(0))
+        .map(|k| {
+            rows.iter()
+                .filter_map(|r| r.get(k))
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
         .collect();
     let mut out = String::new();
     for r in rows {
@@ -77,16 +91,29 @@ pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> st
             write!(w, "{}{{", if i > 0 { ",\n " } else { "" })?;
             for (k, (name, cell)) in r.columns.iter().zip(row).enumerate() {
                 let sep = if k > 0 { "," } else { "" };
-                write!(w, "{sep}{}:{}", serde_json::Value::from(name.as_str()), json(cell))?;
+                write!(
+                    w,
+                    "{sep}{}:{}",
+                    serde_json::Value::from(name.as_str()),
+                    json(cell)
+                )?;
             }
             write!(w, "}}")?;
         }
         writeln!(w, "]")?;
     } else if csv {
         let line = |v: Vec<String>| v.join(",");
-        writeln!(w, "{}", line(r.columns.iter().map(|c| csv_field(c)).collect()))?;
+        writeln!(
+            w,
+            "{}",
+            line(r.columns.iter().map(|c| csv_field(c)).collect())
+        )?;
         for row in &r.rows {
-            writeln!(w, "{}", line(row.iter().map(|c| csv_field(&text(c))).collect()))?;
+            writeln!(
+                w,
+                "{}",
+                line(row.iter().map(|c| csv_field(&text(c))).collect())
+            )?;
         }
     } else {
         let mut rows = vec![r.columns.clone()];

@@ -4,13 +4,14 @@ use crate::analysis::observe::{Fitted, Observation};
 use crate::campaign::JobSpec;
 use crate::campaign::runner::JobResult;
 use crate::sim::EventCounts;
-use crate::store::{Distribution, FitRow, JobRow, SampleRow};
+use crate::store::{Claimed, Distribution, FitRow, JobRow, SampleRow};
 
-pub fn job_row(spec: &JobSpec) -> JobRow {
+/// The store's row of a job whose run config has id `config_id`.
+pub fn job_row(spec: &JobSpec, config_id: &str) -> JobRow {
     let p = &spec.params;
     JobRow {
         job_id: spec.id(),
-        spec: spec.canonical(),
+        config_id: config_id.to_string(),
         film: p.film.as_str(),
         phi: p.phi,
         n: p.n,
@@ -19,9 +20,38 @@ pub fn job_row(spec: &JobSpec) -> JobRow {
         temperature0: p.temperature0,
         boundary: p.boundary.as_str(),
         restitution: p.restitution,
-        t_end_t0: spec.t_end_t0,
+        t_end_t0: spec.run.t_end_t0,
         t0_theory: spec.t0_theory(),
     }
+}
+
+/// Rebuilds a claimed job's spec from its stored columns and checks it against the job's id, so
+/// that a row edited or damaged since planning is never run under the wrong name.
+pub fn spec_from_claim(c: &Claimed) -> Result<JobSpec, String> {
+    let bad = |what: &str| format!("the stored job cannot be read: {what}");
+    let run: crate::campaign::RunConfig =
+        serde_json::from_str(&c.config).map_err(|e| bad(&format!("run config: {e}")))?;
+    let spec = JobSpec {
+        params: crate::sim::Params {
+            film: c.film.parse().map_err(|e: String| bad(&e))?,
+            phi: c.phi,
+            n: u32::try_from(c.n).map_err(|_| bad(&format!("n = {}", c.n)))?,
+            d_c: c.d_c,
+            seed: u64::try_from(c.seed).map_err(|_| bad(&format!("seed = {}", c.seed)))?,
+            temperature0: c.temperature0,
+            boundary: c.boundary.parse().map_err(|e: String| bad(&e))?,
+            restitution: c.restitution,
+        },
+        run,
+    };
+    let id = spec.id();
+    if id != c.job_id {
+        return Err(bad(&format!(
+            "its parameters hash to {id}, not to its id {} (the row was changed after planning)",
+            c.job_id
+        )));
+    }
+    Ok(spec)
 }
 
 pub fn sample_row(idx: usize, o: &Observation, c: &EventCounts, t0: f64) -> SampleRow {

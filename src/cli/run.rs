@@ -7,9 +7,8 @@
 //! or a heartbeat older than --stale-after).
 
 use super::rows;
-use crate::campaign::JobSpec;
-use crate::campaign::runner::{self, Outcome, Sink};
 use crate::analysis::observe::Observation;
+use crate::campaign::runner::{self, Outcome, Sink};
 use crate::sim::EventCounts;
 use crate::store::{Claim, Claimed, Store, Usage, Write};
 use anyhow::{Context, Result};
@@ -21,7 +20,9 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use tokio::sync::mpsc;
 
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Examples:\n  sweep run sweeps/quick.toml\n  sweep run --campaign quick --workers 2\n  sweep run --retry-failed")]
+#[command(
+    after_help = "Examples:\n  sweep run sweeps/quick.toml\n  sweep run --campaign quick --workers 2\n  sweep run --retry-failed"
+)]
 pub struct Args {
     /// A sweep file: planned first (only new jobs are added), then its campaign is run.
     pub file: Option<PathBuf>,
@@ -84,9 +85,14 @@ fn claimer(host: &str) -> String {
 /// Whether a claim is abandoned: its process is gone from this host, or its heartbeat is old.
 fn is_stale(c: &Claim, host: &str, now: f64, stale_after: f64) -> bool {
     let mut parts = c.claimed_by.split('/');
-    if let (Some(h), Some(pid)) = (parts.next(), parts.next().and_then(|p| p.parse::<i32>().ok())) {
+    if let (Some(h), Some(pid)) = (
+        parts.next(),
+        parts.next().and_then(|p| p.parse::<i32>().ok()),
+    ) {
         // SAFETY: kill with signal 0 only checks that the process exists.
-        if h == host && pid > 0 && unsafe { libc::kill(pid, 0) } != 0
+        if h == host
+            && pid > 0
+            && unsafe { libc::kill(pid, 0) } != 0
             && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
         {
             return true;
@@ -181,8 +187,8 @@ fn work(job: Claimed, sh: &Shared) {
         .unwrap()
         .insert(job.job_id.clone(), events.clone());
     let resumed = job.checkpoint.is_some();
-    let outcome = match serde_json::from_str::<JobSpec>(&job.spec) {
-        Err(e) => Err(format!("the stored job spec cannot be read: {e}")),
+    let outcome = match rows::spec_from_claim(&job) {
+        Err(e) => Err(e),
         Ok(spec) => {
             let mut sink = JobSink {
                 job_id: job.job_id.clone(),
@@ -362,8 +368,15 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
     let now = unix_now();
     for c in store.running_claims(campaign.as_deref()).await? {
         if is_stale(&c, &host, now, a.stale_after) && store.release_stale(&c).await? {
-            tracing::warn!(job_id = c.job_id, claimed_by = c.claimed_by, "took over an abandoned job");
-            eprintln!("job {} was abandoned by {}: it resumes from its last checkpoint", c.job_id, c.claimed_by);
+            tracing::warn!(
+                job_id = c.job_id,
+                claimed_by = c.claimed_by,
+                "took over an abandoned job"
+            );
+            eprintln!(
+                "job {} was abandoned by {}: it resumes from its last checkpoint",
+                c.job_id, c.claimed_by
+            );
         }
     }
     let (todo, done_before) = scope_counts(&store, campaign.as_deref()).await?;
@@ -409,9 +422,16 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
                 claiming = false;
                 break;
             }
-            match store.claim(campaign.as_deref(), &me, &host, unix_now()).await? {
+            match store
+                .claim(campaign.as_deref(), &me, &host, unix_now())
+                .await?
+            {
                 Some(job) => {
-                    tracing::info!(job_id = job.job_id, resumed = job.checkpoint.is_some(), "claimed");
+                    tracing::info!(
+                        job_id = job.job_id,
+                        resumed = job.checkpoint.is_some(),
+                        "claimed"
+                    );
                     claimed += 1;
                     in_flight += 1;
                     let sh = shared.clone();
@@ -461,7 +481,11 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
     bar.finish_and_clear();
     let wall = wall0.elapsed().as_secs_f64();
     let s = stats.lock().unwrap();
-    let store_pct = if cpu > 0.0 { 100.0 * s.busy.as_secs_f64() / cpu } else { 0.0 };
+    let store_pct = if cpu > 0.0 {
+        100.0 * s.busy.as_secs_f64() / cpu
+    } else {
+        0.0
+    };
     eprintln!(
         "{n_done} jobs done, {n_failed} failed, {n_released} checkpointed and released ({n_resumed} resumed) in {wall:.1} s; \
          {events_done} events, {:.3e} events per CPU-second; store {:.2} s in {} transactions ({store_pct:.2} % of simulation CPU)",
@@ -485,12 +509,16 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
 fn on_signal(stop: &AtomicBool, signals: u32, in_flight: usize, bar: &indicatif::ProgressBar) {
     if signals > 1 {
         bar.abandon();
-        eprintln!("second interrupt: exiting now; the jobs resume from their last periodic checkpoints");
+        eprintln!(
+            "second interrupt: exiting now; the jobs resume from their last periodic checkpoints"
+        );
         std::process::exit(130);
     }
     stop.store(true, Ordering::SeqCst);
     bar.suspend(|| {
-        eprintln!("interrupted: checkpointing {in_flight} running jobs (interrupt again to exit at once)")
+        eprintln!(
+            "interrupted: checkpointing {in_flight} running jobs (interrupt again to exit at once)"
+        )
     });
 }
 

@@ -73,7 +73,8 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
             None => "no estimate of what is left until a job is done".into(),
         },
         match (left, running) {
-            (Some(l), r) if r > 0 => format!("ETA about {} at {r} running jobs", hours(l / r as f64)),
+            (Some(l), r) if r > 0 =>
+                format!("ETA about {} at {r} running jobs", hours(l / r as f64)),
             (Some(l), _) if l > 0.0 => "ETA unknown: no job is running".into(),
             (None, _) if get("pending") + running > 0 => "ETA unknown".into(),
             _ => "nothing left to run".into(),
@@ -100,9 +101,11 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
     for (film, rows) in &films {
         let ns: std::collections::BTreeSet<i64> =
             rows.values().flat_map(|r| r.keys().copied()).collect();
-        let mut table = vec![std::iter::once(format!("{film} film: phi \\ n"))
-            .chain(ns.iter().map(|n| n.to_string()))
-            .collect::<Vec<_>>()];
+        let mut table = vec![
+            std::iter::once(format!("{film} film: phi \\ n"))
+                .chain(ns.iter().map(|n| n.to_string()))
+                .collect::<Vec<_>>(),
+        ];
         for (phi, cells) in rows {
             let mut row = vec![format!("{}%", f64::from_bits(*phi) * 100.0)];
             for n in &ns {

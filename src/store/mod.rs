@@ -53,11 +53,11 @@ pub struct Store {
     path: String,
 }
 
-/// A job as planned: its id, canonical spec, and the columns users query by.
+/// A job as planned: its id, its run config's id, and the columns users query by.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRow {
     pub job_id: String,
-    pub spec: String,
+    pub config_id: String,
     pub film: &'static str,
     pub phi: f64,
     pub n: u32,
@@ -129,11 +129,21 @@ pub struct FitRow {
 /// A distribution: (sample index or -1 for the job, kind, JSON rows).
 pub type Distribution = (i64, &'static str, String);
 
-/// A job handed to a worker.
+/// A job handed to a worker: its stored columns and run config, from which the caller rebuilds
+/// (and checks against the id) the job's spec.
 #[derive(Clone, Debug)]
 pub struct Claimed {
     pub job_id: String,
-    pub spec: String,
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub d_c: f64,
+    pub seed: i64,
+    pub temperature0: f64,
+    pub boundary: String,
+    pub restitution: f64,
+    /// The run config's JSON text.
+    pub config: String,
     pub checkpoint: Option<Vec<u8>>,
     pub attempts: i64,
 }
@@ -202,15 +212,26 @@ impl Store {
         Ok(self.pool.begin_with("BEGIN IMMEDIATE").await?)
     }
 
-    /// Adds a campaign's jobs; what is already there is kept as it is.
+    /// Adds a campaign's jobs and their run configs ((id, JSON) pairs); what is already there is
+    /// kept as it is.
     pub async fn plan(
         &self,
         campaign: &str,
         description: Option<&str>,
+        configs: &[(String, String)],
         jobs: &[JobRow],
         prov: &Provenance,
     ) -> Result<PlanCounts> {
         let mut tx = self.write_tx().await?;
+        for (id, config) in configs {
+            sqlx::query(
+                "INSERT INTO run_configs (config_id, config) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
+            )
+            .bind(id)
+            .bind(config)
+            .execute(&mut *tx)
+            .await?;
+        }
         sqlx::query(
             "INSERT INTO campaigns (name, description, created_at)
              VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
@@ -227,13 +248,17 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         let (mut inserted_jobs, mut linked) = (0u64, 0u64);
-        // 13 values per row: 500 rows stay far below SQLite's 32766 bound variables.
-        for (k, chunk) in jobs.chunks(500).enumerate() {
+        // Inserted in job-id order, so that the B-trees keyed by job id grow at their right
+        // edge instead of at random pages; the position keeps the file's grid order.
+        let mut order: Vec<(usize, &JobRow)> = jobs.iter().enumerate().collect();
+        order.sort_unstable_by(|a, b| a.1.job_id.cmp(&b.1.job_id));
+        // 14 values per row: 1000 rows stay far below SQLite's 32766 bound variables.
+        for chunk in order.chunks(1000) {
             let mut q = QueryBuilder::<Sqlite>::new(
                 "INSERT INTO jobs (job_id, film, phi, n, d_c, seed, temperature0, boundary, \
-                 restitution, t_end_t0, t0_theory, spec) ",
+                 restitution, t_end_t0, t0_theory, config_id, priority) ",
             );
-            q.push_values(chunk, |mut b, j| {
+            q.push_values(chunk, |mut b, (_, j)| {
                 b.push_bind(j.job_id.clone())
                     .push_bind(j.film)
                     .push_bind(j.phi)
@@ -245,7 +270,8 @@ impl Store {
                     .push_bind(j.restitution)
                     .push_bind(j.t_end_t0)
                     .push_bind(j.t0_theory)
-                    .push_bind(j.spec.clone());
+                    .push_bind(j.config_id.clone())
+                    .push_bind(j.n as f64 * j.t_end_t0);
             });
             q.push(" ON CONFLICT (job_id) DO NOTHING");
             inserted_jobs += q.build().execute(&mut *tx).await?.rows_affected();
@@ -253,10 +279,10 @@ impl Store {
             let mut q = QueryBuilder::<Sqlite>::new(
                 "INSERT INTO campaign_jobs (campaign, job_id, position) ",
             );
-            q.push_values(chunk.iter().enumerate(), |mut b, (i, j)| {
+            q.push_values(chunk, |mut b, (i, j)| {
                 b.push_bind(campaign)
                     .push_bind(j.job_id.clone())
-                    .push_bind(start + (k * 500 + i) as i64);
+                    .push_bind(start + *i as i64);
             });
             q.push(" ON CONFLICT DO NOTHING");
             linked += q.build().execute(&mut *tx).await?.rows_affected();
@@ -354,7 +380,7 @@ impl Store {
         Ok(n)
     }
 
-    /// Atomically claims the next pending job: the longest first (N t_end_t0), then plan order.
+    /// Atomically claims the next pending job, the longest first (priority = n t_end_t0).
     pub async fn claim(
         &self,
         campaign: Option<&str>,
@@ -363,49 +389,69 @@ impl Store {
         now: f64,
     ) -> Result<Option<Claimed>> {
         let mut tx = self.write_tx().await?;
+        // Two statements rather than `?1 IS NULL OR ...`, so that each walks the
+        // (state, priority) index in order and stops at the first match.
+        let pick = match campaign {
+            Some(_) => {
+                "SELECT j.job_id FROM jobs j WHERE j.state = 'pending' AND EXISTS
+                   (SELECT 1 FROM campaign_jobs cj WHERE cj.campaign = ?1 AND cj.job_id = j.job_id)
+                 ORDER BY j.state, j.priority DESC LIMIT 1"
+            }
+            None => {
+                "SELECT j.job_id FROM jobs j WHERE j.state = 'pending' AND ?1 IS NULL
+                 ORDER BY j.state, j.priority DESC LIMIT 1"
+            }
+        };
+        let Some(job_id) = sqlx::query_scalar::<_, String>(pick)
+            .bind(campaign)
+            .fetch_optional(&mut *tx)
+            .await?
+        else {
+            tx.commit().await?;
+            return Ok(None);
+        };
         let row = sqlx::query(
             "UPDATE jobs SET state = 'running', claimed_by = ?2, heartbeat_at = ?3,
                     attempts = attempts + 1, host = ?4,
                     started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
-             WHERE job_id = (
-               SELECT j.job_id FROM jobs j JOIN campaign_jobs cj ON cj.job_id = j.job_id
-               WHERE j.state = 'pending' AND (?1 IS NULL OR cj.campaign = ?1)
-               ORDER BY j.n * j.t_end_t0 DESC, cj.campaign, cj.position LIMIT 1)
-             RETURNING job_id, spec, attempts",
+             WHERE job_id = ?1 AND state = 'pending'
+             RETURNING job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, attempts,
+                       (SELECT config FROM run_configs c WHERE c.config_id = jobs.config_id),
+                       (SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id)",
         )
-        .bind(campaign)
+        .bind(&job_id)
         .bind(worker)
         .bind(now)
         .bind(host)
-        .fetch_optional(&mut *tx)
+        .fetch_one(&mut *tx)
         .await?;
-        let Some(row) = row else {
-            tx.commit().await?;
-            return Ok(None);
-        };
-        let job_id: String = row.get(0);
-        let checkpoint: Option<Vec<u8>> =
-            sqlx::query_scalar("SELECT state FROM checkpoints WHERE job_id = ?1")
-                .bind(&job_id)
-                .fetch_optional(&mut *tx)
-                .await?;
         tx.commit().await?;
         Ok(Some(Claimed {
-            job_id,
-            spec: row.get(1),
-            checkpoint,
-            attempts: row.get(2),
+            job_id: row.get(0),
+            film: row.get(1),
+            phi: row.get(2),
+            n: row.get(3),
+            d_c: row.get(4),
+            seed: row.get(5),
+            temperature0: row.get(6),
+            boundary: row.get(7),
+            restitution: row.get(8),
+            attempts: row.get(9),
+            config: row.get::<Option<String>, _>(10).unwrap_or_default(),
+            checkpoint: row.get(11),
         }))
     }
 
     /// Marks this worker's running jobs alive, with their event counts.
     pub async fn heartbeat(&self, worker: &str, now: f64, events: &[(String, i64)]) -> Result<()> {
         let mut tx = self.write_tx().await?;
-        sqlx::query("UPDATE jobs SET heartbeat_at = ?2 WHERE claimed_by = ?1 AND state = 'running'")
-            .bind(worker)
-            .bind(now)
-            .execute(&mut *tx)
-            .await?;
+        sqlx::query(
+            "UPDATE jobs SET heartbeat_at = ?2 WHERE claimed_by = ?1 AND state = 'running'",
+        )
+        .bind(worker)
+        .bind(now)
+        .execute(&mut *tx)
+        .await?;
         for (job, ev) in events {
             sqlx::query("UPDATE jobs SET events = ?3 WHERE job_id = ?1 AND claimed_by = ?2")
                 .bind(job)
@@ -530,7 +576,10 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .rows_affected();
             if n == 0 {
                 // Our claim was taken over (we were thought dead): the other run stores it.
-                tracing::warn!(job_id, "claim lost before the job finished; its results are left to the new claimer");
+                tracing::warn!(
+                    job_id,
+                    "claim lost before the job finished; its results are left to the new claimer"
+                );
                 return Ok(());
             }
             for f in fits {

@@ -24,6 +24,9 @@ fn options(path: &Path) -> SqliteConnectOptions {
         .synchronous(SqliteSynchronous::Normal)
         .busy_timeout(BUSY_TIMEOUT)
         .foreign_keys(true)
+        // 64 MiB of page cache (the default is 2 MiB): the job-id indexes of a 100000-job
+        // campaign fit, and planning stays a sequential write.
+        .pragma("cache_size", "-65536")
 }
 
 fn not_sqlite(path: &Path, e: &sqlx::Error) -> StoreError {
@@ -114,13 +117,13 @@ pub async fn open(path: &Path, create: bool) -> Result<Store> {
     if !create && !path.exists() {
         return Err(StoreError::Missing(path.display().to_string()));
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.exists() {
-            return Err(StoreError::Io(format!(
-                "the folder {} of the database does not exist",
-                dir.display()
-            )));
-        }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.exists()
+    {
+        return Err(StoreError::Io(format!(
+            "the folder {} of the database does not exist",
+            dir.display()
+        )));
     }
     let _lock = FileLock::take(path)?;
     let opts = options(path).create_if_missing(create);
@@ -155,7 +158,11 @@ pub async fn open_read_only(path: &Path) -> Result<Store> {
         .filename(path)
         .read_only(true)
         .busy_timeout(BUSY_TIMEOUT);
-    let mut conn = opts.clone().connect().await.map_err(|e| not_sqlite(path, &e))?;
+    let mut conn = opts
+        .clone()
+        .connect()
+        .await
+        .map_err(|e| not_sqlite(path, &e))?;
     if inspect(&mut conn, path).await? {
         return Err(StoreError::Foreign {
             path: path.display().to_string(),

@@ -33,7 +33,9 @@ pub async fn read_only_query(store: &Store, sql: &str) -> Result<QueryResult> {
         use sqlx::Executor;
         let d = store
             .pool()
-            .describe(sqlx::SqlSafeStr::into_sql_str(sqlx::AssertSqlSafe(sql.to_string())))
+            .describe(sqlx::SqlSafeStr::into_sql_str(sqlx::AssertSqlSafe(
+                sql.to_string(),
+            )))
             .await?;
         columns = d.columns().iter().map(|c| c.name().to_string()).collect();
     }

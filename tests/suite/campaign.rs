@@ -7,7 +7,10 @@ use std::time::{Duration, Instant};
 
 fn sweep(db: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_sweep"));
-    c.arg("--db").arg(db).env_remove("SWEEP_DB").env_remove("RUST_LOG");
+    c.arg("--db")
+        .arg(db)
+        .env_remove("SWEEP_DB")
+        .env_remove("RUST_LOG");
     c
 }
 
@@ -70,7 +73,10 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
     let db = dir.path().join("s.sqlite");
     let a = sweep_file(dir.path(), "c", "[1, 2]", 300, 1.0);
     let e = stderr(&ok(sweep(&db).arg("plan").arg(&a)));
-    assert!(e.contains("8 jobs") && e.contains("8 new, 0 already planned"), "{e}");
+    assert!(
+        e.contains("8 jobs") && e.contains("8 new, 0 already planned"),
+        "{e}"
+    );
     let e = stderr(&ok(sweep(&db).arg("plan").arg(&a)));
     assert!(e.contains("0 new, 8 already planned"), "{e}");
     // The same campaign with seeds 2..3: seed 3 is new.
@@ -82,18 +88,33 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
     // Another campaign over the same points shares the jobs.
     let c = sweep_file(dir.path(), "other", "[1, 2]", 300, 1.0);
     let e = stderr(&ok(sweep(&db).arg("plan").arg(&c)));
-    assert!(e.contains("8 new") && e.contains("8 of them already stored"), "{e}");
+    assert!(
+        e.contains("8 new") && e.contains("8 of them already stored"),
+        "{e}"
+    );
     assert_eq!(scalar(&db, "select count(*) from jobs"), "12");
     // Provenance is kept with the file's text.
-    let p = csv(&db, "select sweep_version, host, file_text from plans where plan_id = 1");
-    assert!(p.contains(env!("CARGO_PKG_VERSION")) && p.contains("t_end_t0 = 1"), "{p}");
+    let p = csv(
+        &db,
+        "select sweep_version, host, file_text from plans where plan_id = 1",
+    );
+    assert!(
+        p.contains(env!("CARGO_PKG_VERSION")) && p.contains("t_end_t0 = 1"),
+        "{p}"
+    );
     // A dry run writes nothing.
     let d = sweep_file(dir.path(), "dry", "[7]", 300, 1.0);
     ok(sweep(&db).arg("plan").arg("--dry-run").arg(&d));
-    assert_eq!(scalar(&db, "select count(*) from campaigns where name = 'dry'"), "0");
+    assert_eq!(
+        scalar(&db, "select count(*) from campaigns where name = 'dry'"),
+        "0"
+    );
     // The status table covers the grid.
     let s = String::from_utf8(ok(sweep(&db).arg("status")).stdout).unwrap();
-    assert!(s.contains("campaign c: 12 jobs: 0 done, 0 running, 12 pending"), "{s}");
+    assert!(
+        s.contains("campaign c: 12 jobs: 0 done, 0 running, 12 pending"),
+        "{s}"
+    );
     assert!(s.contains("1.95%") && s.contains("0/3"), "{s}");
 }
 
@@ -139,7 +160,12 @@ fn bad_sweep_files_say_where_and_write_nothing() {
                     assert!(e.contains(s), "{}: expected {s:?} in: {e}", f.display());
                 }
             }
-            assert_eq!(file_state(db), before, "{} changed the database", f.display());
+            assert_eq!(
+                file_state(db),
+                before,
+                "{} changed the database",
+                f.display()
+            );
             assert_eq!(db.exists(), existed);
         }
     };
@@ -156,7 +182,10 @@ fn bad_databases_are_refused_clearly() {
     // Missing.
     let missing = dir.path().join("missing.sqlite");
     let e = stderr(&sweep(&missing).arg("status").output().unwrap());
-    assert!(e.contains("no database at") && e.contains("missing.sqlite"), "{e}");
+    assert!(
+        e.contains("no database at") && e.contains("missing.sqlite"),
+        "{e}"
+    );
     assert!(!missing.exists());
     // Not SQLite at all.
     let junk = dir.path().join("junk.sqlite");
@@ -169,7 +198,11 @@ fn bad_databases_are_refused_clearly() {
     }
     let out = sweep(&junk).arg("plan").arg(&good).output().unwrap();
     assert!(stderr(&out).contains("is not a SQLite database"));
-    assert_eq!(std::fs::read(&junk).unwrap(), vec![0x5a; 8192], "left as it was");
+    assert_eq!(
+        std::fs::read(&junk).unwrap(),
+        vec![0x5a; 8192],
+        "left as it was"
+    );
     // SQLite, but someone else's.
     let foreign = dir.path().join("foreign.sqlite");
     let rt = tokio::runtime::Runtime::new().unwrap();
@@ -187,7 +220,10 @@ fn bad_databases_are_refused_clearly() {
             .unwrap();
     });
     let e = stderr(&sweep(&foreign).arg("plan").arg(&good).output().unwrap());
-    assert!(e.contains("not a sweep database") && e.contains("people"), "{e}");
+    assert!(
+        e.contains("not a sweep database") && e.contains("people"),
+        "{e}"
+    );
     // A sweep database from a newer schema.
     let newer = dir.path().join("newer.sqlite");
     ok(sweep(&newer).arg("plan").arg(&good));
@@ -234,18 +270,34 @@ fn a_campaign_runs_stores_everything_and_is_not_run_again() {
     );
     assert_eq!(scalar(&db, "select count(*) from fits"), "40");
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "0");
-    assert_eq!(scalar(&db, "select count(*) from exponents where t0 > 0"), "4");
-    let ratio: f64 = scalar(&db, "select avg(t0 / t0_theory) from exponents").parse().unwrap();
+    assert_eq!(
+        scalar(&db, "select count(*) from exponents where t0 > 0"),
+        "4"
+    );
+    let ratio: f64 = scalar(&db, "select avg(t0 / t0_theory) from exponents")
+        .parse()
+        .unwrap();
     assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
-    let m = csv(&db, "select seeds, t0_ratio, t0_ratio_se from exponents_mean");
+    let m = csv(
+        &db,
+        "select seeds, t0_ratio, t0_ratio_se from exponents_mean",
+    );
     assert_eq!(m.lines().count(), 5, "{m}");
     // Running again finds nothing to do.
     let e = stderr(&ok(sweep(&db).arg("run").arg(&f)));
-    assert!(e.contains("0 new, 4 already planned") && e.contains("0 jobs done"), "{e}");
+    assert!(
+        e.contains("0 new, 4 already planned") && e.contains("0 jobs done"),
+        "{e}"
+    );
     assert_eq!(scalar(&db, "select sum(attempts) from jobs"), "4");
     // JSON output of a query.
     let j: serde_json::Value = serde_json::from_slice(
-        &ok(sweep(&db).args(["query", "--json", "select job_id, n from jobs order by job_id"])).stdout,
+        &ok(sweep(&db).args([
+            "query",
+            "--json",
+            "select job_id, n from jobs order by job_id",
+        ]))
+        .stdout,
     )
     .unwrap();
     assert_eq!(j.as_array().unwrap().len(), 4);
@@ -259,7 +311,7 @@ fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
     let f = sweep_file(dir.path(), "f", "[1]", 250, 1.0);
     ok(sweep(&db).arg("plan").arg(&f));
     let rt = tokio::runtime::Runtime::new().unwrap();
-    let set_spec = |sql: &'static str| {
+    let sql = |sql: &'static str| {
         rt.block_on(async {
             use sqlx::ConnectOptions;
             let mut c = sqlx::sqlite::SqliteConnectOptions::new()
@@ -270,19 +322,25 @@ fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
             sqlx::query(sql).execute(&mut c).await.unwrap();
         })
     };
-    // Break one job's stored spec.
-    set_spec(
-        "update jobs set spec = replace(spec, '\"t_end_t0\"', '\"t_end\"') \
-         where job_id = (select min(job_id) from jobs)",
-    );
+    // Damage one job's stored parameters: it no longer matches its id.
+    sql("update jobs set n = 251 where job_id = (select min(job_id) from jobs)");
     let out = sweep(&db).arg("run").output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     let e = stderr(&out);
-    assert!(e.contains("3 jobs done, 1 failed") && e.contains("--retry-failed"), "{e}");
-    let failed = csv(&db, "select attempts, error from jobs where state = 'failed'");
-    assert!(failed.contains("1,") && failed.contains("cannot be read"), "{failed}");
+    assert!(
+        e.contains("3 jobs done, 1 failed") && e.contains("--retry-failed"),
+        "{e}"
+    );
+    let failed = csv(
+        &db,
+        "select attempts, error from jobs where state = 'failed'",
+    );
+    assert!(
+        failed.contains("1,") && failed.contains("changed after planning"),
+        "{failed}"
+    );
     // Without --retry-failed nothing happens; with it, the repaired job runs.
-    set_spec("update jobs set spec = replace(spec, '\"t_end\"', '\"t_end_t0\"')");
+    sql("update jobs set n = 250");
     let e = stderr(&ok(sweep(&db).arg("run")));
     assert!(e.contains("0 jobs done"), "{e}");
     let e = stderr(&ok(sweep(&db).args(["run", "--retry-failed"])));
@@ -308,16 +366,31 @@ fn two_runners_on_one_database_run_every_job_once() {
     };
     let (a, b) = (spawn(), spawn());
     let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
-    assert!(a.status.success() && b.status.success(), "{}\n{}", stderr(&a), stderr(&b));
+    assert!(
+        a.status.success() && b.status.success(),
+        "{}\n{}",
+        stderr(&a),
+        stderr(&b)
+    );
     let done = |o: &Output| -> u32 {
         let e = stderr(o);
-        e.split(" jobs done").next().unwrap().rsplit(['\n', ' ']).next().unwrap().parse().unwrap()
+        e.split(" jobs done")
+            .next()
+            .unwrap()
+            .rsplit(['\n', ' '])
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
     };
     let (na, nb) = (done(&a), done(&b));
     assert_eq!(na + nb, 12, "{}\n{}", stderr(&a), stderr(&b));
     assert!(na > 0 && nb > 0, "both runners worked: {na} + {nb}");
     assert_eq!(
-        csv(&db, "select state, count(*), sum(attempts) from jobs group by state"),
+        csv(
+            &db,
+            "select state, count(*), sum(attempts) from jobs group by state"
+        ),
         "state,count(*),sum(attempts)\ndone,12,12\n"
     );
 }
@@ -328,7 +401,12 @@ fn wait_for(db: &Path, sql: &str, min: i64, limit: Duration) -> bool {
     while t.elapsed() < limit {
         if let Ok(o) = sweep(db).args(["query", "--csv", sql]).output() {
             let text = String::from_utf8_lossy(&o.stdout);
-            if text.lines().nth(1).and_then(|l| l.parse::<i64>().ok()).is_some_and(|v| v >= min) {
+            if text
+                .lines()
+                .nth(1)
+                .and_then(|l| l.parse::<i64>().ok())
+                .is_some_and(|v| v >= min)
+            {
                 return true;
             }
         }
@@ -358,29 +436,53 @@ fn a_killed_campaign_resumes_to_identical_results() {
     let mut victim = sweep(&b)
         .arg("run")
         .arg(&f)
-        .args(["--workers", "1", "--checkpoint-every", "0.2", "--no-progress"])
+        .args([
+            "--workers",
+            "1",
+            "--checkpoint-every",
+            "0.2",
+            "--no-progress",
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     // Kill it in the middle of its first job, after a checkpoint and some samples beyond it.
     assert!(
-        wait_for(&b, "select count(*) from checkpoints where next_sample >= 20", 1, Duration::from_secs(120)),
+        wait_for(
+            &b,
+            "select count(*) from checkpoints where next_sample >= 20",
+            1,
+            Duration::from_secs(120)
+        ),
         "no checkpoint appeared"
     );
     std::thread::sleep(Duration::from_millis(300));
     victim.kill().unwrap(); // SIGKILL
     victim.wait().unwrap();
-    assert_eq!(scalar(&b, "select count(*) from jobs where state = 'running'"), "1");
-    assert_eq!(scalar(&b, "select count(*) from jobs where state = 'done'"), "0");
+    assert_eq!(
+        scalar(&b, "select count(*) from jobs where state = 'running'"),
+        "1"
+    );
+    assert_eq!(
+        scalar(&b, "select count(*) from jobs where state = 'done'"),
+        "0"
+    );
     // The next run sees the dead claimer and continues from the checkpoint.
     let e = stderr(&ok(sweep(&b).args(["run", "--no-progress"])));
     assert!(e.contains("abandoned") && e.contains("(1 resumed)"), "{e}");
     assert!(e.contains("2 jobs done"), "{e}");
     let r = reference.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", stderr(&r));
-    assert_eq!(results(&a), results(&b), "resumed results differ from the reference");
     assert_eq!(
-        scalar(&b, "select group_concat(attempts, ' ') from (select attempts from jobs order by attempts)"),
+        results(&a),
+        results(&b),
+        "resumed results differ from the reference"
+    );
+    assert_eq!(
+        scalar(
+            &b,
+            "select group_concat(attempts, ' ') from (select attempts from jobs order by attempts)"
+        ),
         "1 2"
     );
 }
@@ -402,18 +504,29 @@ fn sigterm_checkpoints_and_releases_the_running_jobs() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    assert!(wait_for(&db, "select count(*) from samples", 30, Duration::from_secs(120)));
+    assert!(wait_for(
+        &db,
+        "select count(*) from samples",
+        30,
+        Duration::from_secs(120)
+    ));
     // SAFETY: sending SIGTERM to our own child.
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let out = child.wait_with_output().unwrap();
     let e = stderr(&out);
     assert!(out.status.success(), "{e}");
-    assert!(e.contains("checkpointed and released") && e.contains("run `sweep run` again"), "{e}");
+    assert!(
+        e.contains("checkpointed and released") && e.contains("run `sweep run` again"),
+        "{e}"
+    );
     assert_eq!(
         csv(&db, "select state, claimed_by is null from jobs"),
         "state,claimed_by is null\npending,1\n"
     );
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
     let e = stderr(&ok(sweep(&db).args(["run", "--no-progress"])));
-    assert!(e.contains("1 jobs done") && e.contains("(1 resumed)"), "{e}");
+    assert!(
+        e.contains("1 jobs done") && e.contains("(1 resumed)"),
+        "{e}"
+    );
 }
