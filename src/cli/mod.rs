@@ -5,6 +5,7 @@
 mod check;
 mod plan;
 mod query;
+mod report;
 mod rows;
 mod run;
 mod sim;
@@ -45,6 +46,8 @@ enum Command {
     Status(status::Args),
     /// Read-only SQL on the database, as a table, CSV or JSON.
     Query(query::Args),
+    /// The paper's figures, their CSVs and an HTML page for a campaign.
+    Report(report::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -72,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run::run(args, &cli.db),
         Command::Status(args) => status::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
+        Command::Report(args) => report::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -50,6 +50,9 @@ pub struct Args {
     /// No progress bar (it is also hidden when stderr is not a terminal).
     #[arg(long)]
     pub no_progress: bool,
+    /// Then write the campaign's report (figures, CSVs, index.html) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
 }
 
 fn unix_now() -> f64 {
@@ -341,6 +344,9 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     if workers == 0 {
         anyhow::bail!("--workers must be at least 1");
     }
+    if a.report.is_some() && a.file.is_none() && a.campaign.is_none() {
+        anyhow::bail!("--report needs a campaign: give a sweep file or --campaign NAME");
+    }
     super::runtime()?.block_on(async move {
         let store = crate::store::open(db, planned.is_some()).await?;
         let campaign = match (&a.campaign, &planned) {
@@ -354,11 +360,19 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         if let Some(c) = &campaign {
             store.require_campaign(c).await?;
         }
-        drive(store, campaign, workers, &a).await
+        let interrupted = drive(store.clone(), campaign.clone(), workers, &a).await?;
+        if let (Some(dir), Some(c)) = (&a.report, &campaign) {
+            if interrupted {
+                eprintln!("the run was interrupted: writing the report of what is done");
+            }
+            super::report::report(&store, c, dir).await?;
+        }
+        Ok(())
     })
 }
 
-async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args) -> Result<()> {
+/// Runs the pending jobs; returns whether the run was interrupted (jobs released).
+async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args) -> Result<bool> {
     let host = super::plan::host();
     let me = claimer(&host);
     if a.retry_failed {
@@ -408,7 +422,10 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
     });
 
     let bar = progress_bar(todo + done_before, done_before, a.no_progress);
-    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    use tokio::signal::unix::{SignalKind, signal};
+    // Streams made once: a signal that arrives while the loop is busy is not lost.
+    let mut sigterm = signal(SignalKind::terminate())?;
+    let mut sigint = signal(SignalKind::interrupt())?;
     let mut tick = tokio::time::interval(Duration::from_millis(500));
     let (wall0, mut in_flight, mut claimed) = (Instant::now(), 0usize, 0u64);
     let (mut n_done, mut n_failed, mut n_released, mut n_resumed) = (0u64, 0u64, 0u64, 0u64);
@@ -458,7 +475,7 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
                 // A slot is free: look again (another process may have released jobs).
                 claiming = !stop.load(Ordering::SeqCst);
             }
-            _ = tokio::signal::ctrl_c() => {
+            _ = sigint.recv() => {
                 signals += 1;
                 on_signal(&stop, signals, in_flight, &bar);
             }
@@ -503,7 +520,7 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
              `sweep run --retry-failed` tries them again)"
         );
     }
-    Ok(())
+    Ok(n_released > 0)
 }
 
 fn on_signal(stop: &AtomicBool, signals: u32, in_flight: usize, bar: &indicatif::ProgressBar) {

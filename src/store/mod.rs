@@ -7,10 +7,12 @@
 
 mod open;
 mod query;
+mod read;
 mod status;
 
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
+pub use read::{JobInfo, PlanInfo, StoredFit};
 pub use status::{CampaignStatus, PointStatus, status};
 
 use sqlx::sqlite::SqlitePool;

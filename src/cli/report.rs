@@ -1,0 +1,82 @@
+//! `sweep report`: the campaign's figures, CSVs and `index.html`.
+
+use crate::report::{DISTRIBUTIONS, Input, write};
+use crate::store::{Store, open_read_only};
+use anyhow::{Context, Result};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Example:\n  sweep report --campaign quick --out report/\n  (then open report/index.html)")]
+pub struct Args {
+    /// The campaign (default: the most recently created one).
+    #[arg(long)]
+    pub campaign: Option<String>,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "report")]
+    pub out: PathBuf,
+}
+
+/// Reads everything the report of `campaign` needs.
+pub async fn load(store: &Store, campaign: &str) -> Result<Input> {
+    store.require_campaign(campaign).await?;
+    let mut distributions = HashMap::new();
+    for (kind, from, to) in DISTRIBUTIONS {
+        distributions.insert(kind, store.campaign_distributions(campaign, kind, from, to).await?);
+    }
+    Ok(Input {
+        campaign: campaign.to_string(),
+        description: store.campaign_description(campaign).await?,
+        jobs: store.campaign_jobs(campaign).await?,
+        samples: store.campaign_samples(campaign).await?,
+        fits: store.campaign_fits(campaign).await?,
+        plans: store.campaign_plans(campaign).await?,
+        distributions,
+    })
+}
+
+/// Writes the report of `campaign` from an open store and says where it is.
+pub async fn report(store: &Store, campaign: &str, out: &Path) -> Result<()> {
+    let t = Instant::now();
+    let input = load(store, campaign).await?;
+    let loaded = t.elapsed().as_secs_f64();
+    let done = input.jobs.iter().filter(|j| j.state == "done").count();
+    let out2 = out.to_path_buf();
+    let w = tokio::task::spawn_blocking(move || write(&input, &out2))
+        .await?
+        .map_err(anyhow::Error::msg)
+        .context("cannot write the report")?;
+    let index = out.join("index.html");
+    eprintln!(
+        "report of campaign {campaign} ({done} jobs done): {} figures in {} (read {loaded:.2} s, total {:.2} s); open {}",
+        w.figures,
+        out.display(),
+        t.elapsed().as_secs_f64(),
+        index.display()
+    );
+    if !w.empty.is_empty() {
+        eprintln!("figures without data yet: {}", w.empty.join(", "));
+    }
+    Ok(())
+}
+
+pub fn run(a: Args, db: &Path) -> Result<()> {
+    super::runtime()?.block_on(async {
+        let store = open_read_only(db).await?;
+        let campaign = match a.campaign {
+            Some(c) => c,
+            None => {
+                let all = store.campaigns().await?;
+                let Some(last) = all.last() else {
+                    anyhow::bail!("no campaigns in {}: run a sweep first", store.path());
+                };
+                if all.len() > 1 {
+                    eprintln!("reporting campaign {last} (the newest of {}; --campaign picks another)", all.len());
+                }
+                last.clone()
+            }
+        };
+        report(&store, &campaign, &a.out).await
+    })
+}

@@ -1,0 +1,154 @@
+//! The report page: one self-contained HTML file (PNG figures inlined as data URIs, no external
+//! styles, scripts or fonts), with links to each figure's SVG and CSV beside it.
+
+use super::{ExponentRow, Figure, Input, points};
+use base64::Engine;
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn num(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if !(1e-3..1e6).contains(&a) {
+        format!("{x:.3e}")
+    } else {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    }
+}
+
+fn cell(v: &Option<(f64, Option<f64>, usize)>) -> String {
+    match v {
+        None => "<td class=\"none\">-</td>".into(),
+        Some((m, Some(se), n)) => format!("<td>{} &plusmn; {} <small>({n})</small></td>", num(*m), num(*se)),
+        Some((m, None, n)) => format!("<td>{} <small>({n})</small></td>", num(*m)),
+    }
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}
+table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
+th{background:#f3f3f3}td.l,th.l{text-align:left}td.none{color:#aaa}figure{margin:2em 0}
+figcaption{max-width:760px;font-size:90%;color:#444}img{border:1px solid #ddd}
+pre{background:#f7f7f7;padding:.8em;overflow:auto;font-size:85%}.warn{color:#a40}";
+
+/// Marks the page with how many images loaded, for the browser test and for a reader who sees
+/// a broken picture: `data-images-loaded` and `data-images-broken` on <body>.
+const SCRIPT: &str = "window.addEventListener('load',function(){var i=document.images,ok=0,bad=0;
+for(var k=0;k<i.length;k++){if(i[k].complete&&i[k].naturalWidth>0){ok++}else{bad++}}
+document.body.setAttribute('data-images-loaded',ok);document.body.setAttribute('data-images-broken',bad);
+document.getElementById('imgstatus').textContent=ok+' of '+i.length+' figures loaded'+(bad?', '+bad+' broken':'');});";
+
+pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentRow]) -> String {
+    let pts = points(&input.jobs);
+    let planned = input.jobs.len();
+    let done = input.jobs.iter().filter(|j| j.state == "done").count();
+    let failed = input.jobs.iter().filter(|j| j.state == "failed").count();
+    let cpu: f64 = input.jobs.iter().map(|j| j.cpu_seconds).sum();
+    let mut h = String::new();
+    h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
+    h += &format!("<title>sweep report: {}</title><style>{STYLE}</style>", esc(&input.campaign));
+    h += &format!("<script>{SCRIPT}</script></head><body>\n");
+    h += &format!("<h1>Campaign {}</h1>\n", esc(&input.campaign));
+    if let Some(d) = &input.description {
+        h += &format!("<p>{}</p>\n", esc(d));
+    }
+    let state = if done == planned {
+        format!("All {planned} jobs are done")
+    } else {
+        format!(
+            "<span class=\"warn\">{done} of {planned} jobs are done ({failed} failed); this report covers the finished \
+             ones and changes as the campaign goes on</span>"
+        )
+    };
+    h += &format!(
+        "<p>{state}. CPU time spent: {:.2} h. <span id=\"imgstatus\"></span></p>\n",
+        cpu / 3600.0
+    );
+
+    h += "<h2>Parameter points</h2>\n<table><tr><th class=\"l\">film</th><th>phi</th><th>N</th><th>d_c / d</th>\
+          <th>T0</th><th>seeds done / planned</th><th>t0_theory</th></tr>\n";
+    for p in &pts {
+        h += &format!(
+            "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td></tr>\n",
+            esc(&p.film),
+            super::percent(p.phi),
+            p.n,
+            p.d_c,
+            p.temperature0,
+            p.done.len(),
+            p.planned,
+            num(p.t0_theory)
+        );
+    }
+    h += "</table>\n";
+
+    h += "<h2>Exponents</h2>\n<p>Mean &plusmn; standard error over seeds (seeds in brackets). Theory: t0 / t0_theory = 1 \
+          (the thick film a few % above), D_f about 2 (box counting 1.92 to 2.03 in the paper), xi = 2.</p>\n";
+    h += "<table><tr><th class=\"l\">point</th>";
+    if let Some(r) = table.first() {
+        for (name, _) in &r.values {
+            h += &format!("<th>{}</th>", esc(name));
+        }
+    }
+    h += "</tr>\n<tr><td class=\"l\"><i>theory</i></td><td>1</td><td>-</td><td>&asymp; 2</td><td>1.92 - 2.03</td>\
+          <td>2</td><td>&asymp; 1</td><td>-</td></tr>\n";
+    for r in table {
+        h += &format!("<tr><td class=\"l\">{}</td>", esc(&r.point.label));
+        for (_, v) in &r.values {
+            h += &cell(v);
+        }
+        h += "</tr>\n";
+    }
+    h += "</table>\n";
+
+    h += "<h2>Figures</h2>\n";
+    let b64 = base64::engine::general_purpose::STANDARD;
+    for (f, png) in figs.iter().zip(pngs) {
+        h += &format!(
+            "<figure id=\"{n}\"><img src=\"data:image/png;base64,{}\" data-file=\"{n}.png\" width=\"{}\" height=\"{}\" \
+             alt=\"{}\"><figcaption><b>{}</b>. {}{} <a href=\"{n}.svg\">SVG</a> &middot; <a href=\"{n}.png\">PNG</a> \
+             &middot; <a href=\"{n}.csv\">CSV</a></figcaption></figure>\n",
+            b64.encode(png),
+            Figure::SIZE.0,
+            Figure::SIZE.1,
+            esc(&f.title),
+            esc(&f.title),
+            esc(&f.caption),
+            if f.is_empty() { " <span class=\"warn\">(no data yet)</span>" } else { "" },
+            n = esc(&f.name),
+        );
+    }
+
+    h += "<h2>Provenance</h2>\n<table><tr><th class=\"l\">planned at</th><th class=\"l\">file</th><th>jobs (new)</th>\
+          <th class=\"l\">sweep</th><th class=\"l\">commit</th><th class=\"l\">host</th></tr>\n";
+    for p in &input.plans {
+        h += &format!(
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{} ({})</td><td class=\"l\">{}</td><td class=\"l\">{}</td>\
+             <td class=\"l\">{}</td></tr>\n",
+            esc(&p.planned_at),
+            esc(&p.file),
+            p.jobs_total,
+            p.jobs_new,
+            esc(&p.sweep_version),
+            esc(p.git_commit.as_deref().unwrap_or("unknown")),
+            esc(&p.host)
+        );
+    }
+    h += "</table>\n";
+    if let Some(p) = input.plans.last() {
+        h += &format!("<p>The latest sweep file:</p><pre>{}</pre>\n", esc(&p.file_text));
+    }
+    h += &format!(
+        "<p><small>Report by sweep {} (commit {}).</small></p>\n</body></html>\n",
+        env!("CARGO_PKG_VERSION"),
+        option_env!("SWEEP_GIT_COMMIT").unwrap_or("unknown")
+    );
+    h
+}
