@@ -4,4 +4,5 @@ mod campaign;
 mod cli;
 mod invariants;
 mod physics;
+mod report;
 mod two_body;
