@@ -1,14 +1,15 @@
 //! `sweep report`: the campaign's figures, CSVs and `index.html`.
 
-use crate::report::{DISTRIBUTIONS, Input, write};
+use crate::report::{load, write};
 use crate::store::{Store, open_read_only};
 use anyhow::{Context, Result};
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Example:\n  sweep report --campaign quick --out report/\n  (then open report/index.html)")]
+#[command(
+    after_help = "Example:\n  sweep report --campaign quick --out report/\n  (then open report/index.html)"
+)]
 pub struct Args {
     /// The campaign (default: the most recently created one).
     #[arg(long)]
@@ -16,24 +17,6 @@ pub struct Args {
     /// Output folder (created if missing).
     #[arg(long, default_value = "report")]
     pub out: PathBuf,
-}
-
-/// Reads everything the report of `campaign` needs.
-pub async fn load(store: &Store, campaign: &str) -> Result<Input> {
-    store.require_campaign(campaign).await?;
-    let mut distributions = HashMap::new();
-    for (kind, from, to) in DISTRIBUTIONS {
-        distributions.insert(kind, store.campaign_distributions(campaign, kind, from, to).await?);
-    }
-    Ok(Input {
-        campaign: campaign.to_string(),
-        description: store.campaign_description(campaign).await?,
-        jobs: store.campaign_jobs(campaign).await?,
-        samples: store.campaign_samples(campaign).await?,
-        fits: store.campaign_fits(campaign).await?,
-        plans: store.campaign_plans(campaign).await?,
-        distributions,
-    })
 }
 
 /// Writes the report of `campaign` from an open store and says where it is.
@@ -72,7 +55,10 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
                     anyhow::bail!("no campaigns in {}: run a sweep first", store.path());
                 };
                 if all.len() > 1 {
-                    eprintln!("reporting campaign {last} (the newest of {}; --campaign picks another)", all.len());
+                    eprintln!(
+                        "reporting campaign {last} (the newest of {}; --campaign picks another)",
+                        all.len()
+                    );
                 }
                 last.clone()
             }

@@ -16,7 +16,9 @@ pub fn mean_se(x: &[f64]) -> Option<(f64, Option<f64>)> {
 }
 
 /// Groups (key, x, y) by key and averages x and y at each key: (x mean, y mean, y se).
-pub fn average_by<K: Ord + Copy>(rows: impl IntoIterator<Item = (K, f64, f64)>) -> Vec<(f64, f64, Option<f64>)> {
+pub fn average_by<K: Ord + Copy>(
+    rows: impl IntoIterator<Item = (K, f64, f64)>,
+) -> Vec<(f64, f64, Option<f64>)> {
     let mut m: std::collections::BTreeMap<K, (Vec<f64>, Vec<f64>)> = Default::default();
     for (k, x, y) in rows {
         let e = m.entry(k).or_default();

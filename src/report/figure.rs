@@ -42,7 +42,12 @@ pub struct Series {
 }
 
 impl Series {
-    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style, color: usize) -> Series {
+    pub fn new(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        style: Style,
+        color: usize,
+    ) -> Series {
         Series {
             label: label.into(),
             points,
@@ -169,7 +174,12 @@ impl Figure {
 
     /// The data range in plot coordinates, padded by 3 %.
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         let mut add = |x: f64, y: f64| {
             if let (Some(a), Some(b)) = (tx(&self.x, x), tx(&self.y, y)) {
                 x0 = x0.min(a);
@@ -203,7 +213,10 @@ impl Figure {
         (pad(x0, x1), pad(y0, y1))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String>
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>
     where
         DB::ErrorType: 'static,
     {
@@ -234,18 +247,33 @@ impl Figure {
             let vals: Vec<f64> = h.cells.iter().map(|c| c.4).filter(|v| *v > 0.0).collect();
             let (lo, hi) = vals
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v.log10()), b.max(v.log10())));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v.log10()), b.max(v.log10()))
+                });
             let span = (hi - lo).max(1e-12);
-            let rects = h.cells.iter().filter(|c| c.4 > 0.0).filter_map(|&(a, b, c, d, v)| {
-                let (a, b, c, d) = (tx(&self.x, a)?, tx(&self.x, b)?, tx(&self.y, c)?, tx(&self.y, d)?);
-                let f = (v.log10() - lo) / span;
-                let col = viridis(f);
-                Some(Rectangle::new([(a, c), (b, d)], col.filled()))
-            });
+            let rects = h
+                .cells
+                .iter()
+                .filter(|c| c.4 > 0.0)
+                .filter_map(|&(a, b, c, d, v)| {
+                    let (a, b, c, d) = (
+                        tx(&self.x, a)?,
+                        tx(&self.x, b)?,
+                        tx(&self.y, c)?,
+                        tx(&self.y, d)?,
+                    );
+                    let f = (v.log10() - lo) / span;
+                    let col = viridis(f);
+                    Some(Rectangle::new([(a, c), (b, d)], col.filled()))
+                });
             chart.draw_series(rects).map_err(e)?;
         }
         for s in &self.series {
-            let c = if s.style == Style::Reference { BLACK } else { color(s.color) };
+            let c = if s.style == Style::Reference {
+                BLACK
+            } else {
+                color(s.color)
+            };
             if !s.band.is_empty() {
                 let upper: Vec<(f64, f64)> = s
                     .band
@@ -356,14 +384,23 @@ impl Figure {
             }
             out += "\n";
         }
-        out += &format!("series,{},{},y_low,y_high\n", q(&self.x.label), q(&self.y.label));
+        out += &format!(
+            "series,{},{},y_low,y_high\n",
+            q(&self.x.label),
+            q(&self.y.label)
+        );
         for s in &self.series {
-            let band: std::collections::HashMap<u64, (f64, f64)> =
-                s.band.iter().map(|&(x, l, h)| (x.to_bits(), (l, h))).collect();
+            let band: std::collections::HashMap<u64, (f64, f64)> = s
+                .band
+                .iter()
+                .map(|&(x, l, h)| (x.to_bits(), (l, h)))
+                .collect();
             for &(x, y) in &s.points {
                 let (l, h) = band
                     .get(&x.to_bits())
-                    .map_or((String::new(), String::new()), |(l, h)| (format!("{l:?}"), format!("{h:?}")));
+                    .map_or((String::new(), String::new()), |(l, h)| {
+                        (format!("{l:?}"), format!("{h:?}"))
+                    });
                 out += &format!("{},{x:?},{y:?},{l},{h}\n", q(&s.label));
             }
         }
@@ -385,9 +422,19 @@ mod tests {
             series: vec![
                 Series {
                     band: vec![(0.1, 0.7, 0.9), (1.0, 0.05, 0.07)],
-                    ..Series::new("phi = 1.95 %", vec![(0.1, 0.8), (1.0, 0.06), (-1.0, 3.0)], Style::Line, 0)
+                    ..Series::new(
+                        "phi = 1.95 %",
+                        vec![(0.1, 0.8), (1.0, 0.06), (-1.0, 3.0)],
+                        Style::Line,
+                        0,
+                    )
                 },
-                Series::new("closed form", vec![(0.1, 0.81), (0.5, 0.25)], Style::Reference, 0),
+                Series::new(
+                    "closed form",
+                    vec![(0.1, 0.81), (0.5, 0.25)],
+                    Style::Reference,
+                    0,
+                ),
             ],
             heat: None,
         }
@@ -397,14 +444,19 @@ mod tests {
     fn svg_png_and_csv() {
         let f = fig();
         let svg = f.svg().unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("T against t") && svg.contains("<polyline"));
+        assert!(
+            svg.starts_with("<svg") && svg.contains("T against t") && svg.contains("<polyline")
+        );
         let dir = tempfile::tempdir().unwrap();
         let png = dir.path().join("t.png");
         f.png(&png).unwrap();
         let bytes = std::fs::read(&png).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         let csv = f.csv();
-        assert!(csv.starts_with("series,t / t0,T / T0,y_low,y_high\n"), "{csv}");
+        assert!(
+            csv.starts_with("series,t / t0,T / T0,y_low,y_high\n"),
+            "{csv}"
+        );
         assert!(csv.contains("phi = 1.95 %,0.1,0.8,0.7,0.9\n"), "{csv}");
         assert!(csv.contains("closed form,0.5,0.25,,\n"), "{csv}");
         assert!(!f.is_empty());

@@ -27,7 +27,11 @@ fn num(x: f64) -> String {
 fn cell(v: &Option<(f64, Option<f64>, usize)>) -> String {
     match v {
         None => "<td class=\"none\">-</td>".into(),
-        Some((m, Some(se), n)) => format!("<td>{} &plusmn; {} <small>({n})</small></td>", num(*m), num(*se)),
+        Some((m, Some(se), n)) => format!(
+            "<td>{} &plusmn; {} <small>({n})</small></td>",
+            num(*m),
+            num(*se)
+        ),
         Some((m, None, n)) => format!("<td>{} <small>({n})</small></td>", num(*m)),
     }
 }
@@ -53,7 +57,10 @@ pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentR
     let cpu: f64 = input.jobs.iter().map(|j| j.cpu_seconds).sum();
     let mut h = String::new();
     h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
-    h += &format!("<title>sweep report: {}</title><style>{STYLE}</style>", esc(&input.campaign));
+    h += &format!(
+        "<title>sweep report: {}</title><style>{STYLE}</style>",
+        esc(&input.campaign)
+    );
     h += &format!("<script>{SCRIPT}</script></head><body>\n");
     h += &format!("<h1>Campaign {}</h1>\n", esc(&input.campaign));
     if let Some(d) = &input.description {
@@ -121,7 +128,11 @@ pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentR
             esc(&f.title),
             esc(&f.title),
             esc(&f.caption),
-            if f.is_empty() { " <span class=\"warn\">(no data yet)</span>" } else { "" },
+            if f.is_empty() {
+                " <span class=\"warn\">(no data yet)</span>"
+            } else {
+                ""
+            },
             n = esc(&f.name),
         );
     }
@@ -143,7 +154,10 @@ pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentR
     }
     h += "</table>\n";
     if let Some(p) = input.plans.last() {
-        h += &format!("<p>The latest sweep file:</p><pre>{}</pre>\n", esc(&p.file_text));
+        h += &format!(
+            "<p>The latest sweep file:</p><pre>{}</pre>\n",
+            esc(&p.file_text)
+        );
     }
     h += &format!(
         "<p><small>Report by sweep {} (commit {}).</small></p>\n</body></html>\n",

@@ -39,6 +39,29 @@ pub const DISTRIBUTIONS: [(&str, f64, f64); 6] = [
     ("d_f_by_sample", 0.0, 0.0),
 ];
 
+/// Reads everything the report of `campaign` needs from the store.
+pub async fn load(store: &crate::store::Store, campaign: &str) -> crate::store::Result<Input> {
+    store.require_campaign(campaign).await?;
+    let mut distributions = HashMap::new();
+    for (kind, from, to) in DISTRIBUTIONS {
+        distributions.insert(
+            kind,
+            store
+                .campaign_distributions(campaign, kind, from, to)
+                .await?,
+        );
+    }
+    Ok(Input {
+        campaign: campaign.to_string(),
+        description: store.campaign_description(campaign).await?,
+        jobs: store.campaign_jobs(campaign).await?,
+        samples: store.campaign_samples(campaign).await?,
+        fits: store.campaign_fits(campaign).await?,
+        plans: store.campaign_plans(campaign).await?,
+        distributions,
+    })
+}
+
 /// One parameter point: the seeds of (film, phi, n, d_c, T0).
 #[derive(Clone, Debug)]
 pub struct Point {
@@ -57,7 +80,11 @@ pub struct Point {
 
 impl Point {
     fn style(&self) -> Style {
-        if self.film == "thick" { Style::Dashed } else { Style::Line }
+        if self.film == "thick" {
+            Style::Dashed
+        } else {
+            Style::Line
+        }
     }
 }
 
@@ -73,7 +100,13 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
     let mut order: Vec<(String, u64, i64, u64, u64)> = vec![];
     let mut map: HashMap<(String, u64, i64, u64, u64), Point> = HashMap::new();
     for j in jobs {
-        let k = (j.film.clone(), j.phi.to_bits(), j.n, j.d_c.to_bits(), j.temperature0.to_bits());
+        let k = (
+            j.film.clone(),
+            j.phi.to_bits(),
+            j.n,
+            j.d_c.to_bits(),
+            j.temperature0.to_bits(),
+        );
         let p = map.entry(k.clone()).or_insert_with(|| {
             order.push(k);
             Point {
@@ -96,14 +129,23 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
     }
     let mut out: Vec<Point> = order.into_iter().map(|k| map.remove(&k).unwrap()).collect();
     let distinct = |f: &dyn Fn(&Point) -> u64| {
-        out.iter().map(f).collect::<std::collections::BTreeSet<_>>().len() > 1
+        out.iter()
+            .map(f)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+            > 1
     };
-    let (many_n, many_t) = (distinct(&|p| p.n as u64), distinct(&|p| p.temperature0.to_bits()));
+    let (many_n, many_t) = (
+        distinct(&|p| p.n as u64),
+        distinct(&|p| p.temperature0.to_bits()),
+    );
     // Colours by (phi, n, d_c), shared by the two films so that thin and thick pair up.
     let mut colors: BTreeMap<(u64, i64, u64), usize> = BTreeMap::new();
     for p in &out {
         let next = colors.len();
-        colors.entry((p.phi.to_bits(), p.n, p.d_c.to_bits())).or_insert(next);
+        colors
+            .entry((p.phi.to_bits(), p.n, p.d_c.to_bits()))
+            .or_insert(next);
     }
     for p in &mut out {
         let mut l = format!("{}, phi {}, d_c {}", p.film, percent(p.phi), p.d_c);
@@ -170,17 +212,30 @@ impl<'a> Data<'a> {
     }
 
     fn dists(&self, kind: &str) -> &[(String, i64, String)] {
-        self.input.distributions.get(kind).map_or(&[], |v| v.as_slice())
+        self.input
+            .distributions
+            .get(kind)
+            .map_or(&[], |v| v.as_slice())
     }
 }
 
-fn series_with_band(label: &str, rows: &[(f64, f64, Option<f64>)], style: Style, color: usize) -> Series {
+fn series_with_band(
+    label: &str,
+    rows: &[(f64, f64, Option<f64>)],
+    style: Style,
+    color: usize,
+) -> Series {
     Series {
         band: rows
             .iter()
             .filter_map(|&(x, y, se)| se.map(|s| (x, y - s, y + s)))
             .collect(),
-        ..Series::new(label, rows.iter().map(|&(x, y, _)| (x, y)).collect(), style, color)
+        ..Series::new(
+            label,
+            rows.iter().map(|&(x, y, _)| (x, y)).collect(),
+            style,
+            color,
+        )
     }
 }
 
@@ -237,7 +292,10 @@ fn cooling_films(d: &Data) -> Figure {
             series_with_band(&p.label, &rows, p.style(), p.color)
         })
         .collect();
-    let closed = (0..=40).map(|k| k as f64 / 40.0).map(|x| (x, (1.0 - x).powi(2).max(1e-6))).collect();
+    let closed = (0..=40)
+        .map(|k| k as f64 / 40.0)
+        .map(|x| (x, (1.0 - x).powi(2).max(1e-6)))
+        .collect();
     series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
     Figure {
         name: "cooling_films".into(),
@@ -285,10 +343,9 @@ fn late_cooling(d: &Data) -> Figure {
             continue;
         }
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-        if let (Some((g, _, _)), Some(first)) = (
-            d.fit_mean(p, "gamma"),
-            rows.iter().find(|r| r.1 <= 0.5),
-        ) {
+        if let (Some((g, _, _)), Some(first)) =
+            (d.fit_mean(p, "gamma"), rows.iter().find(|r| r.1 <= 0.5))
+        {
             let last = rows.last().unwrap().0;
             if last > first.0 {
                 series.push(Series::new(
@@ -317,7 +374,11 @@ fn partition(d: &Data, dof: bool) -> Figure {
     let mut series = vec![];
     // One point per film: the first of each.
     let mut seen = std::collections::HashSet::new();
-    for p in d.points.iter().filter(|p| !p.done.is_empty() && seen.insert(p.film.clone())) {
+    for p in d
+        .points
+        .iter()
+        .filter(|p| !p.done.is_empty() && seen.insert(p.film.clone()))
+    {
         let style = p.style();
         let parts: [(&str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64); 3] = [
             ("trans", |s| s.t_trans, |s| s.f_trans as f64),
@@ -395,8 +456,16 @@ fn mass_map(d: &Data) -> Figure {
         let t: Vec<(i64, f64)> = times.into_iter().collect();
         let seeds = p.done.len() as f64;
         for (k, &(idx, tt)) in t.iter().enumerate() {
-            let lo = if k > 0 { (t[k - 1].1 * tt).sqrt() } else { tt / 1.05 };
-            let hi = if k + 1 < t.len() { (t[k + 1].1 * tt).sqrt() } else { tt * 1.05 };
+            let lo = if k > 0 {
+                (t[k - 1].1 * tt).sqrt()
+            } else {
+                tt / 1.05
+            };
+            let hi = if k + 1 < t.len() {
+                (t[k + 1].1 * tt).sqrt()
+            } else {
+                tt * 1.05
+            };
             for (&(_, b), &v) in sum.range((idx, i32::MIN)..=(idx, i32::MAX)) {
                 let (m0, m1) = (2f64.powf(b as f64 / 2.0), 2f64.powf((b + 1) as f64 / 2.0));
                 cells.push((lo, hi, m0, m1, v / seeds));
@@ -438,7 +507,9 @@ fn gyration(d: &Data) -> Figure {
             .flat_map(|j| d.samples(j).iter().map(move |s| ((j.as_str(), s.idx), s.t)))
             .collect();
         for (j, idx, data) in d.dists("gyration") {
-            let Some(&t_c) = jobs.get(j.as_str()) else { continue };
+            let Some(&t_c) = jobs.get(j.as_str()) else {
+                continue;
+            };
             if times.get(&(j.as_str(), *idx)).is_none_or(|&t| t >= t_c) {
                 continue;
             }
@@ -457,7 +528,14 @@ fn gyration(d: &Data) -> Figure {
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line("slope 1/2 (D_f = 2)", 0.5, x0, y0, x0, x1.max(x0 * 2.0)));
+        series.push(slope_line(
+            "slope 1/2 (D_f = 2)",
+            0.5,
+            x0,
+            y0,
+            x0,
+            x1.max(x0 * 2.0),
+        ));
     }
     Figure {
         name: "gyration".into(),
@@ -484,7 +562,9 @@ fn d_f_time(d: &Data) -> Figure {
                     parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
                         .unwrap_or_default()
                         .into_iter()
-                        .filter_map(|(t, v, _)| v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v)))
+                        .filter_map(|(t, v, _)| {
+                            v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
+                        })
                 }),
         );
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
@@ -508,14 +588,20 @@ fn mass_collapse(d: &Data) -> Figure {
         let mbar: HashMap<(&str, i64), (f64, f64)> = p
             .done
             .iter()
-            .flat_map(|j| d.samples(j).iter().map(move |s| ((j.as_str(), s.idx), (s.mean_mass, s.t_over_t0))))
+            .flat_map(|j| {
+                d.samples(j)
+                    .iter()
+                    .map(move |s| ((j.as_str(), s.idx), (s.mean_mass, s.t_over_t0)))
+            })
             .collect();
         let mut pts = vec![];
         for (j, idx, data) in d.dists("mass") {
             if !jobs.contains(j.as_str()) {
                 continue;
             }
-            let Some(&(mb, tt)) = mbar.get(&(j.as_str(), *idx)) else { continue };
+            let Some(&(mb, tt)) = mbar.get(&(j.as_str(), *idx)) else {
+                continue;
+            };
             if !(tt > 1.0 && tt < 2.0) {
                 continue;
             }
@@ -545,7 +631,9 @@ fn n_clusters(d: &Data) -> Figure {
     let mut series = vec![];
     let mut anchor = None;
     for p in &d.points {
-        let Some((t_star, _, _)) = d.fit_mean(p, "t_star") else { continue };
+        let Some((t_star, _, _)) = d.fit_mean(p, "t_star") else {
+            continue;
+        };
         let rows: Vec<_> = d
             .ensemble(p, |s| s.n_clusters as f64 / p.n as f64)
             .into_iter()
@@ -560,7 +648,14 @@ fn n_clusters(d: &Data) -> Figure {
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line("slope -2 (xi = 2)", -2.0, x0, y0, x0, x1.max(2.0 * x0)));
+        series.push(slope_line(
+            "slope -2 (xi = 2)",
+            -2.0,
+            x0,
+            y0,
+            x0,
+            x1.max(2.0 * x0),
+        ));
     }
     Figure {
         name: "n_clusters".into(),
@@ -601,7 +696,14 @@ fn partial(d: &Data) -> Figure {
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line("slope 1/2 (D_f = 2)", 0.5, x0, y0, x0, x1.max(2.0 * x0)));
+        series.push(slope_line(
+            "slope 1/2 (D_f = 2)",
+            0.5,
+            x0,
+            y0,
+            x0,
+            x1.max(2.0 * x0),
+        ));
     }
     Figure {
         name: "partial_clusters".into(),
@@ -623,11 +725,21 @@ fn boxes(d: &Data, collapse: bool) -> Figure {
         let rows = average_by(
             per_job_rows::<(f64, u64)>(d, p, "box_counts")
                 .into_iter()
-                .flat_map(|v| v.into_iter().enumerate().map(|(k, (l, n))| (k, l, n as f64))),
+                .flat_map(|v| {
+                    v.into_iter()
+                        .enumerate()
+                        .map(|(k, (l, n))| (k, l, n as f64))
+                }),
         );
         let rows: Vec<_> = if collapse {
             rows.into_iter()
-                .map(|(l, n, se)| (l * p.phi, n / (p.phi * p.phi), se.map(|s| s / (p.phi * p.phi))))
+                .map(|(l, n, se)| {
+                    (
+                        l * p.phi,
+                        n / (p.phi * p.phi),
+                        se.map(|s| s / (p.phi * p.phi)),
+                    )
+                })
                 .collect()
         } else {
             rows
@@ -639,7 +751,14 @@ fn boxes(d: &Data, collapse: bool) -> Figure {
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     if let Some((x0, y0, lo, hi)) = anchor {
-        series.push(slope_line("slope -2", -2.0, x0, y0, lo.max(x0 / 8.0), hi.min(x0 * 8.0)));
+        series.push(slope_line(
+            "slope -2",
+            -2.0,
+            x0,
+            y0,
+            lo.max(x0 / 8.0),
+            hi.min(x0 * 8.0),
+        ));
         series.push(slope_line("slope -3", -3.0, x0, y0, x0, hi.min(x0 * 8.0)));
     }
     if collapse {
@@ -671,7 +790,14 @@ fn coordination(d: &Data) -> Figure {
     let series = d
         .points
         .iter()
-        .map(|p| series_with_band(&p.label, &d.ensemble(p, |s| s.coordination), p.style(), p.color))
+        .map(|p| {
+            series_with_band(
+                &p.label,
+                &d.ensemble(p, |s| s.coordination),
+                p.style(),
+                p.color,
+            )
+        })
         .collect();
     Figure {
         name: "coordination".into(),
@@ -701,14 +827,18 @@ fn coordination_histogram(d: &Data) -> Figure {
         let rows = average_by(last.values().flat_map(|(_, data)| {
             let h: Vec<u32> = parse(data).unwrap_or_default();
             let total: f64 = h.iter().map(|&c| c as f64).sum::<f64>().max(1.0);
-            h.into_iter().enumerate().map(move |(k, c)| (k, k as f64, c as f64 / total))
+            h.into_iter()
+                .enumerate()
+                .map(move |(k, c)| (k, k as f64, c as f64 / total))
         }));
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     Figure {
         name: "coordination_histogram".into(),
         title: "Coordination histogram at the end of the run".into(),
-        caption: "Fraction of particles with k neighbours at each job's last sample, mean over seeds.".into(),
+        caption:
+            "Fraction of particles with k neighbours at each job's last sample, mean over seeds."
+                .into(),
         x: Axis::lin("neighbours k"),
         y: Axis::lin("fraction of particles"),
         series,
@@ -720,7 +850,10 @@ fn asymptotic(d: &Data) -> Figure {
     let mut by_film: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
     for p in &d.points {
         if let Some((m, se, _)) = d.fit_mean(p, "coordination_asymptotic") {
-            by_film.entry(p.film.clone()).or_default().push((p.d_c, m, se));
+            by_film
+                .entry(p.film.clone())
+                .or_default()
+                .push((p.d_c, m, se));
         }
     }
     let mut series: Vec<Series> = by_film
@@ -733,7 +866,12 @@ fn asymptotic(d: &Data) -> Figure {
         .collect();
     let has = series.iter().any(|s| !s.points.is_empty());
     if has {
-        series.push(Series::new("isostatic limit 6 (thin film, d_c -> d)", vec![(1.0, 6.0), (1.08, 6.0)], Style::Reference, 0));
+        series.push(Series::new(
+            "isostatic limit 6 (thin film, d_c -> d)",
+            vec![(1.0, 6.0), (1.08, 6.0)],
+            Style::Reference,
+            0,
+        ));
     }
     Figure {
         name: "asymptotic_coordination".into(),
@@ -786,7 +924,12 @@ pub fn exponent_table(input: &Input) -> Vec<ExponentRow> {
         .iter()
         .map(|p| {
             let scaled = |name: &str, by: f64| {
-                let v: Vec<f64> = p.done.iter().filter_map(|j| d.fit(j, name)).map(|x| x / by).collect();
+                let v: Vec<f64> = p
+                    .done
+                    .iter()
+                    .filter_map(|j| d.fit(j, name))
+                    .map(|x| x / by)
+                    .collect();
                 mean_se(&v).map(|(m, se)| (m, se, v.len()))
             };
             ExponentRow {

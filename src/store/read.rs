@@ -152,7 +152,10 @@ impl Store {
         .bind(to_t0)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows.iter().map(|r| (r.get(0), r.get(1), r.get(2))).collect())
+        Ok(rows
+            .iter()
+            .map(|r| (r.get(0), r.get(1), r.get(2)))
+            .collect())
     }
 
     pub async fn campaign_fits(&self, campaign: &str) -> Result<Vec<StoredFit>> {

@@ -70,7 +70,11 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
             let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
             // No quick job gets cold enough for the asymptotic coordination (T < 0.06): its
             // CSV is a header alone, and the page says so.
-            let least = if f == "asymptotic_coordination" && ext == "csv" { 20 } else { 100 };
+            let least = if f == "asymptotic_coordination" && ext == "csv" {
+                20
+            } else {
+                100
+            };
             assert!(len > least, "{} missing or empty", p.display());
         }
         let png = std::fs::read(out.join(format!("{f}.png"))).unwrap();
@@ -87,19 +91,43 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let imgs = html.matches("<img ").count();
     assert_eq!(imgs, FIGURES.len());
-    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), imgs, "images inlined");
-    assert!(!html.contains("http://") && !html.contains("https://"), "nothing fetched");
-    let named: Vec<&str> = attrs(&html, "data-file").into_iter().chain(attrs(&html, "href")).collect();
+    assert_eq!(
+        html.matches("src=\"data:image/png;base64,").count(),
+        imgs,
+        "images inlined"
+    );
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "nothing fetched"
+    );
+    let named: Vec<&str> = attrs(&html, "data-file")
+        .into_iter()
+        .chain(attrs(&html, "href"))
+        .collect();
     assert!(named.len() >= 4 * FIGURES.len(), "{}", named.len());
     for f in named {
-        assert!(out.join(f).is_file(), "the page names {f}, which is not there");
+        assert!(
+            out.join(f).is_file(),
+            "the page names {f}, which is not there"
+        );
     }
     let at = html.find("id=\"asymptotic_coordination\"").unwrap();
     assert!(html[at..].contains("(no data yet)"));
-    assert_eq!(html.matches("(no data yet)").count(), 1, "only that figure is empty");
+    assert_eq!(
+        html.matches("(no data yet)").count(),
+        1,
+        "only that figure is empty"
+    );
     // The tables: every point, the exponents with their theory row, the provenance.
     assert!(html.contains("All 12 jobs are done"));
-    for s in ["t0 / t0_theory", "xi", "D_f (box counting)", "theory", env!("CARGO_PKG_VERSION"), "quick.toml"] {
+    for s in [
+        "t0 / t0_theory",
+        "xi",
+        "D_f (box counting)",
+        "theory",
+        env!("CARGO_PKG_VERSION"),
+        "quick.toml",
+    ] {
         assert!(html.contains(s), "{s} missing from the page");
     }
 }
@@ -130,7 +158,12 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
     let url = format!("file://{}", out.join("index.html").display());
     let run = |args: &[&str]| {
         let o = Command::new(&browser)
-            .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"])
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--hide-scrollbars",
+            ])
             .args(args)
             .arg(&url)
             .output()
@@ -139,7 +172,8 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
         o
     };
     // The page's own script counts loaded and broken images once the load event fired.
-    let dom = String::from_utf8(run(&["--virtual-time-budget=10000", "--dump-dom"]).stdout).unwrap();
+    let dom =
+        String::from_utf8(run(&["--virtual-time-budget=10000", "--dump-dom"]).stdout).unwrap();
     let body = &dom[dom.find("<body").expect("a body")..];
     let body = &body[..body.find('>').unwrap()];
     assert!(
@@ -148,9 +182,16 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
     );
     assert!(body.contains("data-images-broken=\"0\""), "{body}");
     let shot = out.join("screenshot.png");
-    run(&["--window-size=1100,3000", &format!("--screenshot={}", shot.display())]);
+    run(&[
+        "--window-size=1100,3000",
+        &format!("--screenshot={}", shot.display()),
+    ]);
     let png = std::fs::read(&shot).unwrap();
-    assert!(png.len() > 20_000 && &png[..4] == b"\x89PNG", "screenshot of {} bytes", png.len());
+    assert!(
+        png.len() > 20_000 && &png[..4] == b"\x89PNG",
+        "screenshot of {} bytes",
+        png.len()
+    );
     // Kept for a look: target/report-screenshot.png.
     let keep = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/report-screenshot.png");
     let _ = std::fs::copy(&shot, keep);
