@@ -8,5 +8,6 @@ pub mod clusters;
 pub mod energy;
 pub mod fit;
 pub mod fractal;
+pub mod frame;
 pub mod observe;
 pub mod schedule;

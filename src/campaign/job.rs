@@ -17,6 +17,11 @@ pub struct RunConfig {
     /// Stop at the first sample with T below this (the late stage reached).
     pub stop_temperature: Option<f64>,
     pub windows: Windows,
+    /// Frames (positions, velocities, clusters) are stored at the first sample at or after each
+    /// of these times (in t0), and always at the end. Left out of the canonical text when empty,
+    /// so job ids planned before this key existed stay the same.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub snapshots_t0: Vec<f64>,
 }
 
 impl RunConfig {
@@ -64,6 +69,25 @@ impl JobSpec {
         self.params.t0_theory()
     }
 
+    /// The sample indices at which frames are stored: the first sample at or after each
+    /// requested time, and the last sample.
+    pub fn snapshot_indices(&self) -> Vec<usize> {
+        let times = self.sample_times();
+        let t0 = self.t0_theory();
+        let mut out: Vec<usize> = self
+            .run
+            .snapshots_t0
+            .iter()
+            .filter_map(|&x| times.iter().position(|&t| t >= x * t0 * (1.0 - 1e-12)))
+            .collect();
+        if !times.is_empty() {
+            out.push(times.len() - 1);
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     /// The sample times of the job (a pure function of the spec).
     pub fn sample_times(&self) -> Vec<f64> {
         let t0 = self.t0_theory();
@@ -83,6 +107,7 @@ mod tests {
                 schedule: Schedule::default(),
                 stop_temperature: None,
                 windows: Windows::default(),
+                snapshots_t0: vec![],
             },
         }
     }
@@ -100,6 +125,10 @@ mod tests {
         let mut c = spec();
         c.run.windows.t0_min_temperature = 4.0;
         assert_ne!(a.id(), c.id());
+        let mut e = spec();
+        e.run.snapshots_t0 = vec![1.0];
+        assert_ne!(a.id(), e.id());
+        assert!(!a.canonical().contains("snapshots_t0"), "absent when empty");
         let mut d = spec();
         d.params.phi = f64::from_bits(d.params.phi.to_bits() + 1);
         assert_ne!(a.id(), d.id(), "one ulp of phi is another job");

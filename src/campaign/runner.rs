@@ -5,6 +5,7 @@
 use super::job::JobSpec;
 use crate::analysis::clusters::{clusters, neighbour_pairs};
 use crate::analysis::fractal::partial_clusters;
+use crate::analysis::frame::Frame;
 use crate::analysis::observe::{
     Exponents, Observation, exponents, largest_cluster_box_counts, observe,
 };
@@ -22,6 +23,8 @@ pub trait Sink {
     fn sample(&mut self, index: usize, obs: &Observation, counts: &EventCounts);
     /// A checkpoint from which [`run`] continues bit-identically; `next_sample` samples are done.
     fn checkpoint(&mut self, next_sample: usize, state: Vec<u8>);
+    /// A frame of the gas (`analysis::frame::Frame`, encoded) at sample `index`, time `t`.
+    fn frame(&mut self, _index: usize, _t: f64, _frame: Vec<u8>) {}
     /// Called every [`CHUNK_EVENTS`] events with the counters so far.
     fn progress(&mut self, _counts: &EventCounts) {}
     /// Asked between chunks: write a checkpoint now (the runner calls [`Sink::checkpoint`]).
@@ -126,6 +129,7 @@ pub fn run(
     };
     let times = spec.sample_times();
     let t0 = spec.t0_theory();
+    let frames = spec.snapshot_indices();
     let mut stopped_early = false;
     while state.next_sample < times.len() {
         let ts = times[state.next_sample];
@@ -145,15 +149,19 @@ pub fn run(
             }
         }
         sim.advance_to(ts);
-        let obs = observe(&sim.snapshot());
+        let snap = sim.snapshot();
+        let obs = observe(&snap);
         sink.sample(state.next_sample, &obs, &sim.counts());
-        let cold = spec
+        let stopping = spec
             .run
             .stop_temperature
             .is_some_and(|limit| obs.temperature < limit);
+        if frames.contains(&state.next_sample) || stopping {
+            sink.frame(state.next_sample, ts, Frame::of(&snap).encode());
+        }
         state.observations.push(obs);
         state.next_sample += 1;
-        if cold && state.next_sample < times.len() {
+        if stopping && state.next_sample < times.len() {
             stopped_early = true;
             break;
         }
@@ -210,6 +218,7 @@ mod tests {
 
     #[derive(Default)]
     struct Record {
+        frames: Vec<usize>,
         samples: Vec<(usize, Observation)>,
         checkpoints: Vec<(usize, Vec<u8>)>,
         stop_after_checkpoints: Option<usize>,
@@ -219,6 +228,10 @@ mod tests {
     impl Sink for Record {
         fn sample(&mut self, index: usize, obs: &Observation, _: &EventCounts) {
             self.samples.push((index, obs.clone()));
+        }
+        fn frame(&mut self, index: usize, _t: f64, frame: Vec<u8>) {
+            assert!(Frame::decode(&frame).is_ok());
+            self.frames.push(index);
         }
         fn checkpoint(&mut self, next: usize, state: Vec<u8>) {
             self.checkpoints.push((next, state));
@@ -245,6 +258,7 @@ mod tests {
                 schedule: Schedule::default(),
                 stop_temperature: None,
                 windows: Windows::default(),
+                snapshots_t0: vec![0.5],
             },
         }
     }

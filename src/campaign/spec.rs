@@ -80,6 +80,7 @@ struct Run {
     boundary: Option<Spanned<String>>,
     restitution: Option<Spanned<f64>>,
     stop_temperature: Option<Spanned<f64>>,
+    snapshots_t0: Option<Spanned<Vec<f64>>>,
     #[serde(default)]
     schedule: Option<Spanned<Schedule>>,
     #[serde(default)]
@@ -334,7 +335,24 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         .as_ref()
         .map_or(base.restitution, |t| *t.get_ref());
 
+    let mut snapshots_t0 = vec![];
+    if let Some(s) = &r.snapshots_t0 {
+        for (k, &x) in s.get_ref().iter().enumerate() {
+            if !(x.is_finite() && x > 0.0 && x <= t_end_t0) {
+                return Err(src.error(
+                    s.span(),
+                    Some(&format!("run.snapshots_t0[{k}]")),
+                    Some(x.to_string()),
+                    format!("a snapshot time must lie in (0, t_end_t0 = {t_end_t0}]"),
+                ));
+            }
+        }
+        snapshots_t0 = s.get_ref().clone();
+        snapshots_t0.sort_by(f64::total_cmp);
+        snapshots_t0.dedup();
+    }
     let run = RunConfig {
+        snapshots_t0,
         t_end_t0,
         schedule,
         stop_temperature: r.stop_temperature.as_ref().map(|s| *s.get_ref()),

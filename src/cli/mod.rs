@@ -9,6 +9,7 @@ mod report;
 mod rows;
 mod run;
 mod sim;
+mod snapshot;
 mod status;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +49,8 @@ enum Command {
     Query(query::Args),
     /// The paper's figures, their CSVs and an HTML page for a campaign.
     Report(report::Args),
+    /// A stored frame of a job's gas as extended XYZ (for OVITO, ASE, ParaView).
+    Snapshot(snapshot::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -76,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Status(args) => status::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
         Command::Report(args) => report::run(args, &cli.db),
+        Command::Snapshot(args) => snapshot::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -140,6 +140,16 @@ impl Sink for JobSink {
             state,
         });
     }
+    fn frame(&mut self, index: usize, t: f64, frame: Vec<u8>) {
+        let particles = crate::analysis::frame::Frame::count_in(&frame).unwrap_or(0) as i64;
+        self.send(Write::Frame {
+            job_id: self.job_id.clone(),
+            idx: index as i64,
+            t,
+            particles,
+            frame,
+        });
+    }
     fn progress(&mut self, counts: &EventCounts) {
         self.events.store(counts.total(), Ordering::Relaxed);
     }

@@ -49,7 +49,16 @@ for(var k=0;k<i.length;k++){if(i[k].complete&&i[k].naturalWidth>0){ok++}else{bad
 document.body.setAttribute('data-images-loaded',ok);document.body.setAttribute('data-images-broken',bad);
 document.getElementById('imgstatus').textContent=ok+' of '+i.length+' figures loaded'+(bad?', '+bad+' broken':'');});";
 
-pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentRow]) -> String {
+/// A picture of the gas: (file name, caption, PNG bytes).
+pub type Picture = (String, String, Vec<u8>);
+
+pub fn page(
+    input: &Input,
+    figs: &[Figure],
+    pngs: &[Vec<u8>],
+    table: &[ExponentRow],
+    pictures: &[Picture],
+) -> String {
     let pts = points(&input.jobs);
     let planned = input.jobs.len();
     let done = input.jobs.iter().filter(|j| j.state == "done").count();
@@ -136,6 +145,27 @@ pub fn page(input: &Input, figs: &[Figure], pngs: &[Vec<u8>], table: &[ExponentR
             n = esc(&f.name),
         );
     }
+
+    h += "<h2>Pictures of the gas</h2>\n<p>Seen from above (projection along z), the first finished seed of each \
+          point at its first, middle and last stored frame: the largest cluster grey, other clusters coloured, free \
+          particles pale; nearer particles brighter. Frames are stored at <code>snapshots_t0</code> and at the end of \
+          each job; <code>sweep snapshot JOB_ID --out gas.xyz</code> exports them for OVITO.</p>\n<div>";
+    for (name, caption, png) in pictures {
+        h += &format!(
+            "<figure style=\"display:inline-block;margin:.5em\"><img class=\"gas\" src=\"data:image/png;base64,{}\" \
+             data-file=\"{n}\" width=\"{}\" alt=\"{c}\"><figcaption style=\"max-width:{}px\">{c} \
+             <a href=\"{n}\">PNG</a></figcaption></figure>\n",
+            b64.encode(png),
+            super::picture::SIZE,
+            super::picture::SIZE,
+            n = esc(name),
+            c = esc(caption),
+        );
+    }
+    if pictures.is_empty() {
+        h += "<p class=\"warn\">No stored frames yet.</p>";
+    }
+    h += "</div>\n";
 
     h += "<h2>Provenance</h2>\n<table><tr><th class=\"l\">planned at</th><th class=\"l\">file</th><th>jobs (new)</th>\
           <th class=\"l\">sweep</th><th class=\"l\">commit</th><th class=\"l\">host</th></tr>\n";

@@ -9,6 +9,7 @@
 pub mod curves;
 pub mod figure;
 mod html;
+pub mod picture;
 
 use crate::store::{JobInfo, PlanInfo, SampleRow, StoredFit};
 use curves::{average_by, log_bin, log_bin_centre, mean_se};
@@ -27,7 +28,12 @@ pub struct Input {
     pub plans: Vec<PlanInfo>,
     /// Distributions by kind: (job, idx, JSON).
     pub distributions: HashMap<&'static str, Vec<(String, i64, String)>>,
+    /// Frames to draw: up to three of the first finished job of each point, (job, time, bytes).
+    pub frames: Vec<(String, f64, Vec<u8>)>,
 }
+
+/// Frames drawn per parameter point.
+pub const FRAMES_PER_POINT: usize = 3;
 
 /// The distributions the report reads and the sample window (in t0) it needs of each.
 pub const DISTRIBUTIONS: [(&str, f64, f64); 6] = [
@@ -51,10 +57,35 @@ pub async fn load(store: &crate::store::Store, campaign: &str) -> crate::store::
                 .await?,
         );
     }
+    let jobs = store.campaign_jobs(campaign).await?;
+    // The frames of the first finished job of each point: the first, middle and last stored.
+    let mut by_job: HashMap<String, Vec<(i64, f64)>> = HashMap::new();
+    for (j, idx, t, _) in store.campaign_frames(campaign).await? {
+        by_job.entry(j).or_default().push((idx, t));
+    }
+    let mut frames = vec![];
+    for p in points(&jobs) {
+        let Some((job, list)) = p.done.iter().find_map(|j| by_job.get(j).map(|l| (j, l))) else {
+            continue;
+        };
+        let mut pick: Vec<usize> = match list.len() {
+            0 => vec![],
+            n if n <= FRAMES_PER_POINT => (0..n).collect(),
+            n => vec![0, n / 2, n - 1],
+        };
+        pick.dedup();
+        for k in pick {
+            let (idx, t) = list[k];
+            if let Some(bytes) = store.frame(job, idx).await? {
+                frames.push((job.clone(), t, bytes));
+            }
+        }
+    }
     Ok(Input {
         campaign: campaign.to_string(),
         description: store.campaign_description(campaign).await?,
-        jobs: store.campaign_jobs(campaign).await?,
+        frames,
+        jobs,
         samples: store.campaign_samples(campaign).await?,
         fits: store.campaign_fits(campaign).await?,
         plans: store.campaign_plans(campaign).await?,
@@ -994,7 +1025,56 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
         }
         pngs.push(png);
     }
-    let page = html::page(input, &figs, &pngs, &exponent_table(input));
+    // Pictures of the gas: gas_<job>_<k>.png.
+    let mut pictures = vec![];
+    let t0: HashMap<&str, (f64, String)> = points(&input.jobs)
+        .into_iter()
+        .flat_map(|p| {
+            let label = p.label.clone();
+            let t0 = p.t0_theory;
+            p.done.into_iter().map(move |j| (j, (t0, label.clone())))
+        })
+        .map(|(j, v)| {
+            (
+                input
+                    .jobs
+                    .iter()
+                    .find(|x| x.job_id == j)
+                    .unwrap()
+                    .job_id
+                    .as_str(),
+                v,
+            )
+        })
+        .collect();
+    let drawn: Vec<Result<(String, String, Vec<u8>), String>> = input
+        .frames
+        .par_iter()
+        .enumerate()
+        .map(|(k, (job, t, bytes))| {
+            let frame = crate::analysis::frame::Frame::decode(bytes).map_err(|e| e.to_string())?;
+            let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
+            let largest = frame
+                .largest()
+                .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count());
+            let title = format!(
+                "t = {:.2} t0, largest cluster {:.1} %",
+                t / t0,
+                100.0 * largest as f64 / frame.len().max(1) as f64
+            );
+            let name = format!("gas_{}_{k}.png", &job[..job.len().min(8)]);
+            let path = out.join(&name);
+            picture::render(&frame, &title, &path)?;
+            let png = std::fs::read(&path).map_err(|e| io(&path, e))?;
+            Ok((name, format!("{label}: {title}"), png))
+        })
+        .collect();
+    for d in drawn {
+        let (name, caption, png) = d?;
+        files.push(out.join(&name));
+        pictures.push((name, caption, png));
+    }
+    let page = html::page(input, &figs, &pngs, &exponent_table(input), &pictures);
     let p = out.join("index.html");
     std::fs::write(&p, page).map_err(|e| io(&p, e))?;
     files.push(p);

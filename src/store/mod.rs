@@ -12,7 +12,7 @@ mod status;
 
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
-pub use read::{JobInfo, PlanInfo, StoredFit};
+pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
 pub use status::{CampaignStatus, PointStatus, status};
 
 use sqlx::sqlite::SqlitePool;
@@ -170,6 +170,14 @@ pub enum Write {
         job_id: String,
         next_sample: i64,
         state: Vec<u8>,
+    },
+    /// A frame of the gas (stored once per job and sample index).
+    Frame {
+        job_id: String,
+        idx: i64,
+        t: f64,
+        particles: i64,
+        frame: Vec<u8>,
     },
     /// The final fits and distributions and the state `done`, in one transaction.
     Done {
@@ -552,6 +560,25 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .bind(job_id)
             .bind(next_sample)
             .bind(state.as_slice())
+            .execute(&mut **tx)
+            .await?;
+        }
+        Write::Frame {
+            job_id,
+            idx,
+            t,
+            particles,
+            frame,
+        } => {
+            sqlx::query(
+                "INSERT INTO snapshots (job_id, idx, t, n, frame) VALUES (?1, ?2, ?3, ?4, ?5)
+                 ON CONFLICT (job_id, idx) DO NOTHING",
+            )
+            .bind(job_id)
+            .bind(idx)
+            .bind(t)
+            .bind(particles)
+            .bind(frame.as_slice())
             .execute(&mut **tx)
             .await?;
         }

@@ -203,3 +203,68 @@ impl Store {
             .collect())
     }
 }
+
+/// A stored frame's place: (job, sample index, time, particles).
+pub type FrameRef = (String, i64, f64, i64);
+
+impl Store {
+    /// Job ids that start with `prefix` (a user may type a unique prefix).
+    pub async fn jobs_with_prefix(&self, prefix: &str) -> Result<Vec<String>> {
+        let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
+        Ok(sqlx::query_scalar(
+            "SELECT job_id FROM jobs WHERE job_id LIKE ?1 ORDER BY job_id LIMIT 10",
+        )
+        .bind(pattern)
+        .fetch_all(self.pool())
+        .await?)
+    }
+
+    pub async fn job_t0_theory(&self, job_id: &str) -> Result<Option<f64>> {
+        Ok(
+            sqlx::query_scalar("SELECT t0_theory FROM jobs WHERE job_id = ?1")
+                .bind(job_id)
+                .fetch_optional(self.pool())
+                .await?,
+        )
+    }
+
+    /// The frames stored for a job, in time order.
+    pub async fn frames_of(&self, job_id: &str) -> Result<Vec<FrameRef>> {
+        let rows =
+            sqlx::query("SELECT job_id, idx, t, n FROM snapshots WHERE job_id = ?1 ORDER BY idx")
+                .bind(job_id)
+                .fetch_all(self.pool())
+                .await?;
+        Ok(rows
+            .iter()
+            .map(|r| (r.get(0), r.get(1), r.get(2), r.get(3)))
+            .collect())
+    }
+
+    pub async fn frame(&self, job_id: &str, idx: i64) -> Result<Option<Vec<u8>>> {
+        Ok(
+            sqlx::query_scalar("SELECT frame FROM snapshots WHERE job_id = ?1 AND idx = ?2")
+                .bind(job_id)
+                .bind(idx)
+                .fetch_optional(self.pool())
+                .await?,
+        )
+    }
+
+    /// The frames of a campaign's finished jobs (without their bytes).
+    pub async fn campaign_frames(&self, campaign: &str) -> Result<Vec<FrameRef>> {
+        let rows = sqlx::query(
+            "SELECT s.job_id, s.idx, s.t, s.n FROM campaign_jobs cj
+             JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
+             JOIN snapshots s ON s.job_id = j.job_id
+             WHERE cj.campaign = ?1 ORDER BY s.job_id, s.idx",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| (r.get(0), r.get(1), r.get(2), r.get(3)))
+            .collect())
+    }
+}

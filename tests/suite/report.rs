@@ -90,7 +90,9 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
     }
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let imgs = html.matches("<img ").count();
-    assert_eq!(imgs, FIGURES.len());
+    // The figures, and three pictures of the gas for each of the four points.
+    assert_eq!(imgs, FIGURES.len() + 12);
+    assert_eq!(html.matches("<img class=\"gas\"").count(), 12);
     assert_eq!(
         html.matches("src=\"data:image/png;base64,").count(),
         imgs,
@@ -177,7 +179,7 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
     let body = &dom[dom.find("<body").expect("a body")..];
     let body = &body[..body.find('>').unwrap()];
     assert!(
-        body.contains(&format!("data-images-loaded=\"{}\"", FIGURES.len())),
+        body.contains(&format!("data-images-loaded=\"{}\"", FIGURES.len() + 12)),
         "not every image loaded: {body}"
     );
     assert!(body.contains("data-images-broken=\"0\""), "{body}");
@@ -195,4 +197,128 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
     // Kept for a look: target/report-screenshot.png.
     let keep = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/report-screenshot.png");
     let _ = std::fs::copy(&shot, keep);
+}
+
+#[test]
+fn pictures_of_the_gas_are_drawn_and_not_blank() {
+    let (_, out) = quick();
+    let pics: Vec<PathBuf> = std::fs::read_dir(out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("gas_"))
+        .collect();
+    assert_eq!(pics.len(), 12, "{pics:?}");
+    // A blank 420 x 444 PNG compresses to about 2 kB; 500 shaded discs do not.
+    for p in &pics {
+        let b = std::fs::read(p).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(
+            b.len() > 15_000,
+            "{} is {} bytes: blank?",
+            p.display(),
+            b.len()
+        );
+    }
+}
+
+/// Parses extended XYZ: (count, comment, rows of whitespace-separated fields).
+fn read_xyz(text: &str) -> (usize, String, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let n: usize = lines.next().unwrap().trim().parse().unwrap();
+    let comment = lines.next().unwrap().to_string();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect();
+    (n, comment, rows)
+}
+
+#[test]
+fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
+    let (dir, _) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let sweep = || {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_sweep"));
+        c.arg("--db").arg(&db).env_remove("SWEEP_DB");
+        c
+    };
+    let q = sweep()
+        .args([
+            "query",
+            "--csv",
+            "select job_id, t0_theory from jobs where film = 'thick' order by job_id limit 1",
+        ])
+        .output()
+        .unwrap();
+    let line = String::from_utf8(q.stdout)
+        .unwrap()
+        .lines()
+        .nth(1)
+        .unwrap()
+        .to_string();
+    let (job, _) = line.split_once(',').unwrap();
+    let list = sweep()
+        .args(["snapshot", &job[..6], "--list"])
+        .output()
+        .unwrap();
+    let listing = String::from_utf8(list.stdout).unwrap();
+    assert_eq!(
+        listing.lines().count(),
+        4,
+        "header and three frames: {listing}"
+    );
+    for (wrap, name) in [(false, "unwrapped.xyz"), (true, "wrapped.xyz")] {
+        let path = dir.path().join(name);
+        let mut c = sweep();
+        c.args(["snapshot", job, "--t0", "2", "--out"]).arg(&path);
+        if wrap {
+            c.arg("--wrap");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (n, comment, rows) = read_xyz(&std::fs::read_to_string(&path).unwrap());
+        assert_eq!(n, 500);
+        assert_eq!(rows.len(), 500);
+        let lattice = comment
+            .split("Lattice=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap();
+        let l: Vec<f64> = lattice.split(' ').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(l.len(), 9);
+        assert!(l[0] > 50.0 && l[0] == l[4] && l[4] == l[8] && l[1] == 0.0);
+        assert!(comment.contains(
+            "Properties=species:S:1:pos:R:3:vel:R:3:cluster:I:1:cluster_mass:I:1:coordination:I:1"
+        ));
+        assert!(
+            comment.contains("pbc=\"T T F\"") && comment.contains("t_over_t0=2."),
+            "{comment}"
+        );
+        let mut count = std::collections::HashMap::new();
+        for r in &rows {
+            assert_eq!(r.len(), 10, "{r:?}");
+            let c: usize = r[7].parse().unwrap();
+            assert!(c < 500);
+            *count.entry(c).or_insert(0usize) += 1;
+        }
+        for r in &rows {
+            let (c, m): (usize, usize) = (r[7].parse().unwrap(), r[8].parse().unwrap());
+            assert_eq!(count[&c], m, "cluster_mass matches the cluster's members");
+            let k: usize = r[9].parse().unwrap();
+            assert!(k < 13 && (m > 1 || k == 0));
+            if wrap {
+                for a in 1..=2 {
+                    let x: f64 = r[a].parse().unwrap();
+                    assert!((0.0..=l[0]).contains(&x), "wrapped coordinate {x}");
+                }
+            }
+        }
+        assert!(count.values().any(|&m| m > 5), "clusters by 2 t0");
+    }
+    let bad = sweep()
+        .args(["snapshot", "zzzz", "--out", "-"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no job id starts with"));
 }

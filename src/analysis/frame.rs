@@ -1,0 +1,231 @@
+//! A frame: the gas at one sample time as stored for looking at it (positions unwrapped through
+//! each cluster's bonds, velocities, cluster id and coordination per particle), in a compact
+//! binary form (29 bytes per particle), and as extended XYZ for OVITO, ASE and ParaView.
+
+use super::clusters::{clusters, neighbour_pairs};
+use crate::sim::{Boundary, Snapshot};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub t: f64,
+    /// Box side (a cube).
+    pub l: f64,
+    /// Periodic in x, y, z.
+    pub pbc: [bool; 3],
+    /// Positions, each cluster unwrapped through its bonds (single precision).
+    pub r: Vec<[f32; 3]>,
+    pub v: Vec<[f32; 3]>,
+    /// Cluster of every particle: 0, 1, ... in the order of each cluster's lowest particle.
+    pub cluster: Vec<u32>,
+    /// Neighbours of every particle.
+    pub coordination: Vec<u8>,
+}
+
+const MAGIC: &[u8; 8] = b"SWEEPFR1";
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("not a sweep frame: {0}")]
+pub struct FrameError(String);
+
+impl Frame {
+    pub fn of(s: &Snapshot) -> Frame {
+        let pairs = neighbour_pairs(s);
+        let c = clusters(s, &pairs);
+        let p = matches!(s.boundary, Boundary::Periodic);
+        Frame {
+            t: s.t,
+            l: s.l,
+            pbc: [true, true, p],
+            r: c.unwrapped.iter().map(|r| r.map(|x| x as f32)).collect(),
+            v: s.v.iter().map(|v| v.map(|x| x as f32)).collect(),
+            cluster: c.label.clone(),
+            coordination: c.coordination.iter().map(|&k| k.min(255) as u8).collect(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.r.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.r.is_empty()
+    }
+
+    /// Mass of the cluster of every particle.
+    pub fn cluster_mass(&self) -> Vec<u32> {
+        let mut m = vec![0u32; self.len()];
+        for &c in &self.cluster {
+            m[c as usize] += 1;
+        }
+        self.cluster.iter().map(|&c| m[c as usize]).collect()
+    }
+
+    /// The label of the largest cluster (the lowest label among equals).
+    pub fn largest(&self) -> Option<u32> {
+        let mass = self.cluster_mass();
+        (0..self.len())
+            .max_by_key(|&i| (mass[i], std::cmp::Reverse(self.cluster[i])))
+            .map(|i| self.cluster[i])
+    }
+
+    /// A position wrapped into the box on periodic axes.
+    pub fn wrapped(&self, i: usize) -> [f64; 3] {
+        let mut p = self.r[i].map(|x| x as f64);
+        for (k, x) in p.iter_mut().enumerate() {
+            if self.pbc[k] {
+                *x = x.rem_euclid(self.l);
+            }
+        }
+        p
+    }
+
+    pub fn encode(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(48 + 29 * self.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&self.t.to_le_bytes());
+        out.extend_from_slice(&self.l.to_le_bytes());
+        out.push(
+            self.pbc
+                .iter()
+                .enumerate()
+                .fold(0u8, |a, (k, &p)| a | ((p as u8) << k)),
+        );
+        out.extend_from_slice(&(self.len() as u64).to_le_bytes());
+        for i in 0..self.len() {
+            for x in self.r[i].iter().chain(&self.v[i]) {
+                out.extend_from_slice(&x.to_le_bytes());
+            }
+            out.extend_from_slice(&self.cluster[i].to_le_bytes());
+            out.push(self.coordination[i]);
+        }
+        out
+    }
+
+    /// The particle count in an encoded frame's header.
+    pub fn count_in(b: &[u8]) -> Option<usize> {
+        (b.len() >= 33 && &b[..8] == MAGIC)
+            .then(|| u64::from_le_bytes(b[25..33].try_into().unwrap()) as usize)
+    }
+
+    pub fn decode(b: &[u8]) -> Result<Frame, FrameError> {
+        let bad = |m: &str| FrameError(m.to_string());
+        if b.len() < 33 || &b[..8] != MAGIC {
+            return Err(bad("wrong magic"));
+        }
+        let f64_at = |k: usize| f64::from_le_bytes(b[k..k + 8].try_into().unwrap());
+        let (t, l, flags) = (f64_at(8), f64_at(16), b[24]);
+        let n = u64::from_le_bytes(b[25..33].try_into().unwrap()) as usize;
+        if b.len() != 33 + 29 * n {
+            return Err(bad(&format!("{} bytes for {n} particles", b.len())));
+        }
+        let mut f = Frame {
+            t,
+            l,
+            pbc: [flags & 1 != 0, flags & 2 != 0, flags & 4 != 0],
+            r: Vec::with_capacity(n),
+            v: Vec::with_capacity(n),
+            cluster: Vec::with_capacity(n),
+            coordination: Vec::with_capacity(n),
+        };
+        for i in 0..n {
+            let p = &b[33 + 29 * i..33 + 29 * (i + 1)];
+            let x = |k: usize| f32::from_le_bytes(p[4 * k..4 * k + 4].try_into().unwrap());
+            f.r.push([x(0), x(1), x(2)]);
+            f.v.push([x(3), x(4), x(5)]);
+            let c = u32::from_le_bytes(p[24..28].try_into().unwrap());
+            if c as usize >= n {
+                return Err(bad(&format!("cluster id {c} of particle {i} out of range")));
+            }
+            f.cluster.push(c);
+            f.coordination.push(p[28]);
+        }
+        Ok(f)
+    }
+
+    /// Extended XYZ: the count, a comment line with `Lattice`, `Properties` and `pbc` (as OVITO
+    /// and ASE read them), then one line per particle: species, position, velocity, cluster id,
+    /// cluster mass, coordination. Positions are unwrapped per cluster, or wrapped into the box.
+    pub fn to_xyz(&self, wrap: bool, extra: &str) -> String {
+        let mass = self.cluster_mass();
+        let b = |x: bool| if x { "T" } else { "F" };
+        let l = self.l;
+        let mut out = format!(
+            "{}\nLattice=\"{l} 0 0 0 {l} 0 0 0 {l}\" Properties=species:S:1:pos:R:3:vel:R:3:cluster:I:1:cluster_mass:I:1:coordination:I:1 \
+             pbc=\"{} {} {}\" Time={}{}{extra}\n",
+            self.len(),
+            b(self.pbc[0]),
+            b(self.pbc[1]),
+            b(self.pbc[2]),
+            self.t,
+            if extra.is_empty() { "" } else { " " },
+        );
+        for i in 0..self.len() {
+            let r = if wrap {
+                self.wrapped(i)
+            } else {
+                self.r[i].map(|x| x as f64)
+            };
+            let v = self.v[i];
+            out += &format!(
+                "G {:.5} {:.5} {:.5} {} {} {} {} {} {}\n",
+                r[0], r[1], r[2], v[0], v[1], v[2], self.cluster[i], mass[i], self.coordination[i]
+            );
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snap() -> Snapshot {
+        // A dimer across the periodic x face, at rest relative to each other, and a single.
+        Snapshot {
+            t: 12.5,
+            l: 40.0,
+            boundary: Boundary::Walls,
+            r: vec![[39.0, 10.0, 10.0], [1.5, 10.0, 10.0], [20.0, 20.0, 20.0]],
+            v: vec![[0.1, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, -1.0, 0.5]],
+            bonds: vec![(0, 1)],
+        }
+    }
+
+    #[test]
+    fn frames_round_trip_and_unwrap() {
+        let f = Frame::of(&snap());
+        assert_eq!(f.cluster, vec![0, 0, 1]);
+        assert_eq!(f.cluster_mass(), vec![2, 2, 1]);
+        assert_eq!(f.coordination, vec![1, 1, 0]);
+        assert_eq!(f.largest(), Some(0));
+        // Unwrapped: the dimer's partner sits beside particle 0, beyond the face.
+        assert!((f.r[1][0] - 41.5).abs() < 1e-4, "{:?}", f.r[1]);
+        assert!((f.wrapped(1)[0] - 1.5).abs() < 1e-4);
+        let b = f.encode();
+        assert_eq!(b.len(), 33 + 29 * 3);
+        assert_eq!(Frame::decode(&b).unwrap(), f);
+        assert!(Frame::decode(&b[..40]).is_err());
+        assert!(Frame::decode(b"garbage garbage garbage garbage!!").is_err());
+        let xyz = f.to_xyz(false, "job=abc");
+        let lines: Vec<&str> = xyz.lines().collect();
+        assert_eq!(lines[0], "3");
+        assert!(
+            lines[1].starts_with("Lattice=\"40 0 0 0 40 0 0 0 40\" Properties=species:S:1:pos:R:3")
+        );
+        assert!(lines[1].contains("pbc=\"T T F\"") && lines[1].ends_with("Time=12.5 job=abc"));
+        assert_eq!(lines.len(), 5);
+        assert!(
+            lines[3].starts_with("G 41.50000 10.00000 10.00000 "),
+            "{}",
+            lines[3]
+        );
+        assert!(lines[3].ends_with(" 0 2 1"), "{}", lines[3]);
+        assert!(
+            f.to_xyz(true, "")
+                .lines()
+                .nth(3)
+                .unwrap()
+                .starts_with("G 1.50000 ")
+        );
+    }
+}

@@ -1,0 +1,76 @@
+//! Pictures of the gas: a frame seen from above (orthographic projection along z), particles as
+//! shaded discs drawn far to near, the largest cluster grey, other clusters coloured by cluster,
+//! free particles (mass 1) pale.
+
+use super::figure::color;
+use crate::analysis::frame::Frame;
+use crate::sim::D;
+use plotters::prelude::*;
+use std::path::Path;
+
+pub const SIZE: u32 = 420;
+
+fn shade(c: RGBColor, f: f64) -> RGBColor {
+    let s = |x: u8| (x as f64 * f).round().clamp(0.0, 255.0) as u8;
+    RGBColor(s(c.0), s(c.1), s(c.2))
+}
+
+fn toward_white(c: RGBColor, f: f64) -> RGBColor {
+    let s = |x: u8| (x as f64 + (255.0 - x as f64) * f).round() as u8;
+    RGBColor(s(c.0), s(c.1), s(c.2))
+}
+
+/// Draws `frame` into a PNG at `path`, with `title` above it.
+pub fn render(frame: &Frame, title: &str, path: &Path) -> Result<(), String> {
+    super::figure::register_font();
+    let root = BitMapBackend::new(path, (SIZE, SIZE + 24)).into_drawing_area();
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    root.draw(&Text::new(
+        title.to_string(),
+        (6, 4),
+        ("sans-serif", 14).into_font(),
+    ))
+    .map_err(e)?;
+    let scale = SIZE as f64 / frame.l;
+    let radius = ((D / 2.0) * scale).max(1.0);
+    let mass = frame.cluster_mass();
+    let largest = frame.largest();
+    let mut order: Vec<usize> = (0..frame.len()).collect();
+    let pos: Vec<[f64; 3]> = (0..frame.len()).map(|i| frame.wrapped(i)).collect();
+    order.sort_by(|&a, &b| pos[a][2].total_cmp(&pos[b][2]));
+    let r = radius.round() as i32;
+    for i in order {
+        let p = pos[i];
+        let (x, y) = (
+            (p[0] * scale) as i32,
+            24 + ((frame.l - p[1]) * scale) as i32,
+        );
+        let base = if Some(frame.cluster[i]) == largest && mass[i] > 1 {
+            RGBColor(150, 150, 150)
+        } else if mass[i] == 1 {
+            RGBColor(215, 220, 235)
+        } else {
+            // The palette without its grey, which marks the largest cluster.
+            const COLOURED: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 8, 9];
+            color(COLOURED[(frame.cluster[i] as usize * 7 + 3) % COLOURED.len()])
+        };
+        // Nearer (higher z) is brighter.
+        let depth = 0.65 + 0.35 * (p[2] / frame.l).clamp(0.0, 1.0);
+        let c = shade(base, depth);
+        root.draw(&Circle::new((x, y), r, c.filled())).map_err(e)?;
+        if r >= 3 {
+            root.draw(&Circle::new((x, y), r, shade(c, 0.7).stroke_width(1)))
+                .map_err(e)?;
+            let h = (r as f64 / 3.0).round() as i32;
+            root.draw(&Circle::new(
+                (x - h, y - h),
+                (r / 2).max(1),
+                toward_white(c, 0.45).filled(),
+            ))
+            .map_err(e)?;
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
