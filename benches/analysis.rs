@@ -1,6 +1,6 @@
 //! `cargo bench --bench analysis`: the cost of observing one sample (neighbour graph, clusters
 //! with unwrapping, statistics, energy partition, radii of gyration) and of box counting the
-//! largest cluster, at N = 262144. The snapshot is synthetic: a cubic lattice of spacing 4.1
+//! largest cluster, and of making and encoding a stored frame, at N = 262144. The snapshot is synthetic: a cubic lattice of spacing 4.1
 //! (inside d_c) with each lattice bond present with probability 0.3 (finite clusters; 0.45, near
 //! bond percolation, gives one large one), velocities from a seeded generator. Medians of 5.
 
@@ -50,14 +50,20 @@ fn median(mut x: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    println!("| N | bonds | p_bond | clusters | largest | observe (s) | box counting (s) |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| N | bonds | p_bond | clusters | largest | observe (s) | box counting (s) | frame (s) | frame bytes |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for p_bond in [0.3, 0.45] {
         let s = snapshot(64, p_bond, 5);
         let mut t_obs = vec![];
         let mut t_box = vec![];
         let mut last = None;
+        let mut t_frame = vec![];
+        let mut frame_bytes = 0;
         for _ in 0..5 {
+            let t = Instant::now();
+            let f = sweep::analysis::frame::Frame::of(&s).encode();
+            t_frame.push(t.elapsed().as_secs_f64());
+            frame_bytes = f.len();
             let t = Instant::now();
             let o = observe(&s);
             t_obs.push(t.elapsed().as_secs_f64());
@@ -69,13 +75,14 @@ fn main() {
         }
         let o = last.unwrap();
         println!(
-            "| {} | {} | {p_bond} | {} | {} | {:.3} | {:.3} |",
+            "| {} | {} | {p_bond} | {} | {} | {:.3} | {:.3} | {:.3} | {frame_bytes} |",
             s.r.len(),
             s.bonds.len(),
             o.clusters.n_clusters,
             o.clusters.largest_mass,
             median(t_obs),
-            median(t_box)
+            median(t_box),
+            median(t_frame)
         );
     }
 }
