@@ -50,7 +50,9 @@ fn median(mut x: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    println!("| N | bonds | p_bond | clusters | largest | observe (s) | box counting (s) | frame (s) | frame bytes |");
+    println!(
+        "| N | bonds | p_bond | clusters | largest | observe (s) | box counting (s) | frame (s) | frame bytes |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     for p_bond in [0.3, 0.45] {
         let s = snapshot(64, p_bond, 5);

@@ -72,7 +72,11 @@ fn main() {
             )
             .await
             .unwrap();
-        while let Some(job) = store.claim(Some("bench"), "w", "h", 0.0).await.unwrap() {
+        while let Some(job) = store
+            .claim(Some("bench"), "w", &sweep::store::Place::default(), 0.0)
+            .await
+            .unwrap()
+        {
             let spec = c.jobs.iter().find(|j| j.id() == job.job_id).unwrap();
             let t0 = spec.t0_theory();
             let times = spec.sample_times();

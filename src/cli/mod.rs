@@ -3,6 +3,7 @@
 //! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
 
 mod check;
+mod merge;
 mod plan;
 mod query;
 mod report;
@@ -11,6 +12,7 @@ mod run;
 mod sim;
 mod snapshot;
 mod status;
+mod submit;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -51,6 +53,10 @@ enum Command {
     Report(report::Args),
     /// A stored frame of a job's gas as extended XYZ (for OVITO, ASE, ParaView).
     Snapshot(snapshot::Args),
+    /// Submit a campaign's unfinished jobs as a Slurm job array (one SQLite shard per task).
+    Submit(submit::Args),
+    /// Fold the shards of Slurm array tasks into this database (idempotent).
+    Merge(merge::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -80,6 +86,8 @@ pub fn main() -> ExitCode {
         Command::Query(args) => query::run(args, &cli.db),
         Command::Report(args) => report::run(args, &cli.db),
         Command::Snapshot(args) => snapshot::run(args, &cli.db),
+        Command::Submit(args) => submit::run(args, &cli.db),
+        Command::Merge(args) => merge::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -50,6 +50,10 @@ pub struct Args {
     /// No progress bar (it is also hidden when stderr is not a terminal).
     #[arg(long)]
     pub no_progress: bool,
+    /// Stop claiming jobs after this many seconds, checkpoint the running ones and release them
+    /// (a Slurm task uses it to end before its time limit).
+    #[arg(long, value_name = "SECS")]
+    pub stop_after: Option<f64>,
     /// Then write the campaign's report (figures, CSVs, index.html) into this folder.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
@@ -385,6 +389,13 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
 async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args) -> Result<bool> {
     let host = super::plan::host();
     let me = claimer(&host);
+    // Inside a Slurm array task, results record the array job and task.
+    let env = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+    let place = crate::store::Place {
+        host: host.clone(),
+        slurm_job_id: env("SLURM_ARRAY_JOB_ID").or_else(|| env("SLURM_JOB_ID")),
+        slurm_task_id: env("SLURM_ARRAY_TASK_ID").and_then(|t| t.parse().ok()),
+    };
     if a.retry_failed {
         let n = store.retry_failed(campaign.as_deref()).await?;
         eprintln!("{n} failed jobs queued again");
@@ -437,6 +448,9 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
     let mut sigterm = signal(SignalKind::terminate())?;
     let mut sigint = signal(SignalKind::interrupt())?;
     let mut tick = tokio::time::interval(Duration::from_millis(500));
+    let deadline = tokio::time::sleep(Duration::from_secs_f64(a.stop_after.unwrap_or(1e9)));
+    tokio::pin!(deadline);
+    let mut deadline_hit = false;
     let (wall0, mut in_flight, mut claimed) = (Instant::now(), 0usize, 0u64);
     let (mut n_done, mut n_failed, mut n_released, mut n_resumed) = (0u64, 0u64, 0u64, 0u64);
     let mut cpu = 0.0f64;
@@ -450,7 +464,7 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
                 break;
             }
             match store
-                .claim(campaign.as_deref(), &me, &host, unix_now())
+                .claim(campaign.as_deref(), &me, &place, unix_now())
                 .await?
             {
                 Some(job) => {
@@ -484,6 +498,13 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
                 tracing::debug!(job_id = f.job_id, ended = ?f.ended, "finished");
                 // A slot is free: look again (another process may have released jobs).
                 claiming = !stop.load(Ordering::SeqCst);
+            }
+            _ = &mut deadline, if !deadline_hit => {
+                deadline_hit = true;
+                stop.store(true, Ordering::SeqCst);
+                bar.suspend(|| eprintln!(
+                    "--stop-after reached: no new jobs; checkpointing {in_flight} running jobs"
+                ));
             }
             _ = sigint.recv() => {
                 signals += 1;

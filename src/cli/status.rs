@@ -146,6 +146,17 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         }
         for name in names {
             print!("{}", render(&status(&store, &name).await?));
+            let subs = store.submissions(&name).await.unwrap_or_default();
+            match super::submit::queue_lines(&subs) {
+                Some(lines) => lines.iter().for_each(|l| println!("{l}")),
+                None if !subs.is_empty() => {
+                    println!(
+                        "  {} Slurm submissions; squeue is not reachable from here",
+                        subs.len()
+                    )
+                }
+                None => {}
+            }
         }
         anyhow::Ok(())
     })

@@ -8,11 +8,13 @@
 mod open;
 mod query;
 mod read;
+mod shard;
 mod status;
 
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
+pub use shard::{MergeCounts, ShardJob, Submission};
 pub use status::{CampaignStatus, PointStatus, status};
 
 use sqlx::sqlite::SqlitePool;
@@ -148,6 +150,14 @@ pub struct Claimed {
     pub config: String,
     pub checkpoint: Option<Vec<u8>>,
     pub attempts: i64,
+}
+
+/// Where a job runs (stored with it): the host, and the Slurm array job and task if any.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Place {
+    pub host: String,
+    pub slurm_job_id: Option<String>,
+    pub slurm_task_id: Option<i64>,
 }
 
 /// A running job's claim as stored.
@@ -395,7 +405,7 @@ impl Store {
         &self,
         campaign: Option<&str>,
         worker: &str,
-        host: &str,
+        place: &Place,
         now: f64,
     ) -> Result<Option<Claimed>> {
         let mut tx = self.write_tx().await?;
@@ -422,7 +432,7 @@ impl Store {
         };
         let row = sqlx::query(
             "UPDATE jobs SET state = 'running', claimed_by = ?2, heartbeat_at = ?3,
-                    attempts = attempts + 1, host = ?4,
+                    attempts = attempts + 1, host = ?4, slurm_job_id = ?5, slurm_task_id = ?6,
                     started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
              WHERE job_id = ?1 AND state = 'pending'
              RETURNING job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, attempts,
@@ -432,7 +442,9 @@ impl Store {
         .bind(&job_id)
         .bind(worker)
         .bind(now)
-        .bind(host)
+        .bind(&place.host)
+        .bind(&place.slurm_job_id)
+        .bind(place.slurm_task_id)
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;

@@ -1,0 +1,314 @@
+//! Shards for running on a cluster: a slice of a campaign's unfinished jobs in its own SQLite
+//! file (one writer per file, never a shared file on a network filesystem), the record of a
+//! submitted job array, and merging the shards back (idempotent: unique keys everywhere).
+
+use super::{JobRow, Provenance, Result, Store, StoreError, Write};
+use sqlx::Row;
+use std::path::Path;
+
+/// An unfinished job with what a shard needs to run it.
+#[derive(Clone, Debug)]
+pub struct ShardJob {
+    pub row: JobRow,
+    pub config: String,
+    pub checkpoint: Option<(i64, Vec<u8>)>,
+}
+
+/// What a merge brought in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MergeCounts {
+    pub jobs_done: u64,
+    pub jobs_failed: u64,
+    pub samples: u64,
+    pub checkpoints: u64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Submission {
+    pub submission_id: i64,
+    pub slurm_job_id: Option<String>,
+    pub tasks: i64,
+    pub jobs: i64,
+    pub shard_dir: String,
+    pub submitted_at: String,
+}
+
+fn film(s: &str) -> &'static str {
+    if s == "thick" { "thick" } else { "thin" }
+}
+
+fn boundary(s: &str) -> &'static str {
+    if s == "periodic" { "periodic" } else { "walls" }
+}
+
+impl Store {
+    /// The campaign's jobs that are not done (pending, failed, or running elsewhere), in plan
+    /// order, with their run configs and last checkpoints.
+    pub async fn unfinished_jobs(&self, campaign: &str) -> Result<Vec<ShardJob>> {
+        let rows = sqlx::query(
+            "SELECT j.job_id, j.config_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
+                    j.restitution, j.t_end_t0, j.t0_theory, c.config, k.next_sample, k.state
+             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
+             JOIN run_configs c ON c.config_id = j.config_id
+             LEFT JOIN checkpoints k ON k.job_id = j.job_id
+             WHERE cj.campaign = ?1 AND j.state != 'done' ORDER BY cj.position",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| ShardJob {
+                row: JobRow {
+                    job_id: r.get(0),
+                    config_id: r.get(1),
+                    film: film(r.get::<&str, _>(2)),
+                    phi: r.get(3),
+                    n: r.get::<i64, _>(4) as u32,
+                    d_c: r.get(5),
+                    seed: r.get::<i64, _>(6) as u64,
+                    temperature0: r.get(7),
+                    boundary: boundary(r.get::<&str, _>(8)),
+                    restitution: r.get(9),
+                    t_end_t0: r.get(10),
+                    t0_theory: r.get(11),
+                },
+                config: r.get(12),
+                checkpoint: match (r.get::<Option<i64>, _>(13), r.get::<Option<Vec<u8>>, _>(14)) {
+                    (Some(n), Some(b)) => Some((n, b)),
+                    _ => None,
+                },
+            })
+            .collect())
+    }
+
+    /// Fills a fresh shard with `jobs` of `campaign` (and their checkpoints, so that killed
+    /// work resumes).
+    pub async fn fill_shard(
+        &self,
+        campaign: &str,
+        description: Option<&str>,
+        jobs: &[ShardJob],
+        prov: &Provenance,
+    ) -> Result<()> {
+        let mut configs: Vec<(String, String)> = jobs
+            .iter()
+            .map(|j| (j.row.config_id.clone(), j.config.clone()))
+            .collect();
+        configs.sort();
+        configs.dedup();
+        let rows: Vec<JobRow> = jobs.iter().map(|j| j.row.clone()).collect();
+        self.plan(campaign, description, &configs, &rows, prov)
+            .await?;
+        let writes: Vec<Write> = jobs
+            .iter()
+            .filter_map(|j| {
+                j.checkpoint.as_ref().map(|(n, b)| Write::Checkpoint {
+                    job_id: j.row.job_id.clone(),
+                    next_sample: *n,
+                    state: b.clone(),
+                })
+            })
+            .collect();
+        if !writes.is_empty() {
+            self.apply(&writes).await?;
+        }
+        Ok(())
+    }
+
+    pub async fn record_submission(
+        &self,
+        campaign: &str,
+        slurm_job_id: Option<&str>,
+        shard_dir: &str,
+        script: &str,
+        tasks: &[(String, i64)],
+    ) -> Result<i64> {
+        let mut tx = self.pool().begin_with("BEGIN IMMEDIATE").await?;
+        let id: i64 = sqlx::query_scalar(
+            "INSERT INTO submissions (campaign, slurm_job_id, tasks, jobs, shard_dir, script, submitted_at)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) RETURNING submission_id",
+        )
+        .bind(campaign)
+        .bind(slurm_job_id)
+        .bind(tasks.len() as i64)
+        .bind(tasks.iter().map(|t| t.1).sum::<i64>())
+        .bind(shard_dir)
+        .bind(script)
+        .fetch_one(&mut *tx)
+        .await?;
+        for (k, (shard, jobs)) in tasks.iter().enumerate() {
+            sqlx::query("INSERT INTO submission_tasks (submission_id, task, shard, jobs) VALUES (?1, ?2, ?3, ?4)")
+                .bind(id)
+                .bind(k as i64)
+                .bind(shard)
+                .bind(jobs)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    pub async fn submissions(&self, campaign: &str) -> Result<Vec<Submission>> {
+        let rows = sqlx::query(
+            "SELECT submission_id, slurm_job_id, tasks, jobs, shard_dir, submitted_at FROM submissions
+             WHERE campaign = ?1 ORDER BY submission_id",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| Submission {
+                submission_id: r.get(0),
+                slurm_job_id: r.get(1),
+                tasks: r.get(2),
+                jobs: r.get(3),
+                shard_dir: r.get(4),
+                submitted_at: r.get(5),
+            })
+            .collect())
+    }
+
+    /// Shard files of all submissions of a campaign.
+    pub async fn shards(&self, campaign: &str) -> Result<Vec<String>> {
+        Ok(sqlx::query_scalar(
+            "SELECT t.shard FROM submission_tasks t JOIN submissions s ON s.submission_id = t.submission_id
+             WHERE s.campaign = ?1 ORDER BY s.submission_id, t.task",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?)
+    }
+
+    /// Folds a shard into this database. Refuses a file that is not a sweep database, one of
+    /// another schema version, or one holding jobs this database's campaigns do not have.
+    pub async fn merge(&self, shard: &Path) -> Result<MergeCounts> {
+        let path = shard.display().to_string();
+        // Checks the shard on its own first (clear errors for junk and newer files).
+        let s = super::open_read_only(shard).await?;
+        let version: i64 = sqlx::query_scalar("SELECT MAX(version) FROM _sqlx_migrations")
+            .fetch_one(s.pool())
+            .await?;
+        s.pool().close().await;
+        let mine: i64 = sqlx::query_scalar("SELECT MAX(version) FROM _sqlx_migrations")
+            .fetch_one(self.pool())
+            .await?;
+        if version != mine {
+            return Err(StoreError::Io(format!(
+                "{path} has schema version {version} and this database {mine}: merge with the sweep that wrote the shard"
+            )));
+        }
+        let mut conn = self.pool().acquire().await?;
+        sqlx::query("ATTACH DATABASE ?1 AS shard")
+            .bind(&path)
+            .execute(&mut *conn)
+            .await?;
+        let result = async {
+            let foreign: Option<String> = sqlx::query_scalar(
+                "SELECT scj.campaign FROM shard.campaign_jobs scj WHERE NOT EXISTS
+                   (SELECT 1 FROM main.campaign_jobs cj WHERE cj.campaign = scj.campaign AND cj.job_id = scj.job_id)
+                 LIMIT 1",
+            )
+            .fetch_optional(&mut *conn)
+            .await?;
+            if let Some(c) = foreign {
+                return Err(StoreError::Io(format!(
+                    "{path} holds jobs of campaign {c:?} that this database does not have: a shard of another campaign or database"
+                )));
+            }
+            sqlx::query("BEGIN IMMEDIATE").execute(&mut *conn).await?;
+            let mut counts = MergeCounts::default();
+            let step = async {
+                // Results of every shard job are deterministic: what is already here is identical.
+                counts.samples = sqlx::query(
+                    "INSERT INTO main.samples SELECT * FROM shard.samples WHERE true ON CONFLICT DO NOTHING",
+                )
+                .execute(&mut *conn)
+                .await?
+                .rows_affected();
+                for t in ["distributions", "snapshots"] {
+                    sqlx::query(sqlx::AssertSqlSafe(format!(
+                        "INSERT INTO main.{t} SELECT * FROM shard.{t} WHERE true ON CONFLICT DO NOTHING"
+                    )))
+                    .execute(&mut *conn)
+                    .await?;
+                }
+                sqlx::query(
+                    "INSERT INTO main.fits SELECT f.* FROM shard.fits f JOIN shard.jobs j ON j.job_id = f.job_id
+                     WHERE j.state = 'done' ON CONFLICT DO NOTHING",
+                )
+                .execute(&mut *conn)
+                .await?;
+                // Jobs finished in the shard become done here (once: only while not done here).
+                counts.jobs_done = sqlx::query(
+                    "UPDATE main.jobs SET state = 'done', claimed_by = NULL, error = NULL,
+                       attempts = attempts + (SELECT s.attempts FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       events = (SELECT s.events FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       cpu_seconds = cpu_seconds + (SELECT s.cpu_seconds FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       wall_seconds = wall_seconds + (SELECT s.wall_seconds FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       started_at = COALESCE(started_at, (SELECT s.started_at FROM shard.jobs s WHERE s.job_id = jobs.job_id)),
+                       finished_at = (SELECT s.finished_at FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       host = (SELECT s.host FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       slurm_job_id = (SELECT s.slurm_job_id FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       slurm_task_id = (SELECT s.slurm_task_id FROM shard.jobs s WHERE s.job_id = jobs.job_id)
+                     WHERE state != 'done' AND job_id IN (SELECT job_id FROM shard.jobs WHERE state = 'done')",
+                )
+                .execute(&mut *conn)
+                .await?
+                .rows_affected();
+                counts.jobs_failed = sqlx::query(
+                    "UPDATE main.jobs SET state = 'failed',
+                       error = (SELECT s.error FROM shard.jobs s WHERE s.job_id = jobs.job_id),
+                       attempts = attempts + (SELECT s.attempts FROM shard.jobs s WHERE s.job_id = jobs.job_id)
+                     WHERE state = 'pending' AND job_id IN (SELECT job_id FROM shard.jobs WHERE state = 'failed')",
+                )
+                .execute(&mut *conn)
+                .await?
+                .rows_affected();
+                // Unfinished work: keep the furthest checkpoint.
+                counts.checkpoints = sqlx::query(
+                    "INSERT INTO main.checkpoints SELECT k.* FROM shard.checkpoints k JOIN main.jobs j ON j.job_id = k.job_id
+                     WHERE j.state != 'done' AND true
+                     ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample, state = excluded.state,
+                       saved_at = excluded.saved_at WHERE excluded.next_sample > checkpoints.next_sample",
+                )
+                .execute(&mut *conn)
+                .await?
+                .rows_affected();
+                sqlx::query(
+                    "DELETE FROM main.checkpoints WHERE job_id IN (SELECT job_id FROM main.jobs WHERE state = 'done')",
+                )
+                .execute(&mut *conn)
+                .await?;
+                sqlx::query(
+                    "INSERT INTO main.merges (shard, merged_at, jobs_done, samples)
+                     VALUES (?1, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?2, ?3)",
+                )
+                .bind(&path)
+                .bind(counts.jobs_done as i64)
+                .bind(counts.samples as i64)
+                .execute(&mut *conn)
+                .await?;
+                Ok::<_, StoreError>(())
+            }
+            .await;
+            match step {
+                Ok(()) => {
+                    sqlx::query("COMMIT").execute(&mut *conn).await?;
+                    Ok(counts)
+                }
+                Err(e) => {
+                    let _ = sqlx::query("ROLLBACK").execute(&mut *conn).await;
+                    Err(e)
+                }
+            }
+        }
+        .await;
+        let _ = sqlx::query("DETACH DATABASE shard")
+            .execute(&mut *conn)
+            .await;
+        result
+    }
+}
