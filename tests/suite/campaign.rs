@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn sweep(db: &Path) -> Command {
+pub(crate) fn sweep(db: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_sweep"));
     c.arg("--db")
         .arg(db)
@@ -14,7 +14,7 @@ fn sweep(db: &Path) -> Command {
     c
 }
 
-fn ok(cmd: &mut Command) -> Output {
+pub(crate) fn ok(cmd: &mut Command) -> Output {
     let out = cmd.output().unwrap();
     assert!(
         out.status.success(),
@@ -25,16 +25,16 @@ fn ok(cmd: &mut Command) -> Output {
     out
 }
 
-fn stderr(o: &Output) -> String {
+pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The result of a query as CSV text.
-fn csv(db: &Path, sql: &str) -> String {
+pub(crate) fn csv(db: &Path, sql: &str) -> String {
     String::from_utf8(ok(sweep(db).args(["query", "--csv", sql])).stdout).unwrap()
 }
 
-fn scalar(db: &Path, sql: &str) -> String {
+pub(crate) fn scalar(db: &Path, sql: &str) -> String {
     csv(db, sql).lines().nth(1).unwrap_or("").to_string()
 }
 
@@ -53,7 +53,7 @@ fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64) -> PathBu
 }
 
 /// Everything a job stores that must be bit-identical between runs.
-fn results(db: &Path) -> String {
+pub(crate) fn results(db: &Path) -> String {
     [
         "select * from samples order by job_id, idx",
         "select job_id, name, value, stderr, window_lo, window_hi, points, rms, reason from fits order by job_id, name",

@@ -5,4 +5,5 @@ mod cli;
 mod invariants;
 mod physics;
 mod report;
+mod slurm;
 mod two_body;

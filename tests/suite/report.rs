@@ -5,7 +5,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 /// The quick campaign, run once for every test here: (temp dir, report dir).
-fn quick() -> &'static (tempfile::TempDir, PathBuf) {
+pub(crate) fn quick() -> &'static (tempfile::TempDir, PathBuf) {
     static RUN: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     RUN.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
@@ -153,7 +153,7 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
         if std::env::var("CI").is_ok_and(|v| v == "true") {
             panic!("{msg} (CI=true: this is a failure)");
         }
-        eprintln!("\n!!!!!!!! {msg} !!!!!!!!\n");
+        super::slurm::shout(msg);
         return;
     };
     let (_, out) = quick();
