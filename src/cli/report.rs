@@ -1,7 +1,7 @@
 //! `sweep report`: the campaign's figures, CSVs and `index.html`.
 
 use crate::report::{load, write};
-use crate::store::{Store, open_read_only};
+use crate::store::{Store, open};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -46,7 +46,8 @@ pub async fn report(store: &Store, campaign: &str, out: &Path) -> Result<()> {
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
-        let store = open_read_only(db).await?;
+        // Opened for writing only to migrate a database of an older schema (nothing else is written).
+        let store = open(db, false).await?;
         let campaign = match a.campaign {
             Some(c) => c,
             None => {
