@@ -530,3 +530,38 @@ fn sigterm_checkpoints_and_releases_the_running_jobs() {
         "{e}"
     );
 }
+
+#[test]
+fn stop_after_ends_a_run_before_its_time_limit_with_the_work_checkpointed() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.sqlite");
+    let f = dir.path().join("s.toml");
+    std::fs::write(
+        &f,
+        "name = \"s\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2, 3]\n[run]\nt_end_t0 = 2.5\n",
+    )
+    .unwrap();
+    let t = Instant::now();
+    let out = ok(sweep(&db).arg("run").arg(&f).args([
+        "--workers",
+        "1",
+        "--stop-after",
+        "1.5",
+        "--no-progress",
+    ]));
+    assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
+    let e = stderr(&out);
+    assert!(
+        e.contains("--stop-after reached") && e.contains("1 checkpointed and released"),
+        "{e}"
+    );
+    // One job was started and checkpointed; the other two were never claimed.
+    assert_eq!(
+        csv(
+            &db,
+            "select state, count(*), sum(attempts) from jobs group by state"
+        ),
+        "state,count(*),sum(attempts)\npending,3,1\n"
+    );
+    assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
+}
