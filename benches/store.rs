@@ -128,7 +128,7 @@ fn main() {
         let t = Instant::now();
         for _ in 0..200 {
             store
-                .claim(Some("bench"), "w", "h", 0.0)
+                .claim(Some("bench"), "w", &sweep::store::Place::default(), 0.0)
                 .await
                 .unwrap()
                 .unwrap();

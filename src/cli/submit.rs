@@ -120,10 +120,10 @@ fn active_shards(subs: &[crate::store::Submission]) -> Result<HashSet<String>> {
     }
     for line in String::from_utf8_lossy(&o.stdout).lines() {
         let mut f = line.split_whitespace();
-        if let (Some(job), Some(task)) = (f.next(), f.next()) {
-            if let Some(s) = subs.iter().find(|s| s.slurm_job_id.as_deref() == Some(job)) {
-                out.insert(format!("{}/task-{task}.sqlite", s.shard_dir));
-            }
+        if let (Some(job), Some(task)) = (f.next(), f.next())
+            && let Some(s) = subs.iter().find(|s| s.slurm_job_id.as_deref() == Some(job))
+        {
+            out.insert(format!("{}/task-{task}.sqlite", s.shard_dir));
         }
     }
     Ok(out)
