@@ -317,8 +317,11 @@ impl Figure {
                         .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(w)))
                         .map_err(e)?;
                     if labelled {
+                        // Two dashes, as the series is drawn.
                         a.label(label).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w))
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (7, 0)], c.stroke_width(w))
+                                + PathElement::new(vec![(11, 0), (18, 0)], c.stroke_width(w))
                         });
                     }
                 }

@@ -1027,26 +1027,13 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
     }
     // Pictures of the gas: gas_<job>_<k>.png.
     let mut pictures = vec![];
-    let t0: HashMap<&str, (f64, String)> = points(&input.jobs)
-        .into_iter()
-        .flat_map(|p| {
-            let label = p.label.clone();
-            let t0 = p.t0_theory;
-            p.done.into_iter().map(move |j| (j, (t0, label.clone())))
-        })
-        .map(|(j, v)| {
-            (
-                input
-                    .jobs
-                    .iter()
-                    .find(|x| x.job_id == j)
-                    .unwrap()
-                    .job_id
-                    .as_str(),
-                v,
-            )
-        })
-        .collect();
+    let mut t0: HashMap<&str, (f64, String)> = HashMap::new();
+    let pts = points(&input.jobs);
+    for p in &pts {
+        for j in &p.done {
+            t0.insert(j.as_str(), (p.t0_theory, p.label.clone()));
+        }
+    }
     let drawn: Vec<Result<(String, String, Vec<u8>), String>> = input
         .frames
         .par_iter()
