@@ -37,20 +37,7 @@ fn main() {
     let rows: Vec<JobRow> = c
         .jobs
         .iter()
-        .map(|j| JobRow {
-            job_id: j.id(),
-            config_id: config_id.clone(),
-            film: j.params.film.as_str(),
-            phi: j.params.phi,
-            n: j.params.n,
-            d_c: j.params.d_c,
-            seed: j.params.seed,
-            temperature0: j.params.temperature0,
-            boundary: j.params.boundary.as_str(),
-            restitution: j.params.restitution,
-            t_end_t0: j.run.t_end_t0,
-            t0_theory: j.t0_theory(),
-        })
+        .map(|j| sweep::cli::rows::job_row(j, &config_id))
         .collect();
     let prov = Provenance {
         file: "bench.toml".into(),

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 use sweep::campaign::parse;
-use sweep::store::{JobRow, Provenance, SampleRow, Write, open, status};
+use sweep::store::{Provenance, SampleRow, Write, open, status};
 
 fn median(mut x: Vec<f64>) -> f64 {
     x.sort_by(f64::total_cmp);
@@ -20,24 +20,11 @@ fn text(seeds: u32) -> String {
     )
 }
 
-fn rows(c: &sweep::campaign::Campaign) -> Vec<JobRow> {
+fn rows(c: &sweep::campaign::Campaign) -> Vec<sweep::store::JobRow> {
     let config_id = c.run.id();
     c.jobs
         .iter()
-        .map(|j| JobRow {
-            job_id: j.id(),
-            config_id: config_id.clone(),
-            film: j.params.film.as_str(),
-            phi: j.params.phi,
-            n: j.params.n,
-            d_c: j.params.d_c,
-            seed: j.params.seed,
-            temperature0: j.params.temperature0,
-            boundary: j.params.boundary.as_str(),
-            restitution: j.params.restitution,
-            t_end_t0: j.run.t_end_t0,
-            t0_theory: j.t0_theory(),
-        })
+        .map(|j| sweep::cli::rows::job_row(j, &config_id))
         .collect()
 }
 

@@ -7,7 +7,8 @@ mod merge;
 mod plan;
 mod query;
 mod report;
-mod rows;
+/// The mapping from analysis results to store rows (public for the benchmarks).
+pub mod rows;
 mod run;
 mod sim;
 mod snapshot;
@@ -127,12 +128,21 @@ pub fn parse_fraction(s: &str) -> Result<f64, String> {
 
 /// CPU time of this process in seconds (all threads).
 pub(crate) fn cpu_seconds() -> f64 {
+    clock_seconds(libc::CLOCK_PROCESS_CPUTIME_ID)
+}
+
+/// CPU time of the calling thread in seconds.
+pub(crate) fn thread_cpu_seconds() -> f64 {
+    clock_seconds(libc::CLOCK_THREAD_CPUTIME_ID)
+}
+
+fn clock_seconds(clock: libc::clockid_t) -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
     // SAFETY: clock_gettime writes one timespec into the pointer we own.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    let rc = unsafe { libc::clock_gettime(clock, &mut ts) };
     if rc != 0 {
         return f64::NAN;
     }

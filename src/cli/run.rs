@@ -7,6 +7,7 @@
 //! or a heartbeat older than --stale-after).
 
 use super::rows;
+use super::thread_cpu_seconds;
 use crate::analysis::observe::Observation;
 use crate::campaign::runner::{self, Outcome, Sink};
 use crate::sim::EventCounts;
@@ -64,20 +65,6 @@ fn unix_now() -> f64 {
         .duration_since(UNIX_EPOCH)
         .map(|d| d.as_secs_f64())
         .unwrap_or(0.0)
-}
-
-/// CPU time of the calling thread in seconds.
-fn thread_cpu_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec into the pointer we own.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return 0.0;
-    }
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 /// This process's claimer name: host, pid and a start stamp (so a reused pid is not us).
