@@ -342,12 +342,38 @@ impl Figure {
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(200, 200, 200))
                 .label_font(("sans-serif", 12))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(self.legend_corner(((x0, x1), (y0, y1))))
                 .draw()
                 .map_err(e)?;
         }
         root.present().map_err(e)?;
         Ok(())
+    }
+
+    /// The corner of the plot (in its outer thirds) holding the fewest data points.
+    fn legend_corner(&self, ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64))) -> SeriesLabelPosition {
+        let mut n = [0usize; 4]; // upper right, upper left, lower right, lower left
+        let (xs, ys) = ((x1 - x0) / 3.0, (y1 - y0) / 3.0);
+        for s in self.series.iter().filter(|s| s.style != Style::Reference) {
+            for &(x, y) in &s.points {
+                let (Some(a), Some(b)) = (tx(&self.x, x), tx(&self.y, y)) else {
+                    continue;
+                };
+                let (right, left, up, down) = (a > x1 - xs, a < x0 + xs, b > y1 - ys, b < y0 + ys);
+                n[0] += (right && up) as usize;
+                n[1] += (left && up) as usize;
+                n[2] += (right && down) as usize;
+                n[3] += (left && down) as usize;
+            }
+        }
+        let k = (0..4).min_by_key(|&k| (n[k], k)).unwrap_or(0);
+        [
+            SeriesLabelPosition::UpperRight,
+            SeriesLabelPosition::UpperLeft,
+            SeriesLabelPosition::LowerRight,
+            SeriesLabelPosition::LowerLeft,
+        ][k]
+            .clone()
     }
 
     pub const SIZE: (u32, u32) = (760, 520);
