@@ -248,6 +248,18 @@ impl<'a> Data<'a> {
             .get(kind)
             .map_or(&[], |v| v.as_slice())
     }
+
+    /// The distributions of one kind of a point's finished jobs.
+    fn dists_of<'b>(
+        &'b self,
+        p: &'b Point,
+        kind: &str,
+    ) -> impl Iterator<Item = &'b (String, i64, String)> + 'b {
+        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
+        self.dists(kind)
+            .iter()
+            .filter(move |(j, _, _)| jobs.contains(j.as_str()))
+    }
 }
 
 fn series_with_band(
@@ -467,7 +479,6 @@ fn mass_map(d: &Data) -> Figure {
     let mut cells = vec![];
     let mut caption = "No finished job yet.".to_string();
     if let Some(p) = p {
-        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
         // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx.
         let mut sum: BTreeMap<(i64, i32), f64> = BTreeMap::new();
         let mut times: BTreeMap<i64, f64> = BTreeMap::new();
@@ -476,10 +487,7 @@ fn mass_map(d: &Data) -> Figure {
                 times.insert(s.idx, s.t_over_t0);
             }
         }
-        for (j, idx, data) in d.dists("mass") {
-            if !jobs.contains(j.as_str()) {
-                continue;
-            }
+        for (_, idx, data) in d.dists_of(p, "mass") {
             for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
                 *sum.entry((*idx, log_bin(m as f64))).or_default() += count as f64;
             }
@@ -584,20 +592,14 @@ fn gyration(d: &Data) -> Figure {
 fn d_f_time(d: &Data) -> Figure {
     let mut series = vec![];
     for p in &d.points {
-        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
-        let rows = average_by(
-            d.dists("d_f_by_sample")
-                .iter()
-                .filter(|(j, _, _)| jobs.contains(j.as_str()))
-                .flat_map(|(_, _, data)| {
-                    parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
-                        .unwrap_or_default()
-                        .into_iter()
-                        .filter_map(|(t, v, _)| {
-                            v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
-                        })
-                }),
-        );
+        let rows = average_by(d.dists_of(p, "d_f_by_sample").flat_map(|(_, _, data)| {
+            parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
+                .unwrap_or_default()
+                .into_iter()
+                .filter_map(|(t, v, _)| {
+                    v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
+                })
+        }));
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     Figure {
@@ -615,7 +617,6 @@ fn d_f_time(d: &Data) -> Figure {
 fn mass_collapse(d: &Data) -> Figure {
     let mut series = vec![];
     for p in &d.points {
-        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
         let mbar: HashMap<(&str, i64), (f64, f64)> = p
             .done
             .iter()
@@ -626,10 +627,7 @@ fn mass_collapse(d: &Data) -> Figure {
             })
             .collect();
         let mut pts = vec![];
-        for (j, idx, data) in d.dists("mass") {
-            if !jobs.contains(j.as_str()) {
-                continue;
-            }
+        for (j, idx, data) in d.dists_of(p, "mass") {
             let Some(&(mb, tt)) = mbar.get(&(j.as_str(), *idx)) else {
                 continue;
             };
@@ -702,10 +700,8 @@ fn n_clusters(d: &Data) -> Figure {
 }
 
 fn per_job_rows<T: serde::de::DeserializeOwned>(d: &Data, p: &Point, kind: &str) -> Vec<Vec<T>> {
-    let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
-    d.dists(kind)
-        .iter()
-        .filter(|(j, idx, _)| *idx < 0 && jobs.contains(j.as_str()))
+    d.dists_of(p, kind)
+        .filter(|(_, idx, _)| *idx < 0)
         .filter_map(|(_, _, data)| parse::<Vec<T>>(data))
         .collect()
 }
@@ -844,15 +840,13 @@ fn coordination(d: &Data) -> Figure {
 fn coordination_histogram(d: &Data) -> Figure {
     let mut series = vec![];
     for p in &d.points {
-        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
         // The last sample of each job.
-        let mut last: HashMap<&str, (i64, &str)> = HashMap::new();
-        for (j, idx, data) in d.dists("coordination") {
-            if jobs.contains(j.as_str()) {
-                let e = last.entry(j.as_str()).or_insert((*idx, data.as_str()));
-                if *idx >= e.0 {
-                    *e = (*idx, data.as_str());
-                }
+        // Ordered, so that the sums below run in one order on every run (bit-identical CSVs).
+        let mut last: BTreeMap<&str, (i64, &str)> = BTreeMap::new();
+        for (j, idx, data) in d.dists_of(p, "coordination") {
+            let e = last.entry(j.as_str()).or_insert((*idx, data.as_str()));
+            if *idx >= e.0 {
+                *e = (*idx, data.as_str());
             }
         }
         let rows = average_by(last.values().flat_map(|(_, data)| {

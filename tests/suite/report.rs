@@ -322,3 +322,28 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no job id starts with"));
 }
+
+#[test]
+fn a_second_report_of_the_same_store_is_byte_identical() {
+    let (dir, out) = quick();
+    let again = dir.path().join("again");
+    let o = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .arg("--db")
+        .arg(dir.path().join("quick.sqlite"))
+        .args(["report", "--campaign", "quick", "--out"])
+        .arg(&again)
+        .env_remove("SWEEP_DB")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in FIGURES {
+        for ext in ["csv", "svg"] {
+            let name = format!("{f}.{ext}");
+            assert!(
+                std::fs::read(out.join(&name)).unwrap()
+                    == std::fs::read(again.join(&name)).unwrap(),
+                "{name} differs between two reports of one store"
+            );
+        }
+    }
+}
