@@ -1,7 +1,7 @@
 //! The report page: one self-contained HTML file (PNG figures inlined as data URIs, no external
 //! styles, scripts or fonts), with links to each figure's SVG and CSV beside it.
 
-use super::{ExponentRow, Figure, Input, points};
+use super::{ExponentRow, Figure, Input, Point};
 use base64::Engine;
 
 fn esc(s: &str) -> String {
@@ -54,12 +54,12 @@ pub type Picture = (String, String, Vec<u8>);
 
 pub fn page(
     input: &Input,
+    pts: &[Point],
     figs: &[Figure],
     pngs: &[Vec<u8>],
     table: &[ExponentRow],
     pictures: &[Picture],
 ) -> String {
-    let pts = points(&input.jobs);
     let planned = input.jobs.len();
     let done = input.jobs.iter().filter(|j| j.state == "done").count();
     let failed = input.jobs.iter().filter(|j| j.state == "failed").count();
@@ -90,7 +90,7 @@ pub fn page(
 
     h += "<h2>Parameter points</h2>\n<table><tr><th class=\"l\">film</th><th>phi</th><th>N</th><th>d_c / d</th>\
           <th>T0</th><th>seeds done / planned</th><th>t0_theory</th></tr>\n";
-    for p in &pts {
+    for p in pts {
         h += &format!(
             "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td></tr>\n",
             esc(&p.film),

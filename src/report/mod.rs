@@ -913,24 +913,27 @@ fn asymptotic(d: &Data) -> Figure {
 
 /// Every figure of the report, in page order.
 pub fn figures(input: &Input) -> Vec<Figure> {
-    let d = Data::new(input);
+    figures_of(&Data::new(input))
+}
+
+fn figures_of(d: &Data) -> Vec<Figure> {
     vec![
-        cooling(&d),
-        cooling_films(&d),
-        late_cooling(&d),
-        partition(&d, false),
-        partition(&d, true),
-        mass_map(&d),
-        gyration(&d),
-        d_f_time(&d),
-        mass_collapse(&d),
-        n_clusters(&d),
-        partial(&d),
-        boxes(&d, false),
-        boxes(&d, true),
-        coordination(&d),
-        coordination_histogram(&d),
-        asymptotic(&d),
+        cooling(d),
+        cooling_films(d),
+        late_cooling(d),
+        partition(d, false),
+        partition(d, true),
+        mass_map(d),
+        gyration(d),
+        d_f_time(d),
+        mass_collapse(d),
+        n_clusters(d),
+        partial(d),
+        boxes(d, false),
+        boxes(d, true),
+        coordination(d),
+        coordination_histogram(d),
+        asymptotic(d),
     ]
 }
 
@@ -944,7 +947,10 @@ pub struct ExponentRow {
 
 /// Fits averaged over seeds per point: t0/t0_theory, gamma, D_f (both), xi, t*/t0, t_c/t0.
 pub fn exponent_table(input: &Input) -> Vec<ExponentRow> {
-    let d = Data::new(input);
+    table_of(&Data::new(input))
+}
+
+fn table_of(d: &Data) -> Vec<ExponentRow> {
     d.points
         .iter()
         .map(|p| {
@@ -990,7 +996,9 @@ pub struct Written {
 /// Draws every figure (SVG, PNG, CSV) into `out` and writes `out/index.html`.
 pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let figs = figures(input);
+    // One index of the input (samples by job, fits by name, the points) for figures and table.
+    let data = Data::new(input);
+    let figs = figures_of(&data);
     let mut files = vec![];
     let mut empty = vec![];
     let mut pngs = vec![];
@@ -1022,8 +1030,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
     // Pictures of the gas: gas_<job>_<k>.png.
     let mut pictures = vec![];
     let mut t0: HashMap<&str, (f64, String)> = HashMap::new();
-    let pts = points(&input.jobs);
-    for p in &pts {
+    for p in &data.points {
         for j in &p.done {
             t0.insert(j.as_str(), (p.t0_theory, p.label.clone()));
         }
@@ -1055,7 +1062,14 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
         files.push(out.join(&name));
         pictures.push((name, caption, png));
     }
-    let page = html::page(input, &figs, &pngs, &exponent_table(input), &pictures);
+    let page = html::page(
+        input,
+        &data.points,
+        &figs,
+        &pngs,
+        &table_of(&data),
+        &pictures,
+    );
     let p = out.join("index.html");
     std::fs::write(&p, page).map_err(|e| io(&p, e))?;
     files.push(p);
