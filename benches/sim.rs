@@ -6,7 +6,8 @@
 //! Environment: SWEEP_BENCH_EVENTS (events per measurement, default 5e6), SWEEP_BENCH_REPEATS
 //! (default 3; medians are quoted), SWEEP_BENCH_LARGE=1 adds N = 1048576 hot (its clustered
 //! state needs hours of warm-up here: SWEEP_BENCH_LARGE_CLUSTERED=1), SWEEP_BENCH_WARMUP_T0
-//! (default 3). The warmed-up states are cached as checkpoints in target/bench-cache/ (the
+//! (default 3), SWEEP_BENCH_RESORT="0,1,4,16" adds the re-sorting table (SWEEP_BENCH_ONLY=resort:
+//! only that table). The warmed-up states are cached as checkpoints in target/bench-cache/ (the
 //! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here).
 
 use sweep::sim::{Film, Params, Sim};
@@ -67,6 +68,11 @@ fn main() {
     let events: u64 = env("SWEEP_BENCH_EVENTS", 5_000_000);
     let repeats: usize = env("SWEEP_BENCH_REPEATS", 3);
     let warm: f64 = env("SWEEP_BENCH_WARMUP_T0", 3.0);
+    if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "resort") {
+        let list = std::env::var("SWEEP_BENCH_RESORT").unwrap_or("0,1,4,16".into());
+        resort_table(&list, events, repeats, warm);
+        return;
+    }
     let mut sizes = vec![32768u32];
     if std::env::var("SWEEP_BENCH_LARGE").is_ok_and(|v| v == "1") {
         sizes.push(1_048_576);
@@ -133,6 +139,10 @@ fn main() {
         }
     }
 
+    if let Ok(list) = std::env::var("SWEEP_BENCH_RESORT") {
+        resort_table(&list, events, repeats, warm);
+    }
+
     println!();
     println!("Cell side (N = 32768, thin film, hot; the default is marked):");
     println!();
@@ -165,6 +175,62 @@ fn main() {
             ""
         };
         println!("| {f}{mark} | {side:.2} | {r:.3e} | {:.2} |", r / def);
+    }
+}
+
+/// SWEEP_BENCH_RESORT="0,1,4,16": pair events per CPU-second of the clustered thin film at
+/// N = 32768 (from the cached warm-up, whose records are restored in external-id order, that is
+/// scattered in space after 3 t0 of motion) against the re-sorting interval in events per particle.
+fn resort_table(list: &str, events: u64, repeats: usize, warm: f64) {
+    let cache = std::path::PathBuf::from(format!("target/bench-cache/thin-32768-{warm}t0.ck"));
+    let Some(sim) = std::fs::read(&cache)
+        .ok()
+        .and_then(|b| Sim::restore(&b).ok())
+    else {
+        println!(
+            "(no cached warm-up in {}: run the bench once)",
+            cache.display()
+        );
+        return;
+    };
+    println!();
+    println!(
+        "Re-sorting (N = 32768, thin film, clustered at {warm} t0; events per particle between re-sorts, 0 = never):"
+    );
+    println!();
+    println!("| interval | pair events / CPU-s | ratio to never |");
+    println!("|---|---|---|");
+    let intervals: Vec<f64> = list
+        .split(',')
+        .filter_map(|x| x.trim().parse().ok())
+        .collect();
+    let mut rates = vec![vec![]; intervals.len()];
+    let factor: f64 = env("SWEEP_BENCH_REGRID", 0.0);
+    let mut sim = sim;
+    if factor > 0.0 {
+        sim.regrid(factor);
+        println!(
+            "(cells regridded to factor {factor}: {:?}, side {:.2})",
+            sim.grid_shape().0,
+            sim.grid_shape().1
+        );
+    }
+    // Alternate the intervals within each repeat, so that machine noise hits them alike.
+    for _ in 0..repeats {
+        for (k, &r) in intervals.iter().enumerate() {
+            let mut s = sim.clone();
+            s.set_resort_interval(r);
+            rates[k].push(measure(&mut s, events).pair_per_s);
+        }
+    }
+    let never = intervals
+        .iter()
+        .position(|&r| r == 0.0)
+        .map(|k| median(rates[k].clone()));
+    for (k, &r) in intervals.iter().enumerate() {
+        let m = median(rates[k].clone());
+        let ratio = never.map_or(String::from("-"), |v| format!("{:.2}", m / v));
+        println!("| {r} | {m:.3e} | {ratio} |");
     }
 }
 

@@ -62,6 +62,10 @@ pub struct Args {
     /// Cell side in mean interparticle distances (never below d_c); changes speed, not physics.
     #[arg(long, hide = true)]
     cell_factor: Option<f64>,
+    /// Events per particle between re-sorts of the records by cell (0: never); changes speed,
+    /// not physics.
+    #[arg(long, hide = true)]
+    resort_every: Option<f64>,
 }
 
 const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings";
@@ -97,6 +101,12 @@ pub fn run(a: Args) -> Result<()> {
         None => Sim::new(&params),
     }
     .context("cannot set up the simulation")?;
+    if let Some(r) = a.resort_every {
+        if !(r.is_finite() && r >= 0.0) {
+            bail!("invalid --resort-every {r}: must be zero or positive");
+        }
+        sim.set_resort_interval(r);
+    }
     tracing::info!(
         seconds = setup.elapsed().as_secs_f64(),
         n = params.n,

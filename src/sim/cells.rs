@@ -1,5 +1,7 @@
 //! The cell grid: a cube cut into cells at least d_c wide, each holding an intrusive doubly
-//! linked list of the particles whose centres it contains.
+//! linked list of the particles whose centres it contains, and a bitmap of the cells that hold
+//! any (most cells of a dilute gas are empty: the bitmap, an eighth of a byte per cell, is read
+//! instead of the list heads, which are 32 times larger and mostly out of cache).
 //!
 //! A pair within d_c is always in the same or adjacent cells, so the 27 cells around a particle
 //! hold every partner it can meet next (bonded partners included, as a bond is never longer than
@@ -18,6 +20,8 @@ pub struct Grid {
     pub side: f64,
     pub periodic: [bool; 3],
     head: Vec<u32>,
+    /// Bit c is set when cell c holds a particle.
+    occupied: Vec<u64>,
     next: Vec<u32>,
     prev: Vec<u32>,
     /// Index offsets of the 27 cells around an interior cell, and of the 9 cells of each face
@@ -73,6 +77,7 @@ impl Grid {
             side: l / per_axis as f64,
             periodic,
             head: vec![NONE; cells],
+            occupied: vec![0; cells.div_ceil(64)],
             next: vec![NONE; particles],
             prev: vec![NONE; particles],
             block,
@@ -117,7 +122,19 @@ impl Grid {
         self.next[i as usize]
     }
 
+    #[inline]
+    pub fn is_occupied(&self, cell: u32) -> bool {
+        self.occupied[cell as usize / 64] >> (cell % 64) & 1 == 1
+    }
+
+    /// Empties every cell (the particles' links are overwritten as they are inserted again).
+    pub fn clear(&mut self) {
+        self.head.fill(NONE);
+        self.occupied.fill(0);
+    }
+
     pub fn insert(&mut self, i: u32, cell: u32) {
+        self.occupied[cell as usize / 64] |= 1 << (cell % 64);
         let h = self.head[cell as usize];
         self.next[i as usize] = h;
         self.prev[i as usize] = NONE;
@@ -131,6 +148,9 @@ impl Grid {
         let (p, n) = (self.prev[i as usize], self.next[i as usize]);
         if p == NONE {
             self.head[cell as usize] = n;
+            if n == NONE {
+                self.occupied[cell as usize / 64] &= !(1 << (cell % 64));
+            }
         } else {
             self.next[p as usize] = n;
         }
@@ -153,8 +173,9 @@ impl Grid {
         }
     }
 
-    /// Calls `f` on every cell of the 3 x 3 x 3 block around `c`; with `slab = Some((k, o))`, only
-    /// on the 3 x 3 face of that block at offset `o` on axis `k` (the cells a crossing brings in).
+    /// Calls `f` on every occupied cell of the 3 x 3 x 3 block around `c`; with
+    /// `slab = Some((k, o))`, only on the 3 x 3 face of that block at offset `o` on axis `k` (the
+    /// cells a crossing brings in).
     #[inline]
     pub fn for_each_neighbour_cell(
         &self,
@@ -169,7 +190,10 @@ impl Grid {
                 Some((k, o)) => &self.faces[2 * k + (o > 0) as usize],
             };
             for &d in offsets {
-                f((base + d) as u32);
+                let cell = (base + d) as u32;
+                if self.is_occupied(cell) {
+                    f(cell);
+                }
             }
             return;
         }
@@ -189,7 +213,10 @@ impl Grid {
                     let Some(x) = self.shifted(c[0], 0, ox) else {
                         continue;
                     };
-                    f(self.index([x, y, z]));
+                    let cell = self.index([x, y, z]);
+                    if self.is_occupied(cell) {
+                        f(cell);
+                    }
                 }
             }
         }
@@ -197,6 +224,7 @@ impl Grid {
 
     pub fn heap_bytes(&self) -> usize {
         (self.head.capacity() + self.next.capacity() + self.prev.capacity()) * 4
+            + self.occupied.capacity() * 8
     }
 }
 
@@ -207,8 +235,12 @@ mod tests {
     /// The interior fast path visits exactly the cells the general path does.
     #[test]
     fn interior_offsets_match_the_general_path() {
-        let g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 1);
+        let mut g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 11 * 11 * 11);
         let n = g.n[0];
+        assert_eq!(n, 11);
+        for c in 0..g.cell_count() as u32 {
+            g.insert(c, c);
+        }
         for c in [[1, 1, 1], [3, 5, 7], [n - 2, n - 2, n - 2]] {
             for slab in [
                 None,
@@ -258,6 +290,21 @@ mod tests {
             j = g.next(j);
         }
         assert_eq!(seen, vec![1, 0]);
+        // Only occupied cells are visited, and the bitmap follows inserts and removes.
+        let mut visited = vec![];
+        g.for_each_neighbour_cell(g.coords(5), None, |c| visited.push(c));
+        assert_eq!(visited, vec![5]);
+        g.remove(1, 5);
+        assert!(g.is_occupied(5));
+        g.remove(0, 5);
+        assert!(!g.is_occupied(5));
+        visited.clear();
+        g.for_each_neighbour_cell(g.coords(5), None, |c| visited.push(c));
+        assert!(visited.is_empty());
+        let mut g = Grid::new(30.0, 4.28, 4.28, [true, true, false], 343);
+        for c in 0..343 {
+            g.insert(c, c);
+        }
         // A corner cell: x and y wrap, z is cut at the wall.
         let mut cells = vec![];
         g.for_each_neighbour_cell([0, 0, 0], None, |c| cells.push(c));

@@ -3,11 +3,13 @@
 //!
 //! Format (little endian): magic `SWEEPCK\0`, format version (u32), the parameters as JSON
 //! (u32 length + bytes), the clock and energy accounts, the event counters, then per particle its
-//! kinematics, its pending events and its bonds. The cell lists and the queue are rebuilt: the
-//! queue's pop order is a function of the keys alone, and pair predictions do not depend on the
-//! order of a cell's list (ties go to the lower id), so nothing of the trajectory is lost.
+//! kinematics, its pending events and its bonds. Particles are written in external-id order and
+//! named by external id (partners, bonds), so the bytes do not depend on where the records live
+//! (see [`Sim::resort`]). The cell lists and the queue are rebuilt: the queue's pop order is a
+//! function of the keys alone, and pair predictions do not depend on the order of a cell's list
+//! (ties go to the lower external id), so nothing of the trajectory is lost.
 
-use super::cells::Grid;
+use super::cells::{Grid, NONE};
 use super::queue::EventQueue;
 use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
@@ -100,32 +102,42 @@ impl Sim {
         for c in counts_fields(&mut counts) {
             w.u64(*c);
         }
-        for Slot {
-            kin: k, pend: p, ..
-        } in &self.slots
-        {
+        let ext = |i: u32| {
+            if i == NONE {
+                NONE
+            } else {
+                self.slots[i as usize].kin.ext
+            }
+        };
+        for &i in &self.int_of {
+            let Slot {
+                kin: k,
+                pend: p,
+                cc,
+            } = &self.slots[i as usize];
             for x in k.r.iter().chain(&k.v) {
                 w.f64(*x);
             }
             w.f64(k.t);
             w.u32(k.count);
-            w.u32(k.cell);
+            w.u32(self.grid.index(cc.map(u32::from)));
             w.f64(p.pair_t);
             w.f64(p.other_t);
-            w.u32(p.partner);
+            w.u32(ext(p.partner));
             w.u32(p.partner_count);
             w.0.push(p.pair_kind);
             w.0.push(p.other_kind);
             w.f64(p.pair2_t);
-            w.u32(p.partner2);
+            w.u32(ext(p.partner2));
             w.u32(p.partner2_count);
             w.0.push(p.pair2_kind);
             w.f64(p.horizon);
         }
-        for b in &self.bonds {
+        for &i in &self.int_of {
+            let b = &self.bonds[i as usize];
             w.u32(b.len() as u32);
             for &j in b {
-                w.u32(j);
+                w.u32(ext(j));
             }
         }
         w.0
@@ -166,6 +178,7 @@ impl Sim {
             *c = r.u64()?;
         }
         let mut kin = Vec::with_capacity(n);
+        let mut cells = Vec::with_capacity(n);
         let mut pending = Vec::with_capacity(n);
         for i in 0..n {
             let mut x = [0.0; 6];
@@ -186,8 +199,9 @@ impl Sim {
                 v: [x[3], x[4], x[5]],
                 t,
                 count,
-                cell,
+                ext: i as u32,
             });
+            cells.push(cell);
             let p = Pending {
                 pair_t: r.f64()?,
                 other_t: r.f64()?,
@@ -237,13 +251,15 @@ impl Sim {
                 bytes.len() - r.at
             )));
         }
-        for (i, k) in kin.iter().enumerate() {
-            grid.insert(i as u32, k.cell);
+        for (i, &cell) in cells.iter().enumerate() {
+            grid.insert(i as u32, cell);
         }
         let keys: Vec<f64> = pending.iter().map(Pending::key).collect();
-        Ok(Sim {
+        let ids: Vec<u32> = (0..n as u32).collect();
+        let mut sim = Sim {
             l: geo.l,
             dc: geo.dc,
+            bond_reach2: (geo.dc * (1.0 + 1e-6)).powi(2),
             zmin: D / 2.0,
             zmax: geo.l - D / 2.0,
             params,
@@ -251,14 +267,23 @@ impl Sim {
             slots: kin
                 .into_iter()
                 .zip(pending)
-                .map(|(kin, pend)| Slot::new(kin, pend, &grid))
+                .zip(cells)
+                .map(|((kin, pend), cell)| Slot::new(kin, pend, cell, &grid))
                 .collect(),
+            queue: EventQueue::new(&keys, &ids),
+            int_of: ids,
             bonds,
             grid,
-            queue: EventQueue::new(&keys),
             counts,
             e_initial,
             e_restitution,
-        })
+            resort_every: 0,
+            until_resort: 0,
+            adaptive: true,
+            until_look: 0,
+        };
+        sim.set_resort_interval(super::RESORT_EVENTS_PER_PARTICLE);
+        sim.start_looks();
+        Ok(sim)
     }
 }

@@ -13,6 +13,12 @@
 //! - Invariant: for every pair that will next interact at time t, at least one of the two holds
 //!   an event no later than t. A particle whose velocity changes re-predicts against all 27
 //!   neighbour cells; a crossing scans only the 9 cells it brings into reach.
+//! - Every particle has an external id (its index in the initial state and in every snapshot and
+//!   checkpoint) and an internal index (where its record lives). Every few events per particle
+//!   the records are re-sorted by cell ([`Sim::resort`]), so that neighbours in space are
+//!   neighbours in memory. Ties between equal event times are broken by external id, so the
+//!   trajectory does not depend on where records live: a run with re-sorting is bit-identical to
+//!   one without.
 //!
 //! # Adding a rule
 //! A new pair interaction is a new [`PairKind`]: predict it in `predict_pair`, apply it in
@@ -53,7 +59,8 @@ pub(crate) struct Kin {
     t: f64,
     /// Incremented whenever the velocity changes: predictions made against an older value are stale.
     count: u32,
-    cell: u32,
+    /// External id: the particle's index in the initial state, snapshots and checkpoints.
+    ext: u32,
 }
 
 /// Everything the event loop touches for one particle (128 bytes: checked below).
@@ -62,7 +69,7 @@ pub(crate) struct Kin {
 pub(crate) struct Slot {
     kin: Kin,
     pend: Pending,
-    /// Cell coordinates of `kin.cell`, kept to spare divisions in the event loop.
+    /// Coordinates of the particle's cell.
     cc: [u16; 3],
 }
 
@@ -70,11 +77,11 @@ const _: () = assert!(std::mem::size_of::<Slot>() == 128);
 
 impl Slot {
     /// A particle's record, its cell coordinates derived from its cell index.
-    fn new(kin: Kin, pend: Pending, grid: &Grid) -> Slot {
+    fn new(kin: Kin, pend: Pending, cell: u32, grid: &Grid) -> Slot {
         Slot {
             kin,
             pend,
-            cc: grid.coords(kin.cell).map(|x| x as u16),
+            cc: grid.coords(cell).map(|x| x as u16),
         }
     }
 }
@@ -165,11 +172,13 @@ impl Pending {
         self.pair_t.is_finite() && self.pair_t < self.horizon
     }
 
-    /// Keeps the two earliest of the offered predictions, ordered by (time, partner); the time of
-    /// anything dropped lowers the horizon.
+    /// Keeps the two earliest of the offered predictions, ordered by (time, partner's external
+    /// id: `jx` is j's, `ext` gives any other's); the time of anything dropped lowers the horizon.
     #[inline]
-    fn offer(&mut self, t: f64, j: u32, count: u32, kind: u8) {
-        if (t, j) < (self.pair_t, self.partner) {
+    fn offer(&mut self, t: f64, j: u32, jx: u32, count: u32, kind: u8, ext: impl Fn(u32) -> u32) {
+        // (t, jx) before (kt, ext(k)); equal times are rare, so the lookup is too.
+        let before = |kt: f64, k: u32| t < kt || (t == kt && k != NONE && jx < ext(k));
+        if before(self.pair_t, self.partner) {
             if j != self.partner {
                 if j != self.partner2 {
                     self.horizon = self.horizon.min(self.pair2_t);
@@ -185,7 +194,7 @@ impl Pending {
             self.pair_kind = kind;
         } else if j == self.partner {
             // A second prediction of the kept first pair: the earlier one stands.
-        } else if (t, j) < (self.pair2_t, self.partner2) {
+        } else if before(self.pair2_t, self.partner2) {
             if j != self.partner2 {
                 self.horizon = self.horizon.min(self.pair2_t);
             }
@@ -263,16 +272,28 @@ pub struct Sim {
     params: Params,
     l: f64,
     dc: f64,
+    /// (d_c (1 + 1e-6))^2: no bonded pair is further apart.
+    bond_reach2: f64,
     zmin: f64,
     zmax: f64,
     now: f64,
     /// Per particle: kinematics and pending events, one 128-byte aligned record (two cache lines
     /// that the prefetcher fetches together), so handling a particle costs one miss, not two.
     slots: Vec<Slot>,
+    /// Internal index of each external id.
+    int_of: Vec<u32>,
+    /// Bonded partners (internal indices) of each internal index.
     bonds: Vec<Vec<u32>>,
     grid: Grid,
     queue: EventQueue,
     counts: EventCounts,
+    /// Events between re-sorts of the records (0: never), and events left until the next one.
+    resort_every: u64,
+    until_resort: u64,
+    /// Whether the cell side follows the state of the gas ([`Sim::adapt_grid`]), and events left
+    /// until the next look (counted so that looks fall on the same events after a restore).
+    adaptive: bool,
+    until_look: u64,
     e_initial: f64,
     /// Kinetic energy removed by restitution < 1 (the only loss besides ruptures).
     e_restitution: f64,
@@ -282,18 +303,42 @@ pub struct Sim {
 /// wider than d_c. Chosen by measurement: see BENCHMARKS.md ("cell size").
 pub const CELL_FACTOR: f64 = 0.5;
 
+/// Default events per particle between re-sorts of the records by cell. Chosen by measurement:
+/// see BENCHMARKS.md ("re-sorting").
+pub const RESORT_EVENTS_PER_PARTICLE: f64 = 16.0;
+
+/// Cell side in the clustered state, in mean interparticle distances (never below d_c): when most
+/// particles are bonded, crossings are rare and small cells spare pair predictions. Chosen by
+/// measurement (BENCHMARKS.md, "cell side"); 0.4 keeps the grid at 16 cells per particle.
+pub const CELL_FACTOR_CLUSTERED: f64 = 0.4;
+
+/// The gas is looked at every this many events per particle (events and stale pops, counted
+/// from the start of the run) to choose the cell side.
+pub const LOOK_EVENTS_PER_PARTICLE: u64 = 8;
+
+/// Bonded fractions (particles with at least one bond) above which the grid turns to
+/// [`CELL_FACTOR_CLUSTERED`], and below which it turns back to [`CELL_FACTOR`].
+pub const CLUSTERED_ABOVE: f64 = 0.5;
+pub const HOT_BELOW: f64 = 0.25;
+
 impl Sim {
     /// A new simulation in its initial state (MODEL.md, "Initial state"), from parameters and seed.
     pub fn new(params: &Params) -> Result<Sim, ParamError> {
-        Self::with_cell_factor(params, CELL_FACTOR)
+        let geo = params.validate()?;
+        let (r, v) = init::initial_state(params, &geo)?;
+        Ok(Self::assemble(params, geo, CELL_FACTOR, r, v, &[]))
     }
 
-    /// As [`Sim::new`], with the cell side set to `factor` mean interparticle distances (but never
-    /// below d_c). Changes the cost of a run, not its physics.
+    /// As [`Sim::new`], with the cell side fixed at `factor` mean interparticle distances (but
+    /// never below d_c) for the whole run instead of following the state of the gas. For
+    /// measurements of the cost: the physics is the same, the last bits of a trajectory are not.
+    /// A checkpoint does not keep the choice (a restored simulator adapts its grid again).
     pub fn with_cell_factor(params: &Params, factor: f64) -> Result<Sim, ParamError> {
         let geo = params.validate()?;
         let (r, v) = init::initial_state(params, &geo)?;
-        Ok(Self::assemble(params, geo, factor, r, v, &[]))
+        let mut sim = Self::assemble(params, geo, factor, r, v, &[]);
+        sim.adaptive = false;
+        Ok(sim)
     }
 
     /// A simulation from an explicit state (for hand-built cases): `params.n` must equal the
@@ -356,21 +401,19 @@ impl Sim {
         bonds: &[(u32, u32)],
     ) -> Sim {
         let n = r.len();
-        let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
-        let spacing = geo.density.powf(-1.0 / 3.0);
-        // A hair above d_c, so that rounding of positions near a cell face never hides a partner.
-        let min_side = geo.dc * (1.0 + 1e-9);
-        let mut grid = Grid::new(geo.l, min_side, factor * spacing, periodic, n);
+        let mut grid = make_grid(params, &geo, factor);
         let mut kin = Vec::with_capacity(n);
+        let mut cells = Vec::with_capacity(n);
         for i in 0..n {
             let cell = grid.cell_of(r[i]);
             grid.insert(i as u32, cell);
+            cells.push(cell);
             kin.push(Kin {
                 r: r[i],
                 v: v[i],
                 t: 0.0,
                 count: 0,
-                cell,
+                ext: i as u32,
             });
         }
         let mut bond_lists = vec![Vec::new(); n];
@@ -384,17 +427,24 @@ impl Sim {
             params: params.clone(),
             l: geo.l,
             dc: geo.dc,
+            bond_reach2: (geo.dc * (1.0 + 1e-6)).powi(2),
             zmin: D / 2.0,
             zmax: geo.l - D / 2.0,
             now: 0.0,
             slots: kin
                 .into_iter()
-                .map(|kin| Slot::new(kin, Pending::EMPTY, &grid))
+                .zip(cells)
+                .map(|(kin, cell)| Slot::new(kin, Pending::EMPTY, cell, &grid))
                 .collect(),
+            int_of: (0..n as u32).collect(),
             bonds: bond_lists,
             grid,
-            queue: EventQueue::new(&vec![f64::INFINITY; n]),
+            queue: EventQueue::new(&vec![f64::INFINITY; n], &(0..n as u32).collect::<Vec<_>>()),
             counts: EventCounts::default(),
+            resort_every: 0,
+            until_resort: 0,
+            adaptive: true,
+            until_look: 0,
             e_initial: 0.0,
             e_restitution: 0.0,
         };
@@ -402,7 +452,38 @@ impl Sim {
         for i in 0..n as u32 {
             sim.repredict(i);
         }
+        sim.set_resort_interval(RESORT_EVENTS_PER_PARTICLE);
+        sim.start_looks();
         sim
+    }
+
+    /// Events per look at the gas, and the countdown to the next one: looks fall at the same
+    /// event numbers (events and stale pops since the start) in a run and in its restored copies.
+    fn look_every(&self) -> u64 {
+        LOOK_EVENTS_PER_PARTICLE * self.slots.len() as u64
+    }
+
+    pub(crate) fn start_looks(&mut self) {
+        let seen = self.counts.total() + self.counts.stale;
+        self.until_look = self.look_every() - seen % self.look_every();
+    }
+
+    /// Chooses the cell side from the bonded fraction (see [`CLUSTERED_ABOVE`]).
+    fn adapt_grid(&mut self) {
+        let bonded = self.bonds.iter().filter(|b| !b.is_empty()).count() as f64;
+        let fraction = bonded / self.slots.len() as f64;
+        if fraction > CLUSTERED_ABOVE {
+            self.regrid(CELL_FACTOR_CLUSTERED);
+        } else if fraction < HOT_BELOW {
+            self.regrid(CELL_FACTOR);
+        }
+    }
+
+    /// Re-sort the records by cell every `events_per_particle` x N events (0: never). Changes
+    /// the cost of a run, never its trajectory.
+    pub fn set_resort_interval(&mut self, events_per_particle: f64) {
+        self.resort_every = (events_per_particle * self.slots.len() as f64).round() as u64;
+        self.until_resort = self.resort_every;
     }
 
     pub fn params(&self) -> &Params {
@@ -437,14 +518,14 @@ impl Sim {
         (self.grid.n, self.grid.side)
     }
 
+    /// The records in external-id order (sums over them do not depend on re-sorting).
+    fn by_ext(&self) -> impl Iterator<Item = &Slot> {
+        self.int_of.iter().map(|&i| &self.slots[i as usize])
+    }
+
     /// Total kinetic energy sum m v^2 / 2 (velocities are constant between events).
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * MASS
-            * self
-                .slots
-                .iter()
-                .map(|s| dot(s.kin.v, s.kin.v))
-                .sum::<f64>()
+        0.5 * MASS * self.by_ext().map(|s| dot(s.kin.v, s.kin.v)).sum::<f64>()
     }
 
     /// Granular temperature T = (1 / 3N) sum m v^2.
@@ -455,7 +536,7 @@ impl Sim {
     /// Total momentum.
     pub fn momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
-        for k in self.slots.iter().map(|s| &s.kin) {
+        for k in self.by_ext().map(|s| &s.kin) {
             for a in 0..3 {
                 p[a] += MASS * k.v[a];
             }
@@ -478,7 +559,7 @@ impl Sim {
     /// The state at the current time, without changing the simulation.
     pub fn snapshot(&self) -> Snapshot {
         let mut r = Vec::with_capacity(self.slots.len());
-        for i in 0..self.slots.len() as u32 {
+        for &i in &self.int_of {
             let mut p = self.position_at(i, self.now);
             for (k, x) in p.iter_mut().enumerate() {
                 if self.params.boundary.periodic(k) {
@@ -490,15 +571,13 @@ impl Sim {
             }
             r.push(p);
         }
+        let ext = |i: u32| self.slots[i as usize].kin.ext;
         let mut bonds: Vec<(u32, u32)> = self
             .bonds
             .iter()
             .enumerate()
-            .flat_map(|(i, b)| {
-                b.iter()
-                    .filter(move |&&j| (i as u32) < j)
-                    .map(move |&j| (i as u32, j))
-            })
+            .flat_map(|(i, b)| b.iter().map(move |&j| (ext(i as u32), ext(j))))
+            .filter(|&(a, b)| a < b)
             .collect();
         bonds.sort_unstable();
         Snapshot {
@@ -506,7 +585,7 @@ impl Sim {
             l: self.l,
             boundary: self.params.boundary,
             r,
-            v: self.slots.iter().map(|s| s.kin.v).collect(),
+            v: self.by_ext().map(|s| s.kin.v).collect(),
             bonds,
         }
     }
@@ -515,6 +594,7 @@ impl Sim {
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Sim>()
             + self.slots.capacity() * std::mem::size_of::<Slot>()
+            + self.int_of.capacity() * 4
             + self.bonds.capacity() * std::mem::size_of::<Vec<u32>>()
             + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>()
             + self.grid.heap_bytes()
@@ -573,6 +653,23 @@ impl Sim {
 
     /// Executes or discards the earliest pending event.
     pub fn step(&mut self) -> Step {
+        if !self.queue.peek().0.is_finite() {
+            return Step::Idle;
+        }
+        self.until_look -= 1;
+        if self.until_look == 0 {
+            self.until_look = self.look_every();
+            if self.adaptive {
+                self.adapt_grid();
+            }
+        }
+        if self.resort_every > 0 {
+            self.until_resort -= 1;
+            if self.until_resort == 0 {
+                self.resort();
+                self.until_resort = self.resort_every;
+            }
+        }
         let (t, i) = self.queue.peek();
         if !t.is_finite() {
             return Step::Idle;
@@ -586,7 +683,8 @@ impl Sim {
                 let pend = &mut self.slots[i as usize].pend;
                 if pend.pop_pair() {
                     let key = pend.key();
-                    self.queue.update(i, key);
+                    let ext = self.slots[i as usize].kin.ext;
+                    self.queue.update(i, ext, key);
                 } else {
                     self.counts.rescans += 1;
                     self.repredict(i);
@@ -668,11 +766,14 @@ impl Sim {
         );
         let dv = sub(b.v, a.v);
         let rv = dot(dr, dv);
-        let bonded = self.is_bonded(i, j);
+        let r2 = dot(dr, dr);
+        // A bonded pair is never further apart than d_c (up to rounding, far below this margin),
+        // so the bond list is searched only for pairs that close.
+        let bonded = r2 <= self.bond_reach2 && self.is_bonded(i, j);
+        debug_assert!(bonded == self.is_bonded(i, j), "bonded pair beyond d_c");
         if rv >= 0.0 && !bonded {
             return None;
         }
-        let r2 = dot(dr, dr);
         let v2 = dot(dv, dv);
         let (dt, kind) = if bonded {
             match time_to_approach(r2, rv, v2, D * D) {
@@ -696,7 +797,10 @@ impl Sim {
     #[inline]
     fn offer(&self, i: u32, j: u32, best: &mut Pending) {
         if let Some((t, kind)) = self.predict_pair(i, j) {
-            best.offer(t, j, self.slots[j as usize].kin.count, kind as u8);
+            let b = &self.slots[j as usize].kin;
+            best.offer(t, j, b.ext, b.count, kind as u8, |k| {
+                self.slots[k as usize].kin.ext
+            });
         }
     }
 
@@ -747,7 +851,8 @@ impl Sim {
         self.scan(i, None, &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);
         self.slots[i as usize].pend = p;
-        self.queue.update(i, p.key());
+        let ext = self.slots[i as usize].kin.ext;
+        self.queue.update(i, ext, p.key());
     }
 
     fn apply_single(&mut self, i: u32, kind: u8, t: f64) {
@@ -771,8 +876,8 @@ impl Sim {
         self.counts.cell_crossings += 1;
         let axis = (kind / 2) as usize;
         let offset = if kind % 2 == 1 { 1 } else { -1 };
-        let old = self.slots[i as usize].kin.cell;
         let mut c = self.slots[i as usize].cc.map(u32::from);
+        let old = self.grid.index(c);
         let n = self.grid.n[axis];
         if offset == 1 && c[axis] == n - 1 {
             c[axis] = 0;
@@ -786,13 +891,13 @@ impl Sim {
         let new = self.grid.index(c);
         self.grid.remove(i, old);
         self.grid.insert(i, new);
-        self.slots[i as usize].kin.cell = new;
         self.slots[i as usize].cc = c.map(|x| x as u16);
         let mut p = self.slots[i as usize].pend;
         self.scan(i, Some((axis, offset)), &mut p);
         (p.other_t, p.other_kind) = self.next_single(i);
         self.slots[i as usize].pend = p;
-        self.queue.update(i, p.key());
+        let ext = self.slots[i as usize].kin.ext;
+        self.queue.update(i, ext, p.key());
     }
 
     fn apply_pair(&mut self, i: u32, j: u32, kind: PairKind, t: f64) {
@@ -887,6 +992,98 @@ impl Sim {
         self.repredict(j);
     }
 
+    /// Rebuilds the cell grid with cells of `factor` mean interparticle distances (never below
+    /// d_c) and re-predicts every particle. Unlike [`Sim::resort`] this is part of the trajectory:
+    /// predictions are made again at the current time, so later events can differ in the last
+    /// bits from a run that kept its grid.
+    pub fn regrid(&mut self, factor: f64) {
+        let geo = self.params.validate().expect("parameters were validated");
+        let mut grid = make_grid(&self.params, &geo, factor);
+        if grid.n == self.grid.n {
+            return;
+        }
+        for i in (0..self.slots.len() as u32).rev() {
+            let cell = grid.cell_of(self.position_at(i, self.now));
+            grid.insert(i, cell);
+            self.slots[i as usize].cc = grid.coords(cell).map(|x| x as u16);
+        }
+        self.grid = grid;
+        for i in 0..self.slots.len() as u32 {
+            self.repredict(i);
+        }
+    }
+
+    /// Re-sorts the particle records by cell index (x fastest), so that the records a scan of
+    /// neighbouring cells reads lie close together in memory. Renames every internal index (in
+    /// the records, the pending partners, the bond lists, the cell lists and the queue) and keeps
+    /// the external ids; nothing of the trajectory changes.
+    pub fn resort(&mut self) {
+        let n = self.slots.len();
+        let mut order = Vec::with_capacity(n); // new index -> old index
+        for cell in 0..self.grid.cell_count() as u32 {
+            if self.grid.is_occupied(cell) {
+                let at = order.len();
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    order.push(j);
+                    j = self.grid.next(j);
+                }
+                order[at..].sort_unstable();
+            }
+        }
+        debug_assert_eq!(order.len(), n);
+        let mut new_of_old = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of_old[old as usize] = new as u32;
+        }
+        // Permute the records in place, cycle by cycle (no second copy of the 128-byte records).
+        let mut done = vec![false; n];
+        for start in 0..n {
+            if done[start] {
+                continue;
+            }
+            let first = self.slots[start];
+            let mut at = start;
+            loop {
+                done[at] = true;
+                let from = order[at] as usize;
+                if from == start {
+                    self.slots[at] = first;
+                    break;
+                }
+                self.slots[at] = self.slots[from];
+                at = from;
+            }
+        }
+        let rename = |x: u32| {
+            if x == NONE {
+                NONE
+            } else {
+                new_of_old[x as usize]
+            }
+        };
+        for (new, s) in self.slots.iter_mut().enumerate() {
+            s.pend.partner = rename(s.pend.partner);
+            s.pend.partner2 = rename(s.pend.partner2);
+            self.int_of[s.kin.ext as usize] = new as u32;
+        }
+        let mut old_bonds = std::mem::take(&mut self.bonds);
+        self.bonds = order
+            .iter()
+            .map(|&old| {
+                let mut b = std::mem::take(&mut old_bonds[old as usize]);
+                b.iter_mut().for_each(|j| *j = new_of_old[*j as usize]);
+                b
+            })
+            .collect();
+        self.grid.clear();
+        for i in (0..n as u32).rev() {
+            let cell = self.grid.index(self.slots[i as usize].cc.map(u32::from));
+            self.grid.insert(i, cell);
+        }
+        self.queue.rename(&new_of_old);
+    }
+
     /// Checks the exact invariants at the current time; an `Err` says which one broke and where.
     /// Costs O(N) with the cell grid. Meant for tests and debugging.
     pub fn validate(&self) -> Result<(), String> {
@@ -903,7 +1100,7 @@ impl Sim {
                 ));
             }
             // The cell label agrees with the position (up to rounding at a face).
-            let c = self.grid.coords(k.cell);
+            let c = self.slots[i as usize].cc.map(u32::from);
             for a in 0..3 {
                 let lo = c[a] as f64 * self.grid.side;
                 let tol = 1e-9 * self.grid.side;
@@ -970,6 +1167,22 @@ impl Sim {
         }
         Ok(())
     }
+}
+
+/// The cell grid for these parameters, with cells of `factor` mean interparticle distances
+/// (never below d_c).
+fn make_grid(params: &Params, geo: &Geometry, factor: f64) -> Grid {
+    let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
+    let spacing = geo.density.powf(-1.0 / 3.0);
+    // A hair above d_c, so that rounding of positions near a cell face never hides a partner.
+    let min_side = geo.dc * (1.0 + 1e-9);
+    Grid::new(
+        geo.l,
+        min_side,
+        factor * spacing,
+        periodic,
+        params.n as usize,
+    )
 }
 
 #[inline]

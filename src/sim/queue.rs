@@ -1,22 +1,18 @@
 //! The event queue: one entry per particle, keyed by the time of its earliest pending event.
 //!
-//! An indexed 4-ary min-heap (the four children of a node, 16 bytes each, share a cache line,
-//! and the tree is half as deep as a binary one): `update` moves a particle's key in O(log N), so
-//! a re-predicted particle replaces its entry instead of leaving a stale one behind. Keys (event
-//! times, never negative or NaN) are compared as integers with the particle id as tie-break, so
-//! the pop order is a total order that depends on the keys alone (not on the history of the
-//! heap): a queue rebuilt from a checkpoint pops in exactly the same order. A particle with no
-//! event has key `f64::INFINITY`.
-
-const ARITY: usize = 4;
-
-/// A key: the bit pattern of a non-negative time, which orders like the time itself (+inf last),
-/// so comparisons are integer comparisons.
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    t: u64,
-    id: u32,
-}
+//! An indexed 4-ary min-heap: `update` moves a particle's key in O(log N), so a re-predicted
+//! particle replaces its entry instead of leaving a stale one behind. The four children of a node
+//! sit in one 64-byte cache line (the root is stored at position 3, so every group of siblings
+//! starts on a line boundary), and the tree is half as deep as a binary one. Unused places of the
+//! last line hold the largest entry, so a node's children are always compared four at a time.
+//!
+//! An entry is one `u128`: the bit pattern of the event time (a non-negative time orders like its
+//! bits, +inf last), then the particle's external id (its index in the initial state, fixed for
+//! the whole run), then its internal index (where its record lives now; re-sorting the records
+//! for memory locality changes it). Ordering the whole integer orders by (time, external id), a
+//! total order on the keys alone, independent of the history of the heap and of where records
+//! live: a queue rebuilt from a checkpoint, or after a re-sort, pops in exactly the same order.
+//! A particle with no event has time `f64::INFINITY`.
 
 #[inline]
 fn key_bits(t: f64) -> u64 {
@@ -26,81 +22,120 @@ fn key_bits(t: f64) -> u64 {
 }
 
 #[inline]
-fn before(a: Entry, b: Entry) -> bool {
-    (a.t, a.id) < (b.t, b.id)
+fn entry(t: f64, ext: u32, int: u32) -> u128 {
+    ((key_bits(t) as u128) << 64) | ((ext as u128) << 32) | int as u128
 }
+
+#[inline]
+fn int_of(e: u128) -> u32 {
+    e as u32
+}
+
+/// Four siblings, one cache line.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Line([u128; 4]);
+
+/// Entries are stored from position 3 on (the root), so the children 4p + 1 .. 4p + 4 of the
+/// node at logical position p are exactly line p + 1.
+const OFFSET: usize = 3;
 
 #[derive(Clone, Debug)]
 pub struct EventQueue {
-    heap: Vec<Entry>,
+    lines: Vec<Line>,
+    len: usize,
+    /// Logical heap position of each internal index.
     pos: Vec<u32>,
 }
 
 impl EventQueue {
-    /// A queue holding particle `i` at key `keys[i]`.
-    pub fn new(keys: &[f64]) -> Self {
-        let heap: Vec<Entry> = keys
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| Entry {
-                t: key_bits(t),
-                id: i as u32,
-            })
-            .collect();
-        let pos = (0..keys.len() as u32).collect();
-        let mut q = EventQueue { heap, pos };
-        for p in (0..q.heap.len().div_ceil(ARITY)).rev() {
+    /// A queue holding internal index `i` at key `keys[i]`, with external id `ext[i]`.
+    pub fn new(keys: &[f64], ext: &[u32]) -> Self {
+        assert_eq!(keys.len(), ext.len());
+        let len = keys.len();
+        let mut q = EventQueue {
+            lines: vec![Line([u128::MAX; 4]); (len + OFFSET).div_ceil(4) + 1],
+            len,
+            pos: (0..len as u32).collect(),
+        };
+        for (i, (&t, &x)) in keys.iter().zip(ext).enumerate() {
+            q.set(i, entry(t, x, i as u32));
+        }
+        for p in (0..len.div_ceil(4)).rev() {
             q.sift_down(p);
         }
         q
     }
 
     pub fn len(&self) -> usize {
-        self.heap.len()
+        self.len
     }
 
     pub fn is_empty(&self) -> bool {
-        self.heap.is_empty()
+        self.len == 0
     }
 
-    /// The particle with the earliest key, and the key.
+    #[inline]
+    fn get(&self, p: usize) -> u128 {
+        let k = p + OFFSET;
+        self.lines[k / 4].0[k % 4]
+    }
+
+    #[inline]
+    fn set(&mut self, p: usize, e: u128) {
+        let k = p + OFFSET;
+        self.lines[k / 4].0[k % 4] = e;
+    }
+
+    /// The internal index with the earliest key, and the key.
     #[inline]
     pub fn peek(&self) -> (f64, u32) {
-        let e = self.heap[0];
-        (f64::from_bits(e.t), e.id)
+        let e = self.get(0);
+        (f64::from_bits((e >> 64) as u64), int_of(e))
     }
 
-    /// The key of particle `id`.
-    pub fn key(&self, id: u32) -> f64 {
-        f64::from_bits(self.heap[self.pos[id as usize] as usize].t)
+    /// The key of internal index `i`.
+    pub fn key(&self, i: u32) -> f64 {
+        f64::from_bits((self.get(self.pos[i as usize] as usize) >> 64) as u64)
     }
 
-    /// Sets the key of particle `id`.
+    /// Sets the key of internal index `i`, whose external id is `ext`.
     #[inline]
-    pub fn update(&mut self, id: u32, t: f64) {
-        let p = self.pos[id as usize] as usize;
-        let old = self.heap[p];
-        let new = Entry { t: key_bits(t), id };
-        self.heap[p] = new;
-        if before(new, old) {
+    pub fn update(&mut self, i: u32, ext: u32, t: f64) {
+        let p = self.pos[i as usize] as usize;
+        let old = self.get(p);
+        let new = entry(t, ext, i);
+        self.set(p, new);
+        if new < old {
             self.sift_up(p);
         } else {
             self.sift_down(p);
         }
     }
 
+    /// Renames internal indices after the records were re-sorted: `new_of_old[i]` is the new
+    /// internal index of the record that was at `i`. The order of the heap does not change.
+    pub fn rename(&mut self, new_of_old: &[u32]) {
+        for p in 0..self.len {
+            let e = self.get(p);
+            let new = new_of_old[int_of(e) as usize];
+            self.set(p, (e & !(u32::MAX as u128)) | new as u128);
+            self.pos[new as usize] = p as u32;
+        }
+    }
+
     #[inline]
-    fn place(&mut self, p: usize, e: Entry) {
-        self.heap[p] = e;
-        self.pos[e.id as usize] = p as u32;
+    fn place(&mut self, p: usize, e: u128) {
+        self.set(p, e);
+        self.pos[int_of(e) as usize] = p as u32;
     }
 
     fn sift_up(&mut self, mut p: usize) {
-        let e = self.heap[p];
+        let e = self.get(p);
         while p > 0 {
-            let parent = (p - 1) / ARITY;
-            let pe = self.heap[parent];
-            if !before(e, pe) {
+            let parent = (p - 1) / 4;
+            let pe = self.get(parent);
+            if e >= pe {
                 break;
             }
             self.place(p, pe);
@@ -110,32 +145,29 @@ impl EventQueue {
     }
 
     fn sift_down(&mut self, mut p: usize) {
-        let n = self.heap.len();
-        let e = self.heap[p];
+        let e = self.get(p);
         loop {
-            let first = ARITY * p + 1;
-            if first >= n {
+            let first = 4 * p + 1;
+            if first >= self.len {
                 break;
             }
-            let mut c = first;
-            for k in first + 1..(first + ARITY).min(n) {
-                if before(self.heap[k], self.heap[c]) {
-                    c = k;
-                }
-            }
-            let ce = self.heap[c];
-            if !before(ce, e) {
+            // The four children share line p + 1; places past the end hold u128::MAX.
+            let c = self.lines[p + 1].0;
+            let (a, ia) = if c[1] < c[0] { (c[1], 1) } else { (c[0], 0) };
+            let (b, ib) = if c[3] < c[2] { (c[3], 3) } else { (c[2], 2) };
+            let (m, im) = if b < a { (b, ib) } else { (a, ia) };
+            if m >= e {
                 break;
             }
-            self.place(p, ce);
-            p = c;
+            self.place(p, m);
+            p = first + im;
         }
         self.place(p, e);
     }
 
     /// Bytes held by the queue.
     pub fn heap_bytes(&self) -> usize {
-        self.heap.capacity() * std::mem::size_of::<Entry>() + self.pos.capacity() * 4
+        self.lines.capacity() * std::mem::size_of::<Line>() + self.pos.capacity() * 4
     }
 }
 
@@ -145,47 +177,58 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use std::collections::BTreeSet;
 
-    /// The obviously correct reference: an ordered set of (time bits, id).
-    struct Reference {
-        set: BTreeSet<(u64, u32)>,
-        keys: Vec<f64>,
-    }
-
     // Times here are non-negative, where the bit pattern orders like the value.
     fn bits(t: f64) -> u64 {
         t.to_bits()
     }
 
+    /// Against the obviously correct reference (an ordered set of (time bits, external id)), with
+    /// many equal times, external ids that are not the internal indices, and renames between.
     #[test]
     fn agrees_with_a_reference_queue() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        let n = 257;
-        let keys: Vec<f64> = (0..n).map(|_| rng.random_range(0..50) as f64).collect();
-        let mut q = EventQueue::new(&keys);
-        let mut r = Reference {
-            set: keys
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| (bits(t), i as u32))
-                .collect(),
-            keys: keys.clone(),
-        };
-        for step in 0..20000 {
-            let (t, id) = q.peek();
-            let &(rt, rid) = r.set.iter().next().unwrap();
-            assert_eq!((bits(t), id), (rt, rid), "step {step}");
-            // Re-key the top (like an executed event) and one random particle (like a partner).
-            for who in [id, rng.random_range(0..n as u32)] {
-                let nt = if rng.random_bool(0.05) {
-                    f64::INFINITY
-                } else {
-                    t + rng.random_range(0..20) as f64 // many ties on purpose
-                };
-                r.set.remove(&(bits(r.keys[who as usize]), who));
-                r.keys[who as usize] = nt;
-                r.set.insert((bits(nt), who));
-                q.update(who, nt);
-                assert_eq!(q.key(who), nt);
+        for n in [1usize, 2, 3, 4, 5, 6, 257] {
+            let keys: Vec<f64> = (0..n).map(|_| rng.random_range(0..50) as f64).collect();
+            // External id of internal index i: reversed, so ties go against the internal order.
+            let mut ext: Vec<u32> = (0..n as u32).rev().collect();
+            let mut q = EventQueue::new(&keys, &ext);
+            let mut keys_by_ext = vec![0.0; n];
+            for i in 0..n {
+                keys_by_ext[ext[i] as usize] = keys[i];
+            }
+            let mut set: BTreeSet<(u64, u32)> =
+                (0..n).map(|x| (bits(keys_by_ext[x]), x as u32)).collect();
+            for step in 0..20000 {
+                if step % 5000 == 4999 {
+                    // Re-sort: a random permutation of the internal indices.
+                    let mut new_of_old: Vec<u32> = (0..n as u32).collect();
+                    for k in (1..n).rev() {
+                        new_of_old.swap(k, rng.random_range(0..=k));
+                    }
+                    let mut moved = vec![0; n];
+                    for i in 0..n {
+                        moved[new_of_old[i] as usize] = ext[i];
+                    }
+                    ext = moved;
+                    q.rename(&new_of_old);
+                }
+                let (t, id) = q.peek();
+                let &(rt, rx) = set.iter().next().unwrap();
+                assert_eq!((bits(t), ext[id as usize]), (rt, rx), "n {n} step {step}");
+                // Re-key the top (like an executed event) and a random one (like a partner).
+                for who in [id, rng.random_range(0..n as u32)] {
+                    let nt = if rng.random_bool(0.05) {
+                        f64::INFINITY
+                    } else {
+                        t + rng.random_range(0..20) as f64 // many ties on purpose
+                    };
+                    let x = ext[who as usize];
+                    set.remove(&(bits(keys_by_ext[x as usize]), x));
+                    keys_by_ext[x as usize] = nt;
+                    set.insert((bits(nt), x));
+                    q.update(who, x, nt);
+                    assert_eq!(q.key(who), nt);
+                }
             }
         }
     }

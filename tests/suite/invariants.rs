@@ -238,3 +238,86 @@ fn invariants_in_the_clustered_regime() {
         );
     }
 }
+
+/// Where the particle records live (re-sorted by cell every few events per particle, or never)
+/// changes nothing of the trajectory: ties go by external id, and checkpoints name particles by
+/// it, so the checkpoints of the three runs are byte-identical, into the clustered regime.
+#[test]
+fn resorting_never_changes_the_trajectory() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 600,
+            seed: 5,
+            ..Params::default()
+        };
+        let t_end = 1.6 * p.t0_theory();
+        let run = |interval: f64| {
+            let mut sim = Sim::new(&p).unwrap();
+            sim.set_resort_interval(interval);
+            sim.advance_to(t_end);
+            sim.validate().unwrap();
+            (sim.checkpoint(), sim.snapshot(), sim.counts())
+        };
+        let never = run(0.0);
+        for interval in [0.5, 3.0] {
+            let other = run(interval);
+            assert_eq!(
+                other.2, never.2,
+                "{film}: counts with re-sorting every {interval}"
+            );
+            assert!(
+                other.1 == never.1,
+                "{film}: snapshot with re-sorting every {interval}"
+            );
+            assert!(
+                other.0 == never.0,
+                "{film}: checkpoint with re-sorting every {interval}"
+            );
+        }
+        assert!(
+            never.2.stale > 0 && never.2.core_collisions > 10_000,
+            "{:?}",
+            never.2
+        );
+    }
+}
+
+/// The cell grid follows the gas (larger cells while it is hot, smaller ones once most particles
+/// are bonded). The switch is part of the trajectory, so it must fall on the same event in a run
+/// and in its restored copies: checkpoints taken at event counts that are not multiples of the
+/// look interval, restored and continued, end byte-identical to the straight run.
+#[test]
+fn the_grid_follows_the_gas_and_restores_bit_identically() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 600,
+            seed: 9,
+            ..Params::default()
+        };
+        let t_end = 1.6 * p.t0_theory();
+        let mut straight = Sim::new(&p).unwrap();
+        let hot_grid = straight.grid_shape();
+        straight.advance_to(t_end);
+        assert_ne!(
+            straight.grid_shape(),
+            hot_grid,
+            "{film}: the grid did not turn to the clustered cell side"
+        );
+        let mut hopped = Sim::new(&p).unwrap();
+        let mut hops = 0;
+        while hopped.now() < t_end {
+            hopped.advance(t_end, 77_777);
+            hopped = Sim::restore(&hopped.checkpoint()).unwrap();
+            hops += 1;
+        }
+        hopped.validate().unwrap();
+        assert!(hops > 3, "{film}: only {hops} restores");
+        assert_eq!(hopped.counts(), straight.counts(), "{film}");
+        assert!(
+            hopped.checkpoint() == straight.checkpoint(),
+            "{film}: restored run diverged"
+        );
+    }
+}
