@@ -178,11 +178,13 @@ fn main() {
     }
 }
 
-/// SWEEP_BENCH_RESORT="0,1,4,16": pair events per CPU-second of the clustered thin film at
+/// SWEEP_BENCH_RESORT="0,1,4,16": pair events per CPU-second of the clustered film
+/// (SWEEP_BENCH_FILM, default thin) at
 /// N = 32768 (from the cached warm-up, whose records are restored in external-id order, that is
 /// scattered in space after 3 t0 of motion) against the re-sorting interval in events per particle.
 fn resort_table(list: &str, events: u64, repeats: usize, warm: f64) {
-    let cache = std::path::PathBuf::from(format!("target/bench-cache/thin-32768-{warm}t0.ck"));
+    let film = std::env::var("SWEEP_BENCH_FILM").unwrap_or("thin".into());
+    let cache = std::path::PathBuf::from(format!("target/bench-cache/{film}-32768-{warm}t0.ck"));
     let Some(sim) = std::fs::read(&cache)
         .ok()
         .and_then(|b| Sim::restore(&b).ok())
@@ -208,7 +210,7 @@ fn resort_table(list: &str, events: u64, repeats: usize, warm: f64) {
     let factor: f64 = env("SWEEP_BENCH_REGRID", 0.0);
     let mut sim = sim;
     if factor > 0.0 {
-        sim.regrid(factor);
+        sim.fix_grid(factor);
         println!(
             "(cells regridded to factor {factor}: {:?}, side {:.2})",
             sim.grid_shape().0,

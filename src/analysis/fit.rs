@@ -22,6 +22,8 @@ pub enum FitError {
     TooFewPoints { got: usize, need: usize },
     #[error("the data do not decay: the fitted slope is {slope}")]
     NoDecay { slope: f64 },
+    #[error("the fit did not converge")]
+    NoConvergence,
 }
 
 /// Early cooling T(t) = T0 (1 - t/t0)^2, with T0 = T(0) known: fits t0 on the samples with
@@ -183,9 +185,51 @@ fn integral_exp_inv(a: f64, b: f64) -> f64 {
     -s * h / 3.0
 }
 
+/// The temperature a time `dt` after (t1, T1) on the late law: the T with
+/// g(u) = int_T^{T1} exp(1/x) dx = gamma dt, u = 1/T. Newton's method on ln g (about
+/// u - 2 ln u for large u, so nearly linear), kept inside a bracket that bisection shrinks.
+pub fn late_law_temperature(temp1: f64, gamma: f64, dt: f64) -> f64 {
+    let target = gamma * dt;
+    if !(target > 0.0) {
+        return temp1;
+    }
+    let g = |u: f64| -integral_exp_inv(temp1, 1.0 / u);
+    let (mut lo, mut hi) = (1.0 / temp1, 700.0);
+    if g(hi) <= target {
+        return 1.0 / hi;
+    }
+    let mut u = (lo + 1.0).max(target.ln()).min(hi);
+    for _ in 0..200 {
+        let gu = g(u);
+        if gu < target {
+            lo = u;
+        } else {
+            hi = u;
+        }
+        // d ln g / du = g' / g with g' = e^u / u^2.
+        let slope = u.exp() / (u * u) / gu;
+        let mut next = u - (gu.ln() - target.ln()) / slope;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - u).abs() <= 1e-14 * u || hi - lo <= 1e-14 * u {
+            return 1.0 / next;
+        }
+        u = next;
+    }
+    1.0 / u
+}
+
 /// Late cooling dT/dt = -gamma exp(-dE / T) (dE = 1), integrated:
 /// int_{T1}^{T} exp(1/x) dx = -gamma (t - t1), with (t1, T1) the first sample at or below
-/// `t_max_temperature` (T well below dE). Least squares through the origin on the samples after it.
+/// `t_max_temperature` (T well below dE), fitted to the samples after it.
+///
+/// Least squares in ln T: gamma minimises sum (ln T_k - ln T_law(t_k))^2, by Gauss-Newton from
+/// a start found by the weighted linear fit of the integral. So every sample counts by its
+/// relative error in T, as the curve is seen on the late-cooling figure, and `rms` is the rms of
+/// ln T about the law. (A plain linear fit of the integral is ruled by the coldest few samples,
+/// as the integral grows like exp(1/T), and the law it gives misses the rest of the window.)
+/// Samples colder than 1/700 (where exp(1/T) overflows) are left out.
 pub fn fit_gamma(t: &[f64], temperature: &[f64], t_max_temperature: f64) -> Result<Fit, FitError> {
     let first = temperature
         .iter()
@@ -195,8 +239,8 @@ pub fn fit_gamma(t: &[f64], temperature: &[f64], t_max_temperature: f64) -> Resu
     };
     let (t1, temp1) = (t[k1], temperature[k1]);
     let pts: Vec<(f64, f64)> = (k1 + 1..t.len())
-        .filter(|&k| temperature[k] > 0.0)
-        .map(|k| (t[k] - t1, integral_exp_inv(temp1, temperature[k])))
+        .filter(|&k| temperature[k] > 1.0 / 700.0)
+        .map(|k| (t[k] - t1, temperature[k]))
         .collect();
     if pts.len() < 3 {
         return Err(FitError::TooFewPoints {
@@ -204,17 +248,61 @@ pub fn fit_gamma(t: &[f64], temperature: &[f64], t_max_temperature: f64) -> Resu
             need: 3,
         });
     }
-    let sxx: f64 = pts.iter().map(|p| p.0 * p.0).sum();
-    let sxy: f64 = pts.iter().map(|p| p.0 * p.1).sum();
-    let gamma = -sxy / sxx;
+    // Start: int_{T1}^{T} exp(1/x) dx = -gamma dt, each residual weighted by exp(-1/T) / T,
+    // which turns an error in the integral into one in ln T to first order.
+    let (mut sxx, mut sxy) = (0.0, 0.0);
+    for &(dt, x) in &pts {
+        let w = ((-1.0 / x).exp() / x).powi(2);
+        sxx += w * dt * dt;
+        sxy += w * dt * integral_exp_inv(temp1, x);
+    }
+    let mut gamma = -sxy / sxx;
     if !(gamma > 0.0) {
         return Err(FitError::NoDecay { slope: -gamma });
     }
-    let ss: f64 = pts.iter().map(|p| (p.1 + gamma * p.0).powi(2)).sum();
-    let se = (ss / (pts.len() - 1) as f64 / sxx).sqrt();
+    // Gauss-Newton on r_k = ln T_k - ln T_law(t_k; gamma), d r_k / d gamma = dt e^(-1/T) / T.
+    let residuals = |gamma: f64| -> (f64, f64, f64) {
+        let (mut ss, mut jr, mut jj) = (0.0, 0.0, 0.0);
+        for &(dt, x) in &pts {
+            let law = late_law_temperature(temp1, gamma, dt);
+            let r = x.ln() - law.ln();
+            let j = dt * (-1.0 / law).exp() / law;
+            ss += r * r;
+            jr += j * r;
+            jj += j * j;
+        }
+        (ss, jr, jj)
+    };
+    let (mut ss, mut jr, mut jj) = residuals(gamma);
+    let mut converged = false;
+    for _ in 0..100 {
+        let mut step = -jr / jj;
+        // Halve a step that leaves gamma > 0 or does not lower the sum of squares.
+        let mut taken = false;
+        for _ in 0..60 {
+            let g = gamma + step;
+            if g > 0.0 {
+                let next = residuals(g);
+                if next.0 <= ss {
+                    gamma = g;
+                    (ss, jr, jj) = next;
+                    taken = true;
+                    break;
+                }
+            }
+            step *= 0.5;
+        }
+        if !taken || step.abs() <= 1e-9 * gamma {
+            converged = true;
+            break;
+        }
+    }
+    if !converged || !(jj > 0.0) {
+        return Err(FitError::NoConvergence);
+    }
     Ok(Fit {
         value: gamma,
-        stderr: se,
+        stderr: (ss / (pts.len() - 1) as f64 / jj).sqrt(),
         window: (t1, t[t.len() - 1]),
         points: pts.len(),
         rms: (ss / pts.len() as f64).sqrt(),
@@ -275,6 +363,7 @@ pub fn fit_growth(
 #[cfg(test)]
 mod more_tests {
     use super::*;
+    use rand::{RngExt, SeedableRng};
 
     #[test]
     fn fractal_dimension_from_gyration() {
@@ -316,6 +405,58 @@ mod more_tests {
         }
         let f = fit_gamma(&ts, &tt, 0.4).unwrap();
         assert!((f.value / gamma - 1.0).abs() < 1e-3, "{f:?}");
+    }
+
+    #[test]
+    fn the_late_law_solves_its_integral() {
+        for (temp1, gamma, dt) in [
+            (0.5, 0.7, 10.0),
+            (0.4, 1.3, 1e4),
+            (0.2, 0.05, 1e7),
+            (0.5, 1.0, 0.0),
+        ] {
+            let x = late_law_temperature(temp1, gamma, dt);
+            assert!(x > 0.0 && x <= temp1);
+            let lhs = -integral_exp_inv(temp1, x);
+            assert!(
+                (lhs - gamma * dt).abs() <= 1e-9 * (gamma * dt).max(1e-300),
+                "T1 {temp1} gamma {gamma} dt {dt}: T {x}, integral {lhs}"
+            );
+        }
+    }
+
+    /// Noise of 2 % in T, the same at every temperature: the weighted fit still finds gamma,
+    /// and its rms is the noise in ln T. (Unweighted, the coldest samples' noise, blown up by
+    /// exp(1/T) in I, set gamma alone.)
+    #[test]
+    fn recovers_gamma_from_noisy_data_with_every_sample_counting() {
+        let gamma = 0.7;
+        let (mut t, mut temp) = (0.0f64, 0.4f64);
+        let (mut ts, mut tt) = (vec![], vec![]);
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        for step in 0..2_000_000u64 {
+            if step % 20_000 == 0 {
+                ts.push(t);
+                let noise: f64 = if step == 0 {
+                    0.0
+                } else {
+                    rng.random_range(-1.0..1.0)
+                };
+                tt.push(temp * (1.0 + 0.02 * 3f64.sqrt() * noise));
+            }
+            temp -= 0.5 * gamma * (-1.0 / temp).exp();
+            t += 0.5;
+        }
+        let f = fit_gamma(&ts, &tt, 0.4).unwrap();
+        // At T ~ 0.1 an error of 2 % in T is one of about 20 % in gamma (1/T ~ ln(gamma t)), so
+        // 99 samples pin gamma to about 2.5 %: the fit must say so and be within 3 of its errors.
+        assert!(f.stderr / gamma < 0.05, "{f:?}");
+        assert!((f.value - gamma).abs() < 3.0 * f.stderr, "{f:?}");
+        assert!(
+            f.rms > 0.01 && f.rms < 0.03,
+            "rms {} is not the 2 % noise",
+            f.rms
+        );
     }
 
     #[test]

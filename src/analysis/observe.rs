@@ -133,6 +133,32 @@ impl Default for Windows {
     }
 }
 
+/// What the fits read of one sample: a part of an [`Observation`], also rebuilt from a store's
+/// rows by `sweep refit`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitSample {
+    pub t: f64,
+    pub temperature: f64,
+    pub n_clusters: usize,
+    pub spanning: bool,
+    pub coordination: f64,
+    /// (mass, radius of gyration) of every cluster of mass >= 2.
+    pub gyration: Vec<(u32, f64)>,
+}
+
+impl From<&Observation> for FitSample {
+    fn from(o: &Observation) -> Self {
+        FitSample {
+            t: o.t,
+            temperature: o.temperature,
+            n_clusters: o.clusters.n_clusters,
+            spanning: o.clusters.spanning,
+            coordination: o.clusters.coordination,
+            gyration: o.gyration.clone(),
+        }
+    }
+}
+
 /// All fits of a run from its observations (in time order) and the final box counts.
 pub fn exponents(
     obs: &[Observation],
@@ -141,9 +167,21 @@ pub fn exponents(
     temperature0: f64,
     w: &Windows,
 ) -> Exponents {
+    let samples: Vec<FitSample> = obs.iter().map(FitSample::from).collect();
+    exponents_of(&samples, final_boxes, t0_theory, temperature0, w)
+}
+
+/// [`exponents`] from the fitted parts of the samples.
+pub fn exponents_of(
+    obs: &[FitSample],
+    final_boxes: &[(f64, u64)],
+    t0_theory: f64,
+    temperature0: f64,
+    w: &Windows,
+) -> Exponents {
     let t: Vec<f64> = obs.iter().map(|o| o.t).collect();
     let temp: Vec<f64> = obs.iter().map(|o| o.temperature).collect();
-    let t_c = obs.iter().find(|o| o.clusters.spanning).map(|o| o.t);
+    let t_c = obs.iter().find(|o| o.spanning).map(|o| o.t);
     let from = w.growth_from_t0 * t0_theory;
     let to = t_c.unwrap_or(f64::INFINITY);
     let gyr: Vec<(u32, f64)> = obs
@@ -151,7 +189,7 @@ pub fn exponents(
         .filter(|o| o.t > from && o.t < to)
         .flat_map(|o| o.gyration.iter().copied())
         .collect();
-    let n_cl: Vec<f64> = obs.iter().map(|o| o.clusters.n_clusters as f64).collect();
+    let n_cl: Vec<f64> = obs.iter().map(|o| o.n_clusters as f64).collect();
     let window = (from, to.min(t.last().copied().unwrap_or(0.0)));
     let (xi, t_star) = match fit_growth(&t, &n_cl, window, w.t_star_min_t0 * t0_theory) {
         Ok((f, ts)) => (Fitted::Value(f), Some(ts)),
@@ -204,7 +242,7 @@ pub fn exponents(
         coordination_asymptotic: obs
             .iter()
             .find(|o| o.temperature < w.asymptotic_temperature)
-            .map(|o| o.clusters.coordination),
+            .map(|o| o.coordination),
     }
 }
 

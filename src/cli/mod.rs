@@ -6,6 +6,7 @@ mod check;
 mod merge;
 mod plan;
 mod query;
+mod refit;
 mod report;
 /// The mapping from analysis results to store rows (public for the benchmarks).
 pub mod rows;
@@ -52,6 +53,8 @@ enum Command {
     Query(query::Args),
     /// The paper's figures, their CSVs and an HTML page for a campaign.
     Report(report::Args),
+    /// Fit the stored runs of a campaign's finished jobs again with this build's fits.
+    Refit(refit::Args),
     /// A stored frame of a job's gas as extended XYZ (for OVITO, ASE, ParaView).
     Snapshot(snapshot::Args),
     /// Submit a campaign's unfinished jobs as a Slurm job array (one SQLite shard per task).
@@ -86,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Status(args) => status::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
         Command::Report(args) => report::run(args, &cli.db),
+        Command::Refit(args) => refit::run(args, &cli.db),
         Command::Snapshot(args) => snapshot::run(args, &cli.db),
         Command::Submit(args) => submit::run(args, &cli.db),
         Command::Merge(args) => merge::run(args, &cli.db),
@@ -157,4 +161,27 @@ mod tests {
         assert!((super::parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
         assert!(super::parse_fraction("abc").unwrap_err().contains("abc"));
     }
+}
+
+/// The campaign named, or else the newest one (saying so when there are several; `doing` is
+/// what the command does with it, as in "reporting campaign quick").
+pub(crate) async fn campaign_or_newest(
+    store: &crate::store::Store,
+    named: Option<String>,
+    doing: &str,
+) -> anyhow::Result<String> {
+    if let Some(c) = named {
+        return Ok(c);
+    }
+    let all = store.campaigns().await?;
+    let Some(last) = all.last() else {
+        anyhow::bail!("no campaigns in {}: run a sweep first", store.path());
+    };
+    if all.len() > 1 {
+        eprintln!(
+            "{doing} campaign {last} (the newest of {}; --campaign picks another)",
+            all.len()
+        );
+    }
+    Ok(last.clone())
 }

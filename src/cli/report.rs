@@ -48,22 +48,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         // Opened for writing only to migrate a database of an older schema (nothing else is written).
         let store = open(db, false).await?;
-        let campaign = match a.campaign {
-            Some(c) => c,
-            None => {
-                let all = store.campaigns().await?;
-                let Some(last) = all.last() else {
-                    anyhow::bail!("no campaigns in {}: run a sweep first", store.path());
-                };
-                if all.len() > 1 {
-                    eprintln!(
-                        "reporting campaign {last} (the newest of {}; --campaign picks another)",
-                        all.len()
-                    );
-                }
-                last.clone()
-            }
-        };
+        let campaign = super::campaign_or_newest(&store, a.campaign, "reporting").await?;
         report(&store, &campaign, &a.out).await
     })
 }

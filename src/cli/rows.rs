@@ -1,6 +1,6 @@
 //! The mapping from the analysis' results to the store's rows (the one place that knows both).
 
-use crate::analysis::observe::{Fitted, Observation};
+use crate::analysis::observe::{Exponents, Fitted, Observation};
 use crate::campaign::JobSpec;
 use crate::campaign::runner::JobResult;
 use crate::sim::EventCounts;
@@ -137,7 +137,11 @@ fn scalar(name: &'static str, v: Option<f64>, missing: &str) -> FitRow {
 }
 
 pub fn fit_rows(r: &JobResult) -> Vec<FitRow> {
-    let e = &r.exponents;
+    exponent_rows(&r.exponents)
+}
+
+/// The fit rows of a run's exponents.
+pub fn exponent_rows(e: &Exponents) -> Vec<FitRow> {
     vec![
         fit_row("t0", &e.t0),
         fit_row("gamma", &e.gamma),
@@ -157,8 +161,16 @@ pub fn fit_rows(r: &JobResult) -> Vec<FitRow> {
 }
 
 pub fn final_distributions(r: &JobResult) -> Vec<Distribution> {
-    let by_sample: Vec<(f64, Option<f64>, Option<f64>)> = r
-        .exponents
+    vec![
+        (-1, "box_counts", json(&r.box_counts)),
+        (-1, "partial_clusters", json(&r.partial_clusters)),
+        d_f_by_sample(&r.exponents),
+    ]
+}
+
+/// D_f of each sample alone, as a per-job distribution: (t, value, stderr) rows.
+pub fn d_f_by_sample(e: &Exponents) -> Distribution {
+    let by_sample: Vec<(f64, Option<f64>, Option<f64>)> = e
         .d_f_by_sample
         .iter()
         .map(|(t, f)| match f {
@@ -166,9 +178,5 @@ pub fn final_distributions(r: &JobResult) -> Vec<Distribution> {
             Fitted::Missing { .. } => (*t, None, None),
         })
         .collect();
-    vec![
-        (-1, "box_counts", json(&r.box_counts)),
-        (-1, "partial_clusters", json(&r.partial_clusters)),
-        (-1, "d_f_by_sample", json(&by_sample)),
-    ]
+    (-1, "d_f_by_sample", json(&by_sample))
 }

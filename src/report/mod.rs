@@ -11,6 +11,7 @@ pub mod figure;
 mod html;
 pub mod picture;
 
+use crate::analysis::fit::late_law_temperature;
 use crate::store::{JobInfo, PlanInfo, SampleRow, StoredFit};
 use curves::{average_by, log_bin, log_bin_centre, mean_se};
 pub use figure::{Axis, Figure, Heat, Series, Style};
@@ -353,24 +354,16 @@ fn cooling_films(d: &Data) -> Figure {
     }
 }
 
-/// T(t) of dT/dt = -gamma exp(-1/T) from (t1, T1), by RK4 on a log-spaced grid up to t2.
+/// T(t) of the late law from (t1, T1) on a log-spaced grid up to t2 (the closed form the fit
+/// uses, [`crate::analysis::fit::late_law_temperature`]).
 fn late_law(gamma: f64, t1: f64, temp1: f64, t2: f64) -> Vec<(f64, f64)> {
-    let f = |temp: f64| -gamma * (-1.0 / temp.max(1e-9)).exp();
-    let (mut t, mut y) = (t1, temp1);
-    let mut out = vec![(t, y)];
     let steps = 400;
-    let ratio = (t2 / t1).powf(1.0 / steps as f64);
-    for _ in 0..steps {
-        let h = t * (ratio - 1.0);
-        let k1 = f(y);
-        let k2 = f(y + 0.5 * h * k1);
-        let k3 = f(y + 0.5 * h * k2);
-        let k4 = f(y + h * k3);
-        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        t += h;
-        out.push((t, y));
-    }
-    out
+    (0..=steps)
+        .map(|k| {
+            let t = t1 * (t2 / t1).powf(k as f64 / steps as f64);
+            (t, late_law_temperature(temp1, gamma, t - t1))
+        })
+        .collect()
 }
 
 fn late_cooling(d: &Data) -> Figure {

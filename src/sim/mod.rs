@@ -1013,6 +1013,13 @@ impl Sim {
         }
     }
 
+    /// Rebuilds the grid as [`Sim::regrid`] does and keeps it for the rest of the run (until a
+    /// restore). For measurements of the cost.
+    pub fn fix_grid(&mut self, factor: f64) {
+        self.regrid(factor);
+        self.adaptive = false;
+    }
+
     /// Re-sorts the particle records by cell index (x fastest), so that the records a scan of
     /// neighbouring cells reads lie close together in memory. Renames every internal index (in
     /// the records, the pending partners, the bond lists, the cell lists and the queue) and keeps

@@ -8,6 +8,7 @@
 mod open;
 mod query;
 mod read;
+mod refit;
 mod shard;
 mod status;
 
@@ -623,26 +624,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
                 );
                 return Ok(());
             }
-            for f in fits {
-                sqlx::query(
-                    "INSERT INTO fits (job_id, name, value, stderr, window_lo, window_hi, points, rms, reason)
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
-                     ON CONFLICT (job_id, name) DO UPDATE SET value = excluded.value, stderr = excluded.stderr,
-                       window_lo = excluded.window_lo, window_hi = excluded.window_hi, points = excluded.points,
-                       rms = excluded.rms, reason = excluded.reason",
-                )
-                .bind(job_id)
-                .bind(f.name)
-                .bind(f.value)
-                .bind(f.stderr)
-                .bind(f.window.map(|w| w.0))
-                .bind(f.window.map(|w| w.1))
-                .bind(f.points)
-                .bind(f.rms)
-                .bind(&f.reason)
-                .execute(&mut **tx)
-                .await?;
-            }
+            upsert_fits(tx, job_id, fits).await?;
             insert_distributions(tx, job_id, distributions).await?;
             sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1")
                 .bind(job_id)
@@ -686,6 +668,35 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .execute(&mut **tx)
             .await?;
         }
+    }
+    Ok(())
+}
+
+/// Writes a job's fits, replacing any stored under the same names.
+async fn upsert_fits(
+    tx: &mut Transaction<'static, Sqlite>,
+    job_id: &str,
+    fits: &[FitRow],
+) -> Result<()> {
+    for f in fits {
+        sqlx::query(
+            "INSERT INTO fits (job_id, name, value, stderr, window_lo, window_hi, points, rms, reason)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
+             ON CONFLICT (job_id, name) DO UPDATE SET value = excluded.value, stderr = excluded.stderr,
+               window_lo = excluded.window_lo, window_hi = excluded.window_hi, points = excluded.points,
+               rms = excluded.rms, reason = excluded.reason",
+        )
+        .bind(job_id)
+        .bind(f.name)
+        .bind(f.value)
+        .bind(f.stderr)
+        .bind(f.window.map(|w| w.0))
+        .bind(f.window.map(|w| w.1))
+        .bind(f.points)
+        .bind(f.rms)
+        .bind(&f.reason)
+        .execute(&mut **tx)
+        .await?;
     }
     Ok(())
 }

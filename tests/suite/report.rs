@@ -347,3 +347,77 @@ fn a_second_report_of_the_same_store_is_byte_identical() {
         }
     }
 }
+
+/// `sweep refit` rebuilds each job's fit input from the store: on a campaign fitted by this very
+/// build it must reproduce every stored value exactly, and a value changed behind its back is
+/// put right (and only with --dry-run left alone).
+#[test]
+fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
+    use super::campaign::{ok, scalar, stderr, sweep};
+    let (dir, _) = quick();
+    let work = tempfile::tempdir().unwrap();
+    let db = work.path().join("refit.sqlite");
+    // A copy of the shared campaign (the database and, if any, its write-ahead log).
+    for ext in ["", "-wal"] {
+        let from = dir.path().join(format!("quick.sqlite{ext}"));
+        if from.exists() {
+            std::fs::copy(&from, work.path().join(format!("refit.sqlite{ext}"))).unwrap();
+        }
+    }
+    let refit = |dry: bool| {
+        let mut c = sweep(&db);
+        c.arg("refit");
+        if dry {
+            c.arg("--dry-run");
+        }
+        let o = ok(&mut c);
+        (String::from_utf8_lossy(&o.stdout).into_owned(), stderr(&o))
+    };
+    let (out, err) = refit(true);
+    assert!(
+        err.contains("12 finished jobs refitted, 0 fitted values changed"),
+        "{err}\n{out}"
+    );
+    assert!(out.is_empty(), "{out}");
+
+    let job = scalar(&db, "select job_id from jobs order by job_id limit 1");
+    let xi = |db: &Path| {
+        scalar(
+            db,
+            &format!("select value from fits where job_id = '{job}' and name = 'xi'"),
+        )
+    };
+    let right = xi(&db);
+    assert!(right.parse::<f64>().is_ok(), "xi of {job}: {right}");
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    rt.block_on(async {
+        let store = sweep::store::open(&db, false).await.unwrap();
+        let wrong = sweep::store::FitRow {
+            name: "xi",
+            value: Some(99.0),
+            stderr: None,
+            window: None,
+            points: None,
+            rms: None,
+            reason: None,
+        };
+        store.replace_fits(&job, &[wrong], &[]).await.unwrap();
+        store.pool().close().await;
+    });
+    assert_eq!(xi(&db), "99.0");
+    let (out, err) = refit(true);
+    assert!(err.contains("1 fitted values changed (dry run"), "{err}");
+    assert!(
+        out.contains(&job) && out.contains("xi: 99.000000 ->"),
+        "{out}"
+    );
+    assert_eq!(xi(&db), "99.0", "the dry run wrote");
+    let (_, err) = refit(false);
+    assert!(err.contains("1 fitted values changed"), "{err}");
+    assert_eq!(xi(&db), right);
+    let (_, err) = refit(false);
+    assert!(err.contains("0 fitted values changed"), "{err}");
+}

@@ -1,0 +1,64 @@
+//! Refitting: the stored runs of finished jobs read back, and their fits replaced in place
+//! (`sweep refit`, after the fit code or its documented rules changed).
+
+use super::{Claimed, Distribution, FitRow, Result, Store, upsert_fits};
+use sqlx::Row;
+
+impl Store {
+    /// The finished jobs of a campaign as they were planned (parameters and run config), in plan
+    /// order.
+    pub async fn campaign_done_specs(&self, campaign: &str) -> Result<Vec<Claimed>> {
+        let rows = sqlx::query(
+            "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
+                    j.restitution, j.attempts,
+                    (SELECT config FROM run_configs c WHERE c.config_id = j.config_id)
+             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
+             WHERE cj.campaign = ?1 ORDER BY cj.position",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|row| Claimed {
+                job_id: row.get(0),
+                film: row.get(1),
+                phi: row.get(2),
+                n: row.get(3),
+                d_c: row.get(4),
+                seed: row.get(5),
+                temperature0: row.get(6),
+                boundary: row.get(7),
+                restitution: row.get(8),
+                attempts: row.get(9),
+                config: row.get::<Option<String>, _>(10).unwrap_or_default(),
+                checkpoint: None,
+            })
+            .collect())
+    }
+
+    /// Replaces a finished job's fits and the given per-job distributions, in one transaction.
+    pub async fn replace_fits(
+        &self,
+        job_id: &str,
+        fits: &[FitRow],
+        distributions: &[Distribution],
+    ) -> Result<()> {
+        let mut tx = self.write_tx().await?;
+        upsert_fits(&mut tx, job_id, fits).await?;
+        for (idx, kind, data) in distributions {
+            sqlx::query(
+                "INSERT INTO distributions (job_id, idx, kind, data) VALUES (?1, ?2, ?3, ?4)
+                 ON CONFLICT DO UPDATE SET data = excluded.data",
+            )
+            .bind(job_id)
+            .bind(idx)
+            .bind(*kind)
+            .bind(data)
+            .execute(&mut *tx)
+            .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+}
