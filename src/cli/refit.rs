@@ -10,7 +10,9 @@ use std::collections::HashMap;
 use std::path::Path;
 
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Example:\n  sweep refit --campaign quick --dry-run")]
+#[command(
+    after_help = "Examples:\n  sweep refit --campaign quick --dry-run\n  sweep refit --campaign validation --partial   (a running job's fits so far)"
+)]
 pub struct Args {
     /// The campaign (default: the most recently created one).
     #[arg(long)]
@@ -18,6 +20,19 @@ pub struct Args {
     /// Show what would change, write nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Also fit the samples stored so far of jobs that are not done, and print every fit of
+    /// every job (nothing is written: a partial run's fits are not its results).
+    #[arg(long)]
+    pub partial: bool,
+}
+
+fn fit_line(r: &FitRow) -> String {
+    match (r.value, r.stderr, &r.reason) {
+        (Some(v), Some(e), _) => format!("{v:.6} +- {e:.6}"),
+        (Some(v), None, _) => format!("{v:.6}"),
+        (None, _, Some(why)) => format!("none: {why}"),
+        (None, _, None) => "none".into(),
+    }
 }
 
 fn parse<T: serde::de::DeserializeOwned>(job: &str, kind: &str, idx: i64, text: &str) -> Result<T> {
@@ -34,12 +49,16 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = open(db, false).await?;
         let campaign = super::campaign_or_newest(&store, a.campaign, "refitting").await?;
-        let jobs = store.campaign_done_specs(&campaign).await?;
+        let partial = a.partial;
+        let dry_run = a.dry_run || partial;
+        let jobs = store.campaign_specs(&campaign, partial).await?;
         if jobs.is_empty() {
-            bail!("campaign {campaign} has no finished jobs to refit");
+            bail!(
+                "campaign {campaign} has no finished jobs to refit (--partial fits unfinished ones)"
+            );
         }
         let mut samples: HashMap<String, Vec<FitSample>> = HashMap::new();
-        for (job, s) in store.campaign_samples(&campaign).await? {
+        for (job, s) in store.campaign_samples_of(&campaign, partial).await? {
             let list = samples.entry(job.clone()).or_default();
             if s.idx != list.len() as i64 {
                 bail!(
@@ -58,7 +77,13 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             });
         }
         for (job, idx, text) in store
-            .campaign_distributions(&campaign, "gyration", f64::NEG_INFINITY, f64::INFINITY)
+            .campaign_distributions_of(
+                &campaign,
+                "gyration",
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                partial,
+            )
             .await?
         {
             let list = samples.get_mut(&job).and_then(|v| v.get_mut(idx as usize));
@@ -71,7 +96,13 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         }
         let mut boxes: HashMap<String, Vec<(f64, u64)>> = HashMap::new();
         for (job, idx, text) in store
-            .campaign_distributions(&campaign, "box_counts", f64::NEG_INFINITY, f64::INFINITY)
+            .campaign_distributions_of(
+                &campaign,
+                "box_counts",
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                partial,
+            )
             .await?
         {
             boxes.insert(job.clone(), parse(&job, "box_counts", idx, &text)?);
@@ -86,6 +117,9 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         for c in &jobs {
             let spec = spec_from_claim(c).map_err(anyhow::Error::msg)?;
             let Some(obs) = samples.get(&c.job_id) else {
+                if partial {
+                    continue;
+                }
                 bail!("job {} is done but has no stored samples", c.job_id);
             };
             let e = exponents_of(
@@ -96,6 +130,24 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
                 &spec.run.windows,
             );
             let rows: Vec<FitRow> = exponent_rows(&e);
+            if partial {
+                let last = obs.last().map_or(0.0, |o| o.t / spec.t0_theory());
+                println!(
+                    "{} {} phi {} n {} d_c {} seed {}: {} samples, to {last:.3} t0 of {}",
+                    c.job_id,
+                    c.film,
+                    c.phi,
+                    c.n,
+                    c.d_c,
+                    c.seed,
+                    obs.len(),
+                    spec.run.t_end_t0
+                );
+                for r in &rows {
+                    println!("  {:>24}: {}", r.name, fit_line(r));
+                }
+                continue;
+            }
             for r in &rows {
                 let before = old
                     .get(&(c.job_id.clone(), r.name.to_string()))
@@ -114,16 +166,20 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
                     );
                 }
             }
-            if !a.dry_run {
+            if !dry_run {
                 store
                     .replace_fits(&c.job_id, &rows, &[d_f_by_sample(&e)])
                     .await?;
             }
         }
+        if partial {
+            eprintln!("campaign {campaign}: fits of the samples stored so far (nothing written)");
+            return Ok(());
+        }
         eprintln!(
             "campaign {campaign}: {} finished jobs refitted, {changed} fitted values changed{}",
             jobs.len(),
-            if a.dry_run {
+            if dry_run {
                 " (dry run: nothing written)"
             } else {
                 ""

@@ -82,17 +82,28 @@ impl Store {
 
     /// Samples of the campaign's finished jobs, by job and index.
     pub async fn campaign_samples(&self, campaign: &str) -> Result<Vec<(String, SampleRow)>> {
+        self.campaign_samples_of(campaign, false).await
+    }
+
+    /// As [`Store::campaign_samples`]; with `unfinished_too`, also the samples stored so far of
+    /// jobs that are not done.
+    pub async fn campaign_samples_of(
+        &self,
+        campaign: &str,
+        unfinished_too: bool,
+    ) -> Result<Vec<(String, SampleRow)>> {
         let rows = sqlx::query(
             "SELECT s.job_id, s.idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
                     s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
                     s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
                     s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
                     s.wall_hits, s.cell_crossings
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
+             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?2)
              JOIN samples s ON s.job_id = j.job_id
              WHERE cj.campaign = ?1 ORDER BY s.job_id, s.idx",
         )
         .bind(campaign)
+        .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
         Ok(rows
@@ -138,9 +149,23 @@ impl Store {
         from_t0: f64,
         to_t0: f64,
     ) -> Result<Vec<(String, i64, String)>> {
+        self.campaign_distributions_of(campaign, kind, from_t0, to_t0, false)
+            .await
+    }
+
+    /// As [`Store::campaign_distributions`]; with `unfinished_too`, also those stored so far of
+    /// jobs that are not done.
+    pub async fn campaign_distributions_of(
+        &self,
+        campaign: &str,
+        kind: &str,
+        from_t0: f64,
+        to_t0: f64,
+        unfinished_too: bool,
+    ) -> Result<Vec<(String, i64, String)>> {
         let rows = sqlx::query(
             "SELECT d.job_id, d.idx, d.data
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
+             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?5)
              JOIN distributions d ON d.job_id = j.job_id AND d.kind = ?2
              LEFT JOIN samples s ON s.job_id = d.job_id AND s.idx = d.idx
              WHERE cj.campaign = ?1 AND (d.idx < 0 OR (s.t_over_t0 >= ?3 AND s.t_over_t0 < ?4))
@@ -150,6 +175,7 @@ impl Store {
         .bind(kind)
         .bind(from_t0)
         .bind(to_t0)
+        .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
         Ok(rows

@@ -5,17 +5,22 @@ use super::{Claimed, Distribution, FitRow, Result, Store, upsert_fits};
 use sqlx::Row;
 
 impl Store {
-    /// The finished jobs of a campaign as they were planned (parameters and run config), in plan
-    /// order.
-    pub async fn campaign_done_specs(&self, campaign: &str) -> Result<Vec<Claimed>> {
+    /// The finished jobs of a campaign (with `unfinished_too`, all its jobs) as they were planned
+    /// (parameters and run config), in plan order.
+    pub async fn campaign_specs(
+        &self,
+        campaign: &str,
+        unfinished_too: bool,
+    ) -> Result<Vec<Claimed>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
                     j.restitution, j.attempts,
                     (SELECT config FROM run_configs c WHERE c.config_id = j.config_id)
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
+             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?2)
              WHERE cj.campaign = ?1 ORDER BY cj.position",
         )
         .bind(campaign)
+        .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
         Ok(rows

@@ -420,4 +420,15 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
     assert_eq!(xi(&db), right);
     let (_, err) = refit(false);
     assert!(err.contains("0 fitted values changed"), "{err}");
+    // --partial prints every fit of every job and writes nothing.
+    let o = ok(sweep(&db).args(["refit", "--partial"]));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.matches(" samples, to ").count(), 12, "{out}");
+    let xi_lines = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("xi: "))
+        .count();
+    assert_eq!(xi_lines, 12, "{out}");
+    assert!(stderr(&o).contains("nothing written"), "{}", stderr(&o));
+    assert_eq!(xi(&db), right);
 }
