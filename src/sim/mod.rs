@@ -756,15 +756,14 @@ impl Sim {
     /// to the event stays within half a box, so the image is right for the whole flight. (Taken
     /// at an older clock instead, the image can be wrong: a pair may close in by more than L/2.)
     #[inline]
-    fn predict_pair(&self, i: u32, j: u32) -> Option<(f64, PairKind)> {
-        let a = &self.slots[i as usize].kin;
+    ///
+    /// `ri` and `vi` are i's position at the current time and its velocity (the caller computes
+    /// them once for a whole scan).
+    fn predict_pair(&self, i: u32, ri: [f64; 3], vi: [f64; 3], j: u32) -> Option<(f64, PairKind)> {
         let b = &self.slots[j as usize].kin;
         let tr = self.now;
-        let dr = self.separation(
-            add_scaled(a.r, a.v, tr - a.t),
-            add_scaled(b.r, b.v, tr - b.t),
-        );
-        let dv = sub(b.v, a.v);
+        let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));
+        let dv = sub(b.v, vi);
         let rv = dot(dr, dv);
         let r2 = dot(dr, dr);
         // A bonded pair is never further apart than d_c (up to rounding, far below this margin),
@@ -795,8 +794,8 @@ impl Sim {
     /// Offers the pair (i, j) to i's pending pair events (the two earliest are kept, ties to the
     /// lower id).
     #[inline]
-    fn offer(&self, i: u32, j: u32, best: &mut Pending) {
-        if let Some((t, kind)) = self.predict_pair(i, j) {
+    fn offer(&self, i: u32, ri: [f64; 3], vi: [f64; 3], j: u32, best: &mut Pending) {
+        if let Some((t, kind)) = self.predict_pair(i, ri, vi, j) {
             let b = &self.slots[j as usize].kin;
             best.offer(t, j, b.ext, b.count, kind as u8, |k| {
                 self.slots[k as usize].kin.ext
@@ -807,11 +806,13 @@ impl Sim {
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
     fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
         let c = self.slots[i as usize].cc.map(u32::from);
+        let a = &self.slots[i as usize].kin;
+        let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
         self.grid.for_each_neighbour_cell(c, slab, |cell| {
             let mut j = self.grid.first(cell);
             while j != NONE {
                 if j != i {
-                    self.offer(i, j, best);
+                    self.offer(i, ri, vi, j, best);
                 }
                 j = self.grid.next(j);
             }
