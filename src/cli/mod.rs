@@ -153,16 +153,6 @@ fn clock_seconds(clock: libc::clockid_t) -> f64 {
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn fractions_and_percentages() {
-        assert_eq!(super::parse_fraction("0.0195"), Ok(0.0195));
-        assert!((super::parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
-        assert!(super::parse_fraction("abc").unwrap_err().contains("abc"));
-    }
-}
-
 /// The campaign named, or else the newest one (saying so when there are several; `doing` is
 /// what the command does with it, as in "reporting campaign quick").
 pub(crate) async fn campaign_or_newest(
@@ -184,4 +174,14 @@ pub(crate) async fn campaign_or_newest(
         );
     }
     Ok(last.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn fractions_and_percentages() {
+        assert_eq!(super::parse_fraction("0.0195"), Ok(0.0195));
+        assert!((super::parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
+        assert!(super::parse_fraction("abc").unwrap_err().contains("abc"));
+    }
 }

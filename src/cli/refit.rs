@@ -28,7 +28,11 @@ pub struct Args {
 
 fn fit_line(r: &FitRow) -> String {
     match (r.value, r.stderr, &r.reason) {
-        (Some(v), Some(e), _) => format!("{v:.6} +- {e:.6}"),
+        (Some(v), Some(e), _) => format!(
+            "{v:.6} +- {e:.6} ({} points, rms {:.3e})",
+            r.points.unwrap_or(0),
+            r.rms.unwrap_or(f64::NAN)
+        ),
         (Some(v), None, _) => format!("{v:.6}"),
         (None, _, Some(why)) => format!("none: {why}"),
         (None, _, None) => "none".into(),
