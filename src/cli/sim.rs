@@ -83,10 +83,10 @@ pub fn run(a: Args) -> Result<()> {
     };
     let t0 = params.t0_theory();
     for (name, v) in [("--t-end", a.t_end), ("--t-end-t0", a.t_end_t0)] {
-        if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("invalid {name} {v}: the end time must be positive");
-            }
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            bail!("invalid {name} {v}: the end time must be positive");
         }
     }
     if !(a.warmup_t0.is_finite() && a.warmup_t0 >= 0.0) {

@@ -537,8 +537,8 @@ impl Sim {
     pub fn momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
         for k in self.by_ext().map(|s| &s.kin) {
-            for a in 0..3 {
-                p[a] += MASS * k.v[a];
+            for (pa, va) in p.iter_mut().zip(k.v) {
+                *pa += MASS * va;
             }
         }
         p
