@@ -153,6 +153,27 @@ pub struct Claimed {
     pub attempts: i64,
 }
 
+impl Claimed {
+    /// A job from the columns job_id, film, phi, n, d_c, seed, temperature0, boundary,
+    /// restitution, attempts and the run config's text, in that order (no checkpoint).
+    pub(crate) fn from_row(row: &sqlx::sqlite::SqliteRow) -> Claimed {
+        Claimed {
+            job_id: row.get(0),
+            film: row.get(1),
+            phi: row.get(2),
+            n: row.get(3),
+            d_c: row.get(4),
+            seed: row.get(5),
+            temperature0: row.get(6),
+            boundary: row.get(7),
+            restitution: row.get(8),
+            attempts: row.get(9),
+            config: row.get::<Option<String>, _>(10).unwrap_or_default(),
+            checkpoint: None,
+        }
+    }
+}
+
 /// Where a job runs (stored with it): the host, and the Slurm array job and task if any.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Place {
@@ -449,20 +470,9 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
-        Ok(Some(Claimed {
-            job_id: row.get(0),
-            film: row.get(1),
-            phi: row.get(2),
-            n: row.get(3),
-            d_c: row.get(4),
-            seed: row.get(5),
-            temperature0: row.get(6),
-            boundary: row.get(7),
-            restitution: row.get(8),
-            attempts: row.get(9),
-            config: row.get::<Option<String>, _>(10).unwrap_or_default(),
-            checkpoint: row.get(11),
-        }))
+        let mut claimed = Claimed::from_row(&row);
+        claimed.checkpoint = row.get(11);
+        Ok(Some(claimed))
     }
 
     /// Marks this worker's running jobs alive, with their event counts.

@@ -2,7 +2,6 @@
 //! (`sweep refit`, after the fit code or its documented rules changed).
 
 use super::{Claimed, Distribution, FitRow, Result, Store, upsert_fits};
-use sqlx::Row;
 
 impl Store {
     /// The finished jobs of a campaign (with `unfinished_too`, all its jobs) as they were planned
@@ -23,23 +22,7 @@ impl Store {
         .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
-            .map(|row| Claimed {
-                job_id: row.get(0),
-                film: row.get(1),
-                phi: row.get(2),
-                n: row.get(3),
-                d_c: row.get(4),
-                seed: row.get(5),
-                temperature0: row.get(6),
-                boundary: row.get(7),
-                restitution: row.get(8),
-                attempts: row.get(9),
-                config: row.get::<Option<String>, _>(10).unwrap_or_default(),
-                checkpoint: None,
-            })
-            .collect())
+        Ok(rows.iter().map(Claimed::from_row).collect())
     }
 
     /// Replaces a finished job's fits and the given per-job distributions, in one transaction.
