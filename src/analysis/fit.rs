@@ -24,6 +24,8 @@ pub enum FitError {
     NoDecay { slope: f64 },
     #[error("the fit did not converge")]
     NoConvergence,
+    #[error("no spanning cluster: the window starts at t_c")]
+    NoSpanningCluster,
 }
 
 /// Early cooling T(t) = T0 (1 - t/t0)^2, with T0 = T(0) known: fits t0 on the samples with

@@ -110,6 +110,12 @@ pub struct Windows {
     pub t0_min_temperature: f64,
     /// gamma is fitted from the first sample with T at or below this to the end.
     pub gamma_max_temperature: f64,
+    /// When set, gamma's window also starts no earlier than t_c, the first spanning sample: the
+    /// paper's late law holds "when the system is strongly aggregated", and before t_c the
+    /// window still holds the end of the transition. Off by default and then left out of the
+    /// canonical text, so job ids planned before this key existed stay the same.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub gamma_from_t_c: bool,
     /// D_f (gyration) and xi use t0 * [growth_from_t0, ...] up to t_c (or the end).
     pub growth_from_t0: f64,
     /// Smallest cluster mass in the D_f fit.
@@ -125,6 +131,7 @@ impl Default for Windows {
         Windows {
             t0_min_temperature: 5.0,
             gamma_max_temperature: 0.5,
+            gamma_from_t_c: false,
             growth_from_t0: 1.0,
             d_f_min_mass: 3,
             t_star_min_t0: 0.5,
@@ -221,7 +228,7 @@ pub fn exponents_of(
     Exponents {
         t0: fit_t0(&t, &temp, temperature0, w.t0_min_temperature).into(),
         t0_theory,
-        gamma: fit_gamma(&t, &temp, w.gamma_max_temperature).into(),
+        gamma: gamma_of(&t, &temp, t_c, w).into(),
         d_f: fit_fractal_dimension(&gyr, w.d_f_min_mass).into(),
         d_f_by_sample: obs
             .iter()
@@ -244,6 +251,17 @@ pub fn exponents_of(
             .find(|o| o.temperature < w.asymptotic_temperature)
             .map(|o| o.coordination),
     }
+}
+
+/// gamma on its window: from the first sample with T <= gamma_max_temperature, and with
+/// `gamma_from_t_c` from t_c on.
+fn gamma_of(t: &[f64], temp: &[f64], t_c: Option<f64>, w: &Windows) -> Result<Fit, FitError> {
+    let k0 = match (w.gamma_from_t_c, t_c) {
+        (false, _) => 0,
+        (true, Some(tc)) => t.partition_point(|&x| x < tc),
+        (true, None) => return Err(FitError::NoSpanningCluster),
+    };
+    fit_gamma(&t[k0..], &temp[k0..], w.gamma_max_temperature)
 }
 
 #[cfg(test)]
@@ -334,6 +352,64 @@ mod tests {
         let e = exponents(&obs[..2], &[], t0, 45.0, &Windows::default());
         assert!(
             matches!(e.t0, Fitted::Missing { .. }) && matches!(e.d_f_box, Fitted::Missing { .. })
+        );
+    }
+
+    /// A late law whose gamma changes at t_c (0.2 before, 2 after): the default window mixes
+    /// the two, `gamma_from_t_c` fits the late one alone, and without a spanning cluster it says
+    /// why it has no number.
+    #[test]
+    fn gamma_from_t_c_fits_only_the_aggregated_stage() {
+        use crate::analysis::fit::late_law_temperature;
+        let (t1, temp1, t_c) = (1000.0, 0.3, 3000.0);
+        let temp_c = late_law_temperature(temp1, 0.2, t_c - t1);
+        let samples: Vec<FitSample> = (0..60)
+            .map(|k| {
+                let t = t1 * 10f64.powf(k as f64 / 20.0);
+                let temperature = if t < t_c {
+                    late_law_temperature(temp1, 0.2, t - t1)
+                } else {
+                    late_law_temperature(temp_c, 2.0, t - t_c)
+                };
+                FitSample {
+                    t,
+                    temperature,
+                    n_clusters: 10,
+                    spanning: t >= t_c,
+                    coordination: 6.0,
+                    gyration: vec![],
+                }
+            })
+            .collect();
+        let gamma = |s: &[FitSample], from_t_c: bool| {
+            let w = Windows {
+                gamma_from_t_c: from_t_c,
+                ..Windows::default()
+            };
+            exponents_of(s, &[], 500.0, 45.0, &w).gamma
+        };
+        let Fitted::Value(late) = gamma(&samples, true) else {
+            panic!("{:?}", gamma(&samples, true))
+        };
+        assert!((late.value / 2.0 - 1.0).abs() < 1e-3, "{late:?}");
+        assert!(late.window.0 >= t_c, "{late:?}");
+        let Fitted::Value(mixed) = gamma(&samples, false) else {
+            panic!()
+        };
+        assert!((mixed.value / 2.0 - 1.0).abs() > 0.1, "{mixed:?}");
+        let unspanned: Vec<FitSample> = samples
+            .iter()
+            .cloned()
+            .map(|s| FitSample {
+                spanning: false,
+                ..s
+            })
+            .collect();
+        assert_eq!(
+            gamma(&unspanned, true),
+            Fitted::Missing {
+                reason: "no spanning cluster: the window starts at t_c".into()
+            }
         );
     }
 }

@@ -129,6 +129,10 @@ mod tests {
         e.run.snapshots_t0 = vec![1.0];
         assert_ne!(a.id(), e.id());
         assert!(!a.canonical().contains("snapshots_t0"), "absent when empty");
+        let mut f = spec();
+        f.run.windows.gamma_from_t_c = true;
+        assert_ne!(a.id(), f.id());
+        assert!(!a.canonical().contains("gamma_from_t_c"), "absent when off");
         let mut d = spec();
         d.params.phi = f64::from_bits(d.params.phi.to_bits() + 1);
         assert_ne!(a.id(), d.id(), "one ulp of phi is another job");
