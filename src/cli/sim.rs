@@ -66,6 +66,10 @@ pub struct Args {
     /// not physics.
     #[arg(long, hide = true)]
     resort_every: Option<f64>,
+    /// Skin of the clustered state's neighbour lists (length units, d = 4); changes speed, not
+    /// physics.
+    #[arg(long, hide = true)]
+    list_skin: Option<f64>,
 }
 
 const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings";
@@ -106,6 +110,12 @@ pub fn run(a: Args) -> Result<()> {
             bail!("invalid --resort-every {r}: must be zero or positive");
         }
         sim.set_resort_interval(r);
+    }
+    if let Some(s) = a.list_skin {
+        if !(s.is_finite() && s > 0.0) {
+            bail!("invalid --list-skin {s}: must be positive");
+        }
+        sim.set_list_skin(s);
     }
     tracing::info!(
         seconds = setup.elapsed().as_secs_f64(),

@@ -3,25 +3,33 @@
 //!
 //! Format (little endian): magic `SWEEPCK\0`, format version (u32), the parameters as JSON
 //! (u32 length + bytes), the clock and energy accounts, the event counters, then per particle its
-//! kinematics, its pending events and its bonds. Particles are written in external-id order and
+//! kinematics, its pending events and its bonds; then whether the gas is on neighbour lists, the
+//! lists' skin and, if it is, every particle's sphere centre (version 3; version 2, without the
+//! lists and the count of list exits, is still read). Particles are written in external-id order and
 //! named by external id (partners, bonds), so the bytes do not depend on where the records live
 //! (see [`Sim::resort`]). The cell lists and the queue are rebuilt: the queue's pop order is a
 //! function of the keys alone, and pair predictions do not depend on the order of a cell's list
-//! (ties go to the lower external id), so nothing of the trajectory is lost.
+//! (ties go to the lower external id), so nothing of the trajectory is lost; the neighbour lists
+//! are rebuilt from the centres, as a pair is listed exactly when its centres are within reach.
 
 use super::cells::{Grid, NONE};
 use super::queue::EventQueue;
+use super::lists::Lists;
 use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
 
 const MAGIC: &[u8; 8] = b"SWEEPCK\0";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
+/// The oldest version this build reads.
+const OLDEST: u32 = 2;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     #[error("not a sweep checkpoint (bad magic bytes)")]
     Magic,
-    #[error("checkpoint format version {0} is not supported (this build reads version {VERSION})")]
+    #[error(
+        "checkpoint format version {0} is not supported (this build reads versions {OLDEST} to {VERSION})"
+    )]
     Version(u32),
     #[error("checkpoint is truncated or corrupt: {0}")]
     Corrupt(String),
@@ -70,7 +78,8 @@ impl Reader<'_> {
     }
 }
 
-fn counts_fields(c: &mut EventCounts) -> [&mut u64; 10] {
+/// The counters in their order in the bytes (version 2 has all but the last).
+fn counts_fields(c: &mut EventCounts) -> [&mut u64; 11] {
     [
         &mut c.core_collisions,
         &mut c.bond_formations,
@@ -82,6 +91,7 @@ fn counts_fields(c: &mut EventCounts) -> [&mut u64; 10] {
         &mut c.stale,
         &mut c.rescans,
         &mut c.grazing,
+        &mut c.list_exits,
     ]
 }
 
@@ -140,6 +150,15 @@ impl Sim {
                 w.u32(ext(j));
             }
         }
+        w.0.push(self.lists.is_some() as u8);
+        w.f64(self.skin);
+        if let Some(l) = &self.lists {
+            for &i in &self.int_of {
+                for x in l.centre[i as usize] {
+                    w.f64(x);
+                }
+            }
+        }
         w.0
     }
 
@@ -150,7 +169,7 @@ impl Sim {
             return Err(CheckpointError::Magic);
         }
         let version = r.u32()?;
-        if version != VERSION {
+        if !(OLDEST..=VERSION).contains(&version) {
             return Err(CheckpointError::Version(version));
         }
         let len = r.u32()? as usize;
@@ -174,7 +193,8 @@ impl Sim {
         let e_initial = r.f64()?;
         let e_restitution = r.f64()?;
         let mut counts = EventCounts::default();
-        for c in counts_fields(&mut counts) {
+        let stored = if version == 2 { 10 } else { 11 };
+        for c in counts_fields(&mut counts).into_iter().take(stored) {
             *c = r.u64()?;
         }
         let mut kin = Vec::with_capacity(n);
@@ -245,6 +265,35 @@ impl Sim {
             }
             bonds.push(b);
         }
+        let (listed, skin) = if version >= 3 {
+            let listed = match r.u8()? {
+                0 => false,
+                1 => true,
+                x => return Err(CheckpointError::Corrupt(format!("list flag {x}"))),
+            };
+            let skin = r.f64()?;
+            if !(skin > 0.0 && skin.is_finite()) {
+                return Err(CheckpointError::Corrupt(format!("list skin {skin}")));
+            }
+            (listed, skin)
+        } else {
+            (false, super::LIST_SKIN)
+        };
+        let mut lists = None;
+        if listed {
+            let mut l = Lists::new(n, geo.dc, skin);
+            for c in l.centre.iter_mut() {
+                for x in c.iter_mut() {
+                    *x = r.f64()?;
+                }
+            }
+            if geo.l / (per_axis as f64) < super::lists::reach(geo.dc, skin) {
+                return Err(CheckpointError::Corrupt(format!(
+                    "{per_axis} cells per axis are narrower than the lists' reach"
+                )));
+            }
+            lists = Some(l);
+        }
         if r.at != bytes.len() {
             return Err(CheckpointError::Corrupt(format!(
                 "{} trailing bytes",
@@ -281,7 +330,13 @@ impl Sim {
             until_resort: 0,
             adaptive: true,
             until_look: 0,
+            lists: None,
+            skin,
         };
+        if let Some(mut l) = lists {
+            sim.link_all(&mut l);
+            sim.lists = Some(l);
+        }
         sim.set_resort_interval(super::RESORT_EVENTS_PER_PARTICLE);
         sim.start_looks();
         Ok(sim)

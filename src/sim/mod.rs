@@ -28,6 +28,7 @@ pub mod cells;
 mod checkpoint;
 mod init;
 pub mod kinematics;
+mod lists;
 pub mod params;
 pub mod queue;
 
@@ -36,6 +37,7 @@ pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 
 use cells::{Grid, NONE};
 use kinematics::{time_to_approach, time_to_exit};
+use lists::Lists;
 use queue::EventQueue;
 use serde::Serialize;
 
@@ -109,9 +111,11 @@ impl PairKind {
     }
 }
 
-/// Single-particle events: `2 k + (v_k > 0)` is a cell crossing on axis k; walls follow.
+/// Single-particle events: `2 k + (v_k > 0)` is a cell crossing on axis k; walls follow, then
+/// the exit from a neighbour-list sphere ([`lists`]).
 const WALL_LOW: u8 = 6;
 const WALL_HIGH: u8 = 7;
+const SPHERE_EXIT: u8 = 8;
 const NO_EVENT: u8 = 255;
 
 /// The pending events of one particle: its two earliest pair predictions (so that a stale first
@@ -222,6 +226,9 @@ pub struct EventCounts {
     pub dc_reflections: u64,
     pub wall_hits: u64,
     pub cell_crossings: u64,
+    /// Exits from a neighbour-list sphere, each followed by a rebuild of the particle's list (the
+    /// clustered state's counterpart of cell crossings).
+    pub list_exits: u64,
     /// Pair events found stale on execution (the partner moved on) and dropped.
     pub stale: u64,
     /// Stale pops that left a particle without a kept prediction, so it rescanned its cells.
@@ -235,9 +242,10 @@ impl EventCounts {
     pub fn pair_events(&self) -> u64 {
         self.core_collisions + self.captures + self.ruptures + self.dc_reflections
     }
-    /// Every executed event (pair events, wall hits, cell crossings; stale pops not counted).
+    /// Every executed event (pair events, wall hits, cell crossings, list exits; stale pops not
+    /// counted).
     pub fn total(&self) -> u64 {
-        self.pair_events() + self.wall_hits + self.cell_crossings
+        self.pair_events() + self.wall_hits + self.cell_crossings + self.list_exits
     }
 }
 
@@ -294,6 +302,11 @@ pub struct Sim {
     /// until the next look (counted so that looks fall on the same events after a restore).
     adaptive: bool,
     until_look: u64,
+    /// Neighbour lists, in the clustered state: then the cells hold the lists' centres and there
+    /// are no cell crossings.
+    lists: Option<Lists>,
+    /// The skin of the lists when they are next built.
+    skin: f64,
     e_initial: f64,
     /// Kinetic energy removed by restitution < 1 (the only loss besides ruptures).
     e_restitution: f64,
@@ -316,8 +329,14 @@ pub const CELL_FACTOR_CLUSTERED: f64 = 0.4;
 /// from the start of the run) to choose the cell side.
 pub const LOOK_EVENTS_PER_PARTICLE: u64 = 8;
 
-/// Bonded fractions (particles with at least one bond) above which the grid turns to
-/// [`CELL_FACTOR_CLUSTERED`], and below which it turns back to [`CELL_FACTOR`].
+/// The skin of the neighbour lists of the clustered state (length units; d = 4): pairs within
+/// d_c + skin are listed, and a particle's list is rebuilt when it has moved skin / 2. Chosen by
+/// measurement: see BENCHMARKS.md ("neighbour lists").
+pub const LIST_SKIN: f64 = 1.0;
+
+/// Bonded fractions (particles with at least one bond) above which the gas turns to neighbour
+/// lists (cells of [`CELL_FACTOR_CLUSTERED`] when the box is too small for them), and below which
+/// it turns back to cells of [`CELL_FACTOR`].
 pub const CLUSTERED_ABOVE: f64 = 0.5;
 pub const HOT_BELOW: f64 = 0.25;
 
@@ -445,6 +464,8 @@ impl Sim {
             until_resort: 0,
             adaptive: true,
             until_look: 0,
+            lists: None,
+            skin: LIST_SKIN,
             e_initial: 0.0,
             e_restitution: 0.0,
         };
@@ -468,15 +489,154 @@ impl Sim {
         self.until_look = self.look_every() - seen % self.look_every();
     }
 
-    /// Chooses the cell side from the bonded fraction (see [`CLUSTERED_ABOVE`]).
+    /// Chooses the spatial index from the bonded fraction (see [`CLUSTERED_ABOVE`]).
     fn adapt_grid(&mut self) {
         let bonded = self.bonds.iter().filter(|b| !b.is_empty()).count() as f64;
         let fraction = bonded / self.slots.len() as f64;
         if fraction > CLUSTERED_ABOVE {
-            self.regrid(CELL_FACTOR_CLUSTERED);
+            if self.lists.is_none() {
+                if self.lists_fit() {
+                    self.enter_lists();
+                } else {
+                    self.regrid(CELL_FACTOR_CLUSTERED);
+                }
+            }
         } else if fraction < HOT_BELOW {
             self.regrid(CELL_FACTOR);
         }
+    }
+
+    /// Whether the box holds MIN_CELLS cells as wide as the lists' reach.
+    fn lists_fit(&self) -> bool {
+        self.l / params::MIN_CELLS as f64 > lists::reach(self.dc, self.skin) * (1.0 + 1e-9)
+    }
+
+    /// Whether the gas is on neighbour lists (the clustered state) rather than cells alone.
+    pub fn uses_lists(&self) -> bool {
+        self.lists.is_some()
+    }
+
+    /// Sets the skin of the neighbour lists (rebuilt now if the gas is on them). Changes the
+    /// cost of a run; the physics is the same, the last bits of a trajectory are not (positions
+    /// are wrapped into the box at list rebuilds). For measurements.
+    pub fn set_list_skin(&mut self, skin: f64) {
+        assert!(skin > 0.0, "a positive skin");
+        self.skin = skin;
+        if self.lists.is_some() {
+            self.enter_lists();
+        }
+    }
+
+    /// Moves i's position by a box side on every periodic axis where it has left the box (as
+    /// a crossing of a periodic face does), so that its position now lies in [0, L).
+    fn wrap_into_box(&mut self, i: u32) {
+        let p = self.position_at(i, self.now);
+        let k = &mut self.slots[i as usize].kin;
+        for (a, &x) in p.iter().enumerate() {
+            if self.grid.periodic[a] {
+                if x < 0.0 {
+                    k.r[a] += self.l;
+                } else if x >= self.l {
+                    k.r[a] -= self.l;
+                }
+            }
+        }
+    }
+
+    /// Puts the gas on neighbour lists: every centre where its particle is now, cells as wide
+    /// as the reach, every list built, every particle re-predicted.
+    fn enter_lists(&mut self) {
+        let n = self.slots.len();
+        let mut lists = Lists::new(n, self.dc, self.skin);
+        for i in 0..n as u32 {
+            self.wrap_into_box(i);
+            lists.centre[i as usize] = self.position_at(i, self.now);
+        }
+        let reach = lists::reach(self.dc, self.skin) * (1.0 + 1e-9);
+        let mut grid = Grid::new(
+            self.l,
+            reach,
+            CELL_FACTOR_CLUSTERED * self.spacing(),
+            self.grid.periodic,
+            n,
+        );
+        for i in (0..n as u32).rev() {
+            let cell = grid.cell_of(lists.centre[i as usize]);
+            grid.insert(i, cell);
+            self.slots[i as usize].cc = grid.coords(cell).map(|x| x as u16);
+        }
+        self.grid = grid;
+        self.link_all(&mut lists);
+        self.lists = Some(lists);
+        for i in 0..n as u32 {
+            self.repredict(i);
+        }
+    }
+
+    /// Lists every pair whose centres are within reach (the cells hold the centres).
+    fn link_all(&self, lists: &mut Lists) {
+        for i in 0..self.slots.len() as u32 {
+            let ci = lists.centre[i as usize];
+            let c = self.slots[i as usize].cc.map(u32::from);
+            let mut found = vec![];
+            self.grid.for_each_neighbour_cell(c, None, |cell| {
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    if j > i {
+                        let dr = self.separation(ci, lists.centre[j as usize]);
+                        if dot(dr, dr) < lists.reach2 {
+                            found.push(j);
+                        }
+                    }
+                    j = self.grid.next(j);
+                }
+            });
+            for j in found {
+                lists.link(i, j);
+            }
+        }
+    }
+
+    /// Particle i has left its sphere: its centre moves to where it is, and its list is built
+    /// again. Its velocity is unchanged, so nobody else's predictions go stale.
+    fn rebuild_list(&mut self, i: u32) {
+        self.counts.list_exits += 1;
+        self.wrap_into_box(i);
+        let p = self.position_at(i, self.now);
+        let mut lists = self.lists.take().expect("on neighbour lists");
+        lists.unlink_all(i);
+        lists.centre[i as usize] = p;
+        let old = self.grid.index(self.slots[i as usize].cc.map(u32::from));
+        let new = self.grid.cell_of(p);
+        if new != old {
+            self.grid.remove(i, old);
+            self.grid.insert(i, new);
+            self.slots[i as usize].cc = self.grid.coords(new).map(|x| x as u16);
+        }
+        let mut found = vec![];
+        self.grid
+            .for_each_neighbour_cell(self.grid.coords(new), None, |cell| {
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    if j != i {
+                        let dr = self.separation(p, lists.centre[j as usize]);
+                        if dot(dr, dr) < lists.reach2 {
+                            found.push(j);
+                        }
+                    }
+                    j = self.grid.next(j);
+                }
+            });
+        for j in found {
+            lists.link(i, j);
+        }
+        self.lists = Some(lists);
+        self.repredict(i);
+    }
+
+    /// The mean interparticle distance density^(-1/3).
+    fn spacing(&self) -> f64 {
+        (self.slots.len() as f64 / self.l.powi(3)).powf(-1.0 / 3.0)
     }
 
     /// Re-sort the records by cell every `events_per_particle` x N events (0: never). Changes
@@ -599,6 +759,7 @@ impl Sim {
             + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>()
             + self.grid.heap_bytes()
             + self.queue.heap_bytes()
+            + self.lists.as_ref().map_or(0, Lists::heap_bytes)
     }
 
     /// Time of the next event to execute, if any.
@@ -819,8 +980,43 @@ impl Sim {
         });
     }
 
-    /// The next cell crossing or wall hit of particle i.
+    /// Scans i's listed partners for pair events.
+    fn scan_list(&self, i: u32, lists: &Lists, best: &mut Pending) {
+        let a = &self.slots[i as usize].kin;
+        let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
+        for &j in &lists.nbr[i as usize] {
+            self.offer(i, ri, vi, j, best);
+        }
+    }
+
+    /// On neighbour lists: the next wall hit or sphere exit of particle i.
+    fn next_single_listed(&self, i: u32, lists: &Lists) -> (f64, u8) {
+        let k = &self.slots[i as usize].kin;
+        let mut best = (f64::INFINITY, NO_EVENT);
+        if !self.grid.periodic[2] && k.v[2] != 0.0 {
+            let (target, kind) = if k.v[2] > 0.0 {
+                (self.zmax, WALL_HIGH)
+            } else {
+                (self.zmin, WALL_LOW)
+            };
+            best = ((k.t + (target - k.r[2]) / k.v[2]).max(self.now), kind);
+        }
+        let p = sub(add_scaled(k.r, k.v, self.now - k.t), lists.centre[i as usize]);
+        if let Some(dt) = time_to_exit(dot(p, p), dot(p, k.v), dot(k.v, k.v), lists.half.powi(2))
+        {
+            let t = self.now + dt;
+            if t < best.0 {
+                best = (t, SPHERE_EXIT);
+            }
+        }
+        best
+    }
+
+    /// The next cell crossing or wall hit of particle i (on lists: wall hit or sphere exit).
     fn next_single(&self, i: u32) -> (f64, u8) {
+        if let Some(lists) = &self.lists {
+            return self.next_single_listed(i, lists);
+        }
         let k = &self.slots[i as usize].kin;
         let c = self.slots[i as usize].cc.map(u32::from);
         let mut best = (f64::INFINITY, NO_EVENT);
@@ -849,7 +1045,10 @@ impl Sim {
     /// Re-predicts every event of particle i from scratch and re-keys it in the queue.
     fn repredict(&mut self, i: u32) {
         let mut p = Pending::EMPTY;
-        self.scan(i, None, &mut p);
+        match &self.lists {
+            Some(lists) => self.scan_list(i, lists, &mut p),
+            None => self.scan(i, None, &mut p),
+        }
         (p.other_t, p.other_kind) = self.next_single(i);
         self.slots[i as usize].pend = p;
         let ext = self.slots[i as usize].kin.ext;
@@ -870,6 +1069,10 @@ impl Sim {
             k.v[2] = -k.v[2];
             k.count = k.count.wrapping_add(1);
             self.repredict(i);
+            return;
+        }
+        if kind == SPHERE_EXIT {
+            self.rebuild_list(i);
             return;
         }
         // A cell crossing: relabel the cell (wrapping the position on a periodic face), scan the
@@ -997,10 +1200,16 @@ impl Sim {
     /// d_c) and re-predicts every particle. Unlike [`Sim::resort`] this is part of the trajectory:
     /// predictions are made again at the current time, so later events can differ in the last
     /// bits from a run that kept its grid.
+    ///
+    /// On neighbour lists, the lists are dropped and the cells hold the positions again.
     pub fn regrid(&mut self, factor: f64) {
         let geo = self.params.validate().expect("parameters were validated");
         let mut grid = make_grid(&self.params, &geo, factor);
-        if grid.n == self.grid.n {
+        if self.lists.take().is_some() {
+            for i in 0..self.slots.len() as u32 {
+                self.wrap_into_box(i);
+            }
+        } else if grid.n == self.grid.n {
             return;
         }
         for i in (0..self.slots.len() as u32).rev() {
@@ -1075,6 +1284,9 @@ impl Sim {
             s.pend.partner2 = rename(s.pend.partner2);
             self.int_of[s.kin.ext as usize] = new as u32;
         }
+        if let Some(lists) = &mut self.lists {
+            lists.rename(&order, &new_of_old);
+        }
         let mut old_bonds = std::mem::take(&mut self.bonds);
         self.bonds = order
             .iter()
@@ -1107,17 +1319,37 @@ impl Sim {
                     k.t, self.now
                 ));
             }
-            // The cell label agrees with the position (up to rounding at a face).
+            // The cell label agrees with the position (on lists: with the centre, and the
+            // position is in its sphere), up to rounding at a face.
             let c = self.slots[i as usize].cc.map(u32::from);
+            let (held, what) = match &self.lists {
+                Some(l) => (l.centre[i as usize], "centre"),
+                None => (pos[i as usize], "position"),
+            };
             for a in 0..3 {
                 let lo = c[a] as f64 * self.grid.side;
                 let tol = 1e-9 * self.grid.side;
-                if pos[i as usize][a] < lo - tol || pos[i as usize][a] > lo + self.grid.side + tol {
+                let clamped = |x: f64| {
+                    (c[a] == 0 && x < lo) || (c[a] + 1 == self.grid.n[a] && x > lo + self.grid.side)
+                };
+                let outside = held[a] < lo - tol || held[a] > lo + self.grid.side + tol;
+                if outside && !(self.lists.is_some() && clamped(held[a])) {
                     return Err(format!(
-                        "particle {i} at {:?} is outside its cell {c:?}",
-                        pos[i as usize]
+                        "particle {i}'s {what} {held:?} is outside its cell {c:?}"
                     ));
                 }
+            }
+            if let Some(l) = &self.lists {
+                let dr = sub(pos[i as usize], l.centre[i as usize]);
+                if dot(dr, dr).sqrt() > l.half * (1.0 + 1e-9) {
+                    return Err(format!(
+                        "particle {i} at {:?} has left its sphere around {:?} (radius {})",
+                        pos[i as usize],
+                        l.centre[i as usize],
+                        l.half
+                    ));
+                }
+                self.validate_list(i, l)?;
             }
             if !self.grid.periodic[2]
                 && (pos[i as usize][2] < self.zmin - 1e-9 || pos[i as usize][2] > self.zmax + 1e-9)
@@ -1172,6 +1404,37 @@ impl Sim {
                     self.now
                 ));
             }
+        }
+        Ok(())
+    }
+}
+
+impl Sim {
+    /// Particle i's list holds exactly the particles whose centres are within reach, and each of
+    /// them lists i.
+    fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {
+        let mut want = vec![];
+        self.grid
+            .for_each_neighbour_cell(self.slots[i as usize].cc.map(u32::from), None, |cell| {
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    let dr = self.separation(l.centre[i as usize], l.centre[j as usize]);
+                    if j != i && dot(dr, dr) < l.reach2 {
+                        want.push(j);
+                    }
+                    j = self.grid.next(j);
+                }
+            });
+        let mut have = l.nbr[i as usize].clone();
+        want.sort_unstable();
+        have.sort_unstable();
+        if want != have {
+            return Err(format!(
+                "particle {i} lists {have:?}, but the centres within reach are {want:?}"
+            ));
+        }
+        if let Some(&j) = have.iter().find(|&&j| !l.nbr[j as usize].contains(&i)) {
+            return Err(format!("particle {i} lists {j}, which does not list it"));
         }
         Ok(())
     }

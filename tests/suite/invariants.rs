@@ -227,6 +227,11 @@ fn invariants_in_the_clustered_regime() {
         }
         let c = sim.counts();
         assert_eq!(c.grazing, 0, "{film}: {c:?}");
+        // validate() also checked that every list holds exactly the centres within reach.
+        assert!(
+            sim.uses_lists() && c.list_exits > 1000,
+            "{film}: the clustered gas is not on neighbour lists: {c:?}"
+        );
         assert!(
             sim.temperature() < 1.0,
             "{film}: not clustered yet, T = {}",
@@ -276,8 +281,8 @@ fn resorting_never_changes_the_trajectory() {
             );
         }
         assert!(
-            never.2.stale > 0 && never.2.core_collisions > 10_000,
-            "{:?}",
+            never.2.stale > 0 && never.2.core_collisions > 10_000 && never.2.list_exits > 0,
+            "re-sorted on lists too: {:?}",
             never.2
         );
     }
@@ -299,11 +304,16 @@ fn the_grid_follows_the_gas_and_restores_bit_identically() {
         let t_end = 1.6 * p.t0_theory();
         let mut straight = Sim::new(&p).unwrap();
         let hot_grid = straight.grid_shape();
+        assert!(!straight.uses_lists());
         straight.advance_to(t_end);
         assert_ne!(
             straight.grid_shape(),
             hot_grid,
             "{film}: the grid did not turn to the clustered cell side"
+        );
+        assert!(
+            straight.uses_lists(),
+            "{film}: the clustered gas is not on neighbour lists"
         );
         let mut hopped = Sim::new(&p).unwrap();
         let mut hops = 0;
@@ -319,5 +329,40 @@ fn the_grid_follows_the_gas_and_restores_bit_identically() {
             hopped.checkpoint() == straight.checkpoint(),
             "{film}: restored run diverged"
         );
+    }
+}
+
+/// The skin of the neighbour lists changes the cost, not the physics: with a thin, the default
+/// and a thick skin the clustered gas keeps every invariant (lists exact, no overlap, energy
+/// down by dE per rupture), and switching the skin mid-run rebuilds the lists consistently.
+#[test]
+fn any_list_skin_keeps_the_invariants() {
+    let p = Params {
+        film: Film::Thick,
+        n: 500,
+        seed: 21,
+        ..Params::default()
+    };
+    let t_end = 1.8 * p.t0_theory();
+    for skin in [0.1, 1.0, 3.0] {
+        let mut sim = Sim::new(&p).unwrap();
+        sim.set_list_skin(skin);
+        let e0 = sim.kinetic_energy();
+        let mut hops = 0;
+        while sim.now() < t_end {
+            sim.advance(t_end, 15_000);
+            sim.validate()
+                .unwrap_or_else(|e| panic!("skin {skin} at t = {}: {e}", sim.now()));
+            let lost = e0 - sim.kinetic_energy();
+            assert!((lost - sim.counts().ruptures as f64).abs() <= 1e-9 * e0);
+            hops += 1;
+            if hops == 40 && sim.uses_lists() {
+                sim.set_list_skin(2.0 * skin);
+                sim.validate().unwrap();
+                sim.set_list_skin(skin);
+            }
+        }
+        let c = sim.counts();
+        assert!(sim.uses_lists() && c.list_exits > 0, "skin {skin}: {c:?}");
     }
 }

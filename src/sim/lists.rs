@@ -1,0 +1,107 @@
+//! Neighbour lists for the clustered state (Donev, Torquato and Stillinger's bounding spheres).
+//!
+//! Every particle has a sphere of radius `half` (half the skin) around a centre: its position
+//! when its list was last built. It stays inside until its exit event, when its centre moves to
+//! where it is and its list is built again. The pair (i, j) is listed exactly when the centres are
+//! closer than `reach` = d_c + skin (a hair wider): then a pair that is not listed is further
+//! apart than d_c for as long as both stay in their spheres, so the list holds every partner a
+//! particle can meet before its exit event, bonded partners included.
+//!
+//! In a cluster the particles rattle inside their bonds and rarely leave a small sphere, so a
+//! prediction reads a handful of listed partners instead of 27 cells, and there are no cell
+//! crossings: the cells hold the centres, which move only at exits.
+
+/// The lists of all particles, by internal index.
+#[derive(Clone, Debug)]
+pub(crate) struct Lists {
+    /// Each particle's sphere centre (in the box on periodic axes).
+    pub centre: Vec<[f64; 3]>,
+    /// Listed partners (internal indices), in no particular order.
+    pub nbr: Vec<Vec<u32>>,
+    /// Pairs with centres closer than sqrt(reach2) are listed.
+    pub reach2: f64,
+    /// A particle leaves its sphere at this distance from its centre (half the skin).
+    pub half: f64,
+}
+
+impl Lists {
+    /// Empty lists for `n` particles, centres at the origin (set them before use).
+    pub fn new(n: usize, dc: f64, skin: f64) -> Lists {
+        Lists {
+            centre: vec![[0.0; 3]; n],
+            nbr: vec![Vec::new(); n],
+            reach2: reach(dc, skin).powi(2),
+            half: 0.5 * skin,
+        }
+    }
+
+    pub fn link(&mut self, i: u32, j: u32) {
+        self.nbr[i as usize].push(j);
+        self.nbr[j as usize].push(i);
+    }
+
+    /// Removes i from every list it is on and empties its own (keeping the allocation).
+    pub fn unlink_all(&mut self, i: u32) {
+        let mut mine = std::mem::take(&mut self.nbr[i as usize]);
+        for &j in &mine {
+            let theirs = &mut self.nbr[j as usize];
+            let at = theirs
+                .iter()
+                .position(|&x| x == i)
+                .expect("listed pairs are listed both ways");
+            theirs.swap_remove(at);
+        }
+        mine.clear();
+        self.nbr[i as usize] = mine;
+    }
+
+    /// Renames internal indices after a re-sort: `order[new] = old`.
+    pub fn rename(&mut self, order: &[u32], new_of_old: &[u32]) {
+        let mut old_nbr = std::mem::take(&mut self.nbr);
+        self.nbr = order
+            .iter()
+            .map(|&old| {
+                let mut l = std::mem::take(&mut old_nbr[old as usize]);
+                l.iter_mut().for_each(|j| *j = new_of_old[*j as usize]);
+                l
+            })
+            .collect();
+        self.centre = order.iter().map(|&old| self.centre[old as usize]).collect();
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        self.centre.capacity() * 24
+            + self.nbr.capacity() * std::mem::size_of::<Vec<u32>>()
+            + self.nbr.iter().map(|l| l.capacity() * 4).sum::<usize>()
+    }
+}
+
+/// The listing distance for d_c and a skin, a hair wider than their sum so that rounding of
+/// positions on a sphere never hides a partner.
+pub fn reach(dc: f64, skin: f64) -> f64 {
+    (dc + skin) * (1.0 + 1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn links_are_symmetric_and_unlinking_removes_both_sides() {
+        let mut l = Lists::new(4, 4.28, 0.5);
+        l.link(0, 1);
+        l.link(0, 2);
+        l.link(2, 3);
+        l.unlink_all(0);
+        assert!(l.nbr[0].is_empty() && l.nbr[1].is_empty());
+        assert_eq!(l.nbr[2], vec![3]);
+        assert_eq!(l.nbr[3], vec![2]);
+        // Re-sort: new 0 = old 3, new 1 = old 2, new 2 = old 1, new 3 = old 0.
+        l.centre[3] = [1.0, 2.0, 3.0];
+        l.rename(&[3, 2, 1, 0], &[3, 2, 1, 0]);
+        assert_eq!(l.nbr[0], vec![1]);
+        assert_eq!(l.nbr[1], vec![0]);
+        assert_eq!(l.centre[0], [1.0, 2.0, 3.0]);
+        assert!(l.reach2 > (4.78f64).powi(2) && l.reach2 < (4.78f64 + 1e-6).powi(2));
+    }
+}
