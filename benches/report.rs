@@ -104,7 +104,7 @@ fn main() {
                         spanning: x > 4.0,
                         coordination: 1.5 * (1.0 - 1.0 / mbar),
                         coordination_largest: 2.0,
-                        counters: [i as i64 * 10000, 1, 2, 3, 4, 5, 6, 7],
+                        counters: [i as i64 * 10000, 1, 2, 3, 4, 5, 6, 7, 8],
                     },
                     distributions: vec![
                         (i as i64, "mass", serde_json::to_string(&masses).unwrap()),

@@ -8,7 +8,9 @@
 //! state needs hours of warm-up here: SWEEP_BENCH_LARGE_CLUSTERED=1), SWEEP_BENCH_WARMUP_T0
 //! (default 3), SWEEP_BENCH_RESORT="0,1,4,16" adds the re-sorting table (SWEEP_BENCH_ONLY=resort:
 //! only that table). The warmed-up states are cached as checkpoints in target/bench-cache/ (the
-//! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here).
+//! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here). The clustered state
+//! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
+//! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
 
 use sweep::sim::{Film, Params, Sim};
 
@@ -31,6 +33,7 @@ fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
 
 struct Rate {
     pair_per_s: f64,
+    /// Cell crossings and list exits: the events that only maintain the spatial index.
     crossings_per_s: f64,
     sim_time_per_s: f64,
 }
@@ -54,7 +57,9 @@ fn measure(sim: &mut Sim, events: u64) -> Rate {
     );
     Rate {
         pair_per_s: (c.pair_events() - c0.pair_events()) as f64 / dt,
-        crossings_per_s: (c.cell_crossings - c0.cell_crossings) as f64 / dt,
+        crossings_per_s: (c.cell_crossings + c.list_exits - c0.cell_crossings - c0.list_exits)
+            as f64
+            / dt,
         sim_time_per_s: (sim.now() - t0) / dt,
     }
 }
@@ -73,13 +78,14 @@ fn main() {
         resort_table(&list, events, repeats, warm);
         return;
     }
+    let mut skins = vec![];
     let mut sizes = vec![32768u32];
     if std::env::var("SWEEP_BENCH_LARGE").is_ok_and(|v| v == "1") {
         sizes.push(1_048_576);
     }
 
     println!(
-        "| N | film | state | pair events / CPU-s | cell crossings / CPU-s | sim time / CPU-s | bytes / particle |"
+        "| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |"
     );
     println!("|---|---|---|---|---|---|---|");
     for &n in &sizes {
@@ -119,28 +125,33 @@ fn main() {
                 }
             };
             let warm_s = cpu_seconds() - s;
-            let bytes = sim.memory_bytes() as f64 / n as f64;
-            let cl: Vec<Rate> = (0..repeats)
-                .map(|_| {
-                    let mut s = sim.clone();
-                    measure(&mut s, events)
-                })
-                .collect();
-            row(
-                n,
-                film,
-                &format!(
-                    "clustered (t = {warm} t0, T = {:.3}, warm-up {warm_s:.0} s)",
-                    sim.temperature()
-                ),
-                &cl,
-                bytes,
+            let mut cells = sim.clone();
+            cells.fix_grid(sweep::sim::CELL_FACTOR_CLUSTERED);
+            let mut listed = sim.clone();
+            assert!(listed.use_neighbour_lists());
+            let (mut on_cells, mut on_lists) = (vec![], vec![]);
+            for _ in 0..repeats {
+                on_cells.push(measure(&mut cells.clone(), events));
+                on_lists.push(measure(&mut listed.clone(), events));
+            }
+            let state = format!(
+                "clustered (t = {warm} t0, T = {:.3}, warm-up {warm_s:.0} s)",
+                sim.temperature()
             );
+            let per = |s: &Sim| s.memory_bytes() as f64 / n as f64;
+            row(n, film, &format!("{state}, cells"), &on_cells, per(&cells));
+            row(n, film, &format!("{state}, lists"), &on_lists, per(&listed));
+            if let Ok(list) = std::env::var("SWEEP_BENCH_SKIN") {
+                skins.push((film, listed, list));
+            }
         }
     }
 
     if let Ok(list) = std::env::var("SWEEP_BENCH_RESORT") {
         resort_table(&list, events, repeats, warm);
+    }
+    for (film, sim, list) in skins.into_iter().take(2) {
+        skin_table(film, &sim, &list, events, repeats);
     }
 
     println!();
@@ -233,6 +244,51 @@ fn resort_table(list: &str, events: u64, repeats: usize, warm: f64) {
         let m = median(rates[k].clone());
         let ratio = never.map_or(String::from("-"), |v| format!("{:.2}", m / v));
         println!("| {r} | {m:.3e} | {ratio} |");
+    }
+}
+
+/// SWEEP_BENCH_SKIN="0.5,1,2": pair events per CPU-second of the clustered state (N = 32768)
+/// against the skin of the neighbour lists, in alternation.
+fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
+    let skins: Vec<f64> = list
+        .split(',')
+        .filter_map(|x| x.trim().parse().ok())
+        .collect();
+    println!();
+    println!(
+        "List skin (N = 32768, {film} film, clustered; the default {} is marked):",
+        sweep::sim::LIST_SKIN
+    );
+    println!();
+    println!("| skin | pair events / CPU-s | list exits per pair event | bytes / particle |");
+    println!("|---|---|---|---|");
+    let mut rates = vec![vec![]; skins.len()];
+    let mut exits = vec![0.0; skins.len()];
+    let mut bytes = vec![0.0; skins.len()];
+    for _ in 0..repeats {
+        for (k, &skin) in skins.iter().enumerate() {
+            let mut s = sim.clone();
+            s.set_list_skin(skin);
+            bytes[k] = s.memory_bytes() as f64 / s.len() as f64;
+            let c0 = s.counts();
+            rates[k].push(measure(&mut s, events).pair_per_s);
+            let c = s.counts();
+            exits[k] = (c.list_exits - c0.list_exits) as f64
+                / (c.pair_events() - c0.pair_events()) as f64;
+        }
+    }
+    for (k, &skin) in skins.iter().enumerate() {
+        let mark = if skin == sweep::sim::LIST_SKIN {
+            " (default)"
+        } else {
+            ""
+        };
+        println!(
+            "| {skin}{mark} | {:.3e} | {:.3} | {:.0} |",
+            median(rates[k].clone()),
+            exits[k],
+            bytes[k]
+        );
     }
 }
 

@@ -48,7 +48,7 @@ fn sample(idx: i64) -> SampleRow {
         spanning: false,
         coordination: 0.4,
         coordination_largest: 2.1,
-        counters: [idx * 1000, 1, 2, 3, 4, 5, 6, 7],
+        counters: [idx * 1000, 1, 2, 3, 4, 5, 6, 7, 8],
     }
 }
 

@@ -84,6 +84,7 @@ pub fn sample_row(idx: usize, o: &Observation, c: &EventCounts, t0: f64) -> Samp
             c.dc_reflections as i64,
             c.wall_hits as i64,
             c.cell_crossings as i64,
+            c.list_exits as i64,
         ],
     }
 }

@@ -44,7 +44,7 @@ pub struct Args {
     /// End time, in multiples of MODEL.md's closed-form t0.
     #[arg(long)]
     t_end_t0: Option<f64>,
-    /// Stop after this many events (pair events, wall hits and cell crossings).
+    /// Stop after this many events (pair events, wall hits, cell crossings and list exits).
     #[arg(long)]
     max_events: Option<u64>,
     /// Run untimed to this many t0 first; the end and the rates count from there.
@@ -72,7 +72,7 @@ pub struct Args {
     list_skin: Option<f64>,
 }
 
-const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings";
+const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings,list_exits";
 
 pub fn run(a: Args) -> Result<()> {
     let params = Params {
@@ -172,7 +172,7 @@ pub fn run(a: Args) -> Result<()> {
             let c = sim.counts();
             writeln!(
                 w,
-                "{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{}",
                 sim.now(),
                 sim.temperature(),
                 sim.now() / t0,
@@ -183,7 +183,8 @@ pub fn run(a: Args) -> Result<()> {
                 c.ruptures,
                 c.dc_reflections,
                 c.wall_hits,
-                c.cell_crossings
+                c.cell_crossings,
+                c.list_exits
             )
             .with_context(|| format!("cannot write the series file {}", path.display()))?;
         }

@@ -511,6 +511,16 @@ impl Sim {
         self.l / params::MIN_CELLS as f64 > lists::reach(self.dc, self.skin) * (1.0 + 1e-9)
     }
 
+    /// Puts the gas on neighbour lists now, whatever its state (for measurements; it may turn
+    /// back to cells at the next look if it is hot); false when the box is too small for them.
+    pub fn use_neighbour_lists(&mut self) -> bool {
+        if !self.lists_fit() {
+            return false;
+        }
+        self.enter_lists();
+        true
+    }
+
     /// Whether the gas is on neighbour lists (the clustered state) rather than cells alone.
     pub fn uses_lists(&self) -> bool {
         self.lists.is_some()

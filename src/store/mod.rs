@@ -115,8 +115,8 @@ pub struct SampleRow {
     pub coordination: f64,
     pub coordination_largest: f64,
     /// events, core_collisions, bond_formations, captures, ruptures, dc_reflections, wall_hits,
-    /// cell_crossings.
-    pub counters: [i64; 8],
+    /// cell_crossings, list_exits.
+    pub counters: [i64; 9],
 }
 
 /// One row of `fits`.
@@ -540,9 +540,9 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
                 "INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
                    f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
                    coordination, coordination_largest, events, core_collisions, bond_formations, captures,
-                   ruptures, dc_reflections, wall_hits, cell_crossings)
+                   ruptures, dc_reflections, wall_hits, cell_crossings, list_exits)
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
-                   ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26)
+                   ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27)
                  ON CONFLICT (job_id, idx) DO NOTHING",
             )
             .bind(job_id)

@@ -97,7 +97,7 @@ impl Store {
                     s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
                     s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
                     s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
-                    s.wall_hits, s.cell_crossings
+                    s.wall_hits, s.cell_crossings, s.list_exits
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?2)
              JOIN samples s ON s.job_id = j.job_id
              WHERE cj.campaign = ?1 ORDER BY s.job_id, s.idx",
@@ -109,7 +109,7 @@ impl Store {
         Ok(rows
             .iter()
             .map(|r| {
-                let mut counters = [0i64; 8];
+                let mut counters = [0i64; 9];
                 for (k, c) in counters.iter_mut().enumerate() {
                     *c = r.get(18 + k);
                 }
