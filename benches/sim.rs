@@ -273,8 +273,8 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
             let c0 = s.counts();
             rates[k].push(measure(&mut s, events).pair_per_s);
             let c = s.counts();
-            exits[k] = (c.list_exits - c0.list_exits) as f64
-                / (c.pair_events() - c0.pair_events()) as f64;
+            exits[k] =
+                (c.list_exits - c0.list_exits) as f64 / (c.pair_events() - c0.pair_events()) as f64;
         }
     }
     for (k, &skin) in skins.iter().enumerate() {

@@ -25,6 +25,9 @@ pub trait Sink {
     fn checkpoint(&mut self, next_sample: usize, state: Vec<u8>);
     /// A frame of the gas (`analysis::frame::Frame`, encoded) at sample `index`, time `t`.
     fn frame(&mut self, _index: usize, _t: f64, _frame: Vec<u8>) {}
+    /// Called once before the first event, with the counters of the state the job starts from
+    /// (zero, or those of its checkpoint).
+    fn started(&mut self, _counts: &EventCounts) {}
     /// Called every [`CHUNK_EVENTS`] events with the counters so far.
     fn progress(&mut self, _counts: &EventCounts) {}
     /// Asked between chunks: write a checkpoint now (the runner calls [`Sink::checkpoint`]).
@@ -127,6 +130,7 @@ pub fn run(
             Sim::new(&spec.params)?,
         ),
     };
+    sink.started(&sim.counts());
     let times = spec.sample_times();
     let t0 = spec.t0_theory();
     let frames = spec.snapshot_indices();

@@ -102,6 +102,8 @@ struct JobSink {
     tx: mpsc::Sender<Write>,
     stop: Arc<AtomicBool>,
     events: Arc<AtomicU64>,
+    /// The job's event count when this process took it up (its checkpoint's).
+    base: u64,
     every: Duration,
     last: Instant,
 }
@@ -141,6 +143,10 @@ impl Sink for JobSink {
             frame,
         });
     }
+    fn started(&mut self, counts: &EventCounts) {
+        self.base = counts.total();
+        self.events.store(counts.total(), Ordering::Relaxed);
+    }
     fn progress(&mut self, counts: &EventCounts) {
         self.events.store(counts.total(), Ordering::Relaxed);
     }
@@ -164,6 +170,8 @@ struct Finished {
     ended: Ended,
     usage: Usage,
     resumed: bool,
+    /// Events executed by this process (a resumed job's usage counts those before it too).
+    events_here: u64,
 }
 
 struct Shared {
@@ -191,6 +199,7 @@ fn work(job: Claimed, sh: &Shared) {
         .unwrap()
         .insert(job.job_id.clone(), events.clone());
     let resumed = job.checkpoint.is_some();
+    let mut base = 0;
     let outcome = match rows::spec_from_claim(&job) {
         Err(e) => Err(e),
         Ok(spec) => {
@@ -200,6 +209,7 @@ fn work(job: Claimed, sh: &Shared) {
                 tx: sh.tx.clone(),
                 stop: sh.stop.clone(),
                 events: events.clone(),
+                base: 0,
                 every: sh.every,
                 last: Instant::now(),
             };
@@ -214,6 +224,7 @@ fn work(job: Claimed, sh: &Shared) {
                     other => other,
                 }
             }));
+            base = sink.base;
             match r {
                 Ok(Ok(o)) => Ok(o),
                 Ok(Err(e)) => Err(e.to_string()),
@@ -261,6 +272,11 @@ fn work(job: Claimed, sh: &Shared) {
             )
         }
     };
+    let events_here = match &write {
+        Write::Done { usage, .. } => usage.events as u64,
+        _ => usage.events as u64,
+    }
+    .saturating_sub(base);
     let _ = sh.tx.blocking_send(write);
     sh.live.lock().unwrap().remove(&job.job_id);
     let _ = sh.done.send(Finished {
@@ -268,6 +284,7 @@ fn work(job: Claimed, sh: &Shared) {
         ended,
         usage,
         resumed,
+        events_here,
     });
 }
 
@@ -477,8 +494,9 @@ async fn drive(store: Store, campaign: Option<String>, workers: usize, a: &Args)
                 in_flight -= 1;
                 cpu += f.usage.cpu_seconds;
                 n_resumed += f.resumed as u64;
+                events_done += f.events_here;
                 match f.ended {
-                    Ended::Done => { n_done += 1; events_done += f.usage.events as u64; bar.inc(1); }
+                    Ended::Done => { n_done += 1; bar.inc(1); }
                     Ended::Failed => { n_failed += 1; bar.inc(1); }
                     Ended::Released => n_released += 1,
                 }

@@ -13,8 +13,8 @@
 //! are rebuilt from the centres, as a pair is listed exactly when its centres are within reach.
 
 use super::cells::{Grid, NONE};
-use super::queue::EventQueue;
 use super::lists::Lists;
+use super::queue::EventQueue;
 use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
 

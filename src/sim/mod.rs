@@ -1011,9 +1011,11 @@ impl Sim {
             };
             best = ((k.t + (target - k.r[2]) / k.v[2]).max(self.now), kind);
         }
-        let p = sub(add_scaled(k.r, k.v, self.now - k.t), lists.centre[i as usize]);
-        if let Some(dt) = time_to_exit(dot(p, p), dot(p, k.v), dot(k.v, k.v), lists.half.powi(2))
-        {
+        let p = sub(
+            add_scaled(k.r, k.v, self.now - k.t),
+            lists.centre[i as usize],
+        );
+        if let Some(dt) = time_to_exit(dot(p, p), dot(p, k.v), dot(k.v, k.v), lists.half.powi(2)) {
             let t = self.now + dt;
             if t < best.0 {
                 best = (t, SPHERE_EXIT);
@@ -1354,9 +1356,7 @@ impl Sim {
                 if dot(dr, dr).sqrt() > l.half * (1.0 + 1e-9) {
                     return Err(format!(
                         "particle {i} at {:?} has left its sphere around {:?} (radius {})",
-                        pos[i as usize],
-                        l.centre[i as usize],
-                        l.half
+                        pos[i as usize], l.centre[i as usize], l.half
                     ));
                 }
                 self.validate_list(i, l)?;

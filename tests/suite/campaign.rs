@@ -524,11 +524,31 @@ fn sigterm_checkpoints_and_releases_the_running_jobs() {
         "state,claimed_by is null\npending,1\n"
     );
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
+    let before = summary_events(&e);
     let e = stderr(&ok(sweep(&db).args(["run", "--no-progress"])));
     assert!(
         e.contains("1 jobs done") && e.contains("(1 resumed)"),
         "{e}"
     );
+    // Each summary counts the events its own process ran: the interrupted run's up to its
+    // checkpoint, the resumed run's from there, together the job's.
+    let after = summary_events(&e);
+    let total: u64 = scalar(&db, "select max(events) from samples")
+        .parse()
+        .unwrap();
+    assert!(before > 0 && after > 0, "{before} then {after}");
+    assert_eq!(before + after, total);
+}
+
+/// The event count in a `sweep run` summary line ("... in 1.2 s; 12345 events, ...").
+fn summary_events(e: &str) -> u64 {
+    let at = e
+        .find(" events, ")
+        .unwrap_or_else(|| panic!("no summary in {e}"));
+    let digits = e[..at].rsplit(' ').next().unwrap();
+    digits
+        .parse()
+        .unwrap_or_else(|_| panic!("{digits:?} in {e}"))
 }
 
 #[test]
