@@ -11,12 +11,17 @@
 //! prediction reads a handful of listed partners instead of 27 cells, and there are no cell
 //! crossings: the cells hold the centres, which move only at exits.
 
+/// Set in a list entry when the pair is bonded (kept up to date at every bond and rupture), so
+/// that a prediction need not search the bond list. The rest of the entry is the partner.
+pub const BONDED: u32 = 1 << 31;
+
 /// The lists of all particles, by internal index.
 #[derive(Clone, Debug)]
 pub(crate) struct Lists {
     /// Each particle's sphere centre (in the box on periodic axes).
     pub centre: Vec<[f64; 3]>,
-    /// Listed partners (internal indices), in no particular order.
+    /// Listed partners (internal indices, with [`BONDED`] set for bonded ones), in no particular
+    /// order.
     pub nbr: Vec<Vec<u32>>,
     /// Pairs with centres closer than sqrt(reach2) are listed.
     pub reach2: f64,
@@ -35,19 +40,31 @@ impl Lists {
         }
     }
 
-    pub fn link(&mut self, i: u32, j: u32) {
-        self.nbr[i as usize].push(j);
-        self.nbr[j as usize].push(i);
+    pub fn link(&mut self, i: u32, j: u32, bonded: bool) {
+        let flag = if bonded { BONDED } else { 0 };
+        self.nbr[i as usize].push(j | flag);
+        self.nbr[j as usize].push(i | flag);
+    }
+
+    /// Marks the listed pair (i, j) bonded or not (a bonded pair is always listed).
+    pub fn set_bonded(&mut self, i: u32, j: u32, bonded: bool) {
+        for (a, b) in [(i, j), (j, i)] {
+            let e = self.nbr[a as usize]
+                .iter_mut()
+                .find(|e| **e & !BONDED == b)
+                .expect("a bonded pair is listed");
+            *e = if bonded { b | BONDED } else { b };
+        }
     }
 
     /// Removes i from every list it is on and empties its own (keeping the allocation).
     pub fn unlink_all(&mut self, i: u32) {
         let mut mine = std::mem::take(&mut self.nbr[i as usize]);
-        for &j in &mine {
-            let theirs = &mut self.nbr[j as usize];
+        for &e in &mine {
+            let theirs = &mut self.nbr[(e & !BONDED) as usize];
             let at = theirs
                 .iter()
-                .position(|&x| x == i)
+                .position(|&x| x & !BONDED == i)
                 .expect("listed pairs are listed both ways");
             theirs.swap_remove(at);
         }
@@ -62,7 +79,8 @@ impl Lists {
             .iter()
             .map(|&old| {
                 let mut l = std::mem::take(&mut old_nbr[old as usize]);
-                l.iter_mut().for_each(|j| *j = new_of_old[*j as usize]);
+                l.iter_mut()
+                    .for_each(|e| *e = new_of_old[(*e & !BONDED) as usize] | (*e & BONDED));
                 l
             })
             .collect();
@@ -89,18 +107,21 @@ mod tests {
     #[test]
     fn links_are_symmetric_and_unlinking_removes_both_sides() {
         let mut l = Lists::new(4, 4.28, 0.5);
-        l.link(0, 1);
-        l.link(0, 2);
-        l.link(2, 3);
+        l.link(0, 1, false);
+        l.link(0, 2, true);
+        l.link(2, 3, false);
+        l.set_bonded(3, 2, true);
         l.unlink_all(0);
         assert!(l.nbr[0].is_empty() && l.nbr[1].is_empty());
-        assert_eq!(l.nbr[2], vec![3]);
-        assert_eq!(l.nbr[3], vec![2]);
+        assert_eq!(l.nbr[2], vec![3 | BONDED]);
+        assert_eq!(l.nbr[3], vec![2 | BONDED]);
         // Re-sort: new 0 = old 3, new 1 = old 2, new 2 = old 1, new 3 = old 0.
         l.centre[3] = [1.0, 2.0, 3.0];
         l.rename(&[3, 2, 1, 0], &[3, 2, 1, 0]);
-        assert_eq!(l.nbr[0], vec![1]);
-        assert_eq!(l.nbr[1], vec![0]);
+        assert_eq!(l.nbr[0], vec![1 | BONDED]);
+        assert_eq!(l.nbr[1], vec![BONDED]);
+        l.set_bonded(0, 1, false);
+        assert_eq!((l.nbr[0][0], l.nbr[1][0]), (1, 0));
         assert_eq!(l.centre[0], [1.0, 2.0, 3.0]);
         assert!(l.reach2 > (4.78f64).powi(2) && l.reach2 < (4.78f64 + 1e-6).powi(2));
     }

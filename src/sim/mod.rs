@@ -37,7 +37,7 @@ pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 
 use cells::{Grid, NONE};
 use kinematics::{time_to_approach, time_to_exit};
-use lists::Lists;
+use lists::{BONDED, Lists};
 use queue::EventQueue;
 use serde::Serialize;
 
@@ -602,7 +602,7 @@ impl Sim {
                 }
             });
             for j in found {
-                lists.link(i, j);
+                lists.link(i, j, self.is_bonded(i, j));
             }
         }
     }
@@ -638,7 +638,7 @@ impl Sim {
                 }
             });
         for j in found {
-            lists.link(i, j);
+            lists.link(i, j, self.is_bonded(i, j));
         }
         self.lists = Some(lists);
         self.repredict(i);
@@ -886,6 +886,9 @@ impl Sim {
     fn bond(&mut self, i: u32, j: u32) {
         self.bonds[i as usize].push(j);
         self.bonds[j as usize].push(i);
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, true);
+        }
     }
 
     fn unbond(&mut self, i: u32, j: u32) {
@@ -901,6 +904,9 @@ impl Sim {
             .position(|&x| x == i)
             .expect("bond to break exists");
         bj.swap_remove(p);
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, false);
+        }
     }
 
     /// Minimum-image separation r_j - r_i of two positions at one time.
@@ -935,12 +941,40 @@ impl Sim {
         let tr = self.now;
         let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));
         let dv = sub(b.v, vi);
-        let rv = dot(dr, dv);
         let r2 = dot(dr, dr);
         // A bonded pair is never further apart than d_c (up to rounding, far below this margin),
         // so the bond list is searched only for pairs that close.
         let bonded = r2 <= self.bond_reach2 && self.is_bonded(i, j);
         debug_assert!(bonded == self.is_bonded(i, j), "bonded pair beyond d_c");
+        self.predict_with(tr, dr, dv, bonded)
+    }
+
+    /// As [`Sim::predict_pair`], with whether the pair is bonded known (from a list entry).
+    #[inline]
+    fn predict_known(
+        &self,
+        ri: [f64; 3],
+        vi: [f64; 3],
+        j: u32,
+        bonded: bool,
+    ) -> Option<(f64, PairKind)> {
+        let b = &self.slots[j as usize].kin;
+        let tr = self.now;
+        let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));
+        self.predict_with(tr, dr, sub(b.v, vi), bonded)
+    }
+
+    /// The next event of a pair at separation `dr` and relative velocity `dv` at time `tr`.
+    #[inline]
+    fn predict_with(
+        &self,
+        tr: f64,
+        dr: [f64; 3],
+        dv: [f64; 3],
+        bonded: bool,
+    ) -> Option<(f64, PairKind)> {
+        let rv = dot(dr, dv);
+        let r2 = dot(dr, dr);
         if rv >= 0.0 && !bonded {
             return None;
         }
@@ -967,11 +1001,17 @@ impl Sim {
     #[inline]
     fn offer(&self, i: u32, ri: [f64; 3], vi: [f64; 3], j: u32, best: &mut Pending) {
         if let Some((t, kind)) = self.predict_pair(i, ri, vi, j) {
-            let b = &self.slots[j as usize].kin;
-            best.offer(t, j, b.ext, b.count, kind as u8, |k| {
-                self.slots[k as usize].kin.ext
-            });
+            self.keep(t, j, kind, best);
         }
+    }
+
+    /// Offers a predicted pair event with j to a particle's pending events.
+    #[inline]
+    fn keep(&self, t: f64, j: u32, kind: PairKind, best: &mut Pending) {
+        let b = &self.slots[j as usize].kin;
+        best.offer(t, j, b.ext, b.count, kind as u8, |k| {
+            self.slots[k as usize].kin.ext
+        });
     }
 
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
@@ -994,8 +1034,11 @@ impl Sim {
     fn scan_list(&self, i: u32, lists: &Lists, best: &mut Pending) {
         let a = &self.slots[i as usize].kin;
         let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
-        for &j in &lists.nbr[i as usize] {
-            self.offer(i, ri, vi, j, best);
+        for &e in &lists.nbr[i as usize] {
+            let j = e & !BONDED;
+            if let Some((t, kind)) = self.predict_known(ri, vi, j, e & BONDED != 0) {
+                self.keep(t, j, kind, best);
+            }
         }
     }
 
@@ -1435,7 +1478,19 @@ impl Sim {
                     j = self.grid.next(j);
                 }
             });
-        let mut have = l.nbr[i as usize].clone();
+        let entries = &l.nbr[i as usize];
+        if let Some(&e) = entries
+            .iter()
+            .find(|&&e| (e & BONDED != 0) != self.is_bonded(i, e & !BONDED))
+        {
+            return Err(format!(
+                "particle {i}'s list marks {} bonded: {}, but the bond lists say {}",
+                e & !BONDED,
+                e & BONDED != 0,
+                self.is_bonded(i, e & !BONDED)
+            ));
+        }
+        let mut have: Vec<u32> = entries.iter().map(|e| e & !BONDED).collect();
         want.sort_unstable();
         have.sort_unstable();
         if want != have {
@@ -1443,7 +1498,10 @@ impl Sim {
                 "particle {i} lists {have:?}, but the centres within reach are {want:?}"
             ));
         }
-        if let Some(&j) = have.iter().find(|&&j| !l.nbr[j as usize].contains(&i)) {
+        if let Some(&j) = have
+            .iter()
+            .find(|&&j| !l.nbr[j as usize].iter().any(|&e| e & !BONDED == i))
+        {
             return Err(format!("particle {i} lists {j}, which does not list it"));
         }
         Ok(())
