@@ -379,9 +379,18 @@ fn late_cooling(d: &Data) -> Figure {
             continue;
         }
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-        if let (Some((g, _, _)), Some(first)) =
-            (d.fit_mean(p, "gamma"), rows.iter().find(|r| r.1 <= 0.5))
-        {
+        // From where the fits' windows start (the earliest over seeds): the first sample with
+        // T <= gamma_max_temperature, or t_c with `gamma_from_t_c`.
+        let from = p
+            .done
+            .iter()
+            .filter_map(|j| d.fits.get(&(j.as_str(), "gamma")).and_then(|f| f.window_lo))
+            .reduce(f64::min);
+        let first = match from {
+            Some(t1) => rows.iter().find(|r| r.0 >= t1 * (1.0 - 1e-12)),
+            None => rows.iter().find(|r| r.1 <= 0.5),
+        };
+        if let (Some((g, _, _)), Some(first)) = (d.fit_mean(p, "gamma"), first) {
             let last = rows.last().unwrap().0;
             if last > first.0 {
                 series.push(Series::new(
@@ -397,7 +406,8 @@ fn late_cooling(d: &Data) -> Figure {
         name: "late_cooling".into(),
         title: "Late cooling: T against t with the gamma fit".into(),
         caption: "T below 2 dE against time (units of the model), mean over seeds; black dashed: \
-                  dT/dt = -gamma exp(-dE/T) integrated from the first sample with T <= 0.5 with the mean fitted gamma."
+                  dT/dt = -gamma exp(-dE/T) integrated with the mean fitted gamma from the start of the fit's window \
+                  (the first sample with T <= 0.5 by default, t_c with gamma_from_t_c)."
             .into(),
         x: Axis::log("t"),
         y: Axis::log("T / dE"),

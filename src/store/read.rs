@@ -26,6 +26,8 @@ pub struct StoredFit {
     pub name: String,
     pub value: Option<f64>,
     pub stderr: Option<f64>,
+    /// Where the fit's window starts (in its independent variable).
+    pub window_lo: Option<f64>,
     pub reason: Option<String>,
 }
 
@@ -186,7 +188,7 @@ impl Store {
 
     pub async fn campaign_fits(&self, campaign: &str) -> Result<Vec<StoredFit>> {
         let rows = sqlx::query(
-            "SELECT f.job_id, f.name, f.value, f.stderr, f.reason
+            "SELECT f.job_id, f.name, f.value, f.stderr, f.reason, f.window_lo
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
              JOIN fits f ON f.job_id = j.job_id
              WHERE cj.campaign = ?1",
@@ -202,6 +204,7 @@ impl Store {
                 value: r.get(2),
                 stderr: r.get(3),
                 reason: r.get(4),
+                window_lo: r.get(5),
             })
             .collect())
     }
