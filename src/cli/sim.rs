@@ -70,6 +70,10 @@ pub struct Args {
     /// physics.
     #[arg(long, hide = true)]
     list_skin: Option<f64>,
+    /// Keep the events in the 4-ary heap (heap) or the calendar queue (calendar) whatever N;
+    /// changes speed, not a bit of the trajectory.
+    #[arg(long, hide = true)]
+    queue: Option<String>,
 }
 
 const SERIES_HEADER: &str = "t,temperature,t_over_t0,e_kin,bonds,core_collisions,bond_formations,ruptures,dc_reflections,wall_hits,cell_crossings,list_exits";
@@ -110,6 +114,12 @@ pub fn run(a: Args) -> Result<()> {
             bail!("invalid --resort-every {r}: must be zero or positive");
         }
         sim.set_resort_interval(r);
+    }
+    match a.queue.as_deref() {
+        None => {}
+        Some("heap") => sim.use_queue(false),
+        Some("calendar") => sim.use_queue(true),
+        Some(other) => bail!("invalid --queue {other}: heap or calendar"),
     }
     if let Some(s) = a.list_skin {
         if !(s.is_finite() && s > 0.0) {

@@ -14,7 +14,7 @@
 
 use super::cells::{Grid, NONE};
 use super::lists::Lists;
-use super::queue::EventQueue;
+use super::queue::Queue;
 use super::{EventCounts, Kin, Pending, Sim, Slot};
 use super::{Params, params::D};
 
@@ -319,7 +319,7 @@ impl Sim {
                 .zip(cells)
                 .map(|((kin, pend), cell)| Slot::new(kin, pend, cell, &grid))
                 .collect(),
-            queue: EventQueue::new(&keys, &ids),
+            queue: Queue::new(&keys, &ids),
             int_of: ids,
             bonds,
             grid,

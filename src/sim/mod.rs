@@ -24,6 +24,7 @@
 //! A new pair interaction is a new [`PairKind`]: predict it in `predict_pair`, apply it in
 //! `apply_pair`, count it in [`EventCounts`], and add a two-particle test in `tests/`.
 
+mod calendar;
 pub mod cells;
 mod checkpoint;
 mod init;
@@ -38,7 +39,7 @@ pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 use cells::{Grid, NONE};
 use kinematics::{time_to_approach, time_to_exit};
 use lists::{BONDED, Lists};
-use queue::EventQueue;
+use queue::Queue;
 use serde::Serialize;
 
 /// Hard-core collisions slower than this (normal relative speed) are elastic even when the
@@ -293,7 +294,7 @@ pub struct Sim {
     /// Bonded partners (internal indices) of each internal index.
     bonds: Vec<Vec<u32>>,
     grid: Grid,
-    queue: EventQueue,
+    queue: Queue,
     counts: EventCounts,
     /// Events between re-sorts of the records (0: never), and events left until the next one.
     resort_every: u64,
@@ -458,7 +459,7 @@ impl Sim {
             int_of: (0..n as u32).collect(),
             bonds: bond_lists,
             grid,
-            queue: EventQueue::new(&vec![f64::INFINITY; n], &(0..n as u32).collect::<Vec<_>>()),
+            queue: Queue::new(&vec![f64::INFINITY; n], &(0..n as u32).collect::<Vec<_>>()),
             counts: EventCounts::default(),
             resort_every: 0,
             until_resort: 0,
@@ -519,6 +520,19 @@ impl Sim {
         }
         self.enter_lists();
         true
+    }
+
+    /// Keeps the events in the 4-ary heap (`calendar = false`) or the calendar queue, until a
+    /// restore, whatever N (for measurements: both pop in the same order, so the trajectory is
+    /// the same to the last bit).
+    pub fn use_queue(&mut self, calendar: bool) {
+        let keys: Vec<f64> = self.slots.iter().map(|s| s.pend.key()).collect();
+        let ext: Vec<u32> = self.slots.iter().map(|s| s.kin.ext).collect();
+        self.queue = if calendar {
+            Queue::calendar(&keys, &ext)
+        } else {
+            Queue::heap(&keys, &ext)
+        };
     }
 
     /// Whether the gas is on neighbour lists (the clustered state) rather than cells alone.

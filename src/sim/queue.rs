@@ -22,13 +22,79 @@ fn key_bits(t: f64) -> u64 {
 }
 
 #[inline]
-fn entry(t: f64, ext: u32, int: u32) -> u128 {
+pub(crate) fn entry(t: f64, ext: u32, int: u32) -> u128 {
     ((key_bits(t) as u128) << 64) | ((ext as u128) << 32) | int as u128
 }
 
 #[inline]
-fn int_of(e: u128) -> u32 {
+pub(crate) fn int_of(e: u128) -> u32 {
     e as u32
+}
+
+#[inline]
+pub(crate) fn time_of(e: u128) -> f64 {
+    f64::from_bits((e >> 64) as u64)
+}
+
+/// Particles from which the simulator keeps its events in the calendar queue rather than the
+/// heap: below, the heap fits the cache and is as fast or faster; above, the calendar saves the
+/// cache misses of deep sifts. Chosen by measurement (BENCHMARKS.md, "queue").
+pub const CALENDAR_FROM: usize = 1 << 17;
+
+/// The simulator's queue: the 4-ary heap, or from [`CALENDAR_FROM`] particles on the calendar.
+/// Both pop in exactly the same order, so a run gives the same bits with either.
+#[derive(Clone, Debug)]
+pub enum Queue {
+    Heap(EventQueue),
+    Calendar(super::calendar::CalendarQueue),
+}
+
+impl Queue {
+    pub fn new(keys: &[f64], ext: &[u32]) -> Self {
+        if keys.len() >= CALENDAR_FROM {
+            Self::calendar(keys, ext)
+        } else {
+            Self::heap(keys, ext)
+        }
+    }
+    pub fn calendar(keys: &[f64], ext: &[u32]) -> Self {
+        Queue::Calendar(super::calendar::CalendarQueue::new(keys, ext))
+    }
+    pub fn heap(keys: &[f64], ext: &[u32]) -> Self {
+        Queue::Heap(EventQueue::new(keys, ext))
+    }
+    #[inline]
+    pub fn peek(&self) -> (f64, u32) {
+        match self {
+            Queue::Heap(q) => q.peek(),
+            Queue::Calendar(q) => q.peek(),
+        }
+    }
+    pub fn key(&self, i: u32) -> f64 {
+        match self {
+            Queue::Heap(q) => q.key(i),
+            Queue::Calendar(q) => q.key(i),
+        }
+    }
+    #[inline]
+    pub fn update(&mut self, i: u32, ext: u32, t: f64) {
+        match self {
+            Queue::Heap(q) => q.update(i, ext, t),
+            Queue::Calendar(q) => q.update(i, ext, t),
+        }
+    }
+    pub fn rename(&mut self, new_of_old: &[u32]) {
+        match self {
+            Queue::Heap(q) => q.rename(new_of_old),
+            Queue::Calendar(q) => q.rename(new_of_old),
+        }
+    }
+    pub fn heap_bytes(&self) -> usize {
+        match self {
+            Queue::Heap(q) => q.heap_bytes(),
+            Queue::Calendar(q) => q.heap_bytes(),
+        }
+    }
 }
 
 /// Four siblings, one cache line.
@@ -184,14 +250,24 @@ mod tests {
 
     /// Against the obviously correct reference (an ordered set of (time bits, external id)), with
     /// many equal times, external ids that are not the internal indices, and renames between.
+    /// Both queues (the heap and the calendar) against the reference, with clustered ties, and
+    /// with times spread over many decades (the calendar's far heap and its width changes).
     #[test]
     fn agrees_with_a_reference_queue() {
+        for make in [Queue::heap, Queue::calendar] {
+            for spread in [false, true] {
+                check_against_reference(make, spread);
+            }
+        }
+    }
+
+    fn check_against_reference(make: fn(&[f64], &[u32]) -> Queue, spread: bool) {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        for n in [1usize, 2, 3, 4, 5, 6, 257] {
+        for n in [1usize, 2, 3, 4, 5, 6, 257, 3000] {
             let keys: Vec<f64> = (0..n).map(|_| rng.random_range(0..50) as f64).collect();
             // External id of internal index i: reversed, so ties go against the internal order.
             let mut ext: Vec<u32> = (0..n as u32).rev().collect();
-            let mut q = EventQueue::new(&keys, &ext);
+            let mut q = make(&keys, &ext);
             let mut keys_by_ext = vec![0.0; n];
             for i in 0..n {
                 keys_by_ext[ext[i] as usize] = keys[i];
@@ -214,11 +290,20 @@ mod tests {
                 }
                 let (t, id) = q.peek();
                 let &(rt, rx) = set.iter().next().unwrap();
+                if t == f64::INFINITY {
+                    // Nothing left: the calendar names no particle then.
+                    assert_eq!(rt, bits(f64::INFINITY), "n {n} step {step}");
+                    break;
+                }
                 assert_eq!((bits(t), ext[id as usize]), (rt, rx), "n {n} step {step}");
                 // Re-key the top (like an executed event) and a random one (like a partner).
                 for who in [id, rng.random_range(0..n as u32)] {
                     let nt = if rng.random_bool(0.05) {
                         f64::INFINITY
+                    } else if spread {
+                        // From a millionth to a million times the usual step, rate drifting.
+                        let scale = 10f64.powi(rng.random_range(-6..=6)) * (1.0 + step as f64);
+                        t + (rng.random_range(0..20) as f64 * scale).floor()
                     } else {
                         t + rng.random_range(0..20) as f64 // many ties on purpose
                     };

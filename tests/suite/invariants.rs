@@ -366,3 +366,32 @@ fn any_list_skin_keeps_the_invariants() {
         assert!(sim.uses_lists() && c.list_exits > 0, "skin {skin}: {c:?}");
     }
 }
+
+/// The calendar queue pops in exactly the heap's order (the keys are one total order), so a run
+/// on either gives the same bits: hot, through the transition and into the clustered state,
+/// with the width of its buckets following the event rate down by orders of magnitude.
+#[test]
+fn the_calendar_queue_and_the_heap_give_the_same_trajectory() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 700,
+            seed: 31,
+            ..Params::default()
+        };
+        let t_end = 1.6 * p.t0_theory();
+        let mut calendar = Sim::new(&p).unwrap();
+        calendar.use_queue(true);
+        let mut heap = Sim::new(&p).unwrap();
+        heap.use_queue(false);
+        calendar.advance_to(t_end);
+        heap.advance_to(t_end);
+        calendar.validate().unwrap();
+        assert_eq!(calendar.counts(), heap.counts(), "{film}");
+        assert!(
+            calendar.checkpoint() == heap.checkpoint(),
+            "{film}: the queues diverged"
+        );
+        assert!(calendar.counts().core_collisions > 20_000 && calendar.uses_lists());
+    }
+}
