@@ -9,10 +9,13 @@
 //!   execution ([`Sim::step`]).
 //! - One pending event per particle, kept in its [`Pending`] record: the earliest pair event
 //!   (validated on execution by the partner's collision counter) and the earliest cell crossing
-//!   or wall hit. The queue holds one key per particle ([`queue::EventQueue`]).
+//!   or wall hit. The queue holds one key per particle ([`queue::Queue`]: a 4-ary heap, or a
+//!   calendar queue for large N, with one pop order).
 //! - Invariant: for every pair that will next interact at time t, at least one of the two holds
 //!   an event no later than t. A particle whose velocity changes re-predicts against all 27
 //!   neighbour cells; a crossing scans only the 9 cells it brings into reach.
+//! - In the clustered state the gas is on neighbour lists ([`lists`]): a re-prediction reads the
+//!   particle's list, and a sphere exit (its list rebuilt) takes the place of cell crossings.
 //! - Every particle has an external id (its index in the initial state and in every snapshot and
 //!   checkpoint) and an internal index (where its record lives). Every few events per particle
 //!   the records are re-sorted by cell ([`Sim::resort`]), so that neighbours in space are
