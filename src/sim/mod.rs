@@ -603,13 +603,22 @@ impl Sim {
     /// Lists every pair whose centres are within reach (the cells hold the centres).
     fn link_all(&self, lists: &mut Lists) {
         for i in 0..self.slots.len() as u32 {
-            let ci = lists.centre[i as usize];
-            let c = self.slots[i as usize].cc.map(u32::from);
-            let mut found = vec![];
-            self.grid.for_each_neighbour_cell(c, None, |cell| {
+            for j in self.within_reach(lists, i, true) {
+                lists.link(i, j, self.is_bonded(i, j));
+            }
+        }
+    }
+
+    /// The particles whose centres are within reach of i's (other than i; with `above`, only
+    /// those of higher index), from the 27 cells around i's cell.
+    fn within_reach(&self, lists: &Lists, i: u32, above: bool) -> Vec<u32> {
+        let ci = lists.centre[i as usize];
+        let mut found = vec![];
+        self.grid
+            .for_each_neighbour_cell(self.slots[i as usize].cc.map(u32::from), None, |cell| {
                 let mut j = self.grid.first(cell);
                 while j != NONE {
-                    if j > i {
+                    if j > i || (j < i && !above) {
                         let dr = self.separation(ci, lists.centre[j as usize]);
                         if dot(dr, dr) < lists.reach2 {
                             found.push(j);
@@ -618,10 +627,7 @@ impl Sim {
                     j = self.grid.next(j);
                 }
             });
-            for j in found {
-                lists.link(i, j, self.is_bonded(i, j));
-            }
-        }
+        found
     }
 
     /// Particle i has left its sphere: its centre moves to where it is, and its list is built
@@ -640,21 +646,7 @@ impl Sim {
             self.grid.insert(i, new);
             self.slots[i as usize].cc = self.grid.coords(new).map(|x| x as u16);
         }
-        let mut found = vec![];
-        self.grid
-            .for_each_neighbour_cell(self.grid.coords(new), None, |cell| {
-                let mut j = self.grid.first(cell);
-                while j != NONE {
-                    if j != i {
-                        let dr = self.separation(p, lists.centre[j as usize]);
-                        if dot(dr, dr) < lists.reach2 {
-                            found.push(j);
-                        }
-                    }
-                    j = self.grid.next(j);
-                }
-            });
-        for j in found {
+        for j in self.within_reach(&lists, i, false) {
             lists.link(i, j, self.is_bonded(i, j));
         }
         self.lists = Some(lists);
@@ -1483,18 +1475,7 @@ impl Sim {
     /// Particle i's list holds exactly the particles whose centres are within reach, and each of
     /// them lists i.
     fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {
-        let mut want = vec![];
-        self.grid
-            .for_each_neighbour_cell(self.slots[i as usize].cc.map(u32::from), None, |cell| {
-                let mut j = self.grid.first(cell);
-                while j != NONE {
-                    let dr = self.separation(l.centre[i as usize], l.centre[j as usize]);
-                    if j != i && dot(dr, dr) < l.reach2 {
-                        want.push(j);
-                    }
-                    j = self.grid.next(j);
-                }
-            });
+        let mut want = self.within_reach(l, i, false);
         let entries = &l.nbr[i as usize];
         if let Some(&e) = entries
             .iter()
