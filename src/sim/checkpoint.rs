@@ -279,6 +279,22 @@ impl Sim {
         } else {
             (false, super::LIST_SKIN)
         };
+        for (i, p) in pending.iter().enumerate() {
+            let single_ok = match p.other_kind {
+                _ if !p.other_t.is_finite() => true,
+                k if listed => {
+                    k == super::WALL_LOW || k == super::WALL_HIGH || k == super::SPHERE_EXIT
+                }
+                k => k <= super::WALL_HIGH,
+            };
+            let pair_ok = |t: f64, k: u8| !t.is_finite() || super::PairKind::from_u8(k).is_some();
+            if !single_ok || !pair_ok(p.pair_t, p.pair_kind) || !pair_ok(p.pair2_t, p.pair2_kind) {
+                return Err(CheckpointError::Corrupt(format!(
+                    "particle {i} has pending events of kinds {}, {} and {}",
+                    p.pair_kind, p.pair2_kind, p.other_kind
+                )));
+            }
+        }
         let mut lists = None;
         if listed {
             let mut l = Lists::new(n, geo.dc, skin);

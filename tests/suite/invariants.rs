@@ -166,6 +166,15 @@ fn corrupt_checkpoints_are_refused() {
         Sim::restore(&newer),
         Err(sweep::sim::CheckpointError::Version(99))
     ));
+    // A sphere exit pending in a gas that is not on neighbour lists: the first particle's
+    // single-event kind (after the header, the counters and its kinematics and pair event).
+    let json = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let at = 16 + json + 4 + 3 * 8 + 11 * 8 + 7 * 8 + 4 + 4 + 8 + 8 + 4 + 4 + 1;
+    let mut bad = bytes.clone();
+    assert!(bad[at] < 8, "a crossing or wall kind: {}", bad[at]);
+    bad[at] = 8;
+    let e = Sim::restore(&bad).unwrap_err();
+    assert!(e.to_string().contains("pending events of kinds"), "{e}");
 }
 
 #[test]
