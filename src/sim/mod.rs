@@ -424,7 +424,7 @@ impl Sim {
         bonds: &[(u32, u32)],
     ) -> Sim {
         let n = r.len();
-        let mut grid = make_grid(params, &geo, factor);
+        let mut grid = make_grid(params, &geo, factor, geo.dc);
         let mut kin = Vec::with_capacity(n);
         let mut cells = Vec::with_capacity(n);
         for i in 0..n {
@@ -579,14 +579,9 @@ impl Sim {
             self.wrap_into_box(i);
             lists.centre[i as usize] = self.position_at(i, self.now);
         }
-        let reach = lists::reach(self.dc, self.skin) * (1.0 + 1e-9);
-        let mut grid = Grid::new(
-            self.l,
-            reach,
-            CELL_FACTOR_CLUSTERED * self.spacing(),
-            self.grid.periodic,
-            n,
-        );
+        let geo = self.params.validate().expect("parameters were validated");
+        let reach = lists::reach(self.dc, self.skin);
+        let mut grid = make_grid(&self.params, &geo, CELL_FACTOR_CLUSTERED, reach);
         for i in (0..n as u32).rev() {
             let cell = grid.cell_of(lists.centre[i as usize]);
             grid.insert(i, cell);
@@ -651,11 +646,6 @@ impl Sim {
         }
         self.lists = Some(lists);
         self.repredict(i);
-    }
-
-    /// The mean interparticle distance density^(-1/3).
-    fn spacing(&self) -> f64 {
-        (self.slots.len() as f64 / self.l.powi(3)).powf(-1.0 / 3.0)
     }
 
     /// Re-sort the records by cell every `events_per_particle` x N events (0: never). Changes
@@ -1268,7 +1258,7 @@ impl Sim {
     /// On neighbour lists, the lists are dropped and the cells hold the positions again.
     pub fn regrid(&mut self, factor: f64) {
         let geo = self.params.validate().expect("parameters were validated");
-        let mut grid = make_grid(&self.params, &geo, factor);
+        let mut grid = make_grid(&self.params, &geo, factor, geo.dc);
         if self.lists.take().is_some() {
             for i in 0..self.slots.len() as u32 {
                 self.wrap_into_box(i);
@@ -1507,12 +1497,13 @@ impl Sim {
 }
 
 /// The cell grid for these parameters, with cells of `factor` mean interparticle distances
-/// (never below d_c).
-fn make_grid(params: &Params, geo: &Geometry, factor: f64) -> Grid {
+/// and never narrower than `reach` (d_c for cells alone, the lists' reach on lists).
+fn make_grid(params: &Params, geo: &Geometry, factor: f64, reach: f64) -> Grid {
     let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
     let spacing = geo.density.powf(-1.0 / 3.0);
-    // A hair above d_c, so that rounding of positions near a cell face never hides a partner.
-    let min_side = geo.dc * (1.0 + 1e-9);
+    // A hair above the reach, so that rounding of positions near a cell face never hides a
+    // partner.
+    let min_side = reach * (1.0 + 1e-9);
     Grid::new(
         geo.l,
         min_side,
