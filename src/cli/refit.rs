@@ -4,7 +4,7 @@
 
 use super::rows::{d_f_by_sample, exponent_rows, spec_from_claim};
 use crate::analysis::observe::{FitSample, exponents_of};
-use crate::store::{FitRow, open};
+use crate::store::{FitRow, open, open_read_only};
 use anyhow::{Context, Result, bail};
 use std::collections::HashMap;
 use std::path::Path;
@@ -51,10 +51,22 @@ fn shown(v: Option<f64>) -> String {
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
-        let store = open(db, false).await?;
-        let campaign = super::campaign_or_newest(&store, a.campaign, "refitting").await?;
         let partial = a.partial;
         let dry_run = a.dry_run || partial;
+        // A dry run (and --partial, which is one) writes nothing, so it never migrates the file.
+        let store = if dry_run {
+            let s = open_read_only(db).await?;
+            s.require_current(if partial {
+                "refit --partial"
+            } else {
+                "refit --dry-run"
+            })
+            .await?;
+            s
+        } else {
+            open(db, false).await?
+        };
+        let campaign = super::campaign_or_newest(&store, a.campaign, "refitting").await?;
         let jobs = store.campaign_specs(&campaign, partial).await?;
         if jobs.is_empty() {
             bail!(

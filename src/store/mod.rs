@@ -39,6 +39,17 @@ pub enum StoreError {
         known: i64,
         version: &'static str,
     },
+    #[error(
+        "{path} is at schema version {found} and this sweep reads version {known}: {what} \
+         writes nothing, so it does not migrate the file; a command that writes (`sweep run`, \
+         `plan` or `refit`) migrates it, on a copy if the original must stay as it is"
+    )]
+    Older {
+        path: String,
+        found: i64,
+        known: i64,
+        what: String,
+    },
     #[error("no campaign named {0:?} in the database")]
     NoCampaign(String),
     #[error(transparent)]
@@ -248,6 +259,31 @@ impl Store {
 
     pub fn pool(&self) -> &SqlitePool {
         &self.pool
+    }
+
+    /// The file's schema version (the newest migration applied to it).
+    pub async fn schema_version(&self) -> Result<i64> {
+        Ok(
+            sqlx::query_scalar("SELECT COALESCE(MAX(version), 0) FROM _sqlx_migrations")
+                .fetch_one(&self.pool)
+                .await?,
+        )
+    }
+
+    /// Refuses a file older than this build's schema, for a command (`what`) that opened it
+    /// read-only and reads what a newer migration added.
+    pub async fn require_current(&self, what: &str) -> Result<()> {
+        let found = self.schema_version().await?;
+        let known = open::known_version();
+        if found < known {
+            return Err(StoreError::Older {
+                path: self.path.clone(),
+                found,
+                known,
+                what: what.into(),
+            });
+        }
+        Ok(())
     }
 
     async fn write_tx(&self) -> Result<Transaction<'static, Sqlite>> {

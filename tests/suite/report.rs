@@ -431,4 +431,29 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
     assert_eq!(xi_lines, 12, "{out}");
     assert!(stderr(&o).contains("nothing written"), "{}", stderr(&o));
     assert_eq!(xi(&db), right);
+
+    // A dry run opens the file read-only: on an older schema it says so and migrates nothing.
+    let latest: i64 = scalar(&db, "select max(version) from _sqlx_migrations")
+        .parse()
+        .unwrap();
+    rt.block_on(async {
+        let store = sweep::store::open(&db, false).await.unwrap();
+        sqlx::query("delete from _sqlx_migrations where version = ?")
+            .bind(latest)
+            .execute(store.pool())
+            .await
+            .unwrap();
+        store.pool().close().await;
+    });
+    for args in [["refit", "--dry-run"], ["refit", "--partial"]] {
+        let o = sweep(&db).args(args).output().unwrap();
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{args:?} ran on an older schema");
+        assert!(
+            e.contains(&format!("schema version {}", latest - 1)) && e.contains("writes nothing"),
+            "{e}"
+        );
+    }
+    let now = scalar(&db, "select max(version) from _sqlx_migrations");
+    assert_eq!(now, (latest - 1).to_string(), "a dry run migrated the file");
 }
