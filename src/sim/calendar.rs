@@ -124,6 +124,17 @@ impl CalendarQueue {
         }
     }
 
+    /// The next earliest entry of `near` (the root's earlier child), if any.
+    #[inline]
+    pub fn runner_up(&self) -> Option<u32> {
+        let m = match (self.near.get(1), self.near.get(2)) {
+            (Some(&a), Some(&b)) => a.min(b),
+            (Some(&a), None) => a,
+            _ => return None,
+        };
+        Some(int_of(m))
+    }
+
     /// The key of internal index `i`.
     pub fn key(&self, i: u32) -> f64 {
         time_of(self.key[i as usize])

@@ -844,6 +844,13 @@ impl Sim {
         if !t.is_finite() {
             return Step::Idle;
         }
+        // The next event's record is most likely the runner-up's: ask for both its lines now,
+        // so that the load overlaps this event's work (a hint; no value depends on it).
+        if let Some(k) = self.queue.runner_up() {
+            let s = &self.slots[k as usize];
+            prefetch(&s.kin);
+            prefetch(&s.pend);
+        }
         let p = self.slots[i as usize].pend;
         if p.pair_t <= p.other_t {
             let j = p.partner;
@@ -1511,6 +1518,20 @@ fn make_grid(params: &Params, geo: &Geometry, factor: f64, reach: f64) -> Grid {
         periodic,
         params.n as usize,
     )
+}
+
+/// Asks for the cache line of `x` ahead of its use (a hint: it changes no value).
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults and reads nothing into the program; the pointer is to a
+    // live value.
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch((x as *const T).cast::<i8>(), _MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
 }
 
 #[inline]

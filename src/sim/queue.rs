@@ -70,6 +70,15 @@ impl Queue {
             Queue::Calendar(q) => q.peek(),
         }
     }
+    /// The internal index most likely to come next after the earliest (a hint for prefetching
+    /// its record; the event being handled can still come first again).
+    #[inline]
+    pub fn runner_up(&self) -> Option<u32> {
+        match self {
+            Queue::Heap(q) => q.runner_up(),
+            Queue::Calendar(q) => q.runner_up(),
+        }
+    }
     pub fn key(&self, i: u32) -> f64 {
         match self {
             Queue::Heap(q) => q.key(i),
@@ -158,6 +167,14 @@ impl EventQueue {
     pub fn peek(&self) -> (f64, u32) {
         let e = self.get(0);
         (f64::from_bits((e >> 64) as u64), int_of(e))
+    }
+
+    /// The root's earliest child: the next earliest entry.
+    #[inline]
+    pub fn runner_up(&self) -> Option<u32> {
+        let c = self.lines[1].0;
+        let m = c[0].min(c[1]).min(c[2].min(c[3]));
+        (m != u128::MAX).then(|| int_of(m))
     }
 
     /// The key of internal index `i`.
@@ -296,6 +313,16 @@ mod tests {
                     break;
                 }
                 assert_eq!((bits(t), ext[id as usize]), (rt, rx), "n {n} step {step}");
+                // The prefetch hint names the second entry whenever it names one (the heap
+                // always does with two entries or more).
+                match q.runner_up() {
+                    Some(k) => {
+                        let &(st, sx) = set.iter().nth(1).expect("a runner-up among two entries");
+                        let got = (bits(q.key(k)), ext[k as usize]);
+                        assert_eq!(got, (st, sx), "runner-up, n {n} step {step}");
+                    }
+                    None => assert!(n < 2 || matches!(q, Queue::Calendar(_)), "n {n}"),
+                }
                 // Re-key the top (like an executed event) and a random one (like a partner).
                 for who in [id, rng.random_range(0..n as u32)] {
                     let nt = if rng.random_bool(0.05) {
