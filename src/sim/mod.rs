@@ -1522,7 +1522,7 @@ fn make_grid(params: &Params, geo: &Geometry, factor: f64, reach: f64) -> Grid {
 
 /// Asks for the cache line of `x` ahead of its use (a hint: it changes no value).
 #[inline(always)]
-fn prefetch<T>(x: &T) {
+pub(crate) fn prefetch<T>(x: &T) {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: a prefetch never faults and reads nothing into the program; the pointer is to a
     // live value.

@@ -236,6 +236,13 @@ impl EventQueue {
             }
             // The four children share line p + 1; places past the end hold u128::MAX.
             let c = self.lines[p + 1].0;
+            // The grandchildren's four lines, one of which the next level reads: asked for now,
+            // they arrive while this level compares (a hint; no value depends on it).
+            if let Some(g) = self.lines.get(first + 1..first + 5) {
+                for line in g {
+                    super::prefetch(line);
+                }
+            }
             let (a, ia) = if c[1] < c[0] { (c[1], 1) } else { (c[0], 0) };
             let (b, ib) = if c[3] < c[2] { (c[3], 3) } else { (c[2], 2) };
             let (m, im) = if b < a { (b, ib) } else { (a, ia) };
