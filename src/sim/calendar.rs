@@ -73,6 +73,11 @@ impl CalendarQueue {
             mark: if lo.is_finite() { lo } else { 0.0 },
         };
         q.rebuild(if w > 0.0 && w.is_finite() { w } else { 1.0 });
+        for buf in [&q.pos, &q.next, &q.prev, &q.head] {
+            super::mem::advise_huge(buf);
+        }
+        super::mem::advise_huge(&q.key);
+        super::mem::advise_huge(&q.place);
         q
     }
 

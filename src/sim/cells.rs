@@ -72,7 +72,7 @@ impl Grid {
                 }
             }
         }
-        Grid {
+        let g = Grid {
             n: [per_axis; 3],
             side: l / per_axis as f64,
             periodic,
@@ -82,7 +82,12 @@ impl Grid {
             prev: vec![NONE; particles],
             block,
             faces,
-        }
+        };
+        super::mem::advise_huge(&g.head);
+        super::mem::advise_huge(&g.occupied);
+        super::mem::advise_huge(&g.next);
+        super::mem::advise_huge(&g.prev);
+        g
     }
 
     pub fn cell_count(&self) -> usize {

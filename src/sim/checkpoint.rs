@@ -349,6 +349,8 @@ impl Sim {
             lists: None,
             skin,
         };
+        super::mem::advise_huge(&sim.slots);
+        super::mem::advise_huge(&sim.int_of);
         if let Some(mut l) = lists {
             sim.link_all(&mut l);
             sim.lists = Some(l);

@@ -32,12 +32,15 @@ pub(crate) struct Lists {
 impl Lists {
     /// Empty lists for `n` particles, centres at the origin (set them before use).
     pub fn new(n: usize, dc: f64, skin: f64) -> Lists {
-        Lists {
+        let l = Lists {
             centre: vec![[0.0; 3]; n],
             nbr: vec![Vec::new(); n],
             reach2: reach(dc, skin).powi(2),
             half: 0.5 * skin,
-        }
+        };
+        super::mem::advise_huge(&l.centre);
+        super::mem::advise_huge(&l.nbr);
+        l
     }
 
     pub fn link(&mut self, i: u32, j: u32, bonded: bool) {

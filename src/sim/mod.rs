@@ -33,6 +33,7 @@ mod checkpoint;
 mod init;
 pub mod kinematics;
 mod lists;
+mod mem;
 pub mod params;
 pub mod queue;
 
@@ -473,6 +474,8 @@ impl Sim {
             e_initial: 0.0,
             e_restitution: 0.0,
         };
+        mem::advise_huge(&sim.slots);
+        mem::advise_huge(&sim.int_of);
         sim.e_initial = sim.kinetic_energy();
         for i in 0..n as u32 {
             sim.repredict(i);

@@ -139,6 +139,8 @@ impl EventQueue {
         for p in (0..len.div_ceil(4)).rev() {
             q.sift_down(p);
         }
+        super::mem::advise_huge(&q.lines);
+        super::mem::advise_huge(&q.pos);
         q
     }
 
