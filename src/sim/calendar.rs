@@ -13,6 +13,7 @@
 //! width follows the event rate: every N pops it is set to [`EVENTS_PER_BUCKET`] mean intervals
 //! between pops, when it is off by more than a factor 2 (a rebuild, O(N)).
 
+use super::mem::Big;
 use super::queue::{entry, int_of, time_of};
 
 /// Events per bucket the width aims at. Chosen by measurement (BENCHMARKS.md, "queue").
@@ -27,12 +28,12 @@ const FAR: u8 = 3;
 #[derive(Clone, Debug)]
 pub struct CalendarQueue {
     /// Per internal index: its entry, where it is, its place there (heap position or links).
-    key: Vec<u128>,
-    place: Vec<u8>,
-    pos: Vec<u32>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
-    head: Vec<u32>,
+    key: Big<u128>,
+    place: Big<u8>,
+    pos: Big<u32>,
+    next: Big<u32>,
+    prev: Big<u32>,
+    head: Big<u32>,
     listed: usize,
     near: Vec<u128>,
     far: Vec<u128>,
@@ -58,11 +59,11 @@ impl CalendarQueue {
         let w = EVENTS_PER_BUCKET * (mean - lo) / finite.len().max(1) as f64;
         let mut q = CalendarQueue {
             key: (0..n).map(|i| entry(keys[i], ext[i], i as u32)).collect(),
-            place: vec![OFF; n],
-            pos: vec![0; n],
-            next: vec![NONE; n],
-            prev: vec![NONE; n],
-            head: vec![NONE; buckets],
+            place: vec![OFF; n].into(),
+            pos: vec![0; n].into(),
+            next: vec![NONE; n].into(),
+            prev: vec![NONE; n].into(),
+            head: vec![NONE; buckets].into(),
             listed: 0,
             near: Vec::new(),
             far: Vec::new(),
@@ -73,11 +74,6 @@ impl CalendarQueue {
             mark: if lo.is_finite() { lo } else { 0.0 },
         };
         q.rebuild(if w > 0.0 && w.is_finite() { w } else { 1.0 });
-        for buf in [&q.pos, &q.next, &q.prev, &q.head] {
-            super::mem::advise_huge(buf);
-        }
-        super::mem::advise_huge(&q.key);
-        super::mem::advise_huge(&q.place);
         q
     }
 
@@ -294,7 +290,13 @@ impl CalendarQueue {
         for e in self.near.iter_mut().chain(self.far.iter_mut()) {
             *e = rekey(*e);
         }
-        (self.key, self.place, self.pos, self.next, self.prev) = (key, place, pos, next, prev);
+        (self.key, self.place, self.pos, self.next, self.prev) = (
+            key.into(),
+            place.into(),
+            pos.into(),
+            next.into(),
+            prev.into(),
+        );
     }
 
     /// Bytes held by the queue.

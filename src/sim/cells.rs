@@ -8,6 +8,7 @@
 //! d_c). Every axis has at least 5 cells, so the neighbour cells of a periodic axis are distinct
 //! and the minimum image of a neighbour is the adjacent one.
 
+use super::mem::Big;
 use super::params::MIN_CELLS;
 
 pub const NONE: u32 = u32::MAX;
@@ -19,11 +20,11 @@ pub struct Grid {
     /// Cell side per axis (the box is a cube, so all equal, but kept per axis for clarity).
     pub side: f64,
     pub periodic: [bool; 3],
-    head: Vec<u32>,
+    head: Big<u32>,
     /// Bit c is set when cell c holds a particle.
-    occupied: Vec<u64>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
+    occupied: Big<u64>,
+    next: Big<u32>,
+    prev: Big<u32>,
     /// Index offsets of the 27 cells around an interior cell, and of the 9 cells of each face
     /// (axis k, offset -1 at 2k, +1 at 2k + 1): interior cells need no wrapping or clipping.
     block: [i32; 27],
@@ -72,22 +73,17 @@ impl Grid {
                 }
             }
         }
-        let g = Grid {
+        Grid {
             n: [per_axis; 3],
             side: l / per_axis as f64,
             periodic,
-            head: vec![NONE; cells],
-            occupied: vec![0; cells.div_ceil(64)],
-            next: vec![NONE; particles],
-            prev: vec![NONE; particles],
+            head: vec![NONE; cells].into(),
+            occupied: vec![0; cells.div_ceil(64)].into(),
+            next: vec![NONE; particles].into(),
+            prev: vec![NONE; particles].into(),
             block,
             faces,
-        };
-        super::mem::advise_huge(&g.head);
-        super::mem::advise_huge(&g.occupied);
-        super::mem::advise_huge(&g.next);
-        super::mem::advise_huge(&g.prev);
-        g
+        }
     }
 
     pub fn cell_count(&self) -> usize {

@@ -336,7 +336,7 @@ impl Sim {
                 .map(|((kin, pend), cell)| Slot::new(kin, pend, cell, &grid))
                 .collect(),
             queue: Queue::new(&keys, &ids),
-            int_of: ids,
+            int_of: ids.into(),
             bonds,
             grid,
             counts,
@@ -349,8 +349,6 @@ impl Sim {
             lists: None,
             skin,
         };
-        super::mem::advise_huge(&sim.slots);
-        super::mem::advise_huge(&sim.int_of);
         if let Some(mut l) = lists {
             sim.link_all(&mut l);
             sim.lists = Some(l);

@@ -13,16 +13,17 @@
 
 /// Set in a list entry when the pair is bonded (kept up to date at every bond and rupture), so
 /// that a prediction need not search the bond list. The rest of the entry is the partner.
+use super::mem::Big;
 pub const BONDED: u32 = 1 << 31;
 
 /// The lists of all particles, by internal index.
 #[derive(Clone, Debug)]
 pub(crate) struct Lists {
     /// Each particle's sphere centre (in the box on periodic axes).
-    pub centre: Vec<[f64; 3]>,
+    pub centre: Big<[f64; 3]>,
     /// Listed partners (internal indices, with [`BONDED`] set for bonded ones), in no particular
     /// order.
-    pub nbr: Vec<Vec<u32>>,
+    pub nbr: Big<Vec<u32>>,
     /// Pairs with centres closer than sqrt(reach2) are listed.
     pub reach2: f64,
     /// A particle leaves its sphere at this distance from its centre (half the skin).
@@ -32,15 +33,12 @@ pub(crate) struct Lists {
 impl Lists {
     /// Empty lists for `n` particles, centres at the origin (set them before use).
     pub fn new(n: usize, dc: f64, skin: f64) -> Lists {
-        let l = Lists {
-            centre: vec![[0.0; 3]; n],
-            nbr: vec![Vec::new(); n],
+        Lists {
+            centre: vec![[0.0; 3]; n].into(),
+            nbr: vec![Vec::new(); n].into(),
             reach2: reach(dc, skin).powi(2),
             half: 0.5 * skin,
-        };
-        super::mem::advise_huge(&l.centre);
-        super::mem::advise_huge(&l.nbr);
-        l
+        }
     }
 
     pub fn link(&mut self, i: u32, j: u32, bonded: bool) {

@@ -30,3 +30,57 @@ pub(crate) fn advise_huge<T>(buf: &[T]) {
         libc::madvise(p, hi - lo, libc::MADV_COLLAPSE);
     }
 }
+
+/// A large array that asks for huge pages wherever it is made: from a `Vec`, by `collect`, or as a
+/// clone (a clone is new memory, which the hint has not seen). It derefs to its `Vec`; growing
+/// it past its capacity moves it to memory without the hint, so it is for arrays of fixed size.
+#[derive(Debug, Default, PartialEq)]
+pub(crate) struct Big<T>(Vec<T>);
+
+impl<T> From<Vec<T>> for Big<T> {
+    fn from(v: Vec<T>) -> Self {
+        advise_huge(&v);
+        Big(v)
+    }
+}
+
+impl<T: Clone> Clone for Big<T> {
+    fn clone(&self) -> Self {
+        Big::from(self.0.clone())
+    }
+}
+
+impl<T> FromIterator<T> for Big<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        Big::from(iter.into_iter().collect::<Vec<T>>())
+    }
+}
+
+impl<T> std::ops::Deref for Big<T> {
+    type Target = Vec<T>;
+    fn deref(&self) -> &Vec<T> {
+        &self.0
+    }
+}
+
+impl<T> std::ops::DerefMut for Big<T> {
+    fn deref_mut(&mut self) -> &mut Vec<T> {
+        &mut self.0
+    }
+}
+
+impl<'a, T> IntoIterator for &'a Big<T> {
+    type Item = &'a T;
+    type IntoIter = std::slice::Iter<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl<'a, T> IntoIterator for &'a mut Big<T> {
+    type Item = &'a mut T;
+    type IntoIter = std::slice::IterMut<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter_mut()
+    }
+}

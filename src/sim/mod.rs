@@ -43,6 +43,7 @@ pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 use cells::{Grid, NONE};
 use kinematics::{time_to_approach, time_to_exit};
 use lists::{BONDED, Lists};
+use mem::Big;
 use queue::Queue;
 use serde::Serialize;
 
@@ -292,9 +293,9 @@ pub struct Sim {
     now: f64,
     /// Per particle: kinematics and pending events, one 128-byte aligned record (two cache lines
     /// that the prefetcher fetches together), so handling a particle costs one miss, not two.
-    slots: Vec<Slot>,
+    slots: Big<Slot>,
     /// Internal index of each external id.
-    int_of: Vec<u32>,
+    int_of: Big<u32>,
     /// Bonded partners (internal indices) of each internal index.
     bonds: Vec<Vec<u32>>,
     grid: Grid,
@@ -474,8 +475,6 @@ impl Sim {
             e_initial: 0.0,
             e_restitution: 0.0,
         };
-        mem::advise_huge(&sim.slots);
-        mem::advise_huge(&sim.int_of);
         sim.e_initial = sim.kinetic_energy();
         for i in 0..n as u32 {
             sim.repredict(i);

@@ -14,6 +14,7 @@
 //! live: a queue rebuilt from a checkpoint, or after a re-sort, pops in exactly the same order.
 //! A particle with no event has time `f64::INFINITY`.
 
+use super::mem::Big;
 #[inline]
 fn key_bits(t: f64) -> u64 {
     debug_assert!(t >= 0.0, "event time {t} is negative or NaN");
@@ -117,10 +118,10 @@ const OFFSET: usize = 3;
 
 #[derive(Clone, Debug)]
 pub struct EventQueue {
-    lines: Vec<Line>,
+    lines: Big<Line>,
     len: usize,
     /// Logical heap position of each internal index.
-    pos: Vec<u32>,
+    pos: Big<u32>,
 }
 
 impl EventQueue {
@@ -129,7 +130,7 @@ impl EventQueue {
         assert_eq!(keys.len(), ext.len());
         let len = keys.len();
         let mut q = EventQueue {
-            lines: vec![Line([u128::MAX; 4]); (len + OFFSET).div_ceil(4) + 1],
+            lines: vec![Line([u128::MAX; 4]); (len + OFFSET).div_ceil(4) + 1].into(),
             len,
             pos: (0..len as u32).collect(),
         };
@@ -139,8 +140,6 @@ impl EventQueue {
         for p in (0..len.div_ceil(4)).rev() {
             q.sift_down(p);
         }
-        super::mem::advise_huge(&q.lines);
-        super::mem::advise_huge(&q.pos);
         q
     }
 
