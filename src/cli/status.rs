@@ -19,7 +19,12 @@ fn key(x: f64) -> u64 {
     x.to_bits()
 }
 
-/// The remaining CPU seconds, scaled from the finished jobs by the work measure n * t_end_t0.
+/// The remaining CPU seconds, scaled from the finished jobs by the work measure n * t_end_t0; a
+/// running or released job counts only the simulated time it has left.
+///
+/// The cost of a t0 is close to even along a run: the late-stage jobs to 50 t0 of VALIDATION.md
+/// had run 24 % of their events at 12.6 t0 (the hot start is cheap: a dilute gas), so the work
+/// left scales with the simulated time left.
 fn remaining_cpu(points: &[PointStatus]) -> Option<f64> {
     let (cpu, work): (f64, f64) = points
         .iter()
@@ -31,7 +36,7 @@ fn remaining_cpu(points: &[PointStatus]) -> Option<f64> {
     let left: f64 = points
         .iter()
         .filter(|p| p.state == "pending" || p.state == "running")
-        .map(|p| p.work)
+        .map(|p| p.work_left)
         .sum();
     Some(cpu / work * left)
 }
@@ -160,4 +165,34 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         }
         anyhow::Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(state: &str, cpu: f64, work: f64, work_left: f64) -> PointStatus {
+        PointStatus {
+            film: "thick".into(),
+            phi: 0.0195,
+            n: 400,
+            state: state.into(),
+            jobs: 1,
+            events: 0,
+            cpu_seconds: cpu,
+            work,
+            work_left,
+        }
+    }
+
+    /// A finished job sets the cost per unit of work; a job half way counts half its work.
+    #[test]
+    fn the_estimate_counts_only_the_work_left() {
+        let done = point("done", 100.0, 1000.0, 0.0);
+        assert_eq!(remaining_cpu(std::slice::from_ref(&done)), Some(0.0));
+        let half = point("pending", 60.0, 1000.0, 500.0);
+        let fresh = point("running", 0.0, 2000.0, 2000.0);
+        assert_eq!(remaining_cpu(&[done.clone(), half, fresh]), Some(250.0));
+        assert_eq!(remaining_cpu(&[point("pending", 0.0, 1.0, 1.0)]), None);
+    }
 }

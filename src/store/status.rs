@@ -15,6 +15,9 @@ pub struct PointStatus {
     pub cpu_seconds: f64,
     /// Sum of n * t_end_t0: the work measure the estimate of remaining CPU time scales with.
     pub work: f64,
+    /// Sum of n * (t_end_t0 - the last stored sample's t / t0): the work still ahead of these
+    /// jobs (a running or released job has done part of its own).
+    pub work_left: f64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +29,12 @@ pub struct CampaignStatus {
 pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
     let rows = sqlx::query(
         "SELECT j.film, j.phi, j.n, j.state, COUNT(*), COALESCE(SUM(j.events), 0),
-                COALESCE(SUM(j.cpu_seconds), 0.0), COALESCE(SUM(j.n * j.t_end_t0), 0.0)
+                COALESCE(SUM(j.cpu_seconds), 0.0), COALESCE(SUM(j.n * j.t_end_t0), 0.0),
+                COALESCE(SUM(j.n * MAX(0.0, j.t_end_t0 - CASE
+                    WHEN j.state = 'done' THEN j.t_end_t0
+                    WHEN j.attempts = 0 THEN 0.0
+                    ELSE COALESCE((SELECT s.t_over_t0 FROM samples s WHERE s.job_id = j.job_id
+                                   ORDER BY s.idx DESC LIMIT 1), 0.0) END)), 0.0)
          FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
          WHERE cj.campaign = ?1
          GROUP BY j.film, j.phi, j.n, j.state
@@ -48,6 +56,7 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
                 events: r.get(5),
                 cpu_seconds: r.get(6),
                 work: r.get(7),
+                work_left: r.get(8),
             })
             .collect(),
     })

@@ -584,4 +584,28 @@ fn stop_after_ends_a_run_before_its_time_limit_with_the_work_checkpointed() {
         "state,count(*),sum(attempts)\npending,3,1\n"
     );
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
+    // The work left counts only the simulated time the started job has left.
+    let reached: f64 = scalar(
+        &db,
+        "select t_over_t0 from samples order by idx desc limit 1",
+    )
+    .parse()
+    .unwrap();
+    assert!(reached > 0.0 && reached < 2.5, "{reached}");
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let points = rt.block_on(async {
+        let store = sweep::store::open_read_only(&db).await.unwrap();
+        sweep::store::status(&store, "s").await.unwrap().points
+    });
+    assert_eq!(points.len(), 1, "{points:?}");
+    assert_eq!(points[0].work, 3.0 * 400.0 * 2.5);
+    let want = 3.0 * 400.0 * 2.5 - 400.0 * reached;
+    assert!(
+        (points[0].work_left - want).abs() < 1e-9 * want,
+        "{} against {want}",
+        points[0].work_left
+    );
 }
