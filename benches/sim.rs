@@ -11,6 +11,8 @@
 //! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here). The clustered state
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
+//! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
+//! N = 16384 warm-up (see `tiled_table`).
 
 use sweep::sim::{Film, Params, Sim};
 
@@ -76,6 +78,10 @@ fn main() {
     if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "resort") {
         let list = std::env::var("SWEEP_BENCH_RESORT").unwrap_or("0,1,4,16".into());
         resort_table(&list, events, repeats, warm);
+        return;
+    }
+    if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "tiled") {
+        tiled_table(events, repeats, warm);
         return;
     }
     let mut skins = vec![];
@@ -289,6 +295,93 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
             exits[k],
             bytes[k]
         );
+    }
+}
+
+/// SWEEP_BENCH_ONLY=tiled: the clustered state at N = 1048576, built as 4 x 4 x 4 copies of the
+/// N = 16384 gas after its warm-up (cached like the others). The copies join through the periodic
+/// faces in x and y (a bond across a face of the small box goes to the neighbouring copy) and
+/// are stacked in z, where the small box had walls, so the seams hold no bond and no overlap. The
+/// density, the clusters and the event mix are the small gas's; the memory and the cache are
+/// those of N = 1048576. A stand-in for the real warm-up, about 6 CPU-hours per film here.
+fn tiled_table(events: u64, repeats: usize, warm: f64) {
+    const K: usize = 4;
+    println!("| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |");
+    println!("|---|---|---|---|---|---|---|");
+    for film in [Film::Thin, Film::Thick] {
+        let small = Params {
+            film,
+            n: 16384,
+            phi: 0.0195,
+            ..Params::default()
+        };
+        let cache = std::path::PathBuf::from(format!("target/bench-cache/{film}-16384-{warm}t0.ck"));
+        let s = cpu_seconds();
+        let sim = match std::fs::read(&cache)
+            .ok()
+            .and_then(|b| Sim::restore(&b).ok())
+        {
+            Some(cached) if cached.params() == &small => cached,
+            _ => {
+                let mut sim = Sim::new(&small).unwrap();
+                sim.advance_to(warm * small.t0_theory());
+                std::fs::create_dir_all("target/bench-cache").ok();
+                std::fs::write(&cache, sim.checkpoint()).ok();
+                sim
+            }
+        };
+        let warm_s = cpu_seconds() - s;
+        let snap = sim.snapshot();
+        let (l, n) = (snap.l, snap.r.len());
+        let big = Params {
+            n: (n * K * K * K) as u32,
+            ..small.clone()
+        };
+        let big_l = big.geometry().l;
+        let tile = |a: usize, b: usize, c: usize| (a + K * (b + K * c)) * n;
+        let (mut r, mut v, mut bonds) = (vec![], vec![], vec![]);
+        for c in 0..K {
+            for b in 0..K {
+                for a in 0..K {
+                    for (p, u) in snap.r.iter().zip(&snap.v) {
+                        let x = (p[0] + (a as f64) * l).min(big_l.next_down());
+                        let y = (p[1] + (b as f64) * l).min(big_l.next_down());
+                        let z = (p[2] + (c as f64) * l).clamp(2.0, big_l - 2.0);
+                        r.push([x, y, z]);
+                        v.push(*u);
+                    }
+                    for &(i, j) in &snap.bonds {
+                        // The partner's copy: the neighbouring one where the bond crosses a face.
+                        let shift = |k: usize, at: usize| {
+                            let d = snap.r[j as usize][k] - snap.r[i as usize][k];
+                            if d > l / 2.0 {
+                                (at + K - 1) % K
+                            } else if d < -l / 2.0 {
+                                (at + 1) % K
+                            } else {
+                                at
+                            }
+                        };
+                        let (ja, jb) = (shift(0, a), shift(1, b));
+                        bonds.push((
+                            (tile(a, b, c) + i as usize) as u32,
+                            (tile(ja, jb, c) + j as usize) as u32,
+                        ));
+                    }
+                }
+            }
+        }
+        let mut tiled = Sim::from_state(&big, r, v, &bonds).expect("the tiled state is valid");
+        assert!(tiled.use_neighbour_lists());
+        let rates: Vec<Rate> = (0..repeats)
+            .map(|_| measure(&mut tiled.clone(), events))
+            .collect();
+        let state = format!(
+            "clustered, tiled 4 x 4 x 4 from N = {n} at {warm} t0 (T = {:.3}, warm-up {warm_s:.0} s), lists",
+            sim.temperature()
+        );
+        let bytes = tiled.memory_bytes() as f64 / big.n as f64;
+        row(big.n, film, &state, &rates, bytes);
     }
 }
 
