@@ -306,7 +306,9 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
 /// those of N = 1048576. A stand-in for the real warm-up, about 6 CPU-hours per film here.
 fn tiled_table(events: u64, repeats: usize, warm: f64) {
     const K: usize = 4;
-    println!("| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |");
+    println!(
+        "| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for film in [Film::Thin, Film::Thick] {
         let small = Params {
@@ -315,7 +317,8 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
             phi: 0.0195,
             ..Params::default()
         };
-        let cache = std::path::PathBuf::from(format!("target/bench-cache/{film}-16384-{warm}t0.ck"));
+        let cache =
+            std::path::PathBuf::from(format!("target/bench-cache/{film}-16384-{warm}t0.ck"));
         let s = cpu_seconds();
         let sim = match std::fs::read(&cache)
             .ok()

@@ -159,6 +159,8 @@ impl Frame {
             self.t,
             if extra.is_empty() { "" } else { " " },
         );
+        // Particle i indexes six arrays of the frame and `wrapped(i)`: an index loop reads best.
+        #[allow(clippy::needless_range_loop)]
         for i in 0..self.len() {
             let r = if wrap {
                 self.wrapped(i)

@@ -426,7 +426,9 @@ fn partition(d: &Data, dof: bool) -> Figure {
         .filter(|p| !p.done.is_empty() && seen.insert(p.film.clone()))
     {
         let style = p.style();
-        let parts: [(&str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64); 3] = [
+        // (name, temperature of the part, its degrees of freedom)
+        type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
+        let parts: [Part; 3] = [
             ("trans", |s| s.t_trans, |s| s.f_trans as f64),
             ("rot", |s| s.t_rot, |s| s.f_rot as f64),
             ("int", |s| s.t_int, |s| s.f_int as f64),
@@ -940,12 +942,15 @@ fn figures_of(d: &Data) -> Vec<Figure> {
     ]
 }
 
+/// A fit over seeds: mean, standard error (None below two seeds) and the number of seeds.
+pub type Stat = (f64, Option<f64>, usize);
+
 /// One row of the exponent table: a fit's mean, standard error and seed count per point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExponentRow {
     pub point: Point,
-    /// (column, mean, se, seeds)
-    pub values: Vec<(&'static str, Option<(f64, Option<f64>, usize)>)>,
+    /// (column, (mean, se, seeds))
+    pub values: Vec<(&'static str, Option<Stat>)>,
 }
 
 /// Fits averaged over seeds per point: t0/t0_theory, gamma, D_f (both), xi, t*/t0, t_c/t0.
@@ -1038,7 +1043,9 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, String> {
             t0.insert(j.as_str(), (p.t0_theory, p.label.clone()));
         }
     }
-    let drawn: Vec<Result<(String, String, Vec<u8>), String>> = input
+    // Per frame: (file name, caption, PNG bytes), or why it could not be drawn.
+    type Drawn = Result<(String, String, Vec<u8>), String>;
+    let drawn: Vec<Drawn> = input
         .frames
         .par_iter()
         .enumerate()

@@ -10,10 +10,10 @@ use super::params::{D, Geometry, MASS, ParamError, Params};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-pub(crate) fn initial_state(
-    p: &Params,
-    geo: &Geometry,
-) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), ParamError> {
+/// Positions and velocities, one entry per particle.
+pub(crate) type State = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+pub(crate) fn initial_state(p: &Params, geo: &Geometry) -> Result<State, ParamError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(p.seed);
     let n = p.n as usize;
     let l = geo.l;

@@ -1083,6 +1083,8 @@ impl Sim {
         let k = &self.slots[i as usize].kin;
         let c = self.slots[i as usize].cc.map(u32::from);
         let mut best = (f64::INFINITY, NO_EVENT);
+        // The axis a indexes the velocity, the cell coordinates, the grid and the event kind.
+        #[allow(clippy::needless_range_loop)]
         for a in 0..3 {
             let v = k.v[a];
             if v == 0.0 {

@@ -308,8 +308,8 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
             let k: usize = r[9].parse().unwrap();
             assert!(k < 13 && (m > 1 || k == 0));
             if wrap {
-                for a in 1..=2 {
-                    let x: f64 = r[a].parse().unwrap();
+                for x in &r[1..=2] {
+                    let x: f64 = x.parse().unwrap();
                     assert!((0.0..=l[0]).contains(&x), "wrapped coordinate {x}");
                 }
             }
