@@ -66,6 +66,28 @@ fn measure(sim: &mut Sim, events: u64) -> Rate {
     }
 }
 
+/// The gas of `p` at `warm` t0: from the cache in target/bench-cache/ when it holds this gas,
+/// else `start` advanced (and cached). Returns it with the CPU seconds this took.
+fn warmed_up(p: &Params, warm: f64, start: Sim) -> (Sim, f64) {
+    let cache =
+        std::path::PathBuf::from(format!("target/bench-cache/{}-{}-{warm}t0.ck", p.film, p.n));
+    let s = cpu_seconds();
+    let sim = match std::fs::read(&cache)
+        .ok()
+        .and_then(|b| Sim::restore(&b).ok())
+    {
+        Some(cached) if cached.params() == p => cached,
+        _ => {
+            let mut sim = start;
+            sim.advance_to(warm * p.t0_theory());
+            std::fs::create_dir_all("target/bench-cache").ok();
+            std::fs::write(&cache, sim.checkpoint()).ok();
+            sim
+        }
+    };
+    (sim, cpu_seconds() - s)
+}
+
 fn median(mut x: Vec<f64>) -> f64 {
     x.sort_by(f64::total_cmp);
     x[x.len() / 2]
@@ -115,22 +137,8 @@ fn main() {
             {
                 continue;
             }
-            let cache =
-                std::path::PathBuf::from(format!("target/bench-cache/{film}-{n}-{warm}t0.ck"));
-            let s = cpu_seconds();
-            sim = match std::fs::read(&cache)
-                .ok()
-                .and_then(|b| Sim::restore(&b).ok())
-            {
-                Some(cached) if cached.params() == &p => cached,
-                _ => {
-                    sim.advance_to(warm * p.t0_theory());
-                    std::fs::create_dir_all("target/bench-cache").ok();
-                    std::fs::write(&cache, sim.checkpoint()).ok();
-                    sim
-                }
-            };
-            let warm_s = cpu_seconds() - s;
+            let (warmed, warm_s) = warmed_up(&p, warm, sim);
+            sim = warmed;
             let mut cells = sim.clone();
             cells.fix_grid(sweep::sim::CELL_FACTOR_CLUSTERED);
             let mut listed = sim.clone();
@@ -317,23 +325,7 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
             phi: 0.0195,
             ..Params::default()
         };
-        let cache =
-            std::path::PathBuf::from(format!("target/bench-cache/{film}-16384-{warm}t0.ck"));
-        let s = cpu_seconds();
-        let sim = match std::fs::read(&cache)
-            .ok()
-            .and_then(|b| Sim::restore(&b).ok())
-        {
-            Some(cached) if cached.params() == &small => cached,
-            _ => {
-                let mut sim = Sim::new(&small).unwrap();
-                sim.advance_to(warm * small.t0_theory());
-                std::fs::create_dir_all("target/bench-cache").ok();
-                std::fs::write(&cache, sim.checkpoint()).ok();
-                sim
-            }
-        };
-        let warm_s = cpu_seconds() - s;
+        let (sim, warm_s) = warmed_up(&small, warm, Sim::new(&small).unwrap());
         let snap = sim.snapshot();
         let (l, n) = (snap.l, snap.r.len());
         let big = Params {
