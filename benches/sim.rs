@@ -112,10 +112,7 @@ fn main() {
         sizes.push(1_048_576);
     }
 
-    println!(
-        "| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |"
-    );
-    println!("|---|---|---|---|---|---|---|");
+    header();
     for &n in &sizes {
         for film in [Film::Thin, Film::Thick] {
             let p = Params {
@@ -314,10 +311,7 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
 /// those of N = 1048576. A stand-in for the real warm-up, about 6 CPU-hours per film here.
 fn tiled_table(events: u64, repeats: usize, warm: f64) {
     const K: usize = 4;
-    println!(
-        "| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |"
-    );
-    println!("|---|---|---|---|---|---|---|");
+    header();
     for film in [Film::Thin, Film::Thick] {
         let small = Params {
             film,
@@ -378,6 +372,14 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
         let bytes = tiled.memory_bytes() as f64 / big.n as f64;
         row(big.n, film, &state, &rates, bytes);
     }
+}
+
+/// The head of the throughput tables, whose lines [`row`] prints.
+fn header() {
+    println!(
+        "| N | film | state | pair events / CPU-s | cell crossings + list exits / CPU-s | sim time / CPU-s | bytes / particle |"
+    );
+    println!("|---|---|---|---|---|---|---|");
 }
 
 fn row(n: u32, film: Film, state: &str, rates: &[Rate], bytes: f64) {

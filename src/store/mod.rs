@@ -263,11 +263,9 @@ impl Store {
 
     /// The file's schema version (the newest migration applied to it).
     pub async fn schema_version(&self) -> Result<i64> {
-        Ok(
-            sqlx::query_scalar("SELECT COALESCE(MAX(version), 0) FROM _sqlx_migrations")
-                .fetch_one(&self.pool)
-                .await?,
-        )
+        Ok(sqlx::query_scalar(open::SCHEMA_VERSION)
+            .fetch_one(&self.pool)
+            .await?)
     }
 
     /// Refuses a file older than this build's schema, for a command (`what`) that opened it

@@ -36,6 +36,9 @@ fn not_sqlite(path: &Path, e: &sqlx::Error) -> StoreError {
     }
 }
 
+/// A file's schema version: the newest migration applied to it (0 for none).
+pub(super) const SCHEMA_VERSION: &str = "SELECT COALESCE(MAX(version), 0) FROM _sqlx_migrations";
+
 /// The newest schema version this build knows.
 pub fn known_version() -> i64 {
     MIGRATOR.iter().map(|m| m.version).max().unwrap_or(0)
@@ -66,7 +69,7 @@ async fn inspect(conn: &mut SqliteConnection, path: &Path) -> Result<bool> {
             },
         });
     }
-    let found: i64 = sqlx::query_scalar("SELECT COALESCE(MAX(version), 0) FROM _sqlx_migrations")
+    let found: i64 = sqlx::query_scalar(SCHEMA_VERSION)
         .fetch_one(&mut *conn)
         .await
         .map_err(|e| not_sqlite(path, &e))?;

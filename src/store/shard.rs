@@ -188,13 +188,9 @@ impl Store {
         let path = shard.display().to_string();
         // Checks the shard on its own first (clear errors for junk and newer files).
         let s = super::open_read_only(shard).await?;
-        let version: i64 = sqlx::query_scalar("SELECT MAX(version) FROM _sqlx_migrations")
-            .fetch_one(s.pool())
-            .await?;
+        let version = s.schema_version().await?;
         s.pool().close().await;
-        let mine: i64 = sqlx::query_scalar("SELECT MAX(version) FROM _sqlx_migrations")
-            .fetch_one(self.pool())
-            .await?;
+        let mine = self.schema_version().await?;
         if version != mine {
             return Err(StoreError::Io(format!(
                 "{path} has schema version {version} and this database {mine}: merge with the sweep that wrote the shard"
