@@ -37,7 +37,7 @@ fn main() {
     let rows: Vec<JobRow> = c
         .jobs
         .iter()
-        .map(|j| sweep::cli::rows::job_row(j, &config_id))
+        .map(|j| sweep::exec::rows::job_row(j, &config_id))
         .collect();
     let prov = Provenance {
         file: "bench.toml".into(),

@@ -24,7 +24,7 @@ fn rows(c: &sweep::campaign::Campaign) -> Vec<sweep::store::JobRow> {
     let config_id = c.run.id();
     c.jobs
         .iter()
-        .map(|j| sweep::cli::rows::job_row(j, &config_id))
+        .map(|j| sweep::exec::rows::job_row(j, &config_id))
         .collect()
 }
 

@@ -6,4 +6,4 @@ pub mod runner;
 pub mod spec;
 
 pub use job::{JobSpec, RunConfig};
-pub use spec::{Campaign, SpecError, parse};
+pub use spec::{Campaign, SpecError, parse, parse_fraction};

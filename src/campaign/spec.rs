@@ -169,7 +169,7 @@ fn fraction(v: &Value) -> Result<f64, String> {
     match v {
         Value::Float(x) => Ok(*x),
         Value::Integer(i) => Ok(*i as f64),
-        Value::String(s) => crate::cli::parse_fraction(s),
+        Value::String(s) => parse_fraction(s),
         _ => Err("expected a number (0.0195) or a percentage (\"1.95%\")".into()),
     }
 }
@@ -228,6 +228,18 @@ fn seeds(src: &Source, v: &Spanned<Value>) -> Result<Vec<u64>, SpecError> {
         .checked_add(n - 1)
         .ok_or_else(|| bad("the seed range runs past the largest seed"))?;
     Ok((first..=last).collect())
+}
+
+/// A fraction given as `0.0195` or as a percentage `1.95%`.
+pub fn parse_fraction(s: &str) -> Result<f64, String> {
+    let (num, scale) = match s.strip_suffix('%') {
+        Some(p) => (p.trim(), 0.01),
+        None => (s.trim(), 1.0),
+    };
+    let x: f64 = num
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number (write 0.0195 or 1.95%)"))?;
+    Ok(x * scale)
 }
 
 /// Parses and validates a sweep file. `file` is the name used in messages.
@@ -482,6 +494,13 @@ fn check_schedule(s: &Schedule) -> Result<(), (&'static str, String, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fractions_and_percentages() {
+        assert_eq!(parse_fraction("0.0195"), Ok(0.0195));
+        assert!((parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
+        assert!(parse_fraction("abc").unwrap_err().contains("abc"));
+    }
 
     const GOOD: &str = r#"
 name = "t"

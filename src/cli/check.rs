@@ -18,7 +18,7 @@ use std::time::Instant;
 pub struct Args {
     #[arg(long, default_value = "thick")]
     film: Film,
-    #[arg(long, default_value = "0.0195", value_parser = super::parse_fraction)]
+    #[arg(long, default_value = "0.0195", value_parser = crate::campaign::parse_fraction)]
     phi: f64,
     #[arg(long, default_value_t = 32768)]
     n: u32,

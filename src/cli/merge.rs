@@ -1,7 +1,8 @@
 //! `sweep merge [SHARD...]`: folds shard databases (one per Slurm array task) into this one.
 
-use crate::store::open;
-use anyhow::{Context, Result};
+use crate::exec::merge::{merge_all, recorded_shards};
+use crate::store::{MergeCounts, open};
+use anyhow::Result;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -16,46 +17,21 @@ pub struct Args {
     pub campaign: Option<String>,
 }
 
-pub async fn merge_all(store: &crate::store::Store, shards: &[PathBuf]) -> Result<(u64, u64)> {
-    let (mut done, mut samples) = (0u64, 0u64);
-    for s in shards {
-        let c = store
-            .merge(s)
-            .await
-            .with_context(|| format!("cannot merge {}", s.display()))?;
-        eprintln!(
-            "{}: {} jobs done, {} failed, {} samples, {} checkpoints new here",
-            s.display(),
-            c.jobs_done,
-            c.jobs_failed,
-            c.samples,
-            c.checkpoints
-        );
-        done += c.jobs_done;
-        samples += c.samples;
-    }
-    Ok((done, samples))
-}
-
-/// The shard files of a campaign's submissions (or of all) that exist.
-pub async fn recorded_shards(
-    store: &crate::store::Store,
-    campaign: Option<&str>,
-) -> Result<Vec<PathBuf>> {
-    let names = match campaign {
-        Some(c) => vec![c.to_string()],
-        None => store.campaigns().await?,
-    };
-    let mut out = vec![];
-    for c in names {
-        for s in store.shards(&c).await? {
-            let p = PathBuf::from(s);
-            if p.exists() {
-                out.push(p);
-            }
-        }
-    }
-    Ok(out)
+/// One line per merged shard: what it brought in.
+pub fn merged_lines(merged: &[(PathBuf, MergeCounts)]) -> String {
+    merged
+        .iter()
+        .map(|(s, c)| {
+            format!(
+                "{}: {} jobs done, {} failed, {} samples, {} checkpoints new here\n",
+                s.display(),
+                c.jobs_done,
+                c.jobs_failed,
+                c.samples,
+                c.checkpoints
+            )
+        })
+        .collect()
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
@@ -70,7 +46,10 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             eprintln!("no shards to merge");
             return Ok(());
         }
-        let (done, samples) = merge_all(&store, &shards).await?;
+        let merged = merge_all(&store, &shards).await?;
+        eprint!("{}", merged_lines(&merged));
+        let done: u64 = merged.iter().map(|(_, c)| c.jobs_done).sum();
+        let samples: u64 = merged.iter().map(|(_, c)| c.samples).sum();
         eprintln!(
             "merged {} shards: {done} jobs done, {samples} samples new here",
             shards.len()

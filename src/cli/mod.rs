@@ -8,8 +8,6 @@ mod plan;
 mod query;
 mod refit;
 mod report;
-/// The mapping from analysis results to store rows (public for the benchmarks).
-pub mod rows;
 mod run;
 mod sim;
 mod snapshot;
@@ -118,70 +116,19 @@ pub(crate) fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
         .build()
 }
 
-/// A fraction given as `0.0195` or as a percentage `1.95%`.
-pub fn parse_fraction(s: &str) -> Result<f64, String> {
-    let (num, scale) = match s.strip_suffix('%') {
-        Some(p) => (p.trim(), 0.01),
-        None => (s.trim(), 1.0),
-    };
-    let x: f64 = num
-        .parse()
-        .map_err(|_| format!("{s:?} is not a number (write 0.0195 or 1.95%)"))?;
-    Ok(x * scale)
-}
-
-/// CPU time of this process in seconds (all threads).
-pub(crate) fn cpu_seconds() -> f64 {
-    clock_seconds(libc::CLOCK_PROCESS_CPUTIME_ID)
-}
-
-/// CPU time of the calling thread in seconds.
-pub(crate) fn thread_cpu_seconds() -> f64 {
-    clock_seconds(libc::CLOCK_THREAD_CPUTIME_ID)
-}
-
-fn clock_seconds(clock: libc::clockid_t) -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec into the pointer we own.
-    let rc = unsafe { libc::clock_gettime(clock, &mut ts) };
-    if rc != 0 {
-        return f64::NAN;
-    }
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
-/// The campaign named, or else the newest one (saying so when there are several; `doing` is
+/// The campaign named, or else the newest one, saying so when there were several (`doing` is
 /// what the command does with it, as in "reporting campaign quick").
-pub(crate) async fn campaign_or_newest(
+async fn pick(
     store: &crate::store::Store,
-    named: Option<String>,
+    named: Option<&str>,
     doing: &str,
 ) -> anyhow::Result<String> {
-    if let Some(c) = named {
-        return Ok(c);
-    }
-    let all = store.campaigns().await?;
-    let Some(last) = all.last() else {
-        anyhow::bail!("no campaigns in {}: run a sweep first", store.path());
-    };
-    if all.len() > 1 {
+    let p = crate::exec::campaign_or_newest(store, named).await?;
+    if p.among > 1 {
         eprintln!(
-            "{doing} campaign {last} (the newest of {}; --campaign picks another)",
-            all.len()
+            "{doing} campaign {} (the newest of {}; --campaign picks another)",
+            p.name, p.among
         );
     }
-    Ok(last.clone())
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn fractions_and_percentages() {
-        assert_eq!(super::parse_fraction("0.0195"), Ok(0.0195));
-        assert!((super::parse_fraction("1.95%").unwrap() - 0.0195).abs() < 1e-15);
-        assert!(super::parse_fraction("abc").unwrap_err().contains("abc"));
-    }
+    Ok(p.name)
 }

@@ -1,9 +1,8 @@
 //! `sweep plan FILE`: expands a sweep file into jobs in the store.
 
-use super::rows::job_row;
-use crate::campaign::{Campaign, parse};
-use crate::store::{PlanCounts, Provenance, Store};
-use anyhow::{Context, Result};
+use crate::exec::plan::{load, plan};
+use crate::store::PlanCounts;
+use anyhow::Result;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -18,47 +17,8 @@ pub struct Args {
     pub dry_run: bool,
 }
 
-/// Reads and validates a sweep file; nothing is written anywhere.
-pub fn load(path: &Path) -> Result<Campaign> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
-    Ok(parse(&path.display().to_string(), &text)?)
-}
-
-pub fn host() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: gethostname writes at most buf.len() bytes into the buffer we own.
-    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
-    if rc != 0 {
-        return "unknown".into();
-    }
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    String::from_utf8_lossy(&buf[..end]).into_owned()
-}
-
-pub fn provenance(path: &Path, c: &Campaign) -> Provenance {
-    Provenance {
-        file: path.display().to_string(),
-        file_text: c.text.clone(),
-        sweep_version: env!("CARGO_PKG_VERSION").to_string(),
-        git_commit: option_env!("SWEEP_GIT_COMMIT").map(str::to_string),
-        host: host(),
-    }
-}
-
-/// Stores the campaign's jobs and says what was new.
-pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<PlanCounts> {
-    let config_id = c.run.id();
-    let rows: Vec<_> = c.jobs.iter().map(|j| job_row(j, &config_id)).collect();
-    let counts = store
-        .plan(
-            &c.name,
-            c.description.as_deref(),
-            &[(config_id.clone(), c.run.canonical())],
-            &rows,
-            &provenance(path, c),
-        )
-        .await?;
+/// The line `sweep plan` and `sweep run FILE` print after planning.
+pub fn planned_line(campaign: &str, file: &Path, counts: &PlanCounts) -> String {
     let shared = if counts.shared > 0 {
         format!(
             " ({} of them already stored by another campaign)",
@@ -67,15 +27,13 @@ pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<PlanCounts
     } else {
         String::new()
     };
-    eprintln!(
-        "campaign {}: {} jobs in {}: {} new{shared}, {} already planned",
-        c.name,
+    format!(
+        "campaign {campaign}: {} jobs in {}: {} new{shared}, {} already planned",
         counts.total,
-        path.display(),
+        file.display(),
         counts.new,
         counts.total - counts.new
-    );
-    Ok(counts)
+    )
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
@@ -91,7 +49,8 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     }
     super::runtime()?.block_on(async {
         let store = crate::store::open(db, true).await?;
-        plan(&store, &a.file, &c).await?;
+        let counts = plan(&store, &a.file, &c).await?;
+        eprintln!("{}", planned_line(&c.name, &a.file, &counts));
         anyhow::Ok(())
     })
 }

@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long, default_value = "thin")]
     film: Film,
     /// Volume fraction, as a fraction (0.0195) or a percentage (1.95%).
-    #[arg(long, default_value = "0.0195", value_parser = super::parse_fraction)]
+    #[arg(long, default_value = "0.0195", value_parser = crate::campaign::parse_fraction)]
     phi: f64,
     /// Number of particles.
     #[arg(long, default_value_t = 4096)]
@@ -170,7 +170,7 @@ pub fn run(a: Args) -> Result<()> {
         None => None,
     };
 
-    let cpu0 = super::cpu_seconds();
+    let cpu0 = crate::exec::clock::cpu_seconds();
     let wall = Instant::now();
     for &ts in &samples {
         budget -= sim.advance(ts, budget);
@@ -203,7 +203,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let wall_seconds = wall.elapsed().as_secs_f64();
-    let cpu_seconds = super::cpu_seconds() - cpu0;
+    let cpu_seconds = crate::exec::clock::cpu_seconds() - cpu0;
     if let Some((mut w, path)) = series {
         w.flush()
             .with_context(|| format!("cannot write the series file {}", path.display()))?;

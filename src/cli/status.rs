@@ -1,7 +1,9 @@
 //! `sweep status`: per campaign, jobs by state over the grid (phi by N), CPU time spent and an
 //! estimate of what is left.
 
-use crate::store::{PointStatus, open_read_only, status};
+use crate::exec::campaigns_in_scope;
+use crate::sched::{Scheduler, slurm::Slurm};
+use crate::store::{PointStatus, Submission, open_read_only, status};
 use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -136,23 +138,48 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
     out
 }
 
+/// The state of a campaign's arrays from the scheduler, one line per submission (None when the
+/// scheduler cannot be asked).
+fn queue_lines(subs: &[Submission], sched: &dyn Scheduler) -> Option<Vec<String>> {
+    let ids: Vec<&str> = subs.iter().filter_map(|s| s.slurm_job_id.as_deref()).collect();
+    let tasks = sched.queue(&ids).ok()?;
+    let mut lines = vec![];
+    for s in subs {
+        let Some(id) = s.slurm_job_id.as_deref() else {
+            continue;
+        };
+        let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+        for t in tasks.iter().filter(|t| t.array == id) {
+            *counts.entry(t.state.as_str()).or_default() += 1;
+        }
+        let states = if counts.is_empty() {
+            "no longer in the queue".to_string()
+        } else {
+            counts
+                .iter()
+                .map(|(k, v)| format!("{v} {k}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        lines.push(format!(
+            "  slurm array {id} ({} tasks, {} jobs, submitted {}): {states}",
+            s.tasks, s.jobs, s.submitted_at
+        ));
+    }
+    Some(lines)
+}
+
 pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = open_read_only(db).await?;
-        let names = match &a.campaign {
-            Some(c) => {
-                store.require_campaign(c).await?;
-                vec![c.clone()]
-            }
-            None => store.campaigns().await?,
-        };
+        let names = campaigns_in_scope(&store, a.campaign.as_deref()).await?;
         if names.is_empty() {
             println!("no campaigns in {}", store.path());
         }
         for name in names {
             print!("{}", render(&status(&store, &name).await?));
             let subs = store.submissions(&name).await.unwrap_or_default();
-            match super::submit::queue_lines(&subs) {
+            match queue_lines(&subs, &Slurm) {
                 Some(lines) => lines.iter().for_each(|l| println!("{l}")),
                 None if !subs.is_empty() => {
                     println!(

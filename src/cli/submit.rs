@@ -1,12 +1,11 @@
-//! `sweep submit`: a campaign's unfinished jobs as a Slurm job array. Each array task runs
-//! `sweep run` on its own SQLite shard (no SQLite file shared by writers on a network
-//! filesystem) and stops before its time limit; `sweep merge` folds the shards back.
+//! `sweep submit`: a campaign's unfinished jobs as a Slurm job array (see
+//! [`crate::exec::submit`]).
 
-use crate::store::{Store, open};
-use anyhow::{Context, Result, bail};
-use std::collections::HashSet;
+use crate::exec::submit::{SubmitOptions, submit};
+use crate::sched::slurm::Slurm;
+use crate::store::open;
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -49,309 +48,62 @@ pub struct Args {
     pub shard_dir: Option<PathBuf>,
 }
 
-/// Seconds of a Slurm time limit: MM, MM:SS, HH:MM:SS or D-HH:MM:SS.
-pub fn parse_time(s: &str) -> Result<u64> {
-    let bad = || anyhow::anyhow!("--time {s:?}: expected HH:MM:SS, MM:SS, MM or D-HH:MM:SS");
-    let (days, rest) = match s.split_once('-') {
-        Some((d, r)) => (d.parse::<u64>().map_err(|_| bad())?, r),
-        None => (0, s),
-    };
-    let parts: Vec<u64> = rest
-        .split(':')
-        .map(|p| p.parse::<u64>().map_err(|_| bad()))
-        .collect::<Result<_>>()?;
-    let secs = match (days > 0, parts.as_slice()) {
-        (false, [m]) => m * 60,
-        (false, [m, s]) => m * 60 + s,
-        (_, [h, m, s]) => h * 3600 + m * 60 + s,
-        (true, [h]) => h * 3600,
-        (true, [h, m]) => h * 3600 + m * 60,
-        _ => return Err(bad()),
-    };
-    let total = days * 86400 + secs;
-    if total == 0 {
-        return Err(bad());
-    }
-    Ok(total)
-}
-
-/// The tasks of the array: job indices dealt round-robin (longest first) over `k` tasks.
-pub fn deal(priorities: &[f64], k: usize) -> Vec<Vec<usize>> {
-    let mut order: Vec<usize> = (0..priorities.len()).collect();
-    order.sort_by(|&a, &b| priorities[b].total_cmp(&priorities[a]).then(a.cmp(&b)));
-    let mut tasks = vec![vec![]; k];
-    for (i, j) in order.into_iter().enumerate() {
-        tasks[i % k].push(j);
-    }
-    tasks.retain(|t| !t.is_empty());
-    tasks
-}
-
-/// Array tasks of earlier submissions still queued or running, as shard paths (from squeue).
-fn active_shards(subs: &[crate::store::Submission]) -> Result<HashSet<String>> {
-    let ids: Vec<&str> = subs
-        .iter()
-        .filter_map(|s| s.slurm_job_id.as_deref())
-        .collect();
-    let mut out = HashSet::new();
-    if ids.is_empty() {
-        return Ok(out);
-    }
-    let o = Command::new("squeue")
-        .args([
-            "-h",
-            "-r",
-            "-t",
-            "PENDING,RUNNING,CONFIGURING,COMPLETING,SUSPENDED",
-            "-o",
-            "%F %K",
-            "-j",
-        ])
-        .arg(ids.join(","))
-        .output()
-        .context("cannot run squeue to see which tasks still run (needed by --missing)")?;
-    if !o.status.success() {
-        // squeue fails for ids it no longer knows: then nothing of them is active.
-        let e = String::from_utf8_lossy(&o.stderr);
-        if !e.contains("Invalid job id") {
-            bail!("squeue failed: {e}");
-        }
-        return Ok(out);
-    }
-    for line in String::from_utf8_lossy(&o.stdout).lines() {
-        let mut f = line.split_whitespace();
-        if let (Some(job), Some(task)) = (f.next(), f.next())
-            && let Some(s) = subs.iter().find(|s| s.slurm_job_id.as_deref() == Some(job))
-        {
-            out.insert(format!("{}/task-{task}.sqlite", s.shard_dir));
-        }
-    }
-    Ok(out)
-}
-
-fn shq(s: &str) -> String {
-    format!("'{}'", s.replace('\'', "'\\''"))
-}
-
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    let limit = parse_time(&a.time)?;
-    if a.cpus_per_task == 0
-        || a.max_array_size == 0
-        || a.tasks == Some(0)
-        || a.jobs_per_task == Some(0)
-    {
-        bail!("--cpus-per-task, --max-array-size, --tasks and --jobs-per-task must be at least 1");
-    }
+    let opts = SubmitOptions {
+        campaign: a.campaign,
+        tasks: a.tasks,
+        jobs_per_task: a.jobs_per_task,
+        partition: a.partition,
+        time: a.time,
+        cpus_per_task: a.cpus_per_task,
+        max_array_size: a.max_array_size,
+        checkpoint_every: a.checkpoint_every,
+        missing: a.missing,
+        dry_run: a.dry_run,
+        shard_dir: a.shard_dir,
+        exe: std::env::current_exe().context("cannot find the sweep binary")?,
+    };
+    // The time limit is checked before the database is opened.
+    crate::sched::slurm::parse_time(&opts.time)?;
     super::runtime()?.block_on(async {
         let store = open(db, false).await?;
-        let campaign = match &a.campaign {
-            Some(c) => {
-                store.require_campaign(c).await?;
-                c.clone()
-            }
-            None => store.campaigns().await?.pop().context("no campaigns in the database")?,
-        };
-        let subs = store.submissions(&campaign).await?;
-        if !a.missing && subs.iter().any(|s| s.slurm_job_id.is_some()) {
-            bail!(
-                "campaign {campaign} was submitted before ({} submissions): `sweep merge`, then `sweep submit --missing` \
-                 submits what did not finish",
-                subs.len()
-            );
-        }
-        let mut busy = HashSet::new();
-        if a.missing {
-            let active = active_shards(&subs)?;
-            let done: Vec<PathBuf> = super::merge::recorded_shards(&store, Some(&campaign))
-                .await?
-                .into_iter()
-                .filter(|p| !active.contains(&p.display().to_string()))
-                .collect();
-            super::merge::merge_all(&store, &done).await?;
-            for shard in &active {
-                let s = crate::store::open_read_only(Path::new(shard)).await?;
-                for j in s.campaign_jobs(&campaign).await? {
-                    busy.insert(j.job_id);
-                }
-            }
-        }
-        let jobs: Vec<_> = store
-            .unfinished_jobs(&campaign)
-            .await?
-            .into_iter()
-            .filter(|j| !busy.contains(&j.row.job_id))
-            .collect();
-        if jobs.is_empty() {
+        let s = submit(&store, db, &opts, &Slurm).await?;
+        eprint!("{}", super::merge::merged_lines(&s.merged));
+        if s.jobs == 0 {
             eprintln!(
-                "campaign {campaign}: nothing to submit ({} jobs still in queued or running tasks)",
-                busy.len()
+                "campaign {}: nothing to submit ({} jobs still in queued or running tasks)",
+                s.campaign, s.busy
             );
             return Ok(());
         }
-        let mut k = match (a.tasks, a.jobs_per_task) {
-            (Some(t), _) => t.min(jobs.len()),
-            (None, Some(m)) => jobs.len().div_ceil(m),
-            (None, None) => jobs.len(),
-        };
-        if k > a.max_array_size {
+        if let Some(k) = s.capped_from {
             eprintln!(
                 "{k} tasks exceed the array size limit {}: packing {} jobs per task",
-                a.max_array_size,
-                jobs.len().div_ceil(a.max_array_size)
+                opts.max_array_size,
+                s.jobs.div_ceil(opts.max_array_size)
             );
-            k = a.max_array_size;
         }
-        let tasks = deal(&jobs.iter().map(|j| j.row.n as f64 * j.row.t_end_t0).collect::<Vec<_>>(), k);
-        let base = a
-            .shard_dir
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(format!("{}.shards", db.display())));
-        let dir = base.join(format!("s{}", subs.len() + 1));
-        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let dir = std::fs::canonicalize(&dir)?;
-        let prov = crate::store::Provenance {
-            file: format!("submit of {}", db.display()),
-            file_text: String::new(),
-            sweep_version: env!("CARGO_PKG_VERSION").to_string(),
-            git_commit: option_env!("SWEEP_GIT_COMMIT").map(str::to_string),
-            host: super::plan::host(),
-        };
-        let description = store.campaign_description(&campaign).await?;
-        let mut recorded = vec![];
-        for (t, idx) in tasks.iter().enumerate() {
-            let shard = dir.join(format!("task-{t}.sqlite"));
-            if shard.exists() {
-                bail!("{} exists already: choose another --shard-dir", shard.display());
+        match &s.job_id {
+            None => {
+                println!("{}", s.script);
+                eprintln!(
+                    "dry run: {} jobs in {} tasks; script {} and shards in {}; nothing submitted",
+                    s.jobs,
+                    s.tasks,
+                    s.script_path.display(),
+                    s.dir.display()
+                );
             }
-            let s: Store = open(&shard, true).await?;
-            let slice: Vec<_> = idx.iter().map(|&i| jobs[i].clone()).collect();
-            s.fill_shard(&campaign, description.as_deref(), &slice, &prov).await?;
-            s.pool().close().await;
-            recorded.push((shard.display().to_string(), slice.len() as i64));
+            Some(id) => {
+                println!("{id}");
+                eprintln!(
+                    "submitted Slurm array {id}: {} jobs in {} tasks (shards in {}); watch with `sweep status`, then `sweep merge`",
+                    s.jobs,
+                    s.tasks,
+                    s.dir.display()
+                );
+            }
         }
-        // Stop claiming and checkpoint before the limit: 10 % of it, at least 2 and at most 15 minutes
-        // (never more than half the limit).
-        let margin = (limit / 10).clamp(120, 900).min(limit / 2);
-        let exe = std::env::current_exe().context("cannot find the sweep binary")?;
-        let mut script = format!(
-            "#!/bin/bash\n# Written by sweep {} for campaign {campaign}: {} jobs in {} tasks.\n\
-             #SBATCH --job-name={}\n#SBATCH --array=0-{}\n#SBATCH --time={}\n#SBATCH --cpus-per-task={}\n\
-             #SBATCH --output={}/task-%a.log\n",
-            env!("CARGO_PKG_VERSION"),
-            jobs.len(),
-            tasks.len(),
-            format!("sweep-{campaign}").replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "_"),
-            tasks.len() - 1,
-            a.time,
-            a.cpus_per_task,
-            dir.display()
-        );
-        if let Some(p) = &a.partition {
-            script += &format!("#SBATCH --partition={p}\n");
-        }
-        script += &format!(
-            "set -euo pipefail\nexec {} --db {}/task-\"$SLURM_ARRAY_TASK_ID\".sqlite run --campaign {} \\\n  \
-             --workers \"${{SLURM_CPUS_PER_TASK:-1}}\" --no-progress --stop-after {} --checkpoint-every {}\n",
-            shq(&exe.display().to_string()),
-            shq(&dir.display().to_string()),
-            shq(&campaign),
-            limit - margin,
-            a.checkpoint_every
-        );
-        let script_path = dir.join("array.sbatch");
-        std::fs::write(&script_path, &script)?;
-        if a.dry_run {
-            println!("{script}");
-            eprintln!(
-                "dry run: {} jobs in {} tasks; script {} and shards in {}; nothing submitted",
-                jobs.len(),
-                tasks.len(),
-                script_path.display(),
-                dir.display()
-            );
-            return Ok(());
-        }
-        let o = Command::new("sbatch")
-            .arg("--parsable")
-            .arg(&script_path)
-            .output()
-            .context("cannot run sbatch (is this a Slurm login node?)")?;
-        if !o.status.success() {
-            bail!("sbatch refused the array: {}", String::from_utf8_lossy(&o.stderr).trim());
-        }
-        let out = String::from_utf8_lossy(&o.stdout);
-        let job_id = out.trim().split(';').next().unwrap_or("").to_string();
-        store
-            .record_submission(&campaign, Some(&job_id), &dir.display().to_string(), &script, &recorded)
-            .await?;
-        println!("{job_id}");
-        eprintln!(
-            "submitted Slurm array {job_id}: {} jobs in {} tasks (shards in {}); watch with `sweep status`, then `sweep merge`",
-            jobs.len(),
-            tasks.len(),
-            dir.display()
-        );
         Ok(())
     })
-}
-
-/// The state of a campaign's arrays from squeue, one line per submission (None without squeue).
-pub fn queue_lines(subs: &[crate::store::Submission]) -> Option<Vec<String>> {
-    let ids: Vec<&str> = subs
-        .iter()
-        .filter_map(|s| s.slurm_job_id.as_deref())
-        .collect();
-    if ids.is_empty() {
-        return Some(vec![]);
-    }
-    let o = Command::new("squeue")
-        .args(["-h", "-r", "-t", "all", "-o", "%F %T", "-j"])
-        .arg(ids.join(","))
-        .output()
-        .ok()?;
-    let text = String::from_utf8_lossy(&o.stdout);
-    let mut lines = vec![];
-    for s in subs {
-        let Some(id) = s.slurm_job_id.as_deref() else {
-            continue;
-        };
-        let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
-        for l in text.lines() {
-            let mut f = l.split_whitespace();
-            if f.next() == Some(id) {
-                *counts.entry(f.next().unwrap_or("?")).or_default() += 1;
-            }
-        }
-        let states = if counts.is_empty() {
-            "no longer in the queue".to_string()
-        } else {
-            counts
-                .iter()
-                .map(|(k, v)| format!("{v} {k}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        lines.push(format!(
-            "  slurm array {id} ({} tasks, {} jobs, submitted {}): {states}",
-            s.tasks, s.jobs, s.submitted_at
-        ));
-    }
-    Some(lines)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn time_limits_and_dealing() {
-        assert_eq!(parse_time("01:00:00").unwrap(), 3600);
-        assert_eq!(parse_time("30").unwrap(), 1800);
-        assert_eq!(parse_time("05:30").unwrap(), 330);
-        assert_eq!(parse_time("1-02:00:00").unwrap(), 93600);
-        assert!(parse_time("soon").is_err() && parse_time("0").is_err());
-        let t = deal(&[1.0, 5.0, 3.0, 2.0, 4.0], 2);
-        assert_eq!(t, vec![vec![1, 2, 0], vec![4, 3]]);
-        assert_eq!(deal(&[1.0], 4), vec![vec![0]]);
-    }
 }

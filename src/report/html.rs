@@ -94,7 +94,7 @@ pub fn page(
         h += &format!(
             "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td></tr>\n",
             esc(&p.film),
-            super::percent(p.phi),
+            super::points::percent(p.phi),
             p.n,
             p.d_c,
             p.temperature0,

@@ -145,10 +145,10 @@ pub struct FitRow {
 /// A distribution: (sample index or -1 for the job, kind, JSON rows).
 pub type Distribution = (i64, &'static str, String);
 
-/// A job handed to a worker: its stored columns and run config, from which the caller rebuilds
-/// (and checks against the id) the job's spec.
+/// A job as stored: its planned columns and its run config's text, from which the caller rebuilds
+/// (and checks against the id) the job's spec. Claims and refits read jobs in this form.
 #[derive(Clone, Debug)]
-pub struct Claimed {
+pub struct StoredJob {
     pub job_id: String,
     pub film: String,
     pub phi: f64,
@@ -160,15 +160,14 @@ pub struct Claimed {
     pub restitution: f64,
     /// The run config's JSON text.
     pub config: String,
-    pub checkpoint: Option<Vec<u8>>,
     pub attempts: i64,
 }
 
-impl Claimed {
+impl StoredJob {
     /// A job from the columns job_id, film, phi, n, d_c, seed, temperature0, boundary,
-    /// restitution, attempts and the run config's text, in that order (no checkpoint).
-    pub(crate) fn from_row(row: &sqlx::sqlite::SqliteRow) -> Claimed {
-        Claimed {
+    /// restitution, attempts and the run config's text, in that order.
+    pub(crate) fn from_row(row: &sqlx::sqlite::SqliteRow) -> StoredJob {
+        StoredJob {
             job_id: row.get(0),
             film: row.get(1),
             phi: row.get(2),
@@ -180,9 +179,15 @@ impl Claimed {
             restitution: row.get(8),
             attempts: row.get(9),
             config: row.get::<Option<String>, _>(10).unwrap_or_default(),
-            checkpoint: None,
         }
     }
+}
+
+/// A job handed to a worker: the job and, if it ran before, its last checkpoint.
+#[derive(Clone, Debug)]
+pub struct Claimed {
+    pub job: StoredJob,
+    pub checkpoint: Option<Vec<u8>>,
 }
 
 /// Where a job runs (stored with it): the host, and the Slurm array job and task if any.
@@ -257,8 +262,13 @@ impl Store {
         &self.path
     }
 
-    pub fn pool(&self) -> &SqlitePool {
+    pub(crate) fn pool(&self) -> &SqlitePool {
         &self.pool
+    }
+
+    /// Closes every connection (a shard is closed before it is handed to another process).
+    pub async fn close(&self) {
+        self.pool.close().await
     }
 
     /// The file's schema version (the newest migration applied to it).
@@ -504,9 +514,10 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
-        let mut claimed = Claimed::from_row(&row);
-        claimed.checkpoint = row.get(11);
-        Ok(Some(claimed))
+        Ok(Some(Claimed {
+            job: StoredJob::from_row(&row),
+            checkpoint: row.get(11),
+        }))
     }
 
     /// Marks this worker's running jobs alive, with their event counts.

@@ -1,7 +1,7 @@
 //! Refitting: the stored runs of finished jobs read back, and their fits replaced in place
 //! (`sweep refit`, after the fit code or its documented rules changed).
 
-use super::{Claimed, Distribution, FitRow, Result, Store, upsert_fits};
+use super::{StoredJob, Distribution, FitRow, Result, Store, upsert_fits};
 
 impl Store {
     /// The finished jobs of a campaign (with `unfinished_too`, all its jobs) as they were planned
@@ -10,7 +10,7 @@ impl Store {
         &self,
         campaign: &str,
         unfinished_too: bool,
-    ) -> Result<Vec<Claimed>> {
+    ) -> Result<Vec<StoredJob>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
                     j.restitution, j.attempts,
@@ -22,7 +22,7 @@ impl Store {
         .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows.iter().map(Claimed::from_row).collect())
+        Ok(rows.iter().map(StoredJob::from_row).collect())
     }
 
     /// Replaces a finished job's fits and the given per-job distributions, in one transaction.

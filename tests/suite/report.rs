@@ -405,7 +405,7 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
             reason: None,
         };
         store.replace_fits(&job, &[wrong], &[]).await.unwrap();
-        store.pool().close().await;
+        store.close().await;
     });
     assert_eq!(xi(&db), "99.0");
     let (out, err) = refit(true);
@@ -437,13 +437,15 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
         .parse()
         .unwrap();
     rt.block_on(async {
-        let store = sweep::store::open(&db, false).await.unwrap();
+        use sqlx::Connection;
+        let url = format!("sqlite://{}", db.display());
+        let mut conn = sqlx::SqliteConnection::connect(&url).await.unwrap();
         sqlx::query("delete from _sqlx_migrations where version = ?")
             .bind(latest)
-            .execute(store.pool())
+            .execute(&mut conn)
             .await
             .unwrap();
-        store.pool().close().await;
+        conn.close().await.unwrap();
     });
     for args in [["refit", "--dry-run"], ["refit", "--partial"]] {
         let o = sweep(&db).args(args).output().unwrap();

@@ -1,10 +1,11 @@
-//! The mapping from the analysis' results to the store's rows (the one place that knows both).
+//! The mapping between the physics and the store's rows, both ways: a job's spec and results to
+//! rows, and a stored job back to its spec (checked against its id).
 
 use crate::analysis::observe::{Exponents, Fitted, Observation};
 use crate::campaign::JobSpec;
 use crate::campaign::runner::JobResult;
 use crate::sim::EventCounts;
-use crate::store::{Claimed, Distribution, FitRow, JobRow, SampleRow};
+use crate::store::{Distribution, FitRow, JobRow, SampleRow, StoredJob};
 
 /// The store's row of a job whose run config has id `config_id`.
 pub fn job_row(spec: &JobSpec, config_id: &str) -> JobRow {
@@ -25,31 +26,44 @@ pub fn job_row(spec: &JobSpec, config_id: &str) -> JobRow {
     }
 }
 
-/// Rebuilds a claimed job's spec from its stored columns and checks it against the job's id, so
-/// that a row edited or damaged since planning is never run under the wrong name.
-pub fn spec_from_claim(c: &Claimed) -> Result<JobSpec, String> {
-    let bad = |what: &str| format!("the stored job cannot be read: {what}");
-    let run: crate::campaign::RunConfig =
-        serde_json::from_str(&c.config).map_err(|e| bad(&format!("run config: {e}")))?;
+/// A stored job that cannot be run or refitted under its id.
+#[derive(Debug, thiserror::Error)]
+pub enum StoredJobError {
+    #[error("the stored job cannot be read: run config: {0}")]
+    Config(#[from] serde_json::Error),
+    #[error("the stored job cannot be read: {0}")]
+    Column(String),
+    #[error(
+        "the stored job cannot be read: its parameters hash to {found}, not to its id {id} \
+         (the row was changed after planning)"
+    )]
+    Changed { id: String, found: String },
+}
+
+/// Rebuilds a stored job's spec from its columns and checks it against the job's id, so that a
+/// row edited or damaged since planning is never run under the wrong name.
+pub fn spec_of(c: &StoredJob) -> Result<JobSpec, StoredJobError> {
+    let bad = StoredJobError::Column;
+    let run: crate::campaign::RunConfig = serde_json::from_str(&c.config)?;
     let spec = JobSpec {
         params: crate::sim::Params {
-            film: c.film.parse().map_err(|e: String| bad(&e))?,
+            film: c.film.parse().map_err(bad)?,
             phi: c.phi,
-            n: u32::try_from(c.n).map_err(|_| bad(&format!("n = {}", c.n)))?,
+            n: u32::try_from(c.n).map_err(|_| bad(format!("n = {}", c.n)))?,
             d_c: c.d_c,
-            seed: u64::try_from(c.seed).map_err(|_| bad(&format!("seed = {}", c.seed)))?,
+            seed: u64::try_from(c.seed).map_err(|_| bad(format!("seed = {}", c.seed)))?,
             temperature0: c.temperature0,
-            boundary: c.boundary.parse().map_err(|e: String| bad(&e))?,
+            boundary: c.boundary.parse().map_err(bad)?,
             restitution: c.restitution,
         },
         run,
     };
     let id = spec.id();
     if id != c.job_id {
-        return Err(bad(&format!(
-            "its parameters hash to {id}, not to its id {} (the row was changed after planning)",
-            c.job_id
-        )));
+        return Err(StoredJobError::Changed {
+            id: c.job_id.clone(),
+            found: id,
+        });
     }
     Ok(spec)
 }

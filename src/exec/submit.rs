@@ -1,0 +1,249 @@
+//! Submitting a campaign's unfinished jobs to a batch scheduler as an array of tasks. Each task
+//! runs `sweep run` on its own SQLite shard (no SQLite file shared by writers on a network
+//! filesystem) and stops before its time limit; [`super::merge`] folds the shards back.
+
+use super::ExecError;
+use super::merge::{merge_all, recorded_shards};
+use crate::sched::{Scheduler, TaskArray, slurm::parse_time};
+use crate::store::{MergeCounts, Store, open, open_read_only};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// How to pack and submit.
+#[derive(Clone, Debug)]
+pub struct SubmitOptions {
+    /// The campaign (None: the newest).
+    pub campaign: Option<String>,
+    /// Array tasks (None: one per job, as many as `max_array_size` allows).
+    pub tasks: Option<usize>,
+    /// Jobs per task (instead of `tasks`).
+    pub jobs_per_task: Option<usize>,
+    pub partition: Option<String>,
+    /// Each task's time limit, HH:MM:SS (or D-HH:MM:SS).
+    pub time: String,
+    pub cpus_per_task: usize,
+    pub max_array_size: usize,
+    pub checkpoint_every: f64,
+    /// Merge the finished shards first, then submit only what is neither done nor in a task
+    /// still queued or running.
+    pub missing: bool,
+    /// Write the script and shards, submit nothing.
+    pub dry_run: bool,
+    /// Folder for shards and scripts (None: DB.shards beside the database).
+    pub shard_dir: Option<PathBuf>,
+    /// The binary the tasks run (by its absolute path).
+    pub exe: PathBuf,
+}
+
+/// What a submission did.
+#[derive(Clone, Debug)]
+pub struct Submitted {
+    pub campaign: String,
+    /// With `missing`: the shards merged first and what each added.
+    pub merged: Vec<(PathBuf, MergeCounts)>,
+    /// Jobs skipped because a task still queued or running holds them.
+    pub busy: usize,
+    /// Jobs and tasks of the new array (0 when there was nothing to submit).
+    pub jobs: usize,
+    pub tasks: usize,
+    /// Tasks asked for, when more than the array size allows (then packed tighter).
+    pub capped_from: Option<usize>,
+    pub dir: PathBuf,
+    pub script_path: PathBuf,
+    pub script: String,
+    /// The scheduler's id of the array (None for a dry run or nothing to submit).
+    pub job_id: Option<String>,
+}
+
+/// The tasks of the array: job indices dealt round-robin (longest first) over `k` tasks.
+pub fn deal(priorities: &[f64], k: usize) -> Vec<Vec<usize>> {
+    let mut order: Vec<usize> = (0..priorities.len()).collect();
+    order.sort_by(|&a, &b| priorities[b].total_cmp(&priorities[a]).then(a.cmp(&b)));
+    let mut tasks = vec![vec![]; k];
+    for (i, j) in order.into_iter().enumerate() {
+        tasks[i % k].push(j);
+    }
+    tasks.retain(|t| !t.is_empty());
+    tasks
+}
+
+/// Seconds a task may claim jobs for: its limit less 10 % (at least 2 and at most 15 minutes,
+/// never more than half the limit), so that it checkpoints before it is killed.
+pub fn claim_time(limit: u64) -> u64 {
+    limit - (limit / 10).clamp(120, 900).min(limit / 2)
+}
+
+/// Packs the campaign's unfinished jobs into shards and submits them as one array. `db` is the
+/// store's path (shards go beside it by default).
+pub async fn submit(
+    store: &Store,
+    db: &Path,
+    o: &SubmitOptions,
+    sched: &dyn Scheduler,
+) -> Result<Submitted, ExecError> {
+    let limit = parse_time(&o.time)?;
+    if o.cpus_per_task == 0
+        || o.max_array_size == 0
+        || o.tasks == Some(0)
+        || o.jobs_per_task == Some(0)
+    {
+        return Err(ExecError::Options(
+            "--cpus-per-task, --max-array-size, --tasks and --jobs-per-task must be at least 1"
+                .into(),
+        ));
+    }
+    let campaign = super::campaign_or_newest(store, o.campaign.as_deref()).await?.name;
+    let subs = store.submissions(&campaign).await?;
+    if !o.missing && subs.iter().any(|s| s.slurm_job_id.is_some()) {
+        return Err(ExecError::Options(format!(
+            "campaign {campaign} was submitted before ({} submissions): `sweep merge`, then `sweep submit --missing` \
+             submits what did not finish",
+            subs.len()
+        )));
+    }
+    let mut out = Submitted {
+        campaign: campaign.clone(),
+        merged: vec![],
+        busy: 0,
+        jobs: 0,
+        tasks: 0,
+        capped_from: None,
+        dir: PathBuf::new(),
+        script_path: PathBuf::new(),
+        script: String::new(),
+        job_id: None,
+    };
+    let mut busy = HashSet::new();
+    if o.missing {
+        let ids: Vec<&str> = subs.iter().filter_map(|s| s.slurm_job_id.as_deref()).collect();
+        let active: HashSet<String> = sched
+            .active_jobs(&ids)?
+            .into_iter()
+            .filter_map(|t| {
+                let s = subs.iter().find(|s| s.slurm_job_id.as_deref() == Some(&t.array))?;
+                Some(format!("{}/task-{}.sqlite", s.shard_dir, t.task))
+            })
+            .collect();
+        let finished: Vec<PathBuf> = recorded_shards(store, Some(&campaign))
+            .await?
+            .into_iter()
+            .filter(|p| !active.contains(&p.display().to_string()))
+            .collect();
+        out.merged = merge_all(store, &finished).await?;
+        for shard in &active {
+            let s = open_read_only(Path::new(shard)).await?;
+            for j in s.campaign_jobs(&campaign).await? {
+                busy.insert(j.job_id);
+            }
+        }
+    }
+    out.busy = busy.len();
+    let jobs: Vec<_> = store
+        .unfinished_jobs(&campaign)
+        .await?
+        .into_iter()
+        .filter(|j| !busy.contains(&j.row.job_id))
+        .collect();
+    if jobs.is_empty() {
+        return Ok(out);
+    }
+    let mut k = match (o.tasks, o.jobs_per_task) {
+        (Some(t), _) => t.min(jobs.len()),
+        (None, Some(m)) => jobs.len().div_ceil(m),
+        (None, None) => jobs.len(),
+    };
+    if k > o.max_array_size {
+        out.capped_from = Some(k);
+        k = o.max_array_size;
+    }
+    let tasks = deal(
+        &jobs
+            .iter()
+            .map(|j| j.row.n as f64 * j.row.t_end_t0)
+            .collect::<Vec<_>>(),
+        k,
+    );
+    let base = o
+        .shard_dir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.shards", db.display())));
+    let dir = base.join(format!("s{}", subs.len() + 1));
+    let made = |source| ExecError::Write {
+        what: "the shard folder",
+        path: dir.clone(),
+        source,
+    };
+    std::fs::create_dir_all(&dir).map_err(made)?;
+    let dir = std::fs::canonicalize(&dir).map_err(made)?;
+    let prov = super::plan::provenance(format!("submit of {}", db.display()), String::new());
+    let description = store.campaign_description(&campaign).await?;
+    let mut recorded = vec![];
+    for (t, idx) in tasks.iter().enumerate() {
+        let shard = dir.join(format!("task-{t}.sqlite"));
+        if shard.exists() {
+            return Err(ExecError::Options(format!(
+                "{} exists already: choose another --shard-dir",
+                shard.display()
+            )));
+        }
+        let s: Store = open(&shard, true).await?;
+        let slice: Vec<_> = idx.iter().map(|&i| jobs[i].clone()).collect();
+        s.fill_shard(&campaign, description.as_deref(), &slice, &prov)
+            .await?;
+        s.close().await;
+        recorded.push((shard.display().to_string(), slice.len() as i64));
+    }
+    let array = TaskArray {
+        campaign: campaign.clone(),
+        jobs: jobs.len(),
+        tasks: tasks.len(),
+        time: o.time.clone(),
+        cpus_per_task: o.cpus_per_task,
+        partition: o.partition.clone(),
+        dir: dir.clone(),
+        exe: o.exe.clone(),
+        stop_after: claim_time(limit),
+        checkpoint_every: o.checkpoint_every,
+    };
+    out.script = sched.make_script(&array);
+    out.script_path = dir.join("array.sbatch");
+    std::fs::write(&out.script_path, &out.script).map_err(|source| ExecError::Write {
+        what: "the batch script",
+        path: out.script_path.clone(),
+        source,
+    })?;
+    out.jobs = jobs.len();
+    out.tasks = tasks.len();
+    out.dir = dir.clone();
+    if o.dry_run {
+        return Ok(out);
+    }
+    let job_id = sched.submit(&out.script_path)?;
+    store
+        .record_submission(
+            &campaign,
+            Some(&job_id),
+            &dir.display().to_string(),
+            &out.script,
+            &recorded,
+        )
+        .await?;
+    out.job_id = Some(job_id);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dealing_and_the_claim_time() {
+        let t = deal(&[1.0, 5.0, 3.0, 2.0, 4.0], 2);
+        assert_eq!(t, vec![vec![1, 2, 0], vec![4, 3]]);
+        assert_eq!(deal(&[1.0], 4), vec![vec![0]]);
+        assert_eq!(claim_time(3600), 3600 - 360);
+        assert_eq!(claim_time(600), 600 - 120);
+        assert_eq!(claim_time(200), 100);
+        assert_eq!(claim_time(86400), 86400 - 900);
+    }
+}

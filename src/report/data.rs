@@ -1,0 +1,78 @@
+//! Indexed views of a report's input: samples by job, fits by (job, name), the points, and the
+//! ensemble averages over a point's seeds that the figures and the table read.
+
+use super::curves::{average_by, mean_se};
+use super::load::Input;
+use super::points::{Point, points};
+use crate::store::{SampleRow, StoredFit};
+use std::collections::HashMap;
+
+/// Indexed views of the input.
+pub(super) struct Data<'a> {
+    pub(super) input: &'a Input,
+    pub(super) samples: HashMap<&'a str, Vec<&'a SampleRow>>,
+    pub(super) fits: HashMap<(&'a str, &'a str), &'a StoredFit>,
+    pub(super) points: Vec<Point>,
+}
+
+impl<'a> Data<'a> {
+    pub(super) fn new(input: &'a Input) -> Data<'a> {
+        let mut samples: HashMap<&str, Vec<&SampleRow>> = HashMap::new();
+        for (j, s) in &input.samples {
+            samples.entry(j.as_str()).or_default().push(s);
+        }
+        let fits = input
+            .fits
+            .iter()
+            .map(|f| ((f.job_id.as_str(), f.name.as_str()), f))
+            .collect();
+        Data {
+            input,
+            samples,
+            fits,
+            points: points(&input.jobs),
+        }
+    }
+
+    pub(super) fn fit(&self, job: &str, name: &str) -> Option<f64> {
+        self.fits.get(&(job, name)).and_then(|f| f.value)
+    }
+
+    /// Mean of a fit over a point's seeds.
+    pub(super) fn fit_mean(&self, p: &Point, name: &str) -> Option<(f64, Option<f64>, usize)> {
+        let v: Vec<f64> = p.done.iter().filter_map(|j| self.fit(j, name)).collect();
+        mean_se(&v).map(|(m, se)| (m, se, v.len()))
+    }
+
+    pub(super) fn samples(&self, job: &str) -> &[&'a SampleRow] {
+        self.samples.get(job).map_or(&[], |v| v.as_slice())
+    }
+
+    /// A per-sample quantity averaged over a point's seeds at each sample index: (t/t0, mean, se).
+    pub(super) fn ensemble(&self, p: &Point, f: impl Fn(&SampleRow) -> f64) -> Vec<(f64, f64, Option<f64>)> {
+        average_by(
+            p.done
+                .iter()
+                .flat_map(|j| self.samples(j).iter().map(|s| (s.idx, s.t_over_t0, f(s)))),
+        )
+    }
+
+    pub(super) fn dists(&self, kind: &str) -> &[(String, i64, String)] {
+        self.input
+            .distributions
+            .get(kind)
+            .map_or(&[], |v| v.as_slice())
+    }
+
+    /// The distributions of one kind of a point's finished jobs.
+    pub(super) fn dists_of<'b>(
+        &'b self,
+        p: &'b Point,
+        kind: &str,
+    ) -> impl Iterator<Item = &'b (String, i64, String)> + 'b {
+        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
+        self.dists(kind)
+            .iter()
+            .filter(move |(j, _, _)| jobs.contains(j.as_str()))
+    }
+}

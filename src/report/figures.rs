@@ -1,0 +1,686 @@
+//! The figures of the report, each built from the indexed input (pure: series, bands,
+//! reference lines, a heat map). To add one: a function here returning a [`Figure`], listed in
+//! [`figures_of`]; the page, PNG, SVG and CSV follow.
+
+use super::curves::{average_by, log_bin, log_bin_centre, mean_se};
+use super::data::Data;
+use super::figure::{Axis, Figure, Heat, Series, Style};
+use super::points::Point;
+use crate::analysis::fit::late_law_temperature;
+use crate::store::SampleRow;
+use std::collections::{BTreeMap, HashMap};
+
+fn series_with_band(
+    label: &str,
+    rows: &[(f64, f64, Option<f64>)],
+    style: Style,
+    color: usize,
+) -> Series {
+    Series {
+        band: rows
+            .iter()
+            .filter_map(|&(x, y, se)| se.map(|s| (x, y - s, y + s)))
+            .collect(),
+        ..Series::new(
+            label,
+            rows.iter().map(|&(x, y, _)| (x, y)).collect(),
+            style,
+            color,
+        )
+    }
+}
+
+/// A reference power law y = a x^slope through (x0, y0), over [x_lo, x_hi].
+fn slope_line(label: &str, slope: f64, x0: f64, y0: f64, x_lo: f64, x_hi: f64) -> Series {
+    let pts = (0..=20)
+        .map(|k| {
+            let x = x_lo * (x_hi / x_lo).powf(k as f64 / 20.0);
+            (x, y0 * (x / x0).powf(slope))
+        })
+        .collect();
+    Series::new(label, pts, Style::Reference, 0)
+}
+
+fn cooling(d: &Data) -> Figure {
+    let mut series: Vec<Series> = d
+        .points
+        .iter()
+        .map(|p| {
+            let rows = d.ensemble(p, |s| s.temperature / p.temperature0);
+            series_with_band(&p.label, &rows, p.style(), p.color)
+        })
+        .collect();
+    let closed: Vec<(f64, f64)> = (0..=60)
+        .map(|k| {
+            let x = 0.01 * 99f64.powf(k as f64 / 60.0);
+            (x, (1.0 - x).powi(2))
+        })
+        .collect();
+    series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
+    Figure {
+        name: "cooling".into(),
+        title: "Cooling: T/T0 against t/t0".into(),
+        caption: "Mean over seeds (bands: standard error) of every parameter point, with the closed form \
+                  T0 (1 - t/t0)^2 (t0 = t0_theory). Up to t0 all curves should collapse onto it."
+            .into(),
+        x: Axis::log("t / t0"),
+        y: Axis::log("T / T0"),
+        series,
+        heat: None,
+    }
+}
+
+fn cooling_films(d: &Data) -> Figure {
+    let mut series: Vec<Series> = d
+        .points
+        .iter()
+        .map(|p| {
+            let rows: Vec<_> = d
+                .ensemble(p, |s| s.temperature / p.temperature0)
+                .into_iter()
+                .filter(|r| r.0 <= 2.0)
+                .collect();
+            series_with_band(&p.label, &rows, p.style(), p.color)
+        })
+        .collect();
+    let closed = (0..=40)
+        .map(|k| k as f64 / 40.0)
+        .map(|x| (x, (1.0 - x).powi(2).max(1e-6)))
+        .collect();
+    series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
+    Figure {
+        name: "cooling_films".into(),
+        title: "Thick against thin film around t0".into(),
+        caption: "T/T0 on a linear time axis up to 2 t0: thin film solid, thick film dashed, one colour per \
+                  (phi, N, d_c). The thick film cools slightly slower than the closed form (MODEL.md: 2.5 to 4 %)."
+            .into(),
+        x: Axis::lin("t / t0"),
+        y: Axis::log("T / T0"),
+        series,
+        heat: None,
+    }
+}
+
+/// T(t) of the late law from (t1, T1) on a log-spaced grid up to t2 (the closed form the fit
+/// uses, [`crate::analysis::fit::late_law_temperature`]).
+fn late_law(gamma: f64, t1: f64, temp1: f64, t2: f64) -> Vec<(f64, f64)> {
+    let steps = 400;
+    (0..=steps)
+        .map(|k| {
+            let t = t1 * (t2 / t1).powf(k as f64 / steps as f64);
+            (t, late_law_temperature(temp1, gamma, t - t1))
+        })
+        .collect()
+}
+
+fn late_cooling(d: &Data) -> Figure {
+    let mut series = vec![];
+    for p in &d.points {
+        let rows: Vec<_> = average_by(p.done.iter().flat_map(|j| {
+            d.samples(j)
+                .iter()
+                .filter(|s| s.temperature < 2.0)
+                .map(|s| (s.idx, s.t, s.temperature))
+        }));
+        if rows.is_empty() {
+            continue;
+        }
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+        // From where the fits' windows start (the earliest over seeds): the first sample with
+        // T <= gamma_max_temperature, or t_c with `gamma_from_t_c`.
+        let from = p
+            .done
+            .iter()
+            .filter_map(|j| d.fits.get(&(j.as_str(), "gamma")).and_then(|f| f.window_lo))
+            .reduce(f64::min);
+        let first = match from {
+            Some(t1) => rows.iter().find(|r| r.0 >= t1 * (1.0 - 1e-12)),
+            None => rows.iter().find(|r| r.1 <= 0.5),
+        };
+        if let (Some((g, _, _)), Some(first)) = (d.fit_mean(p, "gamma"), first) {
+            let last = rows.last().unwrap().0;
+            if last > first.0 {
+                series.push(Series::new(
+                    format!("gamma fit, {}: gamma = {g:.3}", p.film),
+                    late_law(g, first.0, first.1, last),
+                    Style::Reference,
+                    p.color,
+                ));
+            }
+        }
+    }
+    Figure {
+        name: "late_cooling".into(),
+        title: "Late cooling: T against t with the gamma fit".into(),
+        caption: "T below 2 dE against time (units of the model), mean over seeds; black dashed: \
+                  dT/dt = -gamma exp(-dE/T) integrated with the mean fitted gamma from the start of the fit's window \
+                  (the first sample with T <= 0.5 by default, t_c with gamma_from_t_c)."
+            .into(),
+        x: Axis::log("t"),
+        y: Axis::log("T / dE"),
+        series,
+        heat: None,
+    }
+}
+
+fn partition(d: &Data, dof: bool) -> Figure {
+    let mut series = vec![];
+    // One point per film: the first of each.
+    let mut seen = std::collections::HashSet::new();
+    for p in d
+        .points
+        .iter()
+        .filter(|p| !p.done.is_empty() && seen.insert(p.film.clone()))
+    {
+        let style = p.style();
+        // (name, temperature of the part, its degrees of freedom)
+        type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
+        let parts: [Part; 3] = [
+            ("trans", |s| s.t_trans, |s| s.f_trans as f64),
+            ("rot", |s| s.t_rot, |s| s.f_rot as f64),
+            ("int", |s| s.t_int, |s| s.f_int as f64),
+        ];
+        for (k, (name, temp, f)) in parts.into_iter().enumerate() {
+            let n = p.n as f64;
+            let rows = if dof {
+                d.ensemble(p, |s| f(s) / (3.0 * n))
+            } else {
+                d.ensemble(p, |s| temp(s) / p.temperature0)
+            };
+            series.push(series_with_band(
+                &format!("{name}, {}", p.label),
+                &rows,
+                style,
+                k,
+            ));
+        }
+    }
+    if dof {
+        Figure {
+            name: "degrees_of_freedom".into(),
+            title: "Degrees of freedom of the energy partition".into(),
+            caption: "Fractions f/(3N) of translational (3 per cluster), rotational (2 per dimer, 3 per larger \
+                      cluster) and internal degrees of freedom, the first point of each film, mean over seeds."
+                .into(),
+            x: Axis::log("t / t0"),
+            y: Axis::lin("f / 3N"),
+            series,
+            heat: None,
+        }
+    } else {
+        Figure {
+            name: "energy_partition".into(),
+            title: "Energy partition: T_trans, T_rot, T_int".into(),
+            caption: "Temperatures of cluster translation, rotation and internal motion over T0, the first point \
+                      of each film (solid thin, dashed thick), mean over seeds."
+                .into(),
+            x: Axis::log("t / t0"),
+            y: Axis::log("T_part / T0"),
+            series,
+            heat: None,
+        }
+    }
+}
+
+fn parse<T: serde::de::DeserializeOwned>(s: &str) -> Option<T> {
+    serde_json::from_str(s).ok()
+}
+
+fn mass_map(d: &Data) -> Figure {
+    let p = d.points.iter().find(|p| !p.done.is_empty());
+    let mut cells = vec![];
+    let mut caption = "No finished job yet.".to_string();
+    if let Some(p) = p {
+        // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx.
+        let mut sum: BTreeMap<(i64, i32), f64> = BTreeMap::new();
+        let mut times: BTreeMap<i64, f64> = BTreeMap::new();
+        for j in &p.done {
+            for s in d.samples(j) {
+                times.insert(s.idx, s.t_over_t0);
+            }
+        }
+        for (_, idx, data) in d.dists_of(p, "mass") {
+            for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
+                *sum.entry((*idx, log_bin(m as f64))).or_default() += count as f64;
+            }
+        }
+        let t: Vec<(i64, f64)> = times.into_iter().collect();
+        let seeds = p.done.len() as f64;
+        for (k, &(idx, tt)) in t.iter().enumerate() {
+            let lo = if k > 0 {
+                (t[k - 1].1 * tt).sqrt()
+            } else {
+                tt / 1.05
+            };
+            let hi = if k + 1 < t.len() {
+                (t[k + 1].1 * tt).sqrt()
+            } else {
+                tt * 1.05
+            };
+            for (&(_, b), &v) in sum.range((idx, i32::MIN)..=(idx, i32::MAX)) {
+                let (m0, m1) = (2f64.powf(b as f64 / 2.0), 2f64.powf((b + 1) as f64 / 2.0));
+                cells.push((lo, hi, m0, m1, v / seeds));
+            }
+        }
+        caption = format!(
+            "Clusters per mass bin (bins a factor sqrt 2 wide), mean over the {} seeds of {}; colour: log10 of the count.",
+            p.done.len(),
+            p.label
+        );
+    }
+    Figure {
+        name: "mass_map".into(),
+        title: "Mass distribution N_m(t)".into(),
+        caption,
+        x: Axis::log("t / t0"),
+        y: Axis::log("cluster mass m"),
+        series: vec![],
+        heat: Some(Heat {
+            cells,
+            value_label: "clusters in bin".into(),
+        }),
+    }
+}
+
+fn gyration(d: &Data) -> Figure {
+    let mut series = vec![];
+    let mut anchor = None;
+    for p in &d.points {
+        let mut bins: BTreeMap<i32, Vec<f64>> = BTreeMap::new();
+        let jobs: HashMap<&str, f64> = p
+            .done
+            .iter()
+            .map(|j| (j.as_str(), d.fit(j, "t_c").unwrap_or(f64::INFINITY)))
+            .collect();
+        let times: HashMap<(&str, i64), f64> = p
+            .done
+            .iter()
+            .flat_map(|j| d.samples(j).iter().map(move |s| ((j.as_str(), s.idx), s.t)))
+            .collect();
+        for (j, idx, data) in d.dists("gyration") {
+            let Some(&t_c) = jobs.get(j.as_str()) else {
+                continue;
+            };
+            if times.get(&(j.as_str(), *idx)).is_none_or(|&t| t >= t_c) {
+                continue;
+            }
+            for (m, rg) in parse::<Vec<(u32, f64)>>(data).unwrap_or_default() {
+                bins.entry(log_bin(m as f64)).or_default().push(rg);
+            }
+        }
+        let rows: Vec<(f64, f64, Option<f64>)> = bins
+            .iter()
+            .filter(|(_, v)| v.len() >= 3)
+            .filter_map(|(&b, v)| mean_se(v).map(|(m, se)| (log_bin_centre(b), m, se)))
+            .collect();
+        if anchor.is_none() {
+            anchor = rows.first().map(|r| (r.0, r.1, rows.last().unwrap().0));
+        }
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    if let Some((x0, y0, x1)) = anchor {
+        series.push(slope_line(
+            "slope 1/2 (D_f = 2)",
+            0.5,
+            x0,
+            y0,
+            x0,
+            x1.max(x0 * 2.0),
+        ));
+    }
+    Figure {
+        name: "gyration".into(),
+        title: "Radius of gyration against cluster mass".into(),
+        caption: "r_g of every cluster in t0 <= t < t_c, pooled over samples and seeds, mean per mass bin; the \
+                  reference slope 1/2 is D_f = 2."
+            .into(),
+        x: Axis::log("m"),
+        y: Axis::log("r_g"),
+        series,
+        heat: None,
+    }
+}
+
+fn d_f_time(d: &Data) -> Figure {
+    let mut series = vec![];
+    for p in &d.points {
+        let rows = average_by(d.dists_of(p, "d_f_by_sample").flat_map(|(_, _, data)| {
+            parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
+                .unwrap_or_default()
+                .into_iter()
+                .filter_map(|(t, v, _)| {
+                    v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
+                })
+        }));
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    Figure {
+        name: "d_f_time".into(),
+        title: "D_f(t) from the clusters of each sample".into(),
+        caption: "The gyration fit r_g ~ m^(1/D_f) on each sample alone, t0 < t < t_c, mean over seeds (paper: about 2)."
+            .into(),
+        x: Axis::log("t / t0"),
+        y: Axis::lin("D_f"),
+        series,
+        heat: None,
+    }
+}
+
+fn mass_collapse(d: &Data) -> Figure {
+    let mut series = vec![];
+    for p in &d.points {
+        let mbar: HashMap<(&str, i64), (f64, f64)> = p
+            .done
+            .iter()
+            .flat_map(|j| {
+                d.samples(j)
+                    .iter()
+                    .map(move |s| ((j.as_str(), s.idx), (s.mean_mass, s.t_over_t0)))
+            })
+            .collect();
+        let mut pts = vec![];
+        for (j, idx, data) in d.dists_of(p, "mass") {
+            let Some(&(mb, tt)) = mbar.get(&(j.as_str(), *idx)) else {
+                continue;
+            };
+            if !(tt > 1.0 && tt < 2.0) {
+                continue;
+            }
+            for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
+                if m >= 2 {
+                    let m = m as f64;
+                    pts.push((m / mb, count as f64 * m * m / p.n as f64));
+                }
+            }
+        }
+        series.push(Series::new(&p.label, pts, Style::Points, p.color));
+    }
+    Figure {
+        name: "mass_collapse".into(),
+        title: "Scaling of the mass distribution: N_m m^2 against m / m_bar".into(),
+        caption: "Every sample in t0 < t < 2 t0 of every seed (m = 1 left out), N_m m^2 / N against m / m_bar: the \
+                  scaling form N_m = m^-2 f(m / m_bar) makes them collapse."
+            .into(),
+        x: Axis::log("m / m_bar"),
+        y: Axis::log("N_m m^2 / N"),
+        series,
+        heat: None,
+    }
+}
+
+fn n_clusters(d: &Data) -> Figure {
+    let mut series = vec![];
+    let mut anchor = None;
+    for p in &d.points {
+        let Some((t_star, _, _)) = d.fit_mean(p, "t_star") else {
+            continue;
+        };
+        let rows: Vec<_> = d
+            .ensemble(p, |s| s.n_clusters as f64 / p.n as f64)
+            .into_iter()
+            .filter_map(|(x, y, se)| {
+                let dt = x - t_star / p.t0_theory;
+                (dt > 0.0 && x >= 1.0).then_some((dt, y, se))
+            })
+            .collect();
+        if anchor.is_none() && !rows.is_empty() {
+            anchor = Some((rows[0].0, rows[0].1, rows.last().unwrap().0));
+        }
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    if let Some((x0, y0, x1)) = anchor {
+        series.push(slope_line(
+            "slope -2 (xi = 2)",
+            -2.0,
+            x0,
+            y0,
+            x0,
+            x1.max(2.0 * x0),
+        ));
+    }
+    Figure {
+        name: "n_clusters".into(),
+        title: "Cluster growth: n_cl against t - t*".into(),
+        caption: "Number of clusters per particle from t0 on, against (t - t*)/t0 with the point's mean fitted t*, \
+                  mean over seeds; the paper's law n_cl ~ (t - t*)^-xi with xi = 2."
+            .into(),
+        x: Axis::log("(t - t*) / t0"),
+        y: Axis::log("n_cl / N"),
+        series,
+        heat: None,
+    }
+}
+
+fn per_job_rows<T: serde::de::DeserializeOwned>(d: &Data, p: &Point, kind: &str) -> Vec<Vec<T>> {
+    d.dists_of(p, kind)
+        .filter(|(_, idx, _)| *idx < 0)
+        .filter_map(|(_, _, data)| parse::<Vec<T>>(data))
+        .collect()
+}
+
+fn partial(d: &Data) -> Figure {
+    let mut series = vec![];
+    let mut anchor = None;
+    for p in &d.points {
+        let rows = average_by(
+            per_job_rows::<(u32, f64, f64, u32)>(d, p, "partial_clusters")
+                .into_iter()
+                .flatten()
+                .filter(|r| r.1 >= 2.0)
+                .map(|(layer, m, rg, _)| (layer, m, rg)),
+        );
+        if anchor.is_none() && !rows.is_empty() {
+            anchor = Some((rows[0].0, rows[0].1, rows.last().unwrap().0));
+        }
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    if let Some((x0, y0, x1)) = anchor {
+        series.push(slope_line(
+            "slope 1/2 (D_f = 2)",
+            0.5,
+            x0,
+            y0,
+            x0,
+            x1.max(2.0 * x0),
+        ));
+    }
+    Figure {
+        name: "partial_clusters".into(),
+        title: "Partial clusters of the largest cluster".into(),
+        caption: "Breadth-first growth through neighbours from 100 random members of the final largest cluster: mean \
+                  mass and radius of gyration per layer, mean over seeds."
+            .into(),
+        x: Axis::log("m(i)"),
+        y: Axis::log("r_g(i)"),
+        series,
+        heat: None,
+    }
+}
+
+fn boxes(d: &Data, collapse: bool) -> Figure {
+    let mut series = vec![];
+    let mut anchor = None;
+    for p in &d.points {
+        let rows = average_by(
+            per_job_rows::<(f64, u64)>(d, p, "box_counts")
+                .into_iter()
+                .flat_map(|v| {
+                    v.into_iter()
+                        .enumerate()
+                        .map(|(k, (l, n))| (k, l, n as f64))
+                }),
+        );
+        let rows: Vec<_> = if collapse {
+            rows.into_iter()
+                .map(|(l, n, se)| {
+                    (
+                        l * p.phi,
+                        n / (p.phi * p.phi),
+                        se.map(|s| s / (p.phi * p.phi)),
+                    )
+                })
+                .collect()
+        } else {
+            rows
+        };
+        if anchor.is_none() && rows.len() > 2 {
+            let mid = rows[rows.len() / 2];
+            anchor = Some((mid.0, mid.1, rows[0].0, rows.last().unwrap().0));
+        }
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    if let Some((x0, y0, lo, hi)) = anchor {
+        series.push(slope_line(
+            "slope -2",
+            -2.0,
+            x0,
+            y0,
+            lo.max(x0 / 8.0),
+            hi.min(x0 * 8.0),
+        ));
+        series.push(slope_line("slope -3", -3.0, x0, y0, x0, hi.min(x0 * 8.0)));
+    }
+    if collapse {
+        Figure {
+            name: "box_collapse".into(),
+            title: "Box counting collapse: N_box phi^-2 against L_box phi".into(),
+            caption: "The box counts of every point rescaled by its volume fraction.".into(),
+            x: Axis::log("L_box phi"),
+            y: Axis::log("N_box phi^-2"),
+            series,
+            heat: None,
+        }
+    } else {
+        Figure {
+            name: "box_counting".into(),
+            title: "Box counting of the final largest cluster".into(),
+            caption: "Boxes of side L_box needed to cover the particle centres of the final largest cluster, mean over \
+                      seeds; slope -D_f: about -2 on intermediate scales, -3 above the crossover L_co."
+                .into(),
+            x: Axis::log("L_box"),
+            y: Axis::log("N_box"),
+            series,
+            heat: None,
+        }
+    }
+}
+
+fn coordination(d: &Data) -> Figure {
+    let series = d
+        .points
+        .iter()
+        .map(|p| {
+            series_with_band(
+                &p.label,
+                &d.ensemble(p, |s| s.coordination),
+                p.style(),
+                p.color,
+            )
+        })
+        .collect();
+    Figure {
+        name: "coordination".into(),
+        title: "Mean coordination number against time".into(),
+        caption: "Neighbours per particle (bonded pairs with relative kinetic energy below dE), mean over seeds.".into(),
+        x: Axis::log("t / t0"),
+        y: Axis::lin("coordination"),
+        series,
+        heat: None,
+    }
+}
+
+fn coordination_histogram(d: &Data) -> Figure {
+    let mut series = vec![];
+    for p in &d.points {
+        // The last sample of each job.
+        // Ordered, so that the sums below run in one order on every run (bit-identical CSVs).
+        let mut last: BTreeMap<&str, (i64, &str)> = BTreeMap::new();
+        for (j, idx, data) in d.dists_of(p, "coordination") {
+            let e = last.entry(j.as_str()).or_insert((*idx, data.as_str()));
+            if *idx >= e.0 {
+                *e = (*idx, data.as_str());
+            }
+        }
+        let rows = average_by(last.values().flat_map(|(_, data)| {
+            let h: Vec<u32> = parse(data).unwrap_or_default();
+            let total: f64 = h.iter().map(|&c| c as f64).sum::<f64>().max(1.0);
+            h.into_iter()
+                .enumerate()
+                .map(move |(k, c)| (k, k as f64, c as f64 / total))
+        }));
+        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    }
+    Figure {
+        name: "coordination_histogram".into(),
+        title: "Coordination histogram at the end of the run".into(),
+        caption:
+            "Fraction of particles with k neighbours at each job's last sample, mean over seeds."
+                .into(),
+        x: Axis::lin("neighbours k"),
+        y: Axis::lin("fraction of particles"),
+        series,
+        heat: None,
+    }
+}
+
+fn asymptotic(d: &Data) -> Figure {
+    let mut by_film: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
+    for p in &d.points {
+        if let Some((m, se, _)) = d.fit_mean(p, "coordination_asymptotic") {
+            by_film
+                .entry(p.film.clone())
+                .or_default()
+                .push((p.d_c, m, se));
+        }
+    }
+    let mut series: Vec<Series> = by_film
+        .into_iter()
+        .enumerate()
+        .map(|(k, (film, mut rows))| {
+            rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series_with_band(&format!("{film} film"), &rows, Style::Points, k)
+        })
+        .collect();
+    let has = series.iter().any(|s| !s.points.is_empty());
+    if has {
+        series.push(Series::new(
+            "isostatic limit 6 (thin film, d_c -> d)",
+            vec![(1.0, 6.0), (1.08, 6.0)],
+            Style::Reference,
+            0,
+        ));
+    }
+    Figure {
+        name: "asymptotic_coordination".into(),
+        title: "Asymptotic coordination against d_c".into(),
+        caption: "Mean coordination at the first sample with T < 0.06 dE, per parameter point (mean over seeds); the \
+                  thin film tends to 6 as d_c -> d. Empty when no job got that cold."
+            .into(),
+        x: Axis::lin("d_c / d"),
+        y: Axis::lin("coordination"),
+        series,
+        heat: None,
+    }
+}
+
+/// Every figure of the report, in page order.
+pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
+    vec![
+        cooling(d),
+        cooling_films(d),
+        late_cooling(d),
+        partition(d, false),
+        partition(d, true),
+        mass_map(d),
+        gyration(d),
+        d_f_time(d),
+        mass_collapse(d),
+        n_clusters(d),
+        partial(d),
+        boxes(d, false),
+        boxes(d, true),
+        coordination(d),
+        coordination_histogram(d),
+        asymptotic(d),
+    ]
+}

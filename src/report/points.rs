@@ -1,0 +1,110 @@
+//! The parameter points of a campaign: its jobs grouped over seeds, labelled by what varies.
+
+use super::figure::Style;
+use crate::store::JobInfo;
+use std::collections::{BTreeMap, HashMap};
+
+/// One parameter point: the seeds of (film, phi, n, d_c, T0).
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub d_c: f64,
+    pub temperature0: f64,
+    pub t0_theory: f64,
+    /// Jobs planned, and the finished ones (ids).
+    pub planned: usize,
+    pub done: Vec<String>,
+    pub label: String,
+    pub color: usize,
+}
+
+impl Point {
+    pub(super) fn style(&self) -> Style {
+        if self.film == "thick" {
+            Style::Dashed
+        } else {
+            Style::Line
+        }
+    }
+}
+
+pub(super) fn percent(phi: f64) -> String {
+    let p = phi * 100.0;
+    let s = format!("{p:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    format!("{s} %")
+}
+
+/// The parameter points of a campaign in plan order, labelled by what varies.
+pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
+    let mut order: Vec<(String, u64, i64, u64, u64)> = vec![];
+    let mut map: HashMap<(String, u64, i64, u64, u64), Point> = HashMap::new();
+    for j in jobs {
+        let k = (
+            j.film.clone(),
+            j.phi.to_bits(),
+            j.n,
+            j.d_c.to_bits(),
+            j.temperature0.to_bits(),
+        );
+        let p = map.entry(k.clone()).or_insert_with(|| {
+            order.push(k);
+            Point {
+                film: j.film.clone(),
+                phi: j.phi,
+                n: j.n,
+                d_c: j.d_c,
+                temperature0: j.temperature0,
+                t0_theory: j.t0_theory,
+                planned: 0,
+                done: vec![],
+                label: String::new(),
+                color: 0,
+            }
+        });
+        p.planned += 1;
+        if j.state == "done" {
+            p.done.push(j.job_id.clone());
+        }
+    }
+    let mut out: Vec<Point> = order.into_iter().map(|k| map.remove(&k).unwrap()).collect();
+    let distinct = |f: &dyn Fn(&Point) -> u64| {
+        out.iter()
+            .map(f)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+            > 1
+    };
+    let (many_n, many_t) = (
+        distinct(&|p| p.n as u64),
+        distinct(&|p| p.temperature0.to_bits()),
+    );
+    // Colours by (phi, n, d_c), shared by the two films so that thin and thick pair up.
+    let mut colors: BTreeMap<(u64, i64, u64), usize> = BTreeMap::new();
+    for p in &out {
+        let next = colors.len();
+        colors
+            .entry((p.phi.to_bits(), p.n, p.d_c.to_bits()))
+            .or_insert(next);
+    }
+    for p in &mut out {
+        let mut l = format!("{}, phi {}, d_c {}", p.film, percent(p.phi), p.d_c);
+        if many_n {
+            l += &format!(", N {}", p.n);
+        }
+        if many_t {
+            l += &format!(", T0 {}", p.temperature0);
+        }
+        p.label = l;
+        p.color = colors[&(p.phi.to_bits(), p.n, p.d_c.to_bits())];
+    }
+    out
+}
+
+impl PartialEq for Point {
+    fn eq(&self, o: &Point) -> bool {
+        self.label == o.label && self.done == o.done && self.planned == o.planned
+    }
+}

@@ -1,0 +1,120 @@
+//! Writing a report: every figure drawn (SVG, PNG) with its CSV, the pictures of the gas, and
+//! the page, into one folder. The only part of the report that touches files.
+
+use super::ReportError;
+use super::data::Data;
+use super::figures::figures_of;
+use super::load::Input;
+use super::table::table_of;
+use super::{html, picture};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// What `write` produced.
+#[derive(Debug)]
+pub struct Written {
+    pub figures: usize,
+    pub empty: Vec<String>,
+    pub files: Vec<std::path::PathBuf>,
+}
+
+/// Draws every figure (SVG, PNG, CSV) into `out` and writes `out/index.html`.
+pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
+    // One index of the input (samples by job, fits by name, the points) for figures and table.
+    let data = Data::new(input);
+    let figs = figures_of(&data);
+    let mut files = vec![];
+    let mut empty = vec![];
+    let mut pngs = vec![];
+    let io = ReportError::io;
+    use rayon::prelude::*;
+    let drawn: Vec<Result<(String, Vec<u8>), ReportError>> = figs
+        .par_iter()
+        .map(|f| {
+            let draw = |message| ReportError::Draw {
+                figure: f.name.clone(),
+                message,
+            };
+            let svg = f.svg().map_err(draw)?;
+            let png_path = out.join(format!("{}.png", f.name));
+            f.png(&png_path).map_err(draw)?;
+            let png = std::fs::read(&png_path).map_err(|e| io(&png_path, e))?;
+            Ok((svg, png))
+        })
+        .collect();
+    for (f, r) in figs.iter().zip(drawn) {
+        let (svg, png) = r?;
+        for (ext, bytes) in [("svg", svg.into_bytes()), ("csv", f.csv().into_bytes())] {
+            let p = out.join(format!("{}.{ext}", f.name));
+            std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
+            files.push(p);
+        }
+        files.push(out.join(format!("{}.png", f.name)));
+        if f.is_empty() {
+            empty.push(f.name.clone());
+        }
+        pngs.push(png);
+    }
+    // Pictures of the gas: gas_<job>_<k>.png.
+    let mut pictures = vec![];
+    let mut t0: HashMap<&str, (f64, String)> = HashMap::new();
+    for p in &data.points {
+        for j in &p.done {
+            t0.insert(j.as_str(), (p.t0_theory, p.label.clone()));
+        }
+    }
+    // Per frame: (file name, caption, PNG bytes), or why it could not be drawn.
+    type Drawn = Result<(String, String, Vec<u8>), ReportError>;
+    let drawn: Vec<Drawn> = input
+        .frames
+        .par_iter()
+        .enumerate()
+        .map(|(k, (job, t, bytes))| {
+            let frame = crate::analysis::frame::Frame::decode(bytes).map_err(|e| {
+                ReportError::Frame {
+                    job: job.clone(),
+                    message: e.to_string(),
+                }
+            })?;
+            let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
+            let largest = frame
+                .largest()
+                .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count());
+            let title = format!(
+                "t = {:.2} t0, largest cluster {:.1} %",
+                t / t0,
+                100.0 * largest as f64 / frame.len().max(1) as f64
+            );
+            let name = format!("gas_{}_{k}.png", &job[..job.len().min(8)]);
+            let path = out.join(&name);
+            picture::render(&frame, &title, &path).map_err(|message| ReportError::Draw {
+                figure: name.clone(),
+                message,
+            })?;
+            let png = std::fs::read(&path).map_err(|e| io(&path, e))?;
+            Ok((name, format!("{label}: {title}"), png))
+        })
+        .collect();
+    for d in drawn {
+        let (name, caption, png) = d?;
+        files.push(out.join(&name));
+        pictures.push((name, caption, png));
+    }
+    let page = html::page(
+        input,
+        &data.points,
+        &figs,
+        &pngs,
+        &table_of(&data),
+        &pictures,
+    );
+    let p = out.join("index.html");
+    std::fs::write(&p, page).map_err(|e| io(&p, e))?;
+    files.push(p);
+    Ok(Written {
+        figures: figs.len(),
+        empty,
+        files,
+    })
+}
