@@ -1,0 +1,185 @@
+//! Execution: what an event does to the particles it names (`apply_pair`, `apply_single`),
+//! the bond book-keeping, and the energy account of ruptures and restitution.
+
+use super::*;
+
+impl Sim {
+    #[inline]
+    pub(super) fn move_to(&mut self, i: u32, t: f64) {
+        let k = &mut self.slots[i as usize].kin;
+        k.r = add_scaled(k.r, k.v, t - k.t);
+        k.t = t;
+    }
+
+    #[inline]
+    pub(super) fn is_bonded(&self, i: u32, j: u32) -> bool {
+        self.bonds[i as usize].contains(&j)
+    }
+
+    pub(super) fn bond(&mut self, i: u32, j: u32) {
+        self.bonds[i as usize].push(j);
+        self.bonds[j as usize].push(i);
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, true);
+        }
+    }
+
+    pub(super) fn unbond(&mut self, i: u32, j: u32) {
+        let bi = &mut self.bonds[i as usize];
+        let p = bi
+            .iter()
+            .position(|&x| x == j)
+            .expect("bond to break exists");
+        bi.swap_remove(p);
+        let bj = &mut self.bonds[j as usize];
+        let p = bj
+            .iter()
+            .position(|&x| x == i)
+            .expect("bond to break exists");
+        bj.swap_remove(p);
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, false);
+        }
+    }
+
+    pub(super) fn apply_single(&mut self, i: u32, kind: u8, t: f64) {
+        if kind == WALL_LOW || kind == WALL_HIGH {
+            self.counts.wall_hits += 1;
+            self.move_to(i, t);
+            let z = if kind == WALL_LOW {
+                self.zmin
+            } else {
+                self.zmax
+            };
+            let k = &mut self.slots[i as usize].kin;
+            k.r[2] = z;
+            k.v[2] = -k.v[2];
+            k.count = k.count.wrapping_add(1);
+            self.repredict(i);
+            return;
+        }
+        if kind == SPHERE_EXIT {
+            self.rebuild_list(i);
+            return;
+        }
+        // A cell crossing: relabel the cell (wrapping the position on a periodic face), scan the
+        // face of cells it brings into reach, keep the earlier of that and the pending pair event.
+        self.counts.cell_crossings += 1;
+        let axis = (kind / 2) as usize;
+        let offset = if kind % 2 == 1 { 1 } else { -1 };
+        let mut c = self.slots[i as usize].cc.map(u32::from);
+        let old = self.grid.index(c);
+        let n = self.grid.n[axis];
+        if offset == 1 && c[axis] == n - 1 {
+            c[axis] = 0;
+            self.slots[i as usize].kin.r[axis] -= self.l;
+        } else if offset == -1 && c[axis] == 0 {
+            c[axis] = n - 1;
+            self.slots[i as usize].kin.r[axis] += self.l;
+        } else {
+            c[axis] = (c[axis] as i32 + offset) as u32;
+        }
+        let new = self.grid.index(c);
+        self.grid.remove(i, old);
+        self.grid.insert(i, new);
+        self.slots[i as usize].cc = c.map(|x| x as u16);
+        let mut p = self.slots[i as usize].pend;
+        self.scan(i, Some((axis, offset)), &mut p);
+        (p.other_t, p.other_kind) = self.next_single(i);
+        self.slots[i as usize].pend = p;
+        let ext = self.slots[i as usize].kin.ext;
+        self.queue.update(i, ext, p.key());
+    }
+
+    pub(super) fn apply_pair(&mut self, i: u32, j: u32, kind: PairKind, t: f64) {
+        self.move_to(i, t);
+        self.move_to(j, t);
+        let (a, b) = (self.slots[i as usize].kin, self.slots[j as usize].kin);
+        let dr = self.separation(a.r, b.r);
+        let dist = dot(dr, dr).sqrt();
+        let nrm = [dr[0] / dist, dr[1] / dist, dr[2] / dist];
+        let dv = sub(b.v, a.v);
+        let vn = dot(dv, nrm);
+        // The change of the normal relative speed; v_i -= dvn/2 n, v_j += dvn/2 n conserve momentum.
+        let mut dvn = 0.0;
+        let mut tangential_fix = None;
+        match kind {
+            PairKind::Core => {
+                self.counts.core_collisions += 1;
+                if vn < 0.0 {
+                    let e = if -vn > RESTITUTION_MIN_SPEED {
+                        self.params.restitution
+                    } else {
+                        1.0
+                    };
+                    dvn = -(1.0 + e) * vn;
+                    self.e_restitution += 0.5 * MU * (1.0 - e * e) * vn * vn;
+                }
+                if self.params.film == Film::Thin && !self.is_bonded(i, j) {
+                    self.bond(i, j);
+                    self.counts.bond_formations += 1;
+                }
+            }
+            PairKind::Capture => {
+                self.counts.captures += 1;
+                self.counts.bond_formations += 1;
+                self.bond(i, j);
+            }
+            PairKind::Exit => {
+                if vn > 0.0 && 0.5 * MU * vn * vn > DE {
+                    self.counts.ruptures += 1;
+                    dvn = (vn * vn - 2.0 * DE / MU).sqrt() - vn;
+                    self.unbond(i, j);
+                } else {
+                    self.counts.dc_reflections += 1;
+                    let speed = dot(dv, dv).sqrt();
+                    let out = if vn > 0.0 { -vn } else { vn };
+                    if out > -GRAZING * speed {
+                        self.counts.grazing += 1;
+                        tangential_fix = Some((vn, GRAZING * speed));
+                    } else {
+                        dvn = out - vn;
+                    }
+                }
+            }
+        }
+        if let Some((vn, vmin)) = tangential_fix {
+            // New relative velocity: -vmin along n, the tangential part scaled to keep |dv|.
+            let vt = [
+                dv[0] - vn * nrm[0],
+                dv[1] - vn * nrm[1],
+                dv[2] - vn * nrm[2],
+            ];
+            let vt2 = dot(vt, vt);
+            let s = if vt2 > 0.0 {
+                ((vt2 + vn * vn - vmin * vmin).max(0.0) / vt2).sqrt()
+            } else {
+                0.0
+            };
+            let new_dv = [
+                vt[0] * s - vmin * nrm[0],
+                vt[1] * s - vmin * nrm[1],
+                vt[2] * s - vmin * nrm[2],
+            ];
+            let cm = [
+                0.5 * (a.v[0] + b.v[0]),
+                0.5 * (a.v[1] + b.v[1]),
+                0.5 * (a.v[2] + b.v[2]),
+            ];
+            self.slots[i as usize].kin.v = add_scaled(cm, new_dv, -0.5);
+            self.slots[j as usize].kin.v = add_scaled(cm, new_dv, 0.5);
+        } else if dvn != 0.0 {
+            let h = 0.5 * dvn;
+            self.slots[i as usize].kin.v = add_scaled(a.v, nrm, -h);
+            self.slots[j as usize].kin.v = add_scaled(b.v, nrm, h);
+        }
+        if kind != PairKind::Capture {
+            for x in [i, j] {
+                let k = &mut self.slots[x as usize].kin;
+                k.count = k.count.wrapping_add(1);
+            }
+        }
+        self.repredict(i);
+        self.repredict(j);
+    }
+}

@@ -1,0 +1,141 @@
+//! `Sim::validate`: every invariant of the state checked from scratch (no overlap, bonds within
+//! d_c, cells and lists consistent, every pair's next event held by one of the two, ...).
+
+use super::*;
+
+impl Sim {
+    /// Checks the exact invariants at the current time; an `Err` says which one broke and where.
+    /// Costs O(N) with the cell grid. Meant for tests and debugging.
+    pub fn validate(&self) -> Result<(), String> {
+        let d2 = (D * (1.0 - 1e-9)).powi(2);
+        let dc2 = (self.dc * (1.0 + 1e-9)).powi(2);
+        let n = self.slots.len() as u32;
+        let pos: Vec<[f64; 3]> = (0..n).map(|i| self.position_at(i, self.now)).collect();
+        for i in 0..n {
+            let k = &self.slots[i as usize].kin;
+            if k.t > self.now {
+                return Err(format!(
+                    "particle {i} has clock {} after now {}",
+                    k.t, self.now
+                ));
+            }
+            // The cell label agrees with the position (on lists: with the centre, and the
+            // position is in its sphere), up to rounding at a face.
+            let c = self.slots[i as usize].cc.map(u32::from);
+            let (held, what) = match &self.lists {
+                Some(l) => (l.centre[i as usize], "centre"),
+                None => (pos[i as usize], "position"),
+            };
+            for a in 0..3 {
+                let lo = c[a] as f64 * self.grid.side;
+                let tol = 1e-9 * self.grid.side;
+                let clamped = |x: f64| {
+                    (c[a] == 0 && x < lo) || (c[a] + 1 == self.grid.n[a] && x > lo + self.grid.side)
+                };
+                let outside = held[a] < lo - tol || held[a] > lo + self.grid.side + tol;
+                if outside && !(self.lists.is_some() && clamped(held[a])) {
+                    return Err(format!(
+                        "particle {i}'s {what} {held:?} is outside its cell {c:?}"
+                    ));
+                }
+            }
+            if let Some(l) = &self.lists {
+                let dr = sub(pos[i as usize], l.centre[i as usize]);
+                if dot(dr, dr).sqrt() > l.half * (1.0 + 1e-9) {
+                    return Err(format!(
+                        "particle {i} at {:?} has left its sphere around {:?} (radius {})",
+                        pos[i as usize], l.centre[i as usize], l.half
+                    ));
+                }
+                self.validate_list(i, l)?;
+            }
+            if !self.grid.periodic[2]
+                && (pos[i as usize][2] < self.zmin - 1e-9 || pos[i as usize][2] > self.zmax + 1e-9)
+            {
+                return Err(format!(
+                    "particle {i} at z = {} is beyond a wall",
+                    pos[i as usize][2]
+                ));
+            }
+            for &j in &self.bonds[i as usize] {
+                if !self.bonds[j as usize].contains(&i) {
+                    return Err(format!("bond ({i}, {j}) is one-sided"));
+                }
+                let dr = self.separation(pos[i as usize], pos[j as usize]);
+                if dot(dr, dr) > dc2 {
+                    return Err(format!(
+                        "bonded pair ({i}, {j}) at distance {} > d_c = {}",
+                        dot(dr, dr).sqrt(),
+                        self.dc
+                    ));
+                }
+            }
+            let mut err = None;
+            self.grid.for_each_neighbour_cell(c, None, |cell| {
+                let mut j = self.grid.first(cell);
+                while j != NONE {
+                    if j > i && err.is_none() {
+                        let dr = self.separation(pos[i as usize], pos[j as usize]);
+                        if dot(dr, dr) < d2 {
+                            err = Some(format!(
+                                "pair ({i}, {j}) overlaps: distance {} < d",
+                                dot(dr, dr).sqrt()
+                            ));
+                        }
+                    }
+                    j = self.grid.next(j);
+                }
+            });
+            if let Some(e) = err {
+                return Err(e);
+            }
+            let p = &self.slots[i as usize].pend;
+            if self.queue.key(i) != p.key() {
+                return Err(format!(
+                    "queue key of particle {i} is not its earliest pending event"
+                ));
+            }
+            if p.key() < self.now {
+                return Err(format!(
+                    "particle {i} has a pending event at {} before now {}",
+                    p.key(),
+                    self.now
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Particle i's list holds exactly the particles whose centres are within reach, and each of
+    /// them lists i.
+    pub(super) fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {
+        let mut want = self.within_reach(l, i, false);
+        let entries = &l.nbr[i as usize];
+        if let Some(&e) = entries
+            .iter()
+            .find(|&&e| (e & BONDED != 0) != self.is_bonded(i, e & !BONDED))
+        {
+            return Err(format!(
+                "particle {i}'s list marks {} bonded: {}, but the bond lists say {}",
+                e & !BONDED,
+                e & BONDED != 0,
+                self.is_bonded(i, e & !BONDED)
+            ));
+        }
+        let mut have: Vec<u32> = entries.iter().map(|e| e & !BONDED).collect();
+        want.sort_unstable();
+        have.sort_unstable();
+        if want != have {
+            return Err(format!(
+                "particle {i} lists {have:?}, but the centres within reach are {want:?}"
+            ));
+        }
+        if let Some(&j) = have
+            .iter()
+            .find(|&&j| !l.nbr[j as usize].iter().any(|&e| e & !BONDED == i))
+        {
+            return Err(format!("particle {i} lists {j}, which does not list it"));
+        }
+        Ok(())
+    }
+}
