@@ -1,5 +1,6 @@
 //! `sweep check`: one simulation observed at every sample and all its fits, against the paper's
-//! values. The physics check of issue 3 (long: not part of the test suite).
+//! values (long at the paper's sizes: its results are in VALIDATION.md, not in the test suite).
+//! Exits with status 1 when a check it was asked for fails.
 
 use crate::analysis::observe::{
     Exponents, Fitted, Windows, exponents, largest_cluster_box_counts, observe,
@@ -34,6 +35,26 @@ pub struct Args {
     /// Write one CSV row per sample here.
     #[arg(long)]
     samples: Option<PathBuf>,
+    /// The checks that decide the exit status (all are printed): t0, d_f, xi, t_c, late.
+    #[arg(long, value_delimiter = ',', default_value = "t0,d_f,xi,t_c,late")]
+    checks: Vec<Check>,
+}
+
+/// The paper's claims that `sweep check` tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Check {
+    /// t0 / t0_theory within 5 %.
+    T0,
+    /// D_f by gyration in [1.8, 2.2].
+    #[value(name = "d_f")]
+    DF,
+    /// xi in [1.6, 2.4].
+    Xi,
+    /// A percolating cluster found.
+    #[value(name = "t_c")]
+    TC,
+    /// Late T linear in 1 / ln t.
+    Late,
 }
 
 fn value(f: &Fitted) -> Option<f64> {
@@ -121,33 +142,56 @@ pub fn run(a: Args) -> Result<()> {
     let ratio = value(&e.t0).map(|v| v / t0);
     let checks = [
         (
+            Check::T0,
             "t0 / t0_theory within 5 %",
             ratio.is_some_and(|r| (r - 1.0).abs() < 0.05),
             format!("{ratio:?}"),
         ),
         (
+            Check::DF,
             "D_f (gyration) in [1.8, 2.2]",
             value(&e.d_f).is_some_and(|d| (1.8..=2.2).contains(&d)),
             format!("{:?}", value(&e.d_f)),
         ),
         (
+            Check::Xi,
             "xi in [1.6, 2.4]",
             value(&e.xi).is_some_and(|x| (1.6..=2.4).contains(&x)),
             format!("{:?}", value(&e.xi)),
         ),
         (
+            Check::TC,
             "percolating cluster found",
             e.t_c.is_some(),
             format!("t_c = {:?}", e.t_c.map(|t| t / t0)),
         ),
         (
+            Check::Late,
             "late T linear in 1 / ln t (corr > 0.95)",
             corr.is_some_and(|c| c > 0.95),
             format!("{corr:?}"),
         ),
     ];
-    for (what, ok, got) in checks {
-        eprintln!("{} {what}: {got}", if ok { "PASS" } else { "FAIL" });
+    let mut failed = vec![];
+    for (check, what, ok, got) in checks {
+        let counted = a.checks.contains(&check);
+        let verdict = match (ok, counted) {
+            (true, _) => "PASS",
+            (false, true) => "FAIL",
+            (false, false) => "fail (not counted)",
+        };
+        eprintln!("{verdict} {what}: {got}");
+        if !ok && counted {
+            failed.push(what);
+        }
+    }
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} of {} checks failed: {}",
+            failed.len(),
+            a.checks.len(),
+            failed.join("; ")
+        );
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
-//! Campaigns through the real binary: planning, running, resuming, failing, two runners at once,
-//! bad sweep files and bad databases.
+//! Campaigns through the real binary: planning, running, bad sweep files and bad databases, a
+//! campaign killed with SIGKILL and resumed, SIGTERM. (The engine's orchestration, in-process:
+//! `engine.rs`.)
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -304,97 +305,6 @@ fn a_campaign_runs_stores_everything_and_is_not_run_again() {
     assert_eq!(j[0]["n"], 250);
 }
 
-#[test]
-fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("s.sqlite");
-    let f = sweep_file(dir.path(), "f", "[1]", 250, 1.0);
-    ok(sweep(&db).arg("plan").arg(&f));
-    let rt = tokio::runtime::Runtime::new().unwrap();
-    let sql = |sql: &'static str| {
-        rt.block_on(async {
-            use sqlx::ConnectOptions;
-            let mut c = sqlx::sqlite::SqliteConnectOptions::new()
-                .filename(&db)
-                .connect()
-                .await
-                .unwrap();
-            sqlx::query(sql).execute(&mut c).await.unwrap();
-        })
-    };
-    // Damage one job's stored parameters: it no longer matches its id.
-    sql("update jobs set n = 251 where job_id = (select min(job_id) from jobs)");
-    let out = sweep(&db).arg("run").output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let e = stderr(&out);
-    assert!(
-        e.contains("3 jobs done, 1 failed") && e.contains("--retry-failed"),
-        "{e}"
-    );
-    let failed = csv(
-        &db,
-        "select attempts, error from jobs where state = 'failed'",
-    );
-    assert!(
-        failed.contains("1,") && failed.contains("changed after planning"),
-        "{failed}"
-    );
-    // Without --retry-failed nothing happens; with it, the repaired job runs.
-    sql("update jobs set n = 250");
-    let e = stderr(&ok(sweep(&db).arg("run")));
-    assert!(e.contains("0 jobs done"), "{e}");
-    let e = stderr(&ok(sweep(&db).args(["run", "--retry-failed"])));
-    assert!(e.contains("1 jobs done, 0 failed"), "{e}");
-    assert_eq!(
-        csv(&db, "select state, attempts from jobs where attempts = 2"),
-        "state,attempts\ndone,2\n"
-    );
-}
-
-#[test]
-fn two_runners_on_one_database_run_every_job_once() {
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("s.sqlite");
-    let f = sweep_file(dir.path(), "two", "[1, 2, 3]", 250, 1.2);
-    ok(sweep(&db).arg("plan").arg(&f));
-    let spawn = || {
-        sweep(&db)
-            .args(["run", "--workers", "1", "--no-progress"])
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
-    let (a, b) = (spawn(), spawn());
-    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
-    assert!(
-        a.status.success() && b.status.success(),
-        "{}\n{}",
-        stderr(&a),
-        stderr(&b)
-    );
-    let done = |o: &Output| -> u32 {
-        let e = stderr(o);
-        e.split(" jobs done")
-            .next()
-            .unwrap()
-            .rsplit(['\n', ' '])
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
-    let (na, nb) = (done(&a), done(&b));
-    assert_eq!(na + nb, 12, "{}\n{}", stderr(&a), stderr(&b));
-    assert!(na > 0 && nb > 0, "both runners worked: {na} + {nb}");
-    assert_eq!(
-        csv(
-            &db,
-            "select state, count(*), sum(attempts) from jobs group by state"
-        ),
-        "state,count(*),sum(attempts)\ndone,12,12\n"
-    );
-}
-
 /// Waits until `sql` returns a first cell that parses to at least `min`.
 fn wait_for(db: &Path, sql: &str, min: i64, limit: Duration) -> bool {
     let t = Instant::now();
@@ -551,61 +461,3 @@ fn summary_events(e: &str) -> u64 {
         .unwrap_or_else(|_| panic!("{digits:?} in {e}"))
 }
 
-#[test]
-fn stop_after_ends_a_run_before_its_time_limit_with_the_work_checkpointed() {
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("s.sqlite");
-    let f = dir.path().join("s.toml");
-    std::fs::write(
-        &f,
-        "name = \"s\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2, 3]\n[run]\nt_end_t0 = 2.5\n",
-    )
-    .unwrap();
-    let t = Instant::now();
-    let out = ok(sweep(&db).arg("run").arg(&f).args([
-        "--workers",
-        "1",
-        "--stop-after",
-        "1.5",
-        "--no-progress",
-    ]));
-    assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
-    let e = stderr(&out);
-    assert!(
-        e.contains("--stop-after reached") && e.contains("1 checkpointed and released"),
-        "{e}"
-    );
-    // One job was started and checkpointed; the other two were never claimed.
-    assert_eq!(
-        csv(
-            &db,
-            "select state, count(*), sum(attempts) from jobs group by state"
-        ),
-        "state,count(*),sum(attempts)\npending,3,1\n"
-    );
-    assert_eq!(scalar(&db, "select count(*) from checkpoints"), "1");
-    // The work left counts only the simulated time the started job has left.
-    let reached: f64 = scalar(
-        &db,
-        "select t_over_t0 from samples order by idx desc limit 1",
-    )
-    .parse()
-    .unwrap();
-    assert!(reached > 0.0 && reached < 2.5, "{reached}");
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .unwrap();
-    let points = rt.block_on(async {
-        let store = sweep::store::open_read_only(&db).await.unwrap();
-        sweep::store::status(&store, "s").await.unwrap().points
-    });
-    assert_eq!(points.len(), 1, "{points:?}");
-    assert_eq!(points[0].work, 3.0 * 400.0 * 2.5);
-    let want = 3.0 * 400.0 * 2.5 - 400.0 * reached;
-    assert!(
-        (points[0].work_left - want).abs() < 1e-9 * want,
-        "{} against {want}",
-        points[0].work_left
-    );
-}

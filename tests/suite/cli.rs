@@ -1,4 +1,4 @@
-//! `sweep sim` through the real binary.
+//! `sweep sim` and `sweep check` through the real binary.
 
 use std::process::Command;
 
@@ -104,32 +104,44 @@ fn sim_max_events_and_bad_parameters() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-#[test]
-fn check_reports_every_exponent_or_a_reason() {
-    let (v, err) =
-        run_json(sweep().args(["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"]));
+/// Each fit is a finite number or says why it is missing.
+fn assert_every_exponent_or_a_reason(v: &serde_json::Value) {
     let e = &v["exponents"];
     for key in ["t0", "gamma", "d_f", "d_f_box", "xi"] {
         let f = &e[key];
+        let value = f["value"].as_f64().filter(|x| x.is_finite());
+        let reason = f["reason"].as_str().filter(|r| !r.is_empty());
         assert!(
-            f.get("value").is_some()
-                || f.get("reason")
-                    .and_then(|r| r.as_str())
-                    .is_some_and(|r| !r.is_empty()),
-            "{key}: neither a value nor a reason: {f}"
+            value.is_some() != reason.is_some(),
+            "{key}: exactly one of a finite value and a reason: {f}"
         );
     }
+}
+
+/// A short run passes the t0 check it is asked for (exit 0), and fails the checks of the
+/// clustered regime it never reaches (exit 1, naming them).
+#[test]
+fn check_exits_non_zero_exactly_when_a_counted_check_fails() {
+    let args = ["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"];
+    let (v, err) = run_json(sweep().args(args).args(["--checks", "t0"]));
+    assert_every_exponent_or_a_reason(&v);
     // Early cooling is in the window of this short run.
-    let ratio = e["t0"]["value"].as_f64().unwrap() / e["t0_theory"].as_f64().unwrap();
-    assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
-    assert!(
-        err.contains("PASS t0 / t0_theory within 5 %") || err.contains("FAIL t0"),
-        "{err}"
-    );
-    assert_eq!(
+    let ratio = v["exponents"]["t0"]["value"].as_f64().unwrap() / v["exponents"]["t0_theory"].as_f64().unwrap();
+    assert!((ratio - 1.0).abs() < 0.05, "{ratio}");
+    assert!(err.contains("PASS t0 / t0_theory within 5 %"), "{err}");
+    assert!(err.contains("fail (not counted) percolating cluster found"), "{err}");
+    let verdicts = |err: &str| {
         err.lines()
-            .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL"))
-            .count(),
-        5
-    );
+            .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL") || l.starts_with("fail"))
+            .count()
+    };
+    assert_eq!(verdicts(&err), 5, "{err}");
+
+    let out = sweep().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("FAIL percolating cluster found: t_c = None"), "{err}");
+    assert!(err.contains("checks failed") && err.contains("percolating cluster found"), "{err}");
+    assert_eq!(verdicts(&err), 5, "{err}");
+    assert!(err.contains("PASS t0 / t0_theory"), "{err}");
 }

@@ -2,6 +2,7 @@
 
 mod campaign;
 mod cli;
+mod engine;
 mod invariants;
 mod physics;
 mod report;
