@@ -142,15 +142,20 @@ impl Frame {
         Ok(f)
     }
 
-    /// Extended XYZ: the count, a comment line with `Lattice`, `Properties` and `pbc` (as OVITO
-    /// and ASE read them), then one line per particle: species, position, velocity, cluster id,
-    /// cluster mass, coordination. Positions are unwrapped per cluster, or wrapped into the box.
+    /// Extended XYZ: the count, a comment line with `Lattice`, `Properties` and `pbc`, then one
+    /// line per particle: species, position, velocity, radius, cluster id, cluster mass,
+    /// coordination. Positions are unwrapped per cluster, or wrapped into the box.
+    ///
+    /// The names are the ones both readers map: the species is `X` (ASE's dummy atom: ASE
+    /// refuses a species that is not a chemical symbol), the velocity is `velo` (OVITO's name
+    /// for Velocity) and `radius` is d / 2 (OVITO draws particles of that radius).
     pub fn to_xyz(&self, wrap: bool, extra: &str) -> String {
         let mass = self.cluster_mass();
         let b = |x: bool| if x { "T" } else { "F" };
         let l = self.l;
+        let radius = crate::sim::D / 2.0;
         let mut out = format!(
-            "{}\nLattice=\"{l} 0 0 0 {l} 0 0 0 {l}\" Properties=species:S:1:pos:R:3:vel:R:3:cluster:I:1:cluster_mass:I:1:coordination:I:1 \
+            "{}\nLattice=\"{l} 0 0 0 {l} 0 0 0 {l}\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:cluster:I:1:cluster_mass:I:1:coordination:I:1 \
              pbc=\"{} {} {}\" Time={}{}{extra}\n",
             self.len(),
             b(self.pbc[0]),
@@ -169,7 +174,7 @@ impl Frame {
             };
             let v = self.v[i];
             out += &format!(
-                "G {:.5} {:.5} {:.5} {} {} {} {} {} {}\n",
+                "X {:.5} {:.5} {:.5} {} {} {} {radius} {} {} {}\n",
                 r[0], r[1], r[2], v[0], v[1], v[2], self.cluster[i], mass[i], self.coordination[i]
             );
         }
@@ -217,7 +222,7 @@ mod tests {
         assert!(lines[1].contains("pbc=\"T T F\"") && lines[1].ends_with("Time=12.5 job=abc"));
         assert_eq!(lines.len(), 5);
         assert!(
-            lines[3].starts_with("G 41.50000 10.00000 10.00000 "),
+            lines[3].starts_with("X 41.50000 10.00000 10.00000 0.1 0 0 2 "),
             "{}",
             lines[3]
         );
@@ -227,7 +232,7 @@ mod tests {
                 .lines()
                 .nth(3)
                 .unwrap()
-                .starts_with("G 1.50000 ")
+                .starts_with("X 1.50000 ")
         );
     }
 }

@@ -72,6 +72,8 @@ fn init_tracing(verbose: u8) {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        // Colour only on a terminal: a log redirected to a file stays plain text.
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .try_init();
 }
 
@@ -102,10 +104,27 @@ pub fn main() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::from(1)
         }
     }
+}
+
+/// An error and its causes on one line, each cause once: a cause whose text its parent already
+/// shows (as sqlx's database errors do) is not repeated.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out += ": ";
+        }
+        out += &text;
+    }
+    out
 }
 
 /// The async runtime of the store: two threads are plenty for one SQLite file.
@@ -131,4 +150,24 @@ async fn pick(
         );
     }
     Ok(p.name)
+}
+
+#[cfg(test)]
+mod tests {
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer: {0}")]
+    struct Outer(#[source] Inner);
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("inner detail")]
+    struct Inner;
+
+    #[test]
+    fn a_cause_already_shown_is_not_repeated() {
+        let e = anyhow::Error::new(Outer(Inner));
+        assert_eq!(format!("{e:#}"), "outer: inner detail: inner detail");
+        assert_eq!(super::error_text(&e), "outer: inner detail");
+        let e = anyhow::Error::new(Inner).context("reading x");
+        assert_eq!(super::error_text(&e), "reading x: inner detail");
+    }
 }

@@ -381,6 +381,13 @@ fn a_killed_campaign_resumes_to_identical_results() {
     let e = stderr(&ok(sweep(&b).args(["run", "--no-progress"])));
     assert!(e.contains("abandoned") && e.contains("(1 resumed)"), "{e}");
     assert!(e.contains("2 jobs done"), "{e}");
+    // The take-over is logged, without colour codes: stderr is a pipe, not a terminal.
+    assert!(e.contains("WARN") && e.contains("took over an abandoned job"), "{e}");
+    assert!(!e.contains('\u{1b}'), "colour codes in a log that is not a terminal: {e:?}");
+    // A bad query says SQLite's message once.
+    let bad = stderr(&sweep(&b).args(["query", "selec 1"]).output().unwrap());
+    assert_eq!(bad.matches("syntax error").count(), 1, "{bad}");
+    assert!(bad.contains("near \"selec\""), "{bad}");
     let r = reference.wait_with_output().unwrap();
     assert!(r.status.success(), "{}", stderr(&r));
     assert_eq!(

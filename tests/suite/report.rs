@@ -289,7 +289,7 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
         assert_eq!(l.len(), 9);
         assert!(l[0] > 50.0 && l[0] == l[4] && l[4] == l[8] && l[1] == 0.0);
         assert!(comment.contains(
-            "Properties=species:S:1:pos:R:3:vel:R:3:cluster:I:1:cluster_mass:I:1:coordination:I:1"
+            "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:cluster:I:1:cluster_mass:I:1:coordination:I:1"
         ));
         assert!(
             comment.contains("pbc=\"T T F\"") && comment.contains("t_over_t0=2."),
@@ -297,15 +297,17 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
         );
         let mut count = std::collections::HashMap::new();
         for r in &rows {
-            assert_eq!(r.len(), 10, "{r:?}");
-            let c: usize = r[7].parse().unwrap();
+            assert_eq!(r.len(), 11, "{r:?}");
+            assert_eq!(r[0], "X");
+            assert_eq!(r[7], "2", "radius d / 2");
+            let c: usize = r[8].parse().unwrap();
             assert!(c < 500);
             *count.entry(c).or_insert(0usize) += 1;
         }
         for r in &rows {
-            let (c, m): (usize, usize) = (r[7].parse().unwrap(), r[8].parse().unwrap());
+            let (c, m): (usize, usize) = (r[8].parse().unwrap(), r[9].parse().unwrap());
             assert_eq!(count[&c], m, "cluster_mass matches the cluster's members");
-            let k: usize = r[9].parse().unwrap();
+            let k: usize = r[10].parse().unwrap();
             assert!(k < 13 && (m > 1 || k == 0));
             if wrap {
                 for x in &r[1..=2] {
@@ -321,6 +323,78 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no job id starts with"));
+}
+
+/// The Python of the XYZ readers' environment (scripts/install-xyz-readers.sh), if installed.
+fn xyz_readers() -> Option<PathBuf> {
+    let venv = std::env::var_os("SWEEP_XYZ_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/xyz-readers"));
+    let python = venv.join("bin/python");
+    let ok = Command::new(&python)
+        .args(["-c", "import ase.io, ovito.io"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(python)
+}
+
+/// A frame exported by `sweep snapshot` loads in ASE and in OVITO with the same count, cell,
+/// pbc, velocities, radius (d / 2) and cluster ids as the file's own columns.
+#[test]
+fn the_xyz_export_loads_in_ase_and_ovito() {
+    let Some(python) = xyz_readers() else {
+        let msg = "ASE AND OVITO ARE MISSING: the XYZ export was not read by them. \
+                   Install them with scripts/install-xyz-readers.sh";
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("{msg} (CI=true: this is a failure)");
+        }
+        super::slurm::shout(msg);
+        return;
+    };
+    let (dir, _) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let path = dir.path().join("readers.xyz");
+    let sweep = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_sweep"))
+            .arg("--db")
+            .arg(&db)
+            .env_remove("SWEEP_DB")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let csv = sweep(&["query", "--csv", "select job_id from jobs where film = 'thin' order by job_id limit 1"]);
+    let job = csv.lines().nth(1).unwrap().to_string();
+    sweep(&["snapshot", &job, "--out", path.to_str().unwrap()]);
+    let (n, comment, rows) = read_xyz(&std::fs::read_to_string(&path).unwrap());
+    let o = Command::new(&python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/xyz_readers.py"))
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let l: f64 = comment.split("Lattice=\"").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let cell = serde_json::json!([[l, 0.0, 0.0], [0.0, l, 0.0], [0.0, 0.0, l]]);
+    let num = |s: &String| s.parse::<f64>().unwrap();
+    let velocity: Vec<Vec<f64>> = rows.iter().map(|r| r[4..7].iter().map(num).collect()).collect();
+    let cluster: Vec<i64> = rows.iter().map(|r| r[8].parse().unwrap()).collect();
+    assert!(cluster.iter().any(|&c| c != cluster[0]), "more than one cluster");
+    for reader in ["ase", "ovito"] {
+        let r = &got[reader];
+        assert_eq!(r["count"], n, "{reader}");
+        assert_eq!(r["cell"], cell, "{reader}");
+        assert_eq!(r["pbc"], serde_json::json!([true, true, false]), "{reader}");
+        let v: Vec<Vec<f64>> = serde_json::from_value(r["velocity"].clone()).unwrap();
+        assert_eq!(v, velocity, "{reader}: velocities");
+        let radius: Vec<f64> = serde_json::from_value(r["radius"].clone()).unwrap();
+        assert!(radius.len() == n && radius.iter().all(|&x| x == sweep::sim::D / 2.0), "{reader}: radius");
+        let c: Vec<i64> = serde_json::from_value(r["cluster"].clone()).unwrap();
+        assert_eq!(c, cluster, "{reader}: cluster ids");
+    }
+    assert_eq!(got["ase"]["species"], serde_json::json!(["X"]));
 }
 
 #[test]
