@@ -3,6 +3,8 @@
 //! largest cluster, and of making and encoding a stored frame, at N = 262144. The snapshot is synthetic: a cubic lattice of spacing 4.1
 //! (inside d_c) with each lattice bond present with probability 0.3 (finite clusters; 0.45, near
 //! bond percolation, gives one large one), velocities from a seeded generator. Medians of 5.
+mod common;
+use common::median;
 
 use rand::{RngExt, SeedableRng};
 use std::time::Instant;
@@ -44,10 +46,6 @@ fn snapshot(side: usize, p_bond: f64, seed: u64) -> Snapshot {
     }
 }
 
-fn median(mut x: Vec<f64>) -> f64 {
-    x.sort_by(f64::total_cmp);
-    x[x.len() / 2]
-}
 
 fn main() {
     println!(

@@ -2,16 +2,14 @@
 //! synthetic finished jobs shaped like real ones (2 films x 5 phi x 100 seeds, N = 2000, 90
 //! samples each with mass, gyration and coordination distributions, 10 fits, box counts and
 //! partial clusters), then the report is read and written three times. Medians of 3.
+mod common;
+use common::median;
 
 use std::time::Instant;
 use sweep::campaign::parse;
 use sweep::report::{load, write};
 use sweep::store::{FitRow, JobRow, Provenance, SampleRow, Usage, Write, open};
 
-fn median(mut x: Vec<f64>) -> f64 {
-    x.sort_by(f64::total_cmp);
-    x[x.len() / 2]
-}
 
 const TEXT: &str = "name = \"bench\"\n[grid]\nfilm = [\"thin\", \"thick\"]\n\
     phi = [0.005, 0.01, 0.02, 0.04, 0.08]\nn = 2000\nseed = { first = 1, count = 100 }\n[run]\nt_end_t0 = 5\n";
@@ -64,7 +62,7 @@ fn main() {
             .await
             .unwrap()
         {
-            let spec = c.jobs.iter().find(|j| j.id() == job.job_id).unwrap();
+            let spec = c.jobs.iter().find(|j| j.id() == job.job.job_id).unwrap();
             let t0 = spec.t0_theory();
             let times = spec.sample_times();
             let mut batch = vec![];
@@ -85,7 +83,7 @@ fn main() {
                     .flat_map(|&(m, k)| (0..k.min(8)).map(move |_| (m, (m as f64).sqrt())))
                     .collect();
                 batch.push(Write::Sample {
-                    job_id: job.job_id.clone(),
+                    job_id: job.job.job_id.clone(),
                     row: SampleRow {
                         idx: i as i64,
                         t,
@@ -120,7 +118,7 @@ fn main() {
                 .map(|l| (l, (l * l) as f64, l as f64, 100))
                 .collect();
             batch.push(Write::Done {
-                job_id: job.job_id.clone(),
+                job_id: job.job.job_id.clone(),
                 worker: "w".into(),
                 fits: vec![
                     fit("t0", t0 * 1.01),

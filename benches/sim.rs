@@ -13,6 +13,8 @@
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
 //! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
 //! N = 16384 warm-up (see `tiled_table`).
+mod common;
+use common::median;
 
 use sweep::sim::{Film, Params, Sim};
 
@@ -88,10 +90,6 @@ fn warmed_up(p: &Params, warm: f64, start: Sim) -> (Sim, f64) {
     (sim, cpu_seconds() - s)
 }
 
-fn median(mut x: Vec<f64>) -> f64 {
-    x.sort_by(f64::total_cmp);
-    x[x.len() / 2]
-}
 
 fn main() {
     let events: u64 = env("SWEEP_BENCH_EVENTS", 5_000_000);

@@ -2,15 +2,13 @@
 //! (parse, expand, hash, insert into a fresh database); writing samples with their
 //! distributions through `Store::apply` in batches like the run's writer; `sweep status`'s
 //! query over 100000 jobs; claiming jobs one by one. Medians of 3 (5 for the fast ones).
+mod common;
+use common::median;
 
 use std::time::Instant;
 use sweep::campaign::parse;
 use sweep::store::{Provenance, SampleRow, Write, open, status};
 
-fn median(mut x: Vec<f64>) -> f64 {
-    x.sort_by(f64::total_cmp);
-    x[x.len() / 2]
-}
 
 fn text(seeds: u32) -> String {
     format!(
@@ -129,10 +127,16 @@ fn main() {
         // Samples with distributions (JSON of 200 masses, 200 radii, 10 coordinations),
         // in batches of 100 writes as the writer drains its channel.
         let ids: Vec<String> =
-            sqlx::query_scalar("select job_id from jobs where state = 'running'")
-                .fetch_all(store.pool())
+            sweep::store::read_only_query(&store, "select job_id from jobs where state = 'running'")
                 .await
-                .unwrap();
+                .unwrap()
+                .rows
+                .into_iter()
+                .map(|r| match &r[0] {
+                    sweep::store::Cell::Text(id) => id.clone(),
+                    c => panic!("a job id: {c:?}"),
+                })
+                .collect();
         let mass: String =
             serde_json::to_string(&(1..=200).map(|m| (m, 3 * m)).collect::<Vec<_>>()).unwrap();
         let gyr: String = serde_json::to_string(

@@ -4,6 +4,7 @@ mod campaign;
 mod cli;
 mod engine;
 mod invariants;
+mod layering;
 mod physics;
 mod report;
 mod slurm;

@@ -1,0 +1,151 @@
+//! The dependency rules of ARCHITECTURE.md, read from the source: every `crate::` path in
+//! `src/` (imports and inline paths; comments aside) names a module the rules allow, and the
+//! pure modules name no async runtime, database, file system, process, environment or clock.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// The top-level modules and what each may use of the crate (besides itself).
+const ALLOWED: &[(&str, &[&str])] = &[
+    ("sim", &[]),
+    ("analysis", &["sim"]),
+    ("campaign", &["sim", "analysis"]),
+    ("store", &[]),
+    ("sched", &[]),
+    ("report", &["store", "analysis", "sim"]),
+    ("exec", &["sim", "analysis", "campaign", "store", "report", "sched"]),
+    (
+        "cli",
+        &["sim", "analysis", "campaign", "store", "report", "sched", "exec"],
+    ),
+];
+
+/// Paths a pure module must not name: it computes, and the caller does the I/O.
+const IMPURE: &[&str] = &[
+    "tokio::",
+    "sqlx::",
+    "std::fs",
+    "std::net",
+    "std::process",
+    "std::env",
+    "std::time::Instant",
+    "std::time::SystemTime",
+    "Instant::now",
+    "SystemTime::now",
+    "rayon::",
+];
+const PURE: &[&str] = &["sim", "analysis", "campaign"];
+
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The top-level modules a line names through `crate::` (`crate::a::b`, `crate::{a, b::c}`).
+fn named(line: &str) -> Vec<String> {
+    let mut out = vec![];
+    let mut rest = line;
+    while let Some(at) = rest.find("crate::") {
+        let after = &rest[at + "crate::".len()..];
+        if let Some(group) = after.strip_prefix('{') {
+            // Items at depth one of the group.
+            let (mut depth, mut item) = (0, String::new());
+            for ch in group.chars() {
+                match ch {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => break,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        out.push(std::mem::take(&mut item));
+                        continue;
+                    }
+                    _ => {}
+                }
+                if depth == 0 {
+                    item.push(ch);
+                }
+            }
+            out.push(item);
+        } else {
+            out.push(after.to_string());
+        }
+        rest = after;
+    }
+    out.into_iter()
+        .map(|s| {
+            s.trim()
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect::<String>()
+        })
+        .filter(|s| !s.is_empty() && s != "self")
+        .collect()
+}
+
+fn code_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim_start().starts_with("//"))
+}
+
+#[test]
+fn dependencies_point_one_way() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = vec![];
+    sources(&src, &mut files);
+    files.sort();
+    let modules: BTreeSet<&str> = ALLOWED.iter().map(|(m, _)| *m).collect();
+    let mut bad = vec![];
+    let mut seen = BTreeSet::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let first = rel.components().next().unwrap().as_os_str().to_str().unwrap();
+        let module = first.trim_end_matches(".rs");
+        if module == "lib" || module == "main" {
+            continue;
+        }
+        let allowed = ALLOWED
+            .iter()
+            .find(|(m, _)| *m == module)
+            .unwrap_or_else(|| panic!("src/{} belongs to no module of the rules: add it to ALLOWED and to ARCHITECTURE.md", rel.display()))
+            .1;
+        let text = std::fs::read_to_string(f).unwrap();
+        for (n, line) in code_lines(&text) {
+            for m in named(line) {
+                if m != module && modules.contains(m.as_str()) {
+                    seen.insert((module.to_string(), m.clone()));
+                    if !allowed.contains(&m.as_str()) {
+                        bad.push(format!("src/{}:{n}: {module} may not use {m}: {}", rel.display(), line.trim()));
+                    }
+                }
+            }
+            if PURE.contains(&module) {
+                for p in IMPURE {
+                    if line.contains(p) {
+                        bad.push(format!("src/{}:{n}: {module} is pure and names {p}: {}", rel.display(), line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "forbidden dependencies:\n{}", bad.join("\n"));
+    // The scan sees the edges that exist, so it is not passing for want of reading them.
+    for edge in [("analysis", "sim"), ("exec", "store"), ("cli", "exec"), ("report", "store")] {
+        assert!(seen.contains(&(edge.0.to_string(), edge.1.to_string())), "{edge:?} not seen: {seen:?}");
+    }
+}
+
+#[test]
+fn the_scan_reads_every_form_of_path() {
+    assert_eq!(named("use crate::sim::Sim;"), ["sim"]);
+    assert_eq!(named("use crate::{sim::{Sim, Params}, store, analysis::fit};"), ["sim", "store", "analysis"]);
+    assert_eq!(named("let x = crate::analysis::frame::Frame::of(&s) + crate::sim::D;"), ["analysis", "sim"]);
+    assert!(named("use super::x; // no crate path").is_empty());
+}
