@@ -1,4 +1,4 @@
-//! Clusters of the neighbour graph (MODEL.md, "Observables at a sample time").
+//! Clusters of the neighbour graph (MODEL.md, "Observables at a sample").
 //!
 //! Neighbours are bonded pairs whose relative kinetic energy mu |v_j - v_i|^2 / 2 is below dE
 //! (a passing pair that will break is not a neighbour). Clusters are the connected components

@@ -1,4 +1,4 @@
-//! Fits of the closed forms in MODEL.md ("Closed forms and fits"). Each returns the value with its
+//! Fits of the closed forms in MODEL.md ("Closed forms"; their windows in "Fits and their windows"). Each returns the value with its
 //! standard error, the window it used and a goodness figure, or says why there is no number.
 
 use serde::Serialize;

@@ -1,5 +1,5 @@
 //! Fractal structure of the largest cluster: box counting on particle centres, and partial
-//! clusters grown by breadth-first search (MODEL.md, "Observables at a sample time").
+//! clusters grown by breadth-first search (MODEL.md, "Observables at a sample").
 
 use super::clusters::Clusters;
 use super::fit::{Fit, FitError, line};

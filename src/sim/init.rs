@@ -1,4 +1,4 @@
-//! The initial state (MODEL.md, "Initial state"): centres uniform at random with every pair
+//! The initial state (MODEL.md, "The initial state"): centres uniform at random with every pair
 //! farther apart than d_c and every centre at least d/2 from a wall; Gaussian velocities with the
 //! total momentum removed, rescaled so that T = T0.
 //!

@@ -192,7 +192,7 @@ pub const CLUSTERED_ABOVE: f64 = 0.5;
 pub const HOT_BELOW: f64 = 0.25;
 
 impl Sim {
-    /// A new simulation in its initial state (MODEL.md, "Initial state"), from parameters and seed.
+    /// A new simulation in its initial state (MODEL.md, "The initial state"), from parameters and seed.
     pub fn new(params: &Params) -> Result<Sim, ParamError> {
         let geo = params.validate()?;
         let (r, v) = init::initial_state(params, &geo)?;
