@@ -46,7 +46,6 @@ fn snapshot(side: usize, p_bond: f64, seed: u64) -> Snapshot {
     }
 }
 
-
 fn main() {
     println!(
         "| N | bonds | p_bond | clusters | largest | observe (s) | box counting (s) | frame (s) | frame bytes |"

@@ -10,7 +10,6 @@ use sweep::campaign::parse;
 use sweep::report::{load, write};
 use sweep::store::{FitRow, JobRow, Provenance, SampleRow, Usage, Write, open};
 
-
 const TEXT: &str = "name = \"bench\"\n[grid]\nfilm = [\"thin\", \"thick\"]\n\
     phi = [0.005, 0.01, 0.02, 0.04, 0.08]\nn = 2000\nseed = { first = 1, count = 100 }\n[run]\nt_end_t0 = 5\n";
 

@@ -90,7 +90,6 @@ fn warmed_up(p: &Params, warm: f64, start: Sim) -> (Sim, f64) {
     (sim, cpu_seconds() - s)
 }
 
-
 fn main() {
     let events: u64 = env("SWEEP_BENCH_EVENTS", 5_000_000);
     let repeats: usize = env("SWEEP_BENCH_REPEATS", 3);

@@ -9,7 +9,6 @@ use std::time::Instant;
 use sweep::campaign::parse;
 use sweep::store::{Provenance, SampleRow, Write, open, status};
 
-
 fn text(seeds: u32) -> String {
     format!(
         "name = \"bench\"\n[grid]\nfilm = [\"thin\", \"thick\"]\n\
@@ -126,17 +125,19 @@ fn main() {
         );
         // Samples with distributions (JSON of 200 masses, 200 radii, 10 coordinations),
         // in batches of 100 writes as the writer drains its channel.
-        let ids: Vec<String> =
-            sweep::store::read_only_query(&store, "select job_id from jobs where state = 'running'")
-                .await
-                .unwrap()
-                .rows
-                .into_iter()
-                .map(|r| match &r[0] {
-                    sweep::store::Cell::Text(id) => id.clone(),
-                    c => panic!("a job id: {c:?}"),
-                })
-                .collect();
+        let ids: Vec<String> = sweep::store::read_only_query(
+            &store,
+            "select job_id from jobs where state = 'running'",
+        )
+        .await
+        .unwrap()
+        .rows
+        .into_iter()
+        .map(|r| match &r[0] {
+            sweep::store::Cell::Text(id) => id.clone(),
+            c => panic!("a job id: {c:?}"),
+        })
+        .collect();
         let mass: String =
             serde_json::to_string(&(1..=200).map(|m| (m, 3 * m)).collect::<Vec<_>>()).unwrap();
         let gyr: String = serde_json::to_string(

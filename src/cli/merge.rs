@@ -1,7 +1,7 @@
 //! `sweep merge [SHARD...]`: folds shard databases (one per Slurm array task) into this one.
 
 use crate::exec::merge::{merge_all, recorded_shards};
-use crate::store::{MergeCounts, open};
+use crate::store::open;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -17,23 +17,6 @@ pub struct Args {
     pub campaign: Option<String>,
 }
 
-/// One line per merged shard: what it brought in.
-pub fn merged_lines(merged: &[(PathBuf, MergeCounts)]) -> String {
-    merged
-        .iter()
-        .map(|(s, c)| {
-            format!(
-                "{}: {} jobs done, {} failed, {} samples, {} checkpoints new here\n",
-                s.display(),
-                c.jobs_done,
-                c.jobs_failed,
-                c.samples,
-                c.checkpoints
-            )
-        })
-        .collect()
-}
-
 pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = open(db, false).await?;
@@ -47,7 +30,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             return Ok(());
         }
         let merged = merge_all(&store, &shards).await?;
-        eprint!("{}", merged_lines(&merged));
+        eprint!("{}", super::show::merged_lines(&merged));
         let done: u64 = merged.iter().map(|(_, c)| c.jobs_done).sum();
         let samples: u64 = merged.iter().map(|(_, c)| c.samples).sum();
         eprintln!(

@@ -9,6 +9,7 @@ mod query;
 mod refit;
 mod report;
 mod run;
+mod show;
 mod sim;
 mod snapshot;
 mod status;

@@ -1,7 +1,6 @@
 //! `sweep plan FILE`: expands a sweep file into jobs in the store.
 
 use crate::exec::plan::{load, plan};
-use crate::store::PlanCounts;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -15,25 +14,6 @@ pub struct Args {
     /// Parse and expand only: print the job count, write nothing.
     #[arg(long)]
     pub dry_run: bool,
-}
-
-/// The line `sweep plan` and `sweep run FILE` print after planning.
-pub fn planned_line(campaign: &str, file: &Path, counts: &PlanCounts) -> String {
-    let shared = if counts.shared > 0 {
-        format!(
-            " ({} of them already stored by another campaign)",
-            counts.shared
-        )
-    } else {
-        String::new()
-    };
-    format!(
-        "campaign {campaign}: {} jobs in {}: {} new{shared}, {} already planned",
-        counts.total,
-        file.display(),
-        counts.new,
-        counts.total - counts.new
-    )
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
@@ -50,7 +30,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = crate::store::open(db, true).await?;
         let counts = plan(&store, &a.file, &c).await?;
-        eprintln!("{}", planned_line(&c.name, &a.file, &counts));
+        eprintln!("{}", super::show::planned_line(&c.name, &a.file, &counts));
         anyhow::Ok(())
     })
 }

@@ -55,35 +55,6 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Columns padded to their widest cell, `indent` spaces in front of each line.
-pub fn align(rows: &[Vec<String>], indent: usize) -> String {
-    let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let width: Vec<usize> = (0..cols)
-        .map(|k| {
-            rows.iter()
-                .filter_map(|r| r.get(k))
-                .map(|s| s.chars().count())
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let mut out = String::new();
-    for r in rows {
-        out += &" ".repeat(indent);
-        for (k, s) in r.iter().enumerate() {
-            if k > 0 {
-                out += "  ";
-            }
-            out += s;
-            if k + 1 < r.len() {
-                out += &" ".repeat(width[k] - s.chars().count());
-            }
-        }
-        out += "\n";
-    }
-    out
-}
-
 pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> std::io::Result<()> {
     if as_json {
         write!(w, "[")?;
@@ -125,7 +96,7 @@ pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> st
                 })
                 .collect()
         }));
-        write!(w, "{}", align(&rows, 0))?;
+        write!(w, "{}", super::show::align(&rows, 0))?;
         writeln!(w, "({} rows)", r.rows.len())?;
     }
     Ok(())

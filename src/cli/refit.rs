@@ -68,7 +68,15 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
                 let c = &p.job;
                 println!(
                     "{} {} phi {} n {} d_c {} seed {}: {} samples, to {:.3} t0 of {}",
-                    c.job_id, c.film, c.phi, c.n, c.d_c, c.seed, p.samples, p.reached_t0, p.t_end_t0
+                    c.job_id,
+                    c.film,
+                    c.phi,
+                    c.n,
+                    c.d_c,
+                    c.seed,
+                    p.samples,
+                    p.reached_t0,
+                    p.t_end_t0
                 );
                 for f in &p.fits {
                     println!("  {:>24}: {}", f.name, fit_line(f));

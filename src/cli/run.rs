@@ -101,7 +101,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         let store = crate::store::open(db, planned.is_some()).await?;
         if let Some((path, c)) = &planned {
             let counts = crate::exec::plan::plan(&store, path, c).await?;
-            eprintln!("{}", super::plan::planned_line(&c.name, path, &counts));
+            eprintln!("{}", super::show::planned_line(&c.name, path, &counts));
         }
         let stop = StopToken::new();
         let bar = Bar::new(a.no_progress);
@@ -119,7 +119,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             if summary.interrupted() {
                 eprintln!("the run was interrupted: writing the report of what is done");
             }
-            super::report::report(&store, c, dir).await?;
+            super::show::report(&store, c, dir).await?;
         }
         if summary.failed > 0 {
             anyhow::bail!(
@@ -245,9 +245,9 @@ impl Bar {
             Progress::Tick {
                 running,
                 events_per_second,
-            } => self
-                .bar
-                .set_message(format!("{running} running, {events_per_second:.3e} events/s")),
+            } => self.bar.set_message(format!(
+                "{running} running, {events_per_second:.3e} events/s"
+            )),
         }
     }
 }

@@ -132,7 +132,7 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
             }
             table.push(row);
         }
-        out += &super::query::align(&table, 2);
+        out += &super::show::align(&table, 2);
     }
     out += "  (cells: done/total, +running, !failed)\n";
     out
@@ -141,7 +141,10 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
 /// The state of a campaign's arrays from the scheduler, one line per submission (None when the
 /// scheduler cannot be asked).
 fn queue_lines(subs: &[Submission], sched: &dyn Scheduler) -> Option<Vec<String>> {
-    let ids: Vec<&str> = subs.iter().filter_map(|s| s.slurm_job_id.as_deref()).collect();
+    let ids: Vec<&str> = subs
+        .iter()
+        .filter_map(|s| s.slurm_job_id.as_deref())
+        .collect();
     let tasks = sched.queue(&ids).ok()?;
     let mut lines = vec![];
     for s in subs {

@@ -68,7 +68,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = open(db, false).await?;
         let s = submit(&store, db, &opts, &Slurm).await?;
-        eprint!("{}", super::merge::merged_lines(&s.merged));
+        eprint!("{}", super::show::merged_lines(&s.merged));
         if s.jobs == 0 {
             eprintln!(
                 "campaign {}: nothing to submit ({} jobs still in queued or running tasks)",

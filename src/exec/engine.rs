@@ -123,13 +123,20 @@ pub enum Progress {
     /// A job's attempt ended here.
     JobEnded { job_id: String, ended: Ended },
     /// A job failed, with its message.
-    JobFailed { job_id: String, attempt: i64, error: String },
+    JobFailed {
+        job_id: String,
+        attempt: i64,
+        error: String,
+    },
     /// A job's checkpoint could not be read: it starts over (same results, more time).
     StartedOver { job_id: String, error: String },
     /// `stop_after` was reached: no new jobs, the running ones checkpoint.
     StopAfter { running: usize },
     /// About twice a second: running jobs and the event rate of this process so far.
-    Tick { running: usize, events_per_second: f64 },
+    Tick {
+        running: usize,
+        events_per_second: f64,
+    },
 }
 
 /// What a run did.

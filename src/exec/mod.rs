@@ -97,10 +97,7 @@ pub struct Picked {
 }
 
 /// The campaign named (which must exist), or else the newest one.
-pub async fn campaign_or_newest(
-    store: &Store,
-    named: Option<&str>,
-) -> Result<Picked, ExecError> {
+pub async fn campaign_or_newest(store: &Store, named: Option<&str>) -> Result<Picked, ExecError> {
     if let Some(c) = named {
         store.require_campaign(c).await?;
         return Ok(Picked {

@@ -82,7 +82,11 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         if s.idx != list.len() as i64 {
             return Err(inconsistent(
                 &job,
-                format!("sample {} is stored but sample {} is missing", s.idx, list.len()),
+                format!(
+                    "sample {} is stored but sample {} is missing",
+                    s.idx,
+                    list.len()
+                ),
             ));
         }
         list.push(FitSample {
@@ -135,7 +139,10 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
             if partial {
                 continue;
             }
-            return Err(inconsistent(&c.job_id, "it is done but has no stored samples".into()));
+            return Err(inconsistent(
+                &c.job_id,
+                "it is done but has no stored samples".into(),
+            ));
         };
         let t0 = spec.t0_theory();
         let e = exponents_of(

@@ -92,7 +92,9 @@ pub async fn submit(
                 .into(),
         ));
     }
-    let campaign = super::campaign_or_newest(store, o.campaign.as_deref()).await?.name;
+    let campaign = super::campaign_or_newest(store, o.campaign.as_deref())
+        .await?
+        .name;
     let subs = store.submissions(&campaign).await?;
     if !o.missing && subs.iter().any(|s| s.slurm_job_id.is_some()) {
         return Err(ExecError::Options(format!(
@@ -115,12 +117,17 @@ pub async fn submit(
     };
     let mut busy = HashSet::new();
     if o.missing {
-        let ids: Vec<&str> = subs.iter().filter_map(|s| s.slurm_job_id.as_deref()).collect();
+        let ids: Vec<&str> = subs
+            .iter()
+            .filter_map(|s| s.slurm_job_id.as_deref())
+            .collect();
         let active: HashSet<String> = sched
             .active_jobs(&ids)?
             .into_iter()
             .filter_map(|t| {
-                let s = subs.iter().find(|s| s.slurm_job_id.as_deref() == Some(&t.array))?;
+                let s = subs
+                    .iter()
+                    .find(|s| s.slurm_job_id.as_deref() == Some(&t.array))?;
                 Some(format!("{}/task-{}.sqlite", s.shard_dir, t.task))
             })
             .collect();

@@ -49,7 +49,11 @@ impl<'a> Data<'a> {
     }
 
     /// A per-sample quantity averaged over a point's seeds at each sample index: (t/t0, mean, se).
-    pub(super) fn ensemble(&self, p: &Point, f: impl Fn(&SampleRow) -> f64) -> Vec<(f64, f64, Option<f64>)> {
+    pub(super) fn ensemble(
+        &self,
+        p: &Point,
+        f: impl Fn(&SampleRow) -> f64,
+    ) -> Vec<(f64, f64, Option<f64>)> {
         average_by(
             p.done
                 .iter()

@@ -1,7 +1,7 @@
 //! Reading a campaign's rows from the store: everything the report needs, as plain rows.
 
 use super::points::points;
-use crate::store::{JobInfo, PlanInfo, SampleRow, StoredFit, Store};
+use crate::store::{JobInfo, PlanInfo, SampleRow, Store, StoredFit};
 use std::collections::HashMap;
 
 /// Everything the report reads, as the store returns it.

@@ -71,12 +71,11 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
         .par_iter()
         .enumerate()
         .map(|(k, (job, t, bytes))| {
-            let frame = crate::analysis::frame::Frame::decode(bytes).map_err(|e| {
-                ReportError::Frame {
+            let frame =
+                crate::analysis::frame::Frame::decode(bytes).map_err(|e| ReportError::Frame {
                     job: job.clone(),
                     message: e.to_string(),
-                }
-            })?;
+                })?;
             let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
             let largest = frame
                 .largest()

@@ -10,7 +10,11 @@ pub struct Slurm;
 
 /// Seconds of a Slurm time limit: MM, MM:SS, HH:MM:SS or D-HH:MM:SS.
 pub fn parse_time(s: &str) -> Result<u64, SchedError> {
-    let bad = || SchedError::TimeLimit(format!("--time {s:?}: expected HH:MM:SS, MM:SS, MM or D-HH:MM:SS"));
+    let bad = || {
+        SchedError::TimeLimit(format!(
+            "--time {s:?}: expected HH:MM:SS, MM:SS, MM or D-HH:MM:SS"
+        ))
+    };
     let (days, rest) = match s.split_once('-') {
         Some((d, r)) => (d.parse::<u64>().map_err(|_| bad())?, r),
         None => (0, s),
@@ -206,7 +210,11 @@ mod tests {
                 state: "RUNNING".into()
             }
         );
-        let active: Vec<_> = q.iter().filter(|t| t.is_active()).map(|t| t.task.as_str()).collect();
+        let active: Vec<_> = q
+            .iter()
+            .filter(|t| t.is_active())
+            .map(|t| t.task.as_str())
+            .collect();
         assert_eq!(active, ["0", "1"]);
         assert_eq!(q[3].state, "?");
     }

@@ -5,17 +5,20 @@
 //! # How it works
 //! - Free flight between events; every particle carries its own clock (`Kin::t`) and is moved
 //!   only when an event changes its velocity (a cell crossing only relabels its cell).
-//! - Prediction ([`Sim::predict_pair`], root finding in [`kinematics`]) is kept apart from
-//!   execution ([`Sim::step`]).
-//! - One pending event per particle, kept in its [`Pending`] record: the earliest pair event
-//!   (validated on execution by the partner's collision counter) and the earliest cell crossing
-//!   or wall hit. The queue holds one key per particle ([`queue::Queue`]: a 4-ary heap, or a
-//!   calendar queue for large N, with one pop order).
+//! - Prediction (`predict.rs`, root finding in [`kinematics`]) is kept apart from execution
+//!   (`execute.rs`); [`Sim::step`] pops the earliest event and hands it to one or the other.
+//! - Each particle's pending events sit in its record (`record.rs`, `Pending`): its two earliest
+//!   pair predictions, each validated on execution by the partner's collision counter; a
+//!   *horizon*, the earliest prediction it dropped since its last full scan (a kept prediction
+//!   is trusted only while it is earlier); and its next cell crossing, wall hit or sphere exit.
+//!   The queue holds one key per particle, the earliest of these ([`queue::Queue`]: a 4-ary
+//!   heap, or a calendar queue for large N, with one pop order).
 //! - Invariant: for every pair that will next interact at time t, at least one of the two holds
 //!   an event no later than t. A particle whose velocity changes re-predicts against all 27
 //!   neighbour cells; a crossing scans only the 9 cells it brings into reach.
-//! - In the clustered state the gas is on neighbour lists ([`lists`]): a re-prediction reads the
-//!   particle's list, and a sphere exit (its list rebuilt) takes the place of cell crossings.
+//! - In the clustered state the gas is on neighbour lists (`lists.rs`, switched in `modes.rs`):
+//!   a re-prediction reads the particle's list, and a sphere exit (its list rebuilt) takes the
+//!   place of cell crossings.
 //! - Every particle has an external id (its index in the initial state and in every snapshot and
 //!   checkpoint) and an internal index (where its record lives). Every few events per particle
 //!   the records are re-sorted by cell ([`Sim::resort`]), so that neighbours in space are
@@ -24,8 +27,9 @@
 //!   one without.
 //!
 //! # Adding a rule
-//! A new pair interaction is a new [`PairKind`]: predict it in `predict_pair`, apply it in
-//! `apply_pair`, count it in [`EventCounts`], and add a two-particle test in `tests/`.
+//! A new pair interaction is a new `PairKind` (`record.rs`): predict it in `predict_pair`
+//! (`predict.rs`), apply it in `apply_pair` (`execute.rs`), count it in [`EventCounts`], and add
+//! a two-particle test in `tests/suite/two_body.rs`.
 
 mod calendar;
 pub mod cells;
@@ -46,11 +50,11 @@ pub use checkpoint::CheckpointError;
 pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 
 use cells::{Grid, NONE};
-use record::{Kin, NO_EVENT, PairKind, Pending, SPHERE_EXIT, Slot, WALL_HIGH, WALL_LOW};
 use kinematics::{time_to_approach, time_to_exit};
 use lists::{BONDED, Lists};
 use mem::Big;
 use queue::Queue;
+use record::{Kin, NO_EVENT, PairKind, Pending, SPHERE_EXIT, Slot, WALL_HIGH, WALL_LOW};
 use serde::Serialize;
 
 /// Hard-core collisions slower than this (normal relative speed) are elastic even when the

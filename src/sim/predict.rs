@@ -33,7 +33,13 @@ impl Sim {
     ///
     /// `ri` and `vi` are i's position at the current time and its velocity (the caller computes
     /// them once for a whole scan).
-    pub(super) fn predict_pair(&self, i: u32, ri: [f64; 3], vi: [f64; 3], j: u32) -> Option<(f64, PairKind)> {
+    pub(super) fn predict_pair(
+        &self,
+        i: u32,
+        ri: [f64; 3],
+        vi: [f64; 3],
+        j: u32,
+    ) -> Option<(f64, PairKind)> {
         let b = &self.slots[j as usize].kin;
         let tr = self.now;
         let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));

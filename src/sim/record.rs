@@ -131,7 +131,15 @@ impl Pending {
     /// Keeps the two earliest of the offered predictions, ordered by (time, partner's external
     /// id: `jx` is j's, `ext` gives any other's); the time of anything dropped lowers the horizon.
     #[inline]
-    pub(super) fn offer(&mut self, t: f64, j: u32, jx: u32, count: u32, kind: u8, ext: impl Fn(u32) -> u32) {
+    pub(super) fn offer(
+        &mut self,
+        t: f64,
+        j: u32,
+        jx: u32,
+        count: u32,
+        kind: u8,
+        ext: impl Fn(u32) -> u32,
+    ) {
         // (t, jx) before (kt, ext(k)); equal times are rare, so the lookup is too.
         let before = |kt: f64, k: u32| t < kt || (t == kt && k != NONE && jx < ext(k));
         if before(self.pair_t, self.partner) {

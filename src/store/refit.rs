@@ -1,7 +1,7 @@
 //! Refitting: the stored runs of finished jobs read back, and their fits replaced in place
 //! (`sweep refit`, after the fit code or its documented rules changed).
 
-use super::{StoredJob, Distribution, FitRow, Result, Store, upsert_fits};
+use super::{Distribution, FitRow, Result, Store, StoredJob, upsert_fits};
 
 impl Store {
     /// The finished jobs of a campaign (with `unfinished_too`, all its jobs) as they were planned

@@ -40,7 +40,7 @@ pub(crate) fn scalar(db: &Path, sql: &str) -> String {
 }
 
 /// A small campaign: `films` x 2 phi x `seeds` seeds of N = `n`, to `t_end` t0.
-fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64) -> PathBuf {
+pub(crate) fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64) -> PathBuf {
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(
         &path,
@@ -382,8 +382,14 @@ fn a_killed_campaign_resumes_to_identical_results() {
     assert!(e.contains("abandoned") && e.contains("(1 resumed)"), "{e}");
     assert!(e.contains("2 jobs done"), "{e}");
     // The take-over is logged, without colour codes: stderr is a pipe, not a terminal.
-    assert!(e.contains("WARN") && e.contains("took over an abandoned job"), "{e}");
-    assert!(!e.contains('\u{1b}'), "colour codes in a log that is not a terminal: {e:?}");
+    assert!(
+        e.contains("WARN") && e.contains("took over an abandoned job"),
+        "{e}"
+    );
+    assert!(
+        !e.contains('\u{1b}'),
+        "colour codes in a log that is not a terminal: {e:?}"
+    );
     // A bad query says SQLite's message once.
     let bad = stderr(&sweep(&b).args(["query", "selec 1"]).output().unwrap());
     assert_eq!(bad.matches("syntax error").count(), 1, "{bad}");
@@ -467,4 +473,3 @@ fn summary_events(e: &str) -> u64 {
         .parse()
         .unwrap_or_else(|_| panic!("{digits:?} in {e}"))
 }
-

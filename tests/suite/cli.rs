@@ -126,10 +126,14 @@ fn check_exits_non_zero_exactly_when_a_counted_check_fails() {
     let (v, err) = run_json(sweep().args(args).args(["--checks", "t0"]));
     assert_every_exponent_or_a_reason(&v);
     // Early cooling is in the window of this short run.
-    let ratio = v["exponents"]["t0"]["value"].as_f64().unwrap() / v["exponents"]["t0_theory"].as_f64().unwrap();
+    let ratio = v["exponents"]["t0"]["value"].as_f64().unwrap()
+        / v["exponents"]["t0_theory"].as_f64().unwrap();
     assert!((ratio - 1.0).abs() < 0.05, "{ratio}");
     assert!(err.contains("PASS t0 / t0_theory within 5 %"), "{err}");
-    assert!(err.contains("fail (not counted) percolating cluster found"), "{err}");
+    assert!(
+        err.contains("fail (not counted) percolating cluster found"),
+        "{err}"
+    );
     let verdicts = |err: &str| {
         err.lines()
             .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL") || l.starts_with("fail"))
@@ -140,8 +144,14 @@ fn check_exits_non_zero_exactly_when_a_counted_check_fails() {
     let out = sweep().args(args).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("FAIL percolating cluster found: t_c = None"), "{err}");
-    assert!(err.contains("checks failed") && err.contains("percolating cluster found"), "{err}");
+    assert!(
+        err.contains("FAIL percolating cluster found: t_c = None"),
+        "{err}"
+    );
+    assert!(
+        err.contains("checks failed") && err.contains("percolating cluster found"),
+        "{err}"
+    );
     assert_eq!(verdicts(&err), 5, "{err}");
     assert!(err.contains("PASS t0 / t0_theory"), "{err}");
 }

@@ -2,7 +2,8 @@
 //! and its retry, a stop request and the resume from its checkpoint, `stop_after`. (Kills,
 //! signals, bad files and the report go through the real binary in `campaign.rs`.)
 
-use std::path::{Path, PathBuf};
+use super::campaign::sweep_file;
+use std::path::Path;
 use std::time::Duration;
 use sweep::exec::{self, Progress, RunOptions, StopToken, Summary};
 use sweep::store::{Cell, Store, open, read_only_query};
@@ -13,20 +14,6 @@ fn rt() -> tokio::runtime::Runtime {
         .enable_all()
         .build()
         .unwrap()
-}
-
-/// A small campaign file: both films x 2 phi x `seeds` of N = `n`, to `t_end` t0.
-fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64) -> PathBuf {
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(
-        &path,
-        format!(
-            "name = \"{name}\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = [\"1.95%\", \"3.9%\"]\nn = {n}\n\
-             seed = {seeds}\n[run]\nt_end_t0 = {t_end}\n"
-        ),
-    )
-    .unwrap();
-    path
 }
 
 /// A new store at `db` with the campaign of `file` planned in it.
@@ -91,15 +78,29 @@ fn two_engines_on_one_store_run_every_job_once() {
     rt().block_on(async {
         planned(&db, &f).await.close().await;
         // Two stores (two connection pools), as two processes would have.
-        let (a, b) = (open(&db, false).await.unwrap(), open(&db, false).await.unwrap());
+        let (a, b) = (
+            open(&db, false).await.unwrap(),
+            open(&db, false).await.unwrap(),
+        );
         let one = options(1);
         let (sa, sb) = tokio::join!(run(&a, &one), run(&b, &one));
         assert_eq!(sa.done + sb.done, 12, "{sa:?} {sb:?}");
-        assert!(sa.done > 0 && sb.done > 0, "both engines worked: {sa:?} {sb:?}");
+        assert!(
+            sa.done > 0 && sb.done > 0,
+            "both engines worked: {sa:?} {sb:?}"
+        );
         assert_eq!(sa.failed + sb.failed + sa.released + sb.released, 0);
         assert_eq!(
-            rows(&a, "select state, count(*), sum(attempts) from jobs group by state").await,
-            vec![vec![Cell::Text("done".into()), Cell::Integer(12), Cell::Integer(12)]]
+            rows(
+                &a,
+                "select state, count(*), sum(attempts) from jobs group by state"
+            )
+            .await,
+            vec![vec![
+                Cell::Text("done".into()),
+                Cell::Integer(12),
+                Cell::Integer(12)
+            ]]
         );
         // A third run finds nothing to do.
         let s = run(&a, &options(2)).await;
@@ -115,7 +116,11 @@ fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
     rt().block_on(async {
         let store = planned(&db, &f).await;
         // Damage one job's stored parameters: it no longer matches its id.
-        execute(&db, "update jobs set n = 251 where job_id = (select min(job_id) from jobs)").await;
+        execute(
+            &db,
+            "update jobs set n = 251 where job_id = (select min(job_id) from jobs)",
+        )
+        .await;
         let mut seen = vec![];
         let s = exec::run_campaign(&store, &options(2), &StopToken::new(), &mut |p| {
             if let Progress::JobFailed { error, attempt, .. } = p {
@@ -127,8 +132,16 @@ fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
         assert_eq!((s.done, s.failed), (3, 1), "{s:?}");
         assert_eq!(seen.len(), 1);
         assert_eq!(seen[0].0, 1);
-        assert!(seen[0].1.contains("changed after planning"), "{}", seen[0].1);
-        let failed = rows(&store, "select attempts, error from jobs where state = 'failed'").await;
+        assert!(
+            seen[0].1.contains("changed after planning"),
+            "{}",
+            seen[0].1
+        );
+        let failed = rows(
+            &store,
+            "select attempts, error from jobs where state = 'failed'",
+        )
+        .await;
         assert_eq!(failed.len(), 1);
         assert_eq!(failed[0][0], Cell::Integer(1));
         assert!(matches!(&failed[0][1], Cell::Text(e) if e.contains("changed after planning")));
@@ -142,7 +155,11 @@ fn a_failed_job_is_marked_and_retried_and_the_others_go_on() {
         let s = run(&store, &retry).await;
         assert_eq!((s.done, s.failed), (1, 0), "{s:?}");
         assert_eq!(
-            rows(&store, "select state, attempts from jobs where attempts = 2").await,
+            rows(
+                &store,
+                "select state, attempts from jobs where attempts = 2"
+            )
+            .await,
             vec![vec![Cell::Text("done".into()), Cell::Integer(2)]]
         );
     });
@@ -183,8 +200,15 @@ fn a_stopped_campaign_resumes_from_its_checkpoints_to_identical_results() {
             resumed += s.resumed;
             s.done > 0
         } {}
-        assert!(resumed >= s.released, "{resumed} resumed of {} released", s.released);
-        assert_eq!(rows(&b, "select count(*) from checkpoints").await, vec![vec![Cell::Integer(0)]]);
+        assert!(
+            resumed >= s.released,
+            "{resumed} resumed of {} released",
+            s.released
+        );
+        assert_eq!(
+            rows(&b, "select count(*) from checkpoints").await,
+            vec![vec![Cell::Integer(0)]]
+        );
         assert_eq!(results(&a).await, results(&b).await);
     });
 }
@@ -219,12 +243,28 @@ fn stop_after_ends_a_run_with_the_work_checkpointed() {
         assert_eq!((s.done, s.released), (0, 1), "{s:?}");
         // One job was started and checkpointed; the other two were never claimed.
         assert_eq!(
-            rows(&store, "select state, count(*), sum(attempts) from jobs group by state").await,
-            vec![vec![Cell::Text("pending".into()), Cell::Integer(3), Cell::Integer(1)]]
+            rows(
+                &store,
+                "select state, count(*), sum(attempts) from jobs group by state"
+            )
+            .await,
+            vec![vec![
+                Cell::Text("pending".into()),
+                Cell::Integer(3),
+                Cell::Integer(1)
+            ]]
         );
-        assert_eq!(rows(&store, "select count(*) from checkpoints").await, vec![vec![Cell::Integer(1)]]);
+        assert_eq!(
+            rows(&store, "select count(*) from checkpoints").await,
+            vec![vec![Cell::Integer(1)]]
+        );
         // The work left counts only the simulated time the started job has left.
-        let reached = match &rows(&store, "select t_over_t0 from samples order by idx desc limit 1").await[0][0] {
+        let reached = match &rows(
+            &store,
+            "select t_over_t0 from samples order by idx desc limit 1",
+        )
+        .await[0][0]
+        {
             Cell::Real(x) => *x,
             c => panic!("{c:?}"),
         };
@@ -233,7 +273,11 @@ fn stop_after_ends_a_run_with_the_work_checkpointed() {
         assert_eq!(points.len(), 1, "{points:?}");
         assert_eq!(points[0].work, 3.0 * 400.0 * 2.5);
         let want = 3.0 * 400.0 * 2.5 - 400.0 * reached;
-        assert!((points[0].work_left - want).abs() < 1e-9 * want, "{} against {want}", points[0].work_left);
+        assert!(
+            (points[0].work_left - want).abs() < 1e-9 * want,
+            "{} against {want}",
+            points[0].work_left
+        );
     });
 }
 
@@ -252,9 +296,14 @@ fn options_and_campaigns_that_cannot_run_are_refused_before_anything_runs() {
             .await
             .unwrap_err();
         assert!(e.to_string().contains("heartbeat"), "{e}");
-        let e = exec::run_campaign(&store, &RunOptions::new(Some("nope".into())), &StopToken::new(), &mut |_| {})
-            .await
-            .unwrap_err();
+        let e = exec::run_campaign(
+            &store,
+            &RunOptions::new(Some("nope".into())),
+            &StopToken::new(),
+            &mut |_| {},
+        )
+        .await
+        .unwrap_err();
         assert!(e.to_string().contains("no campaign named \"nope\""), "{e}");
         assert_eq!(
             rows(&store, "select count(*) from jobs where attempts > 0").await,

@@ -13,10 +13,15 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("store", &[]),
     ("sched", &[]),
     ("report", &["store", "analysis", "sim"]),
-    ("exec", &["sim", "analysis", "campaign", "store", "report", "sched"]),
+    (
+        "exec",
+        &["sim", "analysis", "campaign", "store", "report", "sched"],
+    ),
     (
         "cli",
-        &["sim", "analysis", "campaign", "store", "report", "sched", "exec"],
+        &[
+            "sim", "analysis", "campaign", "store", "report", "sched", "exec",
+        ],
     ),
 ];
 
@@ -106,7 +111,13 @@ fn dependencies_point_one_way() {
     let mut seen = BTreeSet::new();
     for f in &files {
         let rel = f.strip_prefix(&src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_str().unwrap();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_str()
+            .unwrap();
         let module = first.trim_end_matches(".rs");
         if module == "lib" || module == "main" {
             continue;
@@ -122,30 +133,56 @@ fn dependencies_point_one_way() {
                 if m != module && modules.contains(m.as_str()) {
                     seen.insert((module.to_string(), m.clone()));
                     if !allowed.contains(&m.as_str()) {
-                        bad.push(format!("src/{}:{n}: {module} may not use {m}: {}", rel.display(), line.trim()));
+                        bad.push(format!(
+                            "src/{}:{n}: {module} may not use {m}: {}",
+                            rel.display(),
+                            line.trim()
+                        ));
                     }
                 }
             }
             if PURE.contains(&module) {
                 for p in IMPURE {
                     if line.contains(p) {
-                        bad.push(format!("src/{}:{n}: {module} is pure and names {p}: {}", rel.display(), line.trim()));
+                        bad.push(format!(
+                            "src/{}:{n}: {module} is pure and names {p}: {}",
+                            rel.display(),
+                            line.trim()
+                        ));
                     }
                 }
             }
         }
     }
-    assert!(bad.is_empty(), "forbidden dependencies:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "forbidden dependencies:\n{}",
+        bad.join("\n")
+    );
     // The scan sees the edges that exist, so it is not passing for want of reading them.
-    for edge in [("analysis", "sim"), ("exec", "store"), ("cli", "exec"), ("report", "store")] {
-        assert!(seen.contains(&(edge.0.to_string(), edge.1.to_string())), "{edge:?} not seen: {seen:?}");
+    for edge in [
+        ("analysis", "sim"),
+        ("exec", "store"),
+        ("cli", "exec"),
+        ("report", "store"),
+    ] {
+        assert!(
+            seen.contains(&(edge.0.to_string(), edge.1.to_string())),
+            "{edge:?} not seen: {seen:?}"
+        );
     }
 }
 
 #[test]
 fn the_scan_reads_every_form_of_path() {
     assert_eq!(named("use crate::sim::Sim;"), ["sim"]);
-    assert_eq!(named("use crate::{sim::{Sim, Params}, store, analysis::fit};"), ["sim", "store", "analysis"]);
-    assert_eq!(named("let x = crate::analysis::frame::Frame::of(&s) + crate::sim::D;"), ["analysis", "sim"]);
+    assert_eq!(
+        named("use crate::{sim::{Sim, Params}, store, analysis::fit};"),
+        ["sim", "store", "analysis"]
+    );
+    assert_eq!(
+        named("let x = crate::analysis::frame::Frame::of(&s) + crate::sim::D;"),
+        ["analysis", "sim"]
+    );
     assert!(named("use super::x; // no crate path").is_empty());
 }

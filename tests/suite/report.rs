@@ -365,7 +365,11 @@ fn the_xyz_export_loads_in_ase_and_ovito() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8(o.stdout).unwrap()
     };
-    let csv = sweep(&["query", "--csv", "select job_id from jobs where film = 'thin' order by job_id limit 1"]);
+    let csv = sweep(&[
+        "query",
+        "--csv",
+        "select job_id from jobs where film = 'thin' order by job_id limit 1",
+    ]);
     let job = csv.lines().nth(1).unwrap().to_string();
     sweep(&["snapshot", &job, "--out", path.to_str().unwrap()]);
     let (n, comment, rows) = read_xyz(&std::fs::read_to_string(&path).unwrap());
@@ -376,12 +380,26 @@ fn the_xyz_export_loads_in_ase_and_ovito() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let l: f64 = comment.split("Lattice=\"").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let l: f64 = comment
+        .split("Lattice=\"")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     let cell = serde_json::json!([[l, 0.0, 0.0], [0.0, l, 0.0], [0.0, 0.0, l]]);
     let num = |s: &String| s.parse::<f64>().unwrap();
-    let velocity: Vec<Vec<f64>> = rows.iter().map(|r| r[4..7].iter().map(num).collect()).collect();
+    let velocity: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| r[4..7].iter().map(num).collect())
+        .collect();
     let cluster: Vec<i64> = rows.iter().map(|r| r[8].parse().unwrap()).collect();
-    assert!(cluster.iter().any(|&c| c != cluster[0]), "more than one cluster");
+    assert!(
+        cluster.iter().any(|&c| c != cluster[0]),
+        "more than one cluster"
+    );
     for reader in ["ase", "ovito"] {
         let r = &got[reader];
         assert_eq!(r["count"], n, "{reader}");
@@ -390,7 +408,10 @@ fn the_xyz_export_loads_in_ase_and_ovito() {
         let v: Vec<Vec<f64>> = serde_json::from_value(r["velocity"].clone()).unwrap();
         assert_eq!(v, velocity, "{reader}: velocities");
         let radius: Vec<f64> = serde_json::from_value(r["radius"].clone()).unwrap();
-        assert!(radius.len() == n && radius.iter().all(|&x| x == sweep::sim::D / 2.0), "{reader}: radius");
+        assert!(
+            radius.len() == n && radius.iter().all(|&x| x == sweep::sim::D / 2.0),
+            "{reader}: radius"
+        );
         let c: Vec<i64> = serde_json::from_value(r["cluster"].clone()).unwrap();
         assert_eq!(c, cluster, "{reader}: cluster ids");
     }
