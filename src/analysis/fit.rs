@@ -468,12 +468,22 @@ mod more_tests {
         let n: Vec<f64> = t.iter().map(|&x| 5e7 * (x - t_star).powf(-xi)).collect();
         let (f, ts) = fit_growth(&t, &n, (400.0, 1e5), 0.0).unwrap();
         assert!((f.value - xi).abs() < 0.01, "{f:?}");
-        // A band that holds the true t* finds it too; one above it cannot.
-        let (f, ts_band) = fit_growth(&t, &n, (400.0, 1e5), 250.0).unwrap();
-        assert!((ts_band - t_star).abs() < 5.0 && (f.value - xi).abs() < 0.01);
-        let (_, ts_high) = fit_growth(&t, &n, (400.0, 1e5), 350.0).unwrap();
-        assert!(ts_high >= 350.0);
-        assert!((f.value - xi).abs() < 0.01, "{f:?}");
         assert!((ts - t_star).abs() < 5.0, "{ts}");
+        assert_eq!(f.points, 60);
+        // A band that holds the true t* finds it too.
+        let (f, ts_band) = fit_growth(&t, &n, (400.0, 1e5), 250.0).unwrap();
+        assert!((ts_band - t_star).abs() < 5.0, "{ts_band}");
+        assert!((f.value - xi).abs() < 0.01, "{f:?}");
+        // A band above it ends at its lower edge, the candidate nearest the truth, and the
+        // law then fits worse, with a smaller exponent (log(t - t*) is stretched at early t).
+        let (high, ts_high) = fit_growth(&t, &n, (400.0, 1e5), 350.0).unwrap();
+        assert!((ts_high - 350.0).abs() < 1e-9, "{ts_high}");
+        assert!(high.value < xi - 0.05, "{high:?}");
+        assert!(high.rms > 100.0 * f.rms.max(1e-12), "{high:?} against {f:?}");
+        // The window: only the samples inside it count.
+        let (w, _) = fit_growth(&t, &n, (500.0, 2000.0), 0.0).unwrap();
+        let inside = t.iter().filter(|&&x| (500.0..=2000.0).contains(&x)).count();
+        assert_eq!(w.points, inside);
+        assert!((w.value - xi).abs() < 0.01, "{w:?}");
     }
 }

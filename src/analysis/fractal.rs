@@ -236,13 +236,26 @@ mod tests {
         assert!(l_co > 45.0 && l_co < 91.0, "{l_co}");
     }
 
-    #[test]
-    fn partial_clusters_of_a_chain_grow_linearly() {
+    /// The partial clusters of `n` particles bonded in a chain (or, with `ring`, closed into a
+    /// ring) of spacing 4, at rest: (layer, mean m, mean r_g, starts).
+    fn chain_layers(n: u32, ring: bool) -> Vec<(u32, f64, f64, u32)> {
         use crate::analysis::clusters::clusters;
         use crate::sim::{Boundary, Snapshot};
-        let n = 101u32;
-        let r: Vec<[f64; 3]> = (0..n).map(|k| [4.0 * k as f64, 0.0, 0.0]).collect();
-        let bonds: Vec<(u32, u32)> = (0..n - 1).map(|k| (k, k + 1)).collect();
+        let radius = 4.0 / (2.0 * (std::f64::consts::PI / n as f64).sin());
+        let r: Vec<[f64; 3]> = (0..n)
+            .map(|k| {
+                if ring {
+                    let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                    [500.0 + radius * a.cos(), 500.0 + radius * a.sin(), 500.0]
+                } else {
+                    [4.0 * k as f64, 0.0, 0.0]
+                }
+            })
+            .collect();
+        let mut bonds: Vec<(u32, u32)> = (0..n - 1).map(|k| (k, k + 1)).collect();
+        if ring {
+            bonds.insert(0, (0, n - 1));
+        }
         let s = Snapshot {
             t: 0.0,
             l: 1000.0,
@@ -257,15 +270,54 @@ mod tests {
             adj[i as usize].push(j);
             adj[j as usize].push(i);
         }
-        let layers = partial_clusters(&c, &adj, 0, 100, 9);
+        partial_clusters(&c, &adj, 0, 100, 9)
+    }
+
+    /// On a ring every start sees the same: layer k is an arc of exactly 2k + 1 particles
+    /// (linear growth, D_f = 1) whose r_g is that of 2k + 1 points on a circle.
+    #[test]
+    fn partial_clusters_of_a_ring_grow_linearly_with_the_arc_radius() {
+        let n = 101u32;
+        let layers = chain_layers(n, true);
+        assert_eq!(layers.len(), 51, "layers 0 to 50 cover the ring");
+        let theta = 2.0 * std::f64::consts::PI / n as f64;
+        let radius = 4.0 / (2.0 * (theta / 2.0).sin());
+        for &(k, m, rg, starts) in &layers {
+            assert_eq!(starts, 100);
+            let want_m = (2 * k + 1).min(n);
+            assert_eq!(m, want_m as f64, "layer {k}");
+            // |centroid| of the arc: R sin(m theta / 2) / (m sin(theta / 2)).
+            let c = radius * (want_m as f64 * theta / 2.0).sin()
+                / (want_m as f64 * (theta / 2.0).sin());
+            let want_rg = (radius * radius - c * c).max(0.0).sqrt();
+            assert!((rg - want_rg).abs() < 1e-9 * radius, "layer {k}: {rg} against {want_rg}");
+        }
+        // Short arcs are nearly straight: r_g of m points of spacing 4 is 4 sqrt((m^2 - 1) / 12).
+        let (_, m, rg, _) = layers[5];
+        assert!((rg / (4.0 * ((m * m - 1.0) / 12.0).sqrt()) - 1.0).abs() < 0.01);
+    }
+
+    /// On an open chain a layer adds 2 particles, or 1 once an end is reached: while every start
+    /// still grows, m lies between k + 1 and 2k + 1, grows by 1 to 2 a layer, and is close to
+    /// 2k + 1 while few starts have met an end. (Past that the mean is over the starts that
+    /// still grow, and can fall.)
+    #[test]
+    fn partial_clusters_of_a_chain_grow_linearly() {
+        let layers = chain_layers(101, false);
         assert_eq!(layers[0], (0, 1.0, 0.0, 100));
-        // Layer 1 of a chain: 3 particles (2 at an end), never more.
-        assert!(layers[1].1 > 2.0 && layers[1].1 <= 3.0);
-        assert_eq!(
-            layers,
-            partial_clusters(&c, &adj, 0, 100, 9),
-            "seeded, so reproducible"
-        );
-        assert!(layers.iter().all(|l| l.1 <= (2 * l.0 + 1) as f64));
+        let all: Vec<_> = layers.iter().filter(|l| l.3 == 100).collect();
+        assert!(all.len() >= 40, "a start is at most 100 from its far end: {}", all.len());
+        for w in all.windows(2) {
+            let grow = w[1].1 - w[0].1;
+            assert!((1.0..=2.0).contains(&grow), "{w:?}");
+        }
+        for &&(k, m, _, _) in &all {
+            assert!(m >= (k + 1) as f64 && m <= (2 * k + 1) as f64, "layer {k}: m = {m}");
+        }
+        // Over the first 5 layers at most the starts within 5 of an end (10 of 101 particles)
+        // grow by 1 instead of 2.
+        let slope = (layers[5].1 - layers[0].1) / 5.0;
+        assert!(slope > 1.7 && slope <= 2.0, "{slope}");
+        assert_eq!(layers, chain_layers(101, false), "seeded, so reproducible");
     }
 }

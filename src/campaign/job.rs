@@ -112,6 +112,34 @@ mod tests {
         }
     }
 
+    /// Ids pinned across builds: a change of `canonical()` (a renamed field, a new default that
+    /// is written out, another float format) would re-id every planned job, so that it could
+    /// no longer be found in an existing store. If one of these changes, it is a migration to
+    /// plan, not an accident.
+    #[test]
+    fn job_ids_are_pinned() {
+        let thick = {
+            let mut s = spec();
+            s.params.film = crate::sim::Film::Thick;
+            s.params.phi = 0.039;
+            s.params.n = 500;
+            s.params.seed = 3;
+            s
+        };
+        let windows = {
+            let mut s = spec();
+            s.run.windows.gamma_from_t_c = true;
+            s.run.snapshots_t0 = vec![1.0, 4.0];
+            s.run.stop_temperature = Some(0.09);
+            s
+        };
+        let got = [spec().id(), thick.id(), windows.id(), spec().run.id()];
+        assert_eq!(
+            got,
+            ["26a69218b7c305be", "fd16da1b7b6c46f8", "e30465534652a0a0", "5b224709383f2860"]
+        );
+    }
+
     #[test]
     fn the_id_is_a_stable_hash_of_every_field() {
         let a = spec();

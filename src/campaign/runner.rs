@@ -321,10 +321,28 @@ mod tests {
 
     #[test]
     fn the_stopping_rule_ends_a_cold_job() {
+        // The same job without the rule: the first sample colder than the threshold.
+        let mut full = Record::default();
+        done(run(&spec(), None, &mut full).unwrap());
+        let stop_at = 40.0;
+        let first_cold = full
+            .samples
+            .iter()
+            .position(|(_, o)| o.temperature < stop_at)
+            .expect("the job cools below 40");
+        assert!(first_cold > 0 && first_cold + 1 < full.samples.len());
         let mut s = spec();
-        s.run.stop_temperature = Some(40.0);
-        let r = done(run(&s, None, &mut Record::default()).unwrap());
+        s.run.stop_temperature = Some(stop_at);
+        let mut rec = Record::default();
+        let r = done(run(&s, None, &mut rec).unwrap());
         assert!(r.stopped_early);
-        assert!(r.samples < s.sample_times().len());
+        // It stops at that sample, having stored it, and not one later.
+        assert_eq!(r.samples, first_cold + 1);
+        assert_eq!(rec.samples.len(), first_cold + 1);
+        assert_eq!(rec.samples.last().unwrap().1, full.samples[first_cold].1);
+        assert!(rec.samples[..first_cold].iter().all(|(_, o)| o.temperature >= stop_at));
+        assert_eq!(r.t_end, s.sample_times()[first_cold]);
+        // Its final frame is that sample's.
+        assert_eq!(rec.frames.last(), Some(&first_cold));
     }
 }

@@ -377,18 +377,27 @@ mod tests {
 
     #[test]
     fn t0_theory_by_hand() {
-        // phi = 1.95 %, thin film: n = phi / (pi d^3 / 6), sigma = 16 pi.
+        // The closed form t0 = 3 sqrt(pi m T0) / (2 g(d) sigma n dE) at phi = 1.95 %, T0 = 45,
+        // d = 4, m = dE = 1, worked out by hand:
+        //   particle volume pi d^3 / 6 = 33.5103216, n = 0.0195 / 33.5103216 = 5.8191026e-4;
+        //   g(d) = (2 - phi) / (2 (1 - phi)^3) = 1.9805 / (2 x 0.9426168) = 1.0505145;
+        //   sqrt(pi x 45) = 11.8899819;
+        //   thin film, sigma = pi d^2 = 50.2654825:
+        //     t0 = 35.6699457 / (2 x 1.0505145 x 50.2654825 x 5.8191026e-4) = 580.42288;
+        //   thick film, sigma = pi (1.07 d)^2 = 57.5493509: t0 = 506.96382.
         let p = Params::default();
-        let phi: f64 = 0.0195;
-        let n = phi / (std::f64::consts::PI * 64.0 / 6.0);
-        let g = (2.0 - phi) / (2.0 * (1.0 - phi).powi(3));
-        let t0 = 3.0 * (std::f64::consts::PI * 45.0).sqrt()
-            / (2.0 * g * 16.0 * std::f64::consts::PI * n);
-        assert!((p.t0_theory() / t0 - 1.0).abs() < 1e-12);
+        assert!((p.t0_theory() - 580.42288).abs() < 1e-4, "{}", p.t0_theory());
         let thick = Params {
             film: Film::Thick,
             ..p
         };
-        assert!((thick.t0_theory() * 1.07f64.powi(2) / t0 - 1.0).abs() < 1e-12);
+        assert!((thick.t0_theory() - 506.96382).abs() < 1e-4, "{}", thick.t0_theory());
+        // It scales as sqrt(T0) and, at fixed phi, not with N.
+        let hot = Params {
+            temperature0: 4.0 * 45.0,
+            n: 9999,
+            ..p
+        };
+        assert!((hot.t0_theory() / p.t0_theory() - 2.0).abs() < 1e-12);
     }
 }
