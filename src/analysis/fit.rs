@@ -479,7 +479,10 @@ mod more_tests {
         let (high, ts_high) = fit_growth(&t, &n, (400.0, 1e5), 350.0).unwrap();
         assert!((ts_high - 350.0).abs() < 1e-9, "{ts_high}");
         assert!(high.value < xi - 0.05, "{high:?}");
-        assert!(high.rms > 100.0 * f.rms.max(1e-12), "{high:?} against {f:?}");
+        assert!(
+            high.rms > 100.0 * f.rms.max(1e-12),
+            "{high:?} against {f:?}"
+        );
         // The window: only the samples inside it count.
         let (w, _) = fit_growth(&t, &n, (500.0, 2000.0), 0.0).unwrap();
         let inside = t.iter().filter(|&&x| (500.0..=2000.0).contains(&x)).count();

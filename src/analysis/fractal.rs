@@ -290,7 +290,10 @@ mod tests {
             let c = radius * (want_m as f64 * theta / 2.0).sin()
                 / (want_m as f64 * (theta / 2.0).sin());
             let want_rg = (radius * radius - c * c).max(0.0).sqrt();
-            assert!((rg - want_rg).abs() < 1e-9 * radius, "layer {k}: {rg} against {want_rg}");
+            assert!(
+                (rg - want_rg).abs() < 1e-9 * radius,
+                "layer {k}: {rg} against {want_rg}"
+            );
         }
         // Short arcs are nearly straight: r_g of m points of spacing 4 is 4 sqrt((m^2 - 1) / 12).
         let (_, m, rg, _) = layers[5];
@@ -306,13 +309,20 @@ mod tests {
         let layers = chain_layers(101, false);
         assert_eq!(layers[0], (0, 1.0, 0.0, 100));
         let all: Vec<_> = layers.iter().filter(|l| l.3 == 100).collect();
-        assert!(all.len() >= 40, "a start is at most 100 from its far end: {}", all.len());
+        assert!(
+            all.len() >= 40,
+            "a start is at most 100 from its far end: {}",
+            all.len()
+        );
         for w in all.windows(2) {
             let grow = w[1].1 - w[0].1;
             assert!((1.0..=2.0).contains(&grow), "{w:?}");
         }
         for &&(k, m, _, _) in &all {
-            assert!(m >= (k + 1) as f64 && m <= (2 * k + 1) as f64, "layer {k}: m = {m}");
+            assert!(
+                m >= (k + 1) as f64 && m <= (2 * k + 1) as f64,
+                "layer {k}: m = {m}"
+            );
         }
         // Over the first 5 layers at most the starts within 5 of an end (10 of 101 particles)
         // grow by 1 instead of 2.

@@ -136,7 +136,12 @@ mod tests {
         let got = [spec().id(), thick.id(), windows.id(), spec().run.id()];
         assert_eq!(
             got,
-            ["26a69218b7c305be", "fd16da1b7b6c46f8", "e30465534652a0a0", "5b224709383f2860"]
+            [
+                "26a69218b7c305be",
+                "fd16da1b7b6c46f8",
+                "e30465534652a0a0",
+                "5b224709383f2860"
+            ]
         );
     }
 

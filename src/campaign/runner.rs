@@ -340,7 +340,11 @@ mod tests {
         assert_eq!(r.samples, first_cold + 1);
         assert_eq!(rec.samples.len(), first_cold + 1);
         assert_eq!(rec.samples.last().unwrap().1, full.samples[first_cold].1);
-        assert!(rec.samples[..first_cold].iter().all(|(_, o)| o.temperature >= stop_at));
+        assert!(
+            rec.samples[..first_cold]
+                .iter()
+                .all(|(_, o)| o.temperature >= stop_at)
+        );
         assert_eq!(r.t_end, s.sample_times()[first_cold]);
         // Its final frame is that sample's.
         assert_eq!(rec.frames.last(), Some(&first_cold));

@@ -231,12 +231,15 @@ fn mass_map(d: &Data) -> Figure {
     let mut cells = vec![];
     let mut caption = "No finished job yet.".to_string();
     if let Some(p) = p {
-        // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx.
+        // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx, and the seeds that reached it
+        // (a job ended by its stopping rule has fewer samples than its siblings).
         let mut sum: BTreeMap<(i64, i32), f64> = BTreeMap::new();
         let mut times: BTreeMap<i64, f64> = BTreeMap::new();
+        let mut reached: BTreeMap<i64, usize> = BTreeMap::new();
         for j in &p.done {
             for s in d.samples(j) {
                 times.insert(s.idx, s.t_over_t0);
+                *reached.entry(s.idx).or_default() += 1;
             }
         }
         for (_, idx, data) in d.dists_of(p, "mass") {
@@ -245,7 +248,6 @@ fn mass_map(d: &Data) -> Figure {
             }
         }
         let t: Vec<(i64, f64)> = times.into_iter().collect();
-        let seeds = p.done.len() as f64;
         for (k, &(idx, tt)) in t.iter().enumerate() {
             let lo = if k > 0 {
                 (t[k - 1].1 * tt).sqrt()
@@ -257,13 +259,14 @@ fn mass_map(d: &Data) -> Figure {
             } else {
                 tt * 1.05
             };
+            let seeds = reached[&idx] as f64;
             for (&(_, b), &v) in sum.range((idx, i32::MIN)..=(idx, i32::MAX)) {
                 let (m0, m1) = (2f64.powf(b as f64 / 2.0), 2f64.powf((b + 1) as f64 / 2.0));
                 cells.push((lo, hi, m0, m1, v / seeds));
             }
         }
         caption = format!(
-            "Clusters per mass bin (bins a factor sqrt 2 wide), mean over the {} seeds of {}; colour: log10 of the count.",
+            "Clusters per mass bin (bins a factor sqrt 2 wide), mean over the {} seeds of {} (at each time, over the seeds that reached it); colour: log10 of the count.",
             p.done.len(),
             p.label
         );
@@ -683,4 +686,109 @@ pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
         coordination_histogram(d),
         asymptotic(d),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::load::Input;
+    use crate::store::{JobInfo, SampleRow};
+
+    fn job(id: &str) -> JobInfo {
+        JobInfo {
+            job_id: id.into(),
+            film: "thin".into(),
+            phi: 0.0195,
+            n: 100,
+            d_c: 1.07,
+            seed: 1,
+            temperature0: 45.0,
+            boundary: "walls".into(),
+            restitution: 1.0,
+            t0_theory: 100.0,
+            t_end_t0: 2.0,
+            state: "done".into(),
+            cpu_seconds: 1.0,
+        }
+    }
+
+    fn sample(idx: i64, t_over_t0: f64) -> SampleRow {
+        SampleRow {
+            idx,
+            t: 100.0 * t_over_t0,
+            t_over_t0,
+            temperature: 1.0,
+            t_trans: 1.0,
+            t_rot: 1.0,
+            t_int: 1.0,
+            f_trans: 3,
+            f_rot: 0,
+            f_int: 0,
+            n_clusters: 10,
+            mean_mass: 2.0,
+            largest_mass: 4,
+            largest_fraction: 0.04,
+            spanning: false,
+            coordination: 1.0,
+            coordination_largest: 2.0,
+            counters: [0; 9],
+        }
+    }
+
+    /// Two seeds of one point, one of them stopped after its first sample: the map's second
+    /// time is the mean over the one seed that reached it, not half of it.
+    #[test]
+    fn the_mass_map_averages_each_time_over_the_seeds_that_reached_it() {
+        let mut input = Input {
+            campaign: "c".into(),
+            jobs: vec![job("a"), job("b")],
+            ..Input::default()
+        };
+        input.samples = vec![
+            ("a".into(), sample(0, 1.0)),
+            ("a".into(), sample(1, 1.5)),
+            ("b".into(), sample(0, 1.0)),
+        ];
+        input.distributions.insert(
+            "mass",
+            vec![
+                ("a".into(), 0, "[[1, 10], [4, 2]]".into()),
+                ("a".into(), 1, "[[1, 6], [4, 3]]".into()),
+                ("b".into(), 0, "[[1, 20], [4, 4]]".into()),
+            ],
+        );
+        let data = Data::new(&input);
+        let heat = mass_map(&data).heat.unwrap();
+        let at = |t: f64, m: f64| -> f64 {
+            heat.cells
+                .iter()
+                .find(|c| c.0 <= t && t < c.1 && c.2 <= m && m < c.3)
+                .map(|c| c.4)
+                .unwrap_or_else(|| panic!("no cell at t {t}, m {m}: {:?}", heat.cells))
+        };
+        assert_eq!(at(1.0, 1.0), 15.0, "(10 + 20) / 2 seeds");
+        assert_eq!(at(1.0, 4.0), 3.0, "(2 + 4) / 2 seeds");
+        assert_eq!(at(1.5, 1.0), 6.0, "one seed reached 1.5 t0");
+        assert_eq!(at(1.5, 4.0), 3.0);
+        assert_eq!(heat.cells.len(), 4);
+    }
+
+    /// Jobs that differ only in restitution, boundary or end are separate points, not pooled.
+    #[test]
+    fn points_keep_apart_what_differs_but_the_seed() {
+        let mut b = job("b");
+        b.restitution = 0.95;
+        let mut c = job("c");
+        c.boundary = "periodic".into();
+        let mut d = job("d");
+        d.t_end_t0 = 3.0;
+        let mut e = job("e");
+        e.seed = 2;
+        let pts = crate::report::points(&[job("a"), b, c, d, e]);
+        assert_eq!(pts.len(), 4);
+        assert_eq!(pts[0].done, ["a", "e"], "seeds pool");
+        assert!(pts[1].label.contains("e 0.95"), "{}", pts[1].label);
+        assert!(pts[2].label.contains("periodic"), "{}", pts[2].label);
+        assert!(pts[3].label.contains("to 3 t0"), "{}", pts[3].label);
+    }
 }

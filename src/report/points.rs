@@ -4,7 +4,9 @@ use super::figure::Style;
 use crate::store::JobInfo;
 use std::collections::{BTreeMap, HashMap};
 
-/// One parameter point: the seeds of (film, phi, n, d_c, T0).
+/// One parameter point: the seeds of one (film, phi, n, d_c, T0, boundary, restitution,
+/// t_end_t0), every parameter of a job but its seed, so that no mean pools jobs that differ in
+/// anything else.
 #[derive(Clone, Debug)]
 pub struct Point {
     pub film: String,
@@ -12,6 +14,9 @@ pub struct Point {
     pub n: i64,
     pub d_c: f64,
     pub temperature0: f64,
+    pub boundary: String,
+    pub restitution: f64,
+    pub t_end_t0: f64,
     pub t0_theory: f64,
     /// Jobs planned, and the finished ones (ids).
     pub planned: usize,
@@ -39,8 +44,9 @@ pub(super) fn percent(phi: f64) -> String {
 
 /// The parameter points of a campaign in plan order, labelled by what varies.
 pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
-    let mut order: Vec<(String, u64, i64, u64, u64)> = vec![];
-    let mut map: HashMap<(String, u64, i64, u64, u64), Point> = HashMap::new();
+    type Key = (String, u64, i64, u64, u64, String, u64, u64);
+    let mut order: Vec<Key> = vec![];
+    let mut map: HashMap<Key, Point> = HashMap::new();
     for j in jobs {
         let k = (
             j.film.clone(),
@@ -48,6 +54,9 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
             j.n,
             j.d_c.to_bits(),
             j.temperature0.to_bits(),
+            j.boundary.clone(),
+            j.restitution.to_bits(),
+            j.t_end_t0.to_bits(),
         );
         let p = map.entry(k.clone()).or_insert_with(|| {
             order.push(k);
@@ -57,6 +66,9 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
                 n: j.n,
                 d_c: j.d_c,
                 temperature0: j.temperature0,
+                boundary: j.boundary.clone(),
+                restitution: j.restitution,
+                t_end_t0: j.t_end_t0,
                 t0_theory: j.t0_theory,
                 planned: 0,
                 done: vec![],
@@ -81,6 +93,11 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
         distinct(&|p| p.n as u64),
         distinct(&|p| p.temperature0.to_bits()),
     );
+    let many_boundary = out.iter().any(|p| p.boundary != out[0].boundary);
+    let (many_e, many_end) = (
+        distinct(&|p| p.restitution.to_bits()),
+        distinct(&|p| p.t_end_t0.to_bits()),
+    );
     // Colours by (phi, n, d_c), shared by the two films so that thin and thick pair up.
     let mut colors: BTreeMap<(u64, i64, u64), usize> = BTreeMap::new();
     for p in &out {
@@ -96,6 +113,15 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
         }
         if many_t {
             l += &format!(", T0 {}", p.temperature0);
+        }
+        if many_boundary {
+            l += &format!(", {}", p.boundary);
+        }
+        if many_e {
+            l += &format!(", e {}", p.restitution);
+        }
+        if many_end {
+            l += &format!(", to {} t0", p.t_end_t0);
         }
         p.label = l;
         p.color = colors[&(p.phi.to_bits(), p.n, p.d_c.to_bits())];

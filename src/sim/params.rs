@@ -386,12 +386,20 @@ mod tests {
         //     t0 = 35.6699457 / (2 x 1.0505145 x 50.2654825 x 5.8191026e-4) = 580.42288;
         //   thick film, sigma = pi (1.07 d)^2 = 57.5493509: t0 = 506.96382.
         let p = Params::default();
-        assert!((p.t0_theory() - 580.42288).abs() < 1e-4, "{}", p.t0_theory());
+        assert!(
+            (p.t0_theory() - 580.42288).abs() < 1e-4,
+            "{}",
+            p.t0_theory()
+        );
         let thick = Params {
             film: Film::Thick,
             ..p
         };
-        assert!((thick.t0_theory() - 506.96382).abs() < 1e-4, "{}", thick.t0_theory());
+        assert!(
+            (thick.t0_theory() - 506.96382).abs() < 1e-4,
+            "{}",
+            thick.t0_theory()
+        );
         // It scales as sqrt(T0) and, at fixed phi, not with N.
         let hot = Params {
             temperature0: 4.0 * 45.0,

@@ -13,6 +13,8 @@ pub struct JobInfo {
     pub d_c: f64,
     pub seed: i64,
     pub temperature0: f64,
+    pub boundary: String,
+    pub restitution: f64,
     pub t0_theory: f64,
     pub t_end_t0: f64,
     pub state: String,
@@ -57,7 +59,7 @@ impl Store {
     pub async fn campaign_jobs(&self, campaign: &str) -> Result<Vec<JobInfo>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory, j.t_end_t0,
-                    j.state, j.cpu_seconds
+                    j.state, j.cpu_seconds, j.boundary, j.restitution
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              WHERE cj.campaign = ?1 ORDER BY cj.position",
         )
@@ -78,6 +80,8 @@ impl Store {
                 t_end_t0: r.get(8),
                 state: r.get(9),
                 cpu_seconds: r.get(10),
+                boundary: r.get(11),
+                restitution: r.get(12),
             })
             .collect())
     }

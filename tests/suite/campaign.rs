@@ -247,12 +247,34 @@ fn bad_databases_are_refused_clearly() {
         let e = stderr(&sweep(&newer).args(&args).output().unwrap());
         assert!(e.contains("newer sweep") && e.contains("999"), "{e}");
     }
-    // Query is read-only.
-    let out = sweep(&newer)
-        .args(["query", "delete from jobs"])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
+    // Query is read-only: a write is refused by SQLite itself, and the rows survive. (On the
+    // newer file above any query is refused for its schema, so this needs a current one.)
+    let plain = dir.path().join("plain.sqlite");
+    ok(sweep(&plain).arg("plan").arg(&good));
+    let jobs = |db: &Path| {
+        let o = sweep(db)
+            .args(["query", "--csv", "select count(*) from jobs"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let before = jobs(&plain);
+    assert_eq!(before, "count(*)\n4\n");
+    for sql in [
+        "delete from jobs",
+        "drop table jobs",
+        "update jobs set seed = 9",
+    ] {
+        let out = sweep(&plain).args(["query", sql]).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{sql}");
+        let e = stderr(&out);
+        assert!(
+            e.contains("attempt to write a readonly database"),
+            "{sql}: {e}"
+        );
+        assert_eq!(jobs(&plain), before, "{sql} changed the rows");
+    }
 }
 
 #[test]
@@ -279,11 +301,20 @@ fn a_campaign_runs_stores_everything_and_is_not_run_again() {
         .parse()
         .unwrap();
     assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+    // One seed per point: the mean is that seed's value and its standard error is NULL.
     let m = csv(
         &db,
-        "select seeds, t0_ratio, t0_ratio_se from exponents_mean",
+        "select m.seeds, m.t0_ratio = e.t0 / e.t0_theory, m.t0_ratio_se is null, m.xi = e.xi, m.xi_se is null
+         from exponents_mean m join exponents e using (campaign, film, phi, n, d_c, temperature0)
+         order by e.job_id",
     );
-    assert_eq!(m.lines().count(), 5, "{m}");
+    assert_eq!(
+        m,
+        format!(
+            "seeds,m.t0_ratio = e.t0 / e.t0_theory,m.t0_ratio_se is null,m.xi = e.xi,m.xi_se is null\n{}",
+            "1,1,1,1,1\n".repeat(4)
+        )
+    );
     // Running again finds nothing to do.
     let e = stderr(&ok(sweep(&db).arg("run").arg(&f)));
     assert!(

@@ -8,4 +8,5 @@ mod layering;
 mod physics;
 mod report;
 mod slurm;
+mod store;
 mod two_body;
