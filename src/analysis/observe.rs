@@ -116,7 +116,8 @@ pub struct Windows {
     /// canonical text, so job ids planned before this key existed stay the same.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub gamma_from_t_c: bool,
-    /// D_f (gyration) and xi use t0 * [growth_from_t0, ...] up to t_c (or the end).
+    /// D_f (gyration) and xi use the samples from growth_from_t0 t0 up to, not including, t_c
+    /// (or to the end): see [`growth_window`].
     pub growth_from_t0: f64,
     /// Smallest cluster mass in the D_f fit.
     pub d_f_min_mass: u32,
@@ -189,15 +190,17 @@ pub fn exponents_of(
     let t: Vec<f64> = obs.iter().map(|o| o.t).collect();
     let temp: Vec<f64> = obs.iter().map(|o| o.temperature).collect();
     let t_c = obs.iter().find(|o| o.spanning).map(|o| o.t);
-    let from = w.growth_from_t0 * t0_theory;
-    let to = t_c.unwrap_or(f64::INFINITY);
+    let (from, to) = growth_window(t0_theory, t_c, w);
+    let growing = |t: f64| t >= from && t < to;
     let gyr: Vec<(u32, f64)> = obs
         .iter()
-        .filter(|o| o.t > from && o.t < to)
+        .filter(|o| growing(o.t))
         .flat_map(|o| o.gyration.iter().copied())
         .collect();
     let n_cl: Vec<f64> = obs.iter().map(|o| o.n_clusters as f64).collect();
-    let window = (from, to.min(t.last().copied().unwrap_or(0.0)));
+    // fit_growth's window is closed: its upper end is the last time before `to`.
+    let last = t.iter().copied().filter(|&x| growing(x)).last().unwrap_or(from);
+    let window = (from, last);
     let (xi, t_star) = match fit_growth(&t, &n_cl, window, w.t_star_min_t0 * t0_theory) {
         Ok((f, ts)) => (Fitted::Value(f), Some(ts)),
         Err(e) => (
@@ -232,7 +235,7 @@ pub fn exponents_of(
         d_f: fit_fractal_dimension(&gyr, w.d_f_min_mass).into(),
         d_f_by_sample: obs
             .iter()
-            .filter(|o| o.t > from && o.t < to)
+            .filter(|o| growing(o.t))
             .map(|o| {
                 (
                     o.t,
@@ -251,6 +254,15 @@ pub fn exponents_of(
             .find(|o| o.temperature < w.asymptotic_temperature)
             .map(|o| o.coordination),
     }
+}
+
+/// The growth window of D_f (gyration) and of xi: from `growth_from_t0` t0 up to, but not
+/// including, t_c (the first spanning sample), or to the end without one. A sample on the start
+/// counts whatever its rounding (the schedule puts one at t0, and 0.01 t0 x 10^2 may land an
+/// ulp below it), so the start is lowered by a part in 10^9. Returns [from, to).
+pub fn growth_window(t0_theory: f64, t_c: Option<f64>, w: &Windows) -> (f64, f64) {
+    let from = w.growth_from_t0 * t0_theory * (1.0 - 1e-9);
+    (from, t_c.unwrap_or(f64::INFINITY))
 }
 
 /// gamma on its window: from the first sample with T <= gamma_max_temperature, and with
@@ -411,5 +423,57 @@ mod tests {
                 reason: "no spanning cluster: the window starts at t_c".into()
             }
         );
+    }
+
+    /// The growth window's edges, one rule for D_f and xi: a sample on t0 (or a rounding below
+    /// it) is in, the sample at t_c is out, and so is one before t0.
+    #[test]
+    fn growth_windows_include_t0_and_exclude_t_c() {
+        let t0 = 100.0;
+        // Sample k has k + 1 clusters of mass 4 (r_g = 2: D_f = 2) and n_cl on (t - t*)^-2.
+        let times = [
+            0.5 * t0,
+            t0 * (1.0 - 1e-12),
+            t0,
+            1.25 * t0,
+            1.5 * t0,
+            1.75 * t0,
+            2.0 * t0,
+            2.5 * t0,
+        ];
+        let t_c_at = 6;
+        let obs: Vec<FitSample> = times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| FitSample {
+                t,
+                temperature: 1.0,
+                n_clusters: (1e8 * (t - 0.8 * t0).powi(-2)) as usize,
+                spanning: k >= t_c_at,
+                coordination: 2.0,
+                gyration: (0..=k).map(|i| (4 + i as u32 % 2, 2.0 + 0.1 * i as f64)).collect(),
+            })
+            .collect();
+        let e = exponents_of(&obs, &[], t0, 45.0, &Windows::default());
+        assert_eq!(e.t_c, Some(2.0 * t0));
+        // In: samples 1 to 5 (t0 less an ulp's worth, t0, 1.25, 1.5, 1.75 t0).
+        let inside = 1..t_c_at;
+        let Fitted::Value(xi) = &e.xi else { panic!("{:?}", e.xi) };
+        assert_eq!(xi.points, inside.len(), "{xi:?}");
+        let Fitted::Value(d_f) = &e.d_f else { panic!("{:?}", e.d_f) };
+        let clusters: usize = inside.clone().map(|k| k + 1).sum();
+        assert_eq!(d_f.points, clusters, "{d_f:?}");
+        let by_sample: Vec<f64> = e.d_f_by_sample.iter().map(|(t, _)| *t).collect();
+        assert_eq!(by_sample, times[inside].to_vec());
+        // Without a spanning cluster the window runs to the end, end included.
+        let open: Vec<FitSample> = obs
+            .iter()
+            .cloned()
+            .map(|o| FitSample { spanning: false, ..o })
+            .collect();
+        let e = exponents_of(&open, &[], t0, 45.0, &Windows::default());
+        let Fitted::Value(xi) = &e.xi else { panic!("{:?}", e.xi) };
+        assert_eq!(xi.points, times.len() - 1);
+        assert_eq!(e.d_f_by_sample.len(), times.len() - 1);
     }
 }
