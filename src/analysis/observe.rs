@@ -199,7 +199,12 @@ pub fn exponents_of(
         .collect();
     let n_cl: Vec<f64> = obs.iter().map(|o| o.n_clusters as f64).collect();
     // fit_growth's window is closed: its upper end is the last time before `to`.
-    let last = t.iter().copied().filter(|&x| growing(x)).last().unwrap_or(from);
+    let last = t
+        .iter()
+        .copied()
+        .filter(|&x| growing(x))
+        .last()
+        .unwrap_or(from);
     let window = (from, last);
     let (xi, t_star) = match fit_growth(&t, &n_cl, window, w.t_star_min_t0 * t0_theory) {
         Ok((f, ts)) => (Fitted::Value(f), Some(ts)),
@@ -451,16 +456,22 @@ mod tests {
                 n_clusters: (1e8 * (t - 0.8 * t0).powi(-2)) as usize,
                 spanning: k >= t_c_at,
                 coordination: 2.0,
-                gyration: (0..=k).map(|i| (4 + i as u32 % 2, 2.0 + 0.1 * i as f64)).collect(),
+                gyration: (0..=k)
+                    .map(|i| (4 + i as u32 % 2, 2.0 + 0.1 * i as f64))
+                    .collect(),
             })
             .collect();
         let e = exponents_of(&obs, &[], t0, 45.0, &Windows::default());
         assert_eq!(e.t_c, Some(2.0 * t0));
         // In: samples 1 to 5 (t0 less an ulp's worth, t0, 1.25, 1.5, 1.75 t0).
         let inside = 1..t_c_at;
-        let Fitted::Value(xi) = &e.xi else { panic!("{:?}", e.xi) };
+        let Fitted::Value(xi) = &e.xi else {
+            panic!("{:?}", e.xi)
+        };
         assert_eq!(xi.points, inside.len(), "{xi:?}");
-        let Fitted::Value(d_f) = &e.d_f else { panic!("{:?}", e.d_f) };
+        let Fitted::Value(d_f) = &e.d_f else {
+            panic!("{:?}", e.d_f)
+        };
         let clusters: usize = inside.clone().map(|k| k + 1).sum();
         assert_eq!(d_f.points, clusters, "{d_f:?}");
         let by_sample: Vec<f64> = e.d_f_by_sample.iter().map(|(t, _)| *t).collect();
@@ -469,10 +480,15 @@ mod tests {
         let open: Vec<FitSample> = obs
             .iter()
             .cloned()
-            .map(|o| FitSample { spanning: false, ..o })
+            .map(|o| FitSample {
+                spanning: false,
+                ..o
+            })
             .collect();
         let e = exponents_of(&open, &[], t0, 45.0, &Windows::default());
-        let Fitted::Value(xi) = &e.xi else { panic!("{:?}", e.xi) };
+        let Fitted::Value(xi) = &e.xi else {
+            panic!("{:?}", e.xi)
+        };
         assert_eq!(xi.points, times.len() - 1);
         assert_eq!(e.d_f_by_sample.len(), times.len() - 1);
     }

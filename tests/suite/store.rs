@@ -206,3 +206,157 @@ fn exponents_mean_averages_seeds_and_keeps_other_parameters_apart() {
         check_means(&store, 4, 3).await;
     });
 }
+
+/// A scheduler for dry runs: it writes scripts and never submits.
+struct DryRun;
+
+impl sweep::sched::Scheduler for DryRun {
+    fn make_script(&self, a: &sweep::sched::TaskArray) -> String {
+        format!("# {} tasks\n", a.tasks)
+    }
+    fn submit(&self, _: &Path) -> Result<String, sweep::sched::SchedError> {
+        panic!("a dry run submits nothing")
+    }
+    fn queue(&self, _: &[&str]) -> Result<Vec<sweep::sched::TaskState>, sweep::sched::SchedError> {
+        Ok(vec![])
+    }
+}
+
+async fn scalar(store: &Store, sql: &str) -> Cell {
+    rows(store, sql).await.remove(0).remove(0)
+}
+
+async fn execute(path: &Path, sql: &str) {
+    use sqlx::ConnectOptions;
+    let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+        .filename(path)
+        .connect()
+        .await
+        .unwrap();
+    sqlx::query(sqlx::AssertSqlSafe(sql.to_string()))
+        .execute(&mut c)
+        .await
+        .unwrap();
+}
+
+/// `sweep merge` of a shard when the main database and the shard each hold part of the work:
+/// a job done in both keeps the main row; a job done only in the shard becomes done with its
+/// attempts and CPU summed; of two checkpoints the furthest wins; fits come only from jobs done
+/// in the shard; merging again adds nothing.
+#[test]
+fn merging_a_shard_that_holds_part_of_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("main.sqlite");
+    let f = dir.path().join("g.toml");
+    std::fs::write(
+        &f,
+        "name = \"g\"\n[grid]\nfilm = \"thin\"\nphi = \"3.9%\"\nn = 150\nseed = [1, 2, 3, 4]\n[run]\nt_end_t0 = 1.2\n",
+    )
+    .unwrap();
+    rt().block_on(async {
+        let store = open(&db, true).await.unwrap();
+        let c = exec::plan::load(&f).unwrap();
+        exec::plan::plan(&store, &f, &c).await.unwrap();
+        let opts = exec::submit::SubmitOptions {
+            campaign: Some("g".into()),
+            tasks: Some(1),
+            jobs_per_task: None,
+            partition: None,
+            time: "01:00:00".into(),
+            cpus_per_task: 1,
+            max_array_size: 1000,
+            checkpoint_every: 60.0,
+            missing: false,
+            dry_run: true,
+            shard_dir: Some(dir.path().join("shards")),
+            exe: "/bin/true".into(),
+        };
+        let sub = exec::submit::submit(&store, &db, &opts, &DryRun).await.unwrap();
+        assert_eq!((sub.jobs, sub.tasks, sub.job_id.as_deref()), (4, 1, None));
+        let shard_path = sub.dir.join("task-0.sqlite");
+        let shard = open(&shard_path, false).await.unwrap();
+        let s = exec::run_campaign(&shard, &RunOptions::new(None), &StopToken::new(), &mut |_| {})
+            .await
+            .unwrap();
+        assert_eq!(s.done, 4);
+        shard.close().await;
+        let ids: Vec<String> = rows(&store, "select job_id from jobs order by job_id")
+            .await
+            .into_iter()
+            .map(|r| match &r[0] {
+                Cell::Text(t) => t.clone(),
+                c => panic!("{c:?}"),
+            })
+            .collect();
+        let (j1, j2, j3, j4) = (&ids[0], &ids[1], &ids[2], &ids[3]);
+        // The shard: j3 and j4 unfinished again, with checkpoints at samples 40 and 10 (j3 keeps
+        // the fits of its finished run, which must not come over).
+        execute(&shard_path, &format!(
+            "update jobs set state = 'pending' where job_id in ('{j3}', '{j4}');
+             insert into checkpoints values ('{j3}', 40, x'0303', 'shard'), ('{j4}', 10, x'0404', 'shard');"
+        )).await;
+        // The main database: j1 done here too (run again from its row: same results), j2 with an
+        // earlier attempt of 5 CPU-s, checkpoints of j3 at sample 20 and of j4 at 30.
+        execute(&db, &format!("update jobs set state = 'failed' where job_id != '{j1}'")).await;
+        let s = exec::run_campaign(&store, &RunOptions::new(None), &StopToken::new(), &mut |_| {})
+            .await
+            .unwrap();
+        assert_eq!(s.done, 1);
+        execute(&db, &format!(
+            "update jobs set state = 'pending', error = null where job_id != '{j1}';
+             update jobs set attempts = 1, cpu_seconds = 5.0 where job_id = '{j2}';
+             insert into checkpoints values ('{j3}', 20, x'3333', 'main'), ('{j4}', 30, x'4444', 'main');"
+        )).await;
+        let j1_before = rows(&store, &format!("select attempts, cpu_seconds, events, finished_at from jobs where job_id = '{j1}'")).await;
+        let fits_before = rows(&store, "select * from fits order by job_id, name").await;
+        let shard_ro = open_read_only(&shard_path).await.unwrap();
+        let shard_j2 = rows(&shard_ro, &format!("select attempts, cpu_seconds from jobs where job_id = '{j2}'")).await;
+        shard_ro.close().await;
+
+        let merged = exec::merge::merge_all(&store, std::slice::from_ref(&shard_path)).await.unwrap();
+        let counts = merged[0].1;
+        assert_eq!(counts.jobs_done, 1, "only j2 is newly done: {counts:?}");
+        assert_eq!(counts.checkpoints, 1, "only j3's checkpoint is further: {counts:?}");
+        // j1, done in both: the main row is untouched.
+        assert_eq!(
+            rows(&store, &format!("select attempts, cpu_seconds, events, finished_at from jobs where job_id = '{j1}'")).await,
+            j1_before
+        );
+        // j2: done, attempts and CPU summed.
+        let want_cpu = 5.0 + real(&shard_j2[0][1]).unwrap();
+        let got = rows(&store, &format!("select state, attempts, cpu_seconds from jobs where job_id = '{j2}'")).await;
+        assert_eq!(got[0][0], Cell::Text("done".into()));
+        assert_eq!(real(&got[0][1]).unwrap(), 1.0 + real(&shard_j2[0][0]).unwrap());
+        assert!((real(&got[0][2]).unwrap() - want_cpu).abs() < 1e-9, "{got:?} against {want_cpu}");
+        // The furthest checkpoint wins: j3's from the shard, j4's from here.
+        assert_eq!(
+            rows(&store, "select job_id, next_sample, state from checkpoints order by job_id").await,
+            vec![
+                vec![Cell::Text(j3.clone()), Cell::Integer(40), Cell::Blob(vec![3, 3])],
+                vec![Cell::Text(j4.clone()), Cell::Integer(30), Cell::Blob(vec![0x44, 0x44])],
+            ]
+        );
+        // Fits: j2's came over; none of j3 or j4 (not done in the shard); j1's stayed.
+        let fits_after = rows(&store, "select * from fits order by job_id, name").await;
+        let of = |fits: &[Vec<Cell>], j: &str| fits.iter().filter(|r| r[0] == Cell::Text(j.to_string())).count();
+        assert_eq!((of(&fits_before, j2), of(&fits_after, j2)), (0, 10));
+        assert_eq!(of(&fits_after, j3) + of(&fits_after, j4), 0);
+        assert_eq!(of(&fits_after, j1), of(&fits_before, j1));
+        // Merging again adds nothing.
+        let all = |s: &Store| {
+            let s = s.clone();
+            async move {
+                let mut v = rows(&s, "select * from jobs order by job_id").await;
+                v.extend(rows(&s, "select * from fits order by job_id, name").await);
+                v.extend(rows(&s, "select count(*) from samples").await);
+                v.extend(rows(&s, "select job_id, next_sample from checkpoints order by job_id").await);
+                v
+            }
+        };
+        let once = all(&store).await;
+        let again = exec::merge::merge_all(&store, std::slice::from_ref(&shard_path)).await.unwrap();
+        assert_eq!(again[0].1, sweep::store::MergeCounts::default());
+        assert_eq!(all(&store).await, once);
+        assert_eq!(scalar(&store, "select count(*) from merges").await, Cell::Integer(2));
+    });
+}
