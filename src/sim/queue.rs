@@ -299,6 +299,8 @@ mod tests {
             }
             let mut set: BTreeSet<(u64, u32)> =
                 (0..n).map(|x| (bits(keys_by_ext[x]), x as u32)).collect();
+            // Steps with two finite entries or more, and those of them with a hint.
+            let (mut could, mut named) = (0usize, 0usize);
             for step in 0..20000 {
                 if step % 5000 == 4999 {
                     // Re-sort: a random permutation of the internal indices.
@@ -323,6 +325,14 @@ mod tests {
                 assert_eq!((bits(t), ext[id as usize]), (rt, rx), "n {n} step {step}");
                 // The prefetch hint names the second entry whenever it names one (the heap
                 // always does with two entries or more).
+                if set
+                    .iter()
+                    .nth(1)
+                    .is_some_and(|&(t2, _)| t2 != bits(f64::INFINITY))
+                {
+                    could += 1;
+                    named += q.runner_up().is_some() as usize;
+                }
                 match q.runner_up() {
                     Some(k) => {
                         let &(st, sx) = set.iter().nth(1).expect("a runner-up among two entries");
@@ -349,6 +359,20 @@ mod tests {
                     q.update(who, x, nt);
                     assert_eq!(q.key(who), nt);
                 }
+            }
+            // The heap names the runner-up whenever there is one; the calendar whenever its
+            // current bucket holds two entries: in 78 to 100 % of these steps.
+            let share = named as f64 / could.max(1) as f64;
+            if n >= 2 && could > 0 {
+                let least = if matches!(q, Queue::Heap(_)) {
+                    1.0
+                } else {
+                    0.7
+                };
+                assert!(
+                    share >= least,
+                    "runner-up named in {named} of {could} steps, n {n}"
+                );
             }
         }
     }
