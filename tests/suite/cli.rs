@@ -125,6 +125,17 @@ fn check_exits_non_zero_exactly_when_a_counted_check_fails() {
     let args = ["check", "--film", "thin", "--n", "400", "--t-end-t0", "1.5"];
     let (v, err) = run_json(sweep().args(args).args(["--checks", "t0"]));
     assert_every_exponent_or_a_reason(&v);
+    // This run reaches the growth regime: these five are numbers, in the paper's ball park.
+    for (key, lo, hi) in [
+        ("t0", 500.0, 700.0),
+        ("gamma", 0.01, 10.0),
+        ("d_f", 1.5, 3.0),
+        ("d_f_box", 1.2, 3.0),
+        ("xi", 0.5, 4.0),
+    ] {
+        let x = v["exponents"][key]["value"].as_f64().unwrap_or(f64::NAN);
+        assert!(x > lo && x < hi, "{key} = {x}: {}", v["exponents"][key]);
+    }
     // Early cooling is in the window of this short run.
     let ratio = v["exponents"]["t0"]["value"].as_f64().unwrap()
         / v["exponents"]["t0_theory"].as_f64().unwrap();

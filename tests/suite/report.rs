@@ -554,3 +554,103 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
     let now = scalar(&db, "select max(version) from _sqlx_migrations");
     assert_eq!(now, (latest - 1).to_string(), "a dry run migrated the file");
 }
+
+/// Splits a CSV line (the report's CSVs quote only labels with commas).
+fn csv_fields(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted) = (vec![], String::new(), false);
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            c => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// The cooling figure plots, for every parameter point, the mean of T/T0 over its seeds at
+/// each sample with a band of one standard error, and the closed form (1 - t/t0)^2: all three
+/// recomputed here from the stored samples.
+#[test]
+fn the_cooling_figure_plots_the_mean_over_seeds_its_standard_error_and_the_closed_form() {
+    let (dir, out) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let q = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .arg("--db")
+        .arg(&db)
+        .args([
+            "query",
+            "--csv",
+            "select j.film, j.phi, s.idx, s.t_over_t0, s.temperature / j.temperature0
+             from samples s join jobs j using (job_id) where j.state = 'done'",
+        ])
+        .output()
+        .unwrap();
+    assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));
+    // (film, phi in %, idx) -> (t/t0 values, T/T0 values) over the seeds.
+    let mut by: std::collections::BTreeMap<(String, String, i64), (Vec<f64>, Vec<f64>)> =
+        Default::default();
+    for line in String::from_utf8(q.stdout).unwrap().lines().skip(1) {
+        let f = csv_fields(line);
+        let phi = format!("{}", (f[1].parse::<f64>().unwrap() * 1e5).round() / 1e3);
+        let e = by
+            .entry((f[0].clone(), phi, f[2].parse().unwrap()))
+            .or_default();
+        e.0.push(f[3].parse().unwrap());
+        e.1.push(f[4].parse().unwrap());
+    }
+    let csv = std::fs::read_to_string(out.join("cooling.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("series,t / t0,T / T0,y_low,y_high"));
+    let (mut checked, mut closed) = (0, 0);
+    let mut per_label: std::collections::BTreeMap<String, usize> = Default::default();
+    for line in lines {
+        let f = csv_fields(line);
+        let (x, y): (f64, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap());
+        if f[0] == "T0 (1 - t/t0)^2" {
+            assert!((y - (1.0 - x).powi(2)).abs() <= 1e-12, "{line}");
+            closed += 1;
+            continue;
+        }
+        // "thin, phi 1.95 %, d_c 1.07": the point's film and phi.
+        let film = f[0].split(',').next().unwrap().to_string();
+        let phi = f[0]
+            .split("phi ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .to_string();
+        // The sample this row is: the index whose mean time is x.
+        let ((_, _, idx), (ts, temps)) = by
+            .iter()
+            .find(|((fl, p, _), (ts, _))| {
+                *fl == film
+                    && *p == phi
+                    && (ts.iter().sum::<f64>() / ts.len() as f64 - x).abs() <= 1e-12 * x
+            })
+            .unwrap_or_else(|| panic!("no stored sample at {line}"));
+        let n = temps.len() as f64;
+        assert_eq!(n, 3.0, "three seeds at {film} {phi} idx {idx}: {ts:?}");
+        let mean = temps.iter().sum::<f64>() / n;
+        let se = (temps.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        assert!((y - mean).abs() <= 1e-12 * mean, "{line}: mean {mean}");
+        let (lo, hi): (f64, f64) = (f[3].parse().unwrap(), f[4].parse().unwrap());
+        assert!(
+            (hi - (mean + se)).abs() <= 1e-12 * mean && (lo - (mean - se)).abs() <= 1e-12 * mean,
+            "{line}: se {se}"
+        );
+        *per_label.entry(f[0].clone()).or_default() += 1;
+        checked += 1;
+    }
+    assert_eq!(per_label.len(), 4, "{per_label:?}");
+    let samples_per_point = by.len() / 4;
+    assert!(
+        per_label.values().all(|&k| k == samples_per_point),
+        "{per_label:?} against {samples_per_point}"
+    );
+    assert_eq!(checked, by.len());
+    assert_eq!(closed, 61);
+}
