@@ -202,8 +202,8 @@ pub fn exponents_of(
     let last = t
         .iter()
         .copied()
-        .filter(|&x| growing(x))
-        .last()
+        .rev()
+        .find(|&x| growing(x))
         .unwrap_or(from);
     let window = (from, last);
     let (xi, t_star) = match fit_growth(&t, &n_cl, window, w.t_star_min_t0 * t0_theory) {

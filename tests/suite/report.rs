@@ -589,8 +589,8 @@ fn the_cooling_figure_plots_the_mean_over_seeds_its_standard_error_and_the_close
         .unwrap();
     assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));
     // (film, phi in %, idx) -> (t/t0 values, T/T0 values) over the seeds.
-    let mut by: std::collections::BTreeMap<(String, String, i64), (Vec<f64>, Vec<f64>)> =
-        Default::default();
+    type Seeds = (Vec<f64>, Vec<f64>);
+    let mut by: std::collections::BTreeMap<(String, String, i64), Seeds> = Default::default();
     for line in String::from_utf8(q.stdout).unwrap().lines().skip(1) {
         let f = csv_fields(line);
         let phi = format!("{}", (f[1].parse::<f64>().unwrap() * 1e5).round() / 1e3);
