@@ -3,18 +3,11 @@
 //! signals, bad files and the report go through the real binary in `campaign.rs`.)
 
 use super::campaign::sweep_file;
+use super::util::{execute, rows, rt};
 use std::path::Path;
 use std::time::Duration;
 use sweep::exec::{self, Progress, RunOptions, StopToken, Summary};
-use sweep::store::{Cell, Store, open, read_only_query};
-
-fn rt() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap()
-}
+use sweep::store::{Cell, Store, open};
 
 /// A new store at `db` with the campaign of `file` planned in it.
 async fn planned(db: &Path, file: &Path) -> Store {
@@ -37,10 +30,6 @@ async fn run(store: &Store, o: &RunOptions) -> Summary {
         .unwrap()
 }
 
-async fn rows(store: &Store, sql: &str) -> Vec<Vec<Cell>> {
-    read_only_query(store, sql).await.unwrap().rows
-}
-
 /// Everything a job stores that must be bit-identical between runs (floats compared as bits,
 /// through `Cell`'s equality of the stored values).
 async fn results(store: &Store) -> Vec<Vec<Cell>> {
@@ -55,19 +44,6 @@ async fn results(store: &Store) -> Vec<Vec<Cell>> {
         all.extend(rows(store, q).await);
     }
     all
-}
-
-async fn execute(store_path: &Path, sql: &str) {
-    use sqlx::ConnectOptions;
-    let mut c = sqlx::sqlite::SqliteConnectOptions::new()
-        .filename(store_path)
-        .connect()
-        .await
-        .unwrap();
-    sqlx::query(sqlx::AssertSqlSafe(sql.to_string()))
-        .execute(&mut c)
-        .await
-        .unwrap();
 }
 
 #[test]

@@ -10,3 +10,4 @@ mod report;
 mod slurm;
 mod store;
 mod two_body;
+mod util;

@@ -2,21 +2,10 @@
 //! result kept, and the `exponents_mean` view's means and standard errors over seeds, computed
 //! here by hand from the `exponents` rows.
 
+use super::util::{execute, rows, rt};
 use std::path::Path;
 use sweep::exec::{self, RunOptions, StopToken};
-use sweep::store::{Cell, Store, open, open_read_only, read_only_query};
-
-fn rt() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap()
-}
-
-async fn rows(store: &Store, sql: &str) -> Vec<Vec<Cell>> {
-    read_only_query(store, sql).await.unwrap().rows
-}
+use sweep::store::{Cell, Store, open, open_read_only};
 
 fn real(c: &Cell) -> Option<f64> {
     match c {
@@ -224,19 +213,6 @@ impl sweep::sched::Scheduler for DryRun {
 
 async fn scalar(store: &Store, sql: &str) -> Cell {
     rows(store, sql).await.remove(0).remove(0)
-}
-
-async fn execute(path: &Path, sql: &str) {
-    use sqlx::ConnectOptions;
-    let mut c = sqlx::sqlite::SqliteConnectOptions::new()
-        .filename(path)
-        .connect()
-        .await
-        .unwrap();
-    sqlx::query(sqlx::AssertSqlSafe(sql.to_string()))
-        .execute(&mut c)
-        .await
-        .unwrap();
 }
 
 /// `sweep merge` of a shard when the main database and the shard each hold part of the work:

@@ -1,0 +1,33 @@
+//! Helpers of the in-process tests: a runtime, read-only queries, and raw SQL on a file (to
+//! damage or stage a store the way a user or a fault would).
+
+use std::path::Path;
+use sweep::store::{Cell, Store, read_only_query};
+
+/// A two-thread runtime, as the binary uses.
+pub(crate) fn rt() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
+/// The rows of a read-only query.
+pub(crate) async fn rows(store: &Store, sql: &str) -> Vec<Vec<Cell>> {
+    read_only_query(store, sql).await.unwrap().rows
+}
+
+/// Runs SQL on the file with a connection of its own, outside the store.
+pub(crate) async fn execute(store_path: &Path, sql: &str) {
+    use sqlx::ConnectOptions;
+    let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+        .filename(store_path)
+        .connect()
+        .await
+        .unwrap();
+    sqlx::query(sqlx::AssertSqlSafe(sql.to_string()))
+        .execute(&mut c)
+        .await
+        .unwrap();
+}
