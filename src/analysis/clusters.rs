@@ -350,6 +350,43 @@ mod gyration_tests {
         order
     }
 
+    /// r_g about the cluster's own centre, whatever its place in the box: a dimer of length 4
+    /// has r_g = 2, a square of side 4 has 2 sqrt(2), a single particle 0.
+    #[test]
+    fn radii_of_gyration_by_hand() {
+        let at = |x: f64, y: f64| [300.0 + x, 200.0 + y, 100.0];
+        let r = vec![
+            at(0.0, 0.0),
+            at(4.0, 0.0),
+            at(50.0, 50.0),
+            at(54.0, 50.0),
+            at(54.0, 54.0),
+            at(50.0, 54.0),
+            at(-80.0, 0.0),
+        ];
+        let bonds = vec![(0, 1), (2, 3), (3, 4), (4, 5), (2, 5)];
+        let s = snap_at_rest(r, bonds.clone());
+        let c = clusters(&s, &bonds);
+        let mut got: Vec<(u32, f64)> = c.mass.iter().copied().zip(radii_of_gyration(&c)).collect();
+        got.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(got.len(), 3);
+        assert_eq!(got[0], (1, 0.0));
+        assert_eq!(got[1].0, 2);
+        assert!((got[1].1 - 2.0).abs() < 1e-9, "{got:?}");
+        assert_eq!(got[2].0, 4);
+        assert!((got[2].1 - 2.0 * 2f64.sqrt()).abs() < 1e-9, "{got:?}");
+    }
+
+    /// An empty gas has no clusters and a mean mass of 0, not NaN.
+    #[test]
+    fn the_statistics_of_an_empty_gas() {
+        let s = snap_at_rest(vec![], vec![]);
+        let st = clusters(&s, &[]).stats();
+        assert_eq!((st.n_clusters, st.largest_mass), (0, 0));
+        assert_eq!(st.mean_mass, 0.0);
+        assert_eq!(st.coordination, 0.0);
+    }
+
     #[test]
     fn chain_sheet_and_ball_have_dimensions_one_two_three() {
         let dd = 4.0;
