@@ -201,27 +201,28 @@ mod tests {
         assert_eq!((p.f_trans, p.f_rot, p.f_int), (3, 3, 3));
     }
 
-    /// A rigid tetrahedron spinning about an axis along no coordinate axis: all its kinetic
-    /// energy is rotation, whatever the direction of the spin.
+    /// A rigid bent chain (non-planar, so its inertia tensor has products of inertia) spinning
+    /// about an axis along no coordinate axis: all its kinetic energy is rotation.
     #[test]
     fn a_rigid_body_spinning_about_a_skew_axis_is_all_rotation() {
-        // Edges of 2 d_offset = 4 = d: every pair touches.
-        let (w, d) = ([0.02, -0.03, 0.04], 2.0);
-        let c = [50.0, 40.0, 30.0];
-        let offsets = [
-            [d, 0.0, -d / 2f64.sqrt()],
-            [-d, 0.0, -d / 2f64.sqrt()],
-            [0.0, d, d / 2f64.sqrt()],
-            [0.0, -d, d / 2f64.sqrt()],
+        let w = [0.02, -0.03, 0.04];
+        // Links of 4 = d: neighbours touch.
+        let shape = [
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [4.0, 4.0, 0.0],
+            [4.0, 4.0, 4.0],
         ];
-        let r: Vec<[f64; 3]> = offsets
+        let cm = [3.0, 2.0, 1.0];
+        let r: Vec<[f64; 3]> = shape
             .iter()
-            .map(|o| [c[0] + o[0], c[1] + o[1], c[2] + o[2]])
+            .map(|p| [50.0 + p[0], 40.0 + p[1], 30.0 + p[2]])
             .collect();
-        // v = w x o, written out.
-        let v: Vec<[f64; 3]> = offsets
+        // v = w x (p - cm), written out.
+        let v: Vec<[f64; 3]> = shape
             .iter()
-            .map(|o| {
+            .map(|p| {
+                let o = [p[0] - cm[0], p[1] - cm[1], p[2] - cm[2]];
                 [
                     w[1] * o[2] - w[2] * o[1],
                     w[2] * o[0] - w[0] * o[2],
@@ -233,12 +234,11 @@ mod tests {
             .iter()
             .map(|x| 0.5 * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]))
             .sum();
-        let bonds = vec![(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
-        let p = check(r, v, bonds);
+        let p = check(r, v, vec![(0, 1), (1, 2), (2, 3)]);
         assert_eq!((p.f_trans, p.f_rot, p.f_int), (3, 3, 6));
         assert!(p.t_trans.abs() < 1e-12, "{}", p.t_trans);
         assert!(
-            (p.t_rot - 2.0 * e / 3.0).abs() < 1e-12 * e,
+            (p.t_rot - 2.0 * e / 3.0).abs() < 1e-9 * e,
             "{} against {}",
             p.t_rot,
             2.0 * e / 3.0
