@@ -755,3 +755,123 @@ async fn upsert_fits(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(id: &str, n: u32) -> JobRow {
+        JobRow {
+            job_id: id.into(),
+            config_id: "c".into(),
+            film: "thin",
+            phi: 0.02,
+            n,
+            d_c: 1.07,
+            seed: 1,
+            temperature0: 45.0,
+            boundary: "walls",
+            restitution: 1.0,
+            t_end_t0: 2.0,
+            t0_theory: 500.0,
+        }
+    }
+
+    fn provenance() -> Provenance {
+        Provenance {
+            file: "f.toml".into(),
+            file_text: "name = \"k\"".into(),
+            sweep_version: "0".into(),
+            git_commit: None,
+            host: "h".into(),
+        }
+    }
+
+    /// Claims go longest first (priority n t_end_t0), each job to one claimer; a stale claim is
+    /// released only while the same claimer holds it; heartbeats touch only the claimer's jobs;
+    /// failed jobs come back with `retry_failed`.
+    #[test]
+    fn claims_heartbeats_releases_and_retries() {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        rt.block_on(async {
+            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            let jobs = [row("a", 100), row("b", 300), row("c", 200)];
+            let counts = s
+                .plan("k", None, &config, &jobs, &provenance())
+                .await
+                .unwrap();
+            assert_eq!((counts.total, counts.new, counts.shared), (3, 3, 0));
+            let again = s
+                .plan("k", None, &config, &jobs, &provenance())
+                .await
+                .unwrap();
+            assert_eq!(again.new, 0, "planning again adds nothing");
+            let place = Place::default();
+            let mut order = vec![];
+            for (who, now) in [("w1", 10.0), ("w2", 11.0), ("w1", 12.0)] {
+                let c = s.claim(Some("k"), who, &place, now).await.unwrap().unwrap();
+                assert!(c.checkpoint.is_none() && c.job.attempts == 1);
+                order.push(c.job.job_id);
+            }
+            assert_eq!(order, ["b", "c", "a"], "longest first");
+            assert!(
+                s.claim(Some("k"), "w3", &place, 13.0)
+                    .await
+                    .unwrap()
+                    .is_none()
+            );
+            assert!(
+                s.claim(Some("other"), "w3", &place, 13.0)
+                    .await
+                    .unwrap()
+                    .is_none()
+            );
+            // Heartbeats: only w1's jobs move.
+            s.heartbeat("w1", 50.0, &[("a".into(), 7)]).await.unwrap();
+            let mut claims = s.running_claims(Some("k")).await.unwrap();
+            claims.sort_by(|x, y| x.job_id.cmp(&y.job_id));
+            let beats: Vec<(&str, &str, f64)> = claims
+                .iter()
+                .map(|c| (c.job_id.as_str(), c.claimed_by.as_str(), c.heartbeat_at))
+                .collect();
+            assert_eq!(
+                beats,
+                [("a", "w1", 50.0), ("b", "w1", 50.0), ("c", "w2", 11.0)]
+            );
+            // A stale claim is released once, and only while its claimer still holds it.
+            let c = claims.iter().find(|c| c.job_id == "c").unwrap().clone();
+            assert!(s.release_stale(&c).await.unwrap());
+            assert!(!s.release_stale(&c).await.unwrap(), "already released");
+            let back = s
+                .claim(Some("k"), "w3", &place, 60.0)
+                .await
+                .unwrap()
+                .unwrap();
+            assert_eq!((back.job.job_id.as_str(), back.job.attempts), ("c", 2));
+            assert!(!s.release_stale(&c).await.unwrap(), "w3 holds it now");
+            // A failure, then a retry.
+            let usage = Usage::default();
+            s.apply(&[Write::Failed {
+                job_id: "c".into(),
+                worker: "w3".into(),
+                error: "boom".into(),
+                usage,
+            }])
+            .await
+            .unwrap();
+            assert_eq!(s.retry_failed(Some("k")).await.unwrap(), 1);
+            assert_eq!(s.retry_failed(Some("k")).await.unwrap(), 0);
+            let again = s
+                .claim(Some("k"), "w4", &place, 70.0)
+                .await
+                .unwrap()
+                .unwrap();
+            assert_eq!((again.job.job_id.as_str(), again.job.attempts), ("c", 3));
+        });
+    }
+}
