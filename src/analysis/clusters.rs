@@ -368,7 +368,7 @@ mod gyration_tests {
         let s = snap_at_rest(r, bonds.clone());
         let c = clusters(&s, &bonds);
         let mut got: Vec<(u32, f64)> = c.mass.iter().copied().zip(radii_of_gyration(&c)).collect();
-        got.sort_by(|a, b| a.0.cmp(&b.0));
+        got.sort_by_key(|g| g.0);
         assert_eq!(got.len(), 3);
         assert_eq!(got[0], (1, 0.0));
         assert_eq!(got[1].0, 2);
