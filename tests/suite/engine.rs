@@ -3,31 +3,16 @@
 //! signals, bad files and the report go through the real binary in `campaign.rs`.)
 
 use super::campaign::sweep_file;
-use super::util::{execute, rows, rt};
-use std::path::Path;
+use super::util::{execute, planned, rows, rt, run};
 use std::time::Duration;
-use sweep::exec::{self, Progress, RunOptions, StopToken, Summary};
+use sweep::exec::{self, Progress, RunOptions, StopToken};
 use sweep::store::{Cell, Store, open};
-
-/// A new store at `db` with the campaign of `file` planned in it.
-async fn planned(db: &Path, file: &Path) -> Store {
-    let store = open(db, true).await.unwrap();
-    let c = exec::plan::load(file).unwrap();
-    exec::plan::plan(&store, file, &c).await.unwrap();
-    store
-}
 
 fn options(workers: usize) -> RunOptions {
     RunOptions {
         workers,
         ..RunOptions::new(None)
     }
-}
-
-async fn run(store: &Store, o: &RunOptions) -> Summary {
-    exec::run_campaign(store, o, &StopToken::new(), &mut |_| {})
-        .await
-        .unwrap()
 }
 
 /// Everything a job stores that must be bit-identical between runs (floats compared as bits,

@@ -2,9 +2,9 @@
 //! result kept, and the `exponents_mean` view's means and standard errors over seeds, computed
 //! here by hand from the `exponents` rows.
 
-use super::util::{execute, rows, rt};
+use super::util::{execute, plan, rows, rt, run};
 use std::path::Path;
-use sweep::exec::{self, RunOptions, StopToken};
+use sweep::exec::{self, RunOptions};
 use sweep::store::{Cell, Store, open, open_read_only};
 
 fn real(c: &Cell) -> Option<f64> {
@@ -141,14 +141,7 @@ fn a_database_of_schema_4_migrates_forward_and_keeps_every_result() {
         // The views of the new schema: 2 films x 2 seeds of one point each.
         check_means(&store, 2, 2).await;
         // And the migrated store goes on working: its campaign runs (nothing is left to do).
-        let s = exec::run_campaign(
-            &store,
-            &RunOptions::new(None),
-            &StopToken::new(),
-            &mut |_| {},
-        )
-        .await
-        .unwrap();
+        let s = run(&store, &RunOptions::new(None)).await;
         assert_eq!((s.done, s.failed), (0, 0));
     });
 }
@@ -180,17 +173,9 @@ fn exponents_mean_averages_seeds_and_keeps_other_parameters_apart() {
             (1.6, ""),
         ] {
             let f = file(t_end, extra);
-            let c = exec::plan::load(&f).unwrap();
-            exec::plan::plan(&store, &f, &c).await.unwrap();
+            plan(&store, &f).await;
         }
-        let s = exec::run_campaign(
-            &store,
-            &RunOptions::new(None),
-            &StopToken::new(),
-            &mut |_| {},
-        )
-        .await
-        .unwrap();
+        let s = run(&store, &RunOptions::new(None)).await;
         assert_eq!((s.done, s.failed), (12, 0));
         check_means(&store, 4, 3).await;
     });
@@ -231,8 +216,7 @@ fn merging_a_shard_that_holds_part_of_the_work() {
     .unwrap();
     rt().block_on(async {
         let store = open(&db, true).await.unwrap();
-        let c = exec::plan::load(&f).unwrap();
-        exec::plan::plan(&store, &f, &c).await.unwrap();
+        plan(&store, &f).await;
         let opts = exec::submit::SubmitOptions {
             campaign: Some("g".into()),
             tasks: Some(1),
@@ -251,9 +235,7 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         assert_eq!((sub.jobs, sub.tasks, sub.job_id.as_deref()), (4, 1, None));
         let shard_path = sub.dir.join("task-0.sqlite");
         let shard = open(&shard_path, false).await.unwrap();
-        let s = exec::run_campaign(&shard, &RunOptions::new(None), &StopToken::new(), &mut |_| {})
-            .await
-            .unwrap();
+        let s = run(&shard, &RunOptions::new(None)).await;
         assert_eq!(s.done, 4);
         shard.close().await;
         let ids: Vec<String> = rows(&store, "select job_id from jobs order by job_id")
@@ -274,9 +256,7 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         // The main database: j1 done here too (run again from its row: same results), j2 with an
         // earlier attempt of 5 CPU-s, checkpoints of j3 at sample 20 and of j4 at 30.
         execute(&db, &format!("update jobs set state = 'failed' where job_id != '{j1}'")).await;
-        let s = exec::run_campaign(&store, &RunOptions::new(None), &StopToken::new(), &mut |_| {})
-            .await
-            .unwrap();
+        let s = run(&store, &RunOptions::new(None)).await;
         assert_eq!(s.done, 1);
         execute(&db, &format!(
             "update jobs set state = 'pending', error = null where job_id != '{j1}';

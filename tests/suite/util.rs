@@ -1,8 +1,10 @@
-//! Helpers of the in-process tests: a runtime, read-only queries, and raw SQL on a file (to
-//! damage or stage a store the way a user or a fault would).
+//! Helpers of the in-process tests: a runtime, planning and running through `sweep::exec`,
+//! read-only queries, and raw SQL on a file (to damage or stage a store the way a user or a
+//! fault would).
 
 use std::path::Path;
-use sweep::store::{Cell, Store, read_only_query};
+use sweep::exec::{self, RunOptions, StopToken, Summary};
+use sweep::store::{Cell, Store, open, read_only_query};
 
 /// A two-thread runtime, as the binary uses.
 pub(crate) fn rt() -> tokio::runtime::Runtime {
@@ -30,4 +32,24 @@ pub(crate) async fn execute(store_path: &Path, sql: &str) {
         .execute(&mut c)
         .await
         .unwrap();
+}
+
+/// Plans the sweep file into the store.
+pub(crate) async fn plan(store: &Store, file: &Path) {
+    let c = exec::plan::load(file).unwrap();
+    exec::plan::plan(store, file, &c).await.unwrap();
+}
+
+/// A new store at `db` with the campaign of `file` planned in it.
+pub(crate) async fn planned(db: &Path, file: &Path) -> Store {
+    let store = open(db, true).await.unwrap();
+    plan(&store, file).await;
+    store
+}
+
+/// Runs the store's pending jobs to the end, with no stop request and no progress shown.
+pub(crate) async fn run(store: &Store, o: &RunOptions) -> Summary {
+    exec::run_campaign(store, o, &StopToken::new(), &mut |_| {})
+        .await
+        .unwrap()
 }
