@@ -58,27 +58,20 @@ fn seconds(flag: &str, s: f64) -> Result<Duration> {
 fn options(a: &Args, campaign: Option<String>) -> Result<RunOptions> {
     let mut o = RunOptions::new(campaign);
     if let Some(w) = a.workers {
-        if w == 0 {
-            anyhow::bail!("--workers must be at least 1");
-        }
         o.workers = w;
     }
     o.retry_failed = a.retry_failed;
     o.checkpoint_every = seconds("--checkpoint-every", a.checkpoint_every)?;
     o.stale_after = seconds("--stale-after", a.stale_after)?;
     o.heartbeat = seconds("--heartbeat", a.heartbeat)?;
-    if o.heartbeat >= o.stale_after {
-        anyhow::bail!(
-            "--stale-after ({} s) must be longer than the heartbeat interval ({} s)",
-            a.stale_after,
-            a.heartbeat
-        );
-    }
     o.max_jobs = a.max_jobs;
     o.stop_after = a
         .stop_after
         .map(|s| seconds("--stop-after", s))
         .transpose()?;
+    // The engine's own rules (a worker at least, a heartbeat shorter than the stale age), here
+    // before the store is opened, so that bad options write nothing.
+    o.check()?;
     Ok(o)
 }
 

@@ -2,7 +2,7 @@
 
 use super::ExecError;
 use crate::store::{MergeCounts, Store};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Merges each shard in turn (idempotent: merging twice adds nothing) and returns what each
 /// added. The first shard that cannot be merged stops the merge, naming it; the shards merged
@@ -31,7 +31,7 @@ pub async fn recorded_shards(
     for c in super::campaigns_in_scope(store, campaign).await? {
         for s in store.shards(&c).await? {
             let p = PathBuf::from(s);
-            if Path::new(&p).exists() {
+            if p.exists() {
                 out.push(p);
             }
         }
