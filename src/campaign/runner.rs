@@ -17,6 +17,41 @@ pub const CHUNK_EVENTS: u64 = 20_000;
 /// Start particles of the partial clusters of the final largest cluster (MODEL.md: 100).
 pub const PARTIAL_STARTS: usize = 100;
 
+/// A run that has executed this many events without its clock moving has stopped making
+/// progress (a healthy gas advances its clock at every event).
+pub const STALL_EVENTS: u64 = 1_000_000;
+/// A sample interval may take this many times the events that the job's fastest interval so far
+/// would have made in it (the rate of healthy runs rises by at most 1.6 times from one interval
+/// to the next in the stored campaigns measured), ...
+pub const RATE_FACTOR: f64 = 50.0;
+/// ... plus this many events per particle (so that short intervals are never refused) ...
+pub const SLACK_PER_PARTICLE: u64 = 10;
+/// ... and, with no history (the first interval, or a checkpoint written before histories were
+/// kept), this many per particle: about a hundred times the most seen in any interval.
+pub const FLOOR_PER_PARTICLE: u64 = 100_000;
+
+/// The events a sample interval `(from, to]` may take, given the `(t, events)` of the samples
+/// before it (the run's start, t = 0 and no events, is implied).
+pub fn interval_budget(history: &[(f64, u64)], from: f64, to: f64, particles: u64) -> u64 {
+    let mut best: Option<f64> = None;
+    let mut last = (0.0, 0u64);
+    for &(t, e) in history {
+        if t > last.0 {
+            let rate = e.saturating_sub(last.1) as f64 / (t - last.0);
+            best = Some(best.map_or(rate, |b: f64| b.max(rate)));
+        }
+        last = (t, e);
+    }
+    match best {
+        None => FLOOR_PER_PARTICLE.saturating_mul(particles),
+        Some(rate) => {
+            let expect = RATE_FACTOR * rate * (to - from).max(0.0);
+            (expect.min(u64::MAX as f64 / 2.0) as u64)
+                .saturating_add(SLACK_PER_PARTICLE.saturating_mul(particles))
+        }
+    }
+}
+
 /// What the runner reports while it works.
 pub trait Sink {
     /// The observation at sample `index` (0-based, in schedule order) with the counters then.
@@ -69,6 +104,14 @@ pub enum JobError {
     Checkpoint(String),
     #[error("the checkpoint belongs to another job")]
     ForeignCheckpoint,
+    /// The run stopped making progress: refused rather than left to spin.
+    #[error("the run stopped making progress at t = {t} ({t_t0:.4} t0), before sample {sample}: {why}")]
+    Runaway {
+        t: f64,
+        t_t0: f64,
+        sample: usize,
+        why: String,
+    },
 }
 
 /// The resumable state of a job: the simulator and the observations made so far.
@@ -77,6 +120,9 @@ struct State {
     spec_id: String,
     next_sample: usize,
     observations: Vec<Observation>,
+    /// The event count at each sample taken (empty in checkpoints written before it was kept).
+    #[serde(default)]
+    events: Vec<u64>,
 }
 
 const STATE_MAGIC: &[u8; 8] = b"SWEEPJB1";
@@ -126,6 +172,7 @@ pub fn run(
                 spec_id: id,
                 next_sample: 0,
                 observations: vec![],
+                events: vec![],
             },
             Sim::new(&spec.params)?,
         ),
@@ -135,8 +182,45 @@ pub fn run(
     let t0 = spec.t0_theory();
     let frames = spec.snapshot_indices();
     let mut stopped_early = false;
+    let particles = spec.params.n as u64;
     while state.next_sample < times.len() {
         let ts = times[state.next_sample];
+        let k = state.next_sample;
+        // The interval's budget, from the job's own history (complete only if the history
+        // covers every sample taken).
+        let history: Vec<(f64, u64)> = if state.events.len() == k {
+            state.observations.iter().map(|o| o.t).zip(state.events.iter().copied()).collect()
+        } else {
+            vec![]
+        };
+        let from = if k == 0 { 0.0 } else { times[k - 1] };
+        let budget = interval_budget(&history, from, ts, particles);
+        let at_start = history.last().map_or(0, |h| h.1);
+        let (mut clock, mut still) = (sim.now(), 0u64);
+        let judge = |sim: &Sim, still: u64| -> Result<(), JobError> {
+            let spent = sim.counts().total().saturating_sub(at_start);
+            let why = if still >= STALL_EVENTS {
+                format!("{still} events without the clock moving")
+            } else if spent <= budget {
+                return Ok(());
+            } else if !history.is_empty() {
+                format!(
+                    "{spent} events since the last sample, where the job's own history allows \
+                     {budget} for this interval ({RATE_FACTOR} times its fastest rate so far)"
+                )
+            } else {
+                format!(
+                    "{spent} events in one sample interval, with no history of the job's rate to \
+                     judge by (at most {FLOOR_PER_PARTICLE} per particle are allowed)"
+                )
+            };
+            Err(JobError::Runaway {
+                t: sim.now(),
+                t_t0: sim.now() / t0,
+                sample: k,
+                why,
+            })
+        };
         loop {
             // Fewer events than the budget: every event up to ts is done and the clock is at ts.
             let done = sim.advance(ts, CHUNK_EVENTS);
@@ -144,6 +228,9 @@ pub fn run(
             if done < CHUNK_EVENTS {
                 break;
             }
+            still = if sim.now() == clock { still + done } else { 0 };
+            clock = sim.now();
+            judge(&sim, still)?;
             if sink.wants_stop() {
                 sink.checkpoint(state.next_sample, encode(&state, &sim));
                 return Ok(Outcome::Stopped);
@@ -152,6 +239,7 @@ pub fn run(
                 sink.checkpoint(state.next_sample, encode(&state, &sim));
             }
         }
+        judge(&sim, 0)?;
         sim.advance_to(ts);
         let snap = sim.snapshot();
         let obs = observe(&snap);
@@ -164,6 +252,9 @@ pub fn run(
             sink.frame(state.next_sample, ts, Frame::of(&snap).encode());
         }
         state.observations.push(obs);
+        if state.events.len() + 1 == state.observations.len() {
+            state.events.push(sim.counts().total());
+        }
         state.next_sample += 1;
         if stopping && state.next_sample < times.len() {
             stopped_early = true;
@@ -317,6 +408,56 @@ mod tests {
             run(&s, Some(b"garbage"), &mut Record::default()),
             Err(JobError::Checkpoint(_))
         ));
+    }
+
+    #[test]
+    fn an_interval_budget_follows_the_jobs_fastest_rate() {
+        // No history: the floor.
+        assert_eq!(interval_budget(&[], 0.0, 1.0, 10), 10 * FLOOR_PER_PARTICLE);
+        // Rates 100 and 300 per unit time: 50 x 300 x 2 + slack.
+        let h = [(1.0, 100), (2.0, 400), (4.0, 600)];
+        assert_eq!(
+            interval_budget(&h, 4.0, 6.0, 10),
+            30_000 + 10 * SLACK_PER_PARTICLE
+        );
+        // A zero-length interval in the history (two samples at one time) is skipped.
+        let h = [(1.0, 100), (1.0, 100), (2.0, 200)];
+        assert_eq!(interval_budget(&h, 2.0, 3.0, 1), 5_000 + SLACK_PER_PARTICLE);
+    }
+
+    /// A job whose state says it ran 10^4 times fewer events per unit time than it now does is a
+    /// runaway: refused with the time and the numbers, not left to spin.
+    #[test]
+    fn a_run_far_beyond_its_own_history_is_refused() {
+        let s = spec();
+        let mut first = Record {
+            stop_after_checkpoints: Some(2),
+            ..Record::default()
+        };
+        assert!(matches!(run(&s, None, &mut first).unwrap(), Outcome::Stopped));
+        let (_, bytes) = first.checkpoints.last().unwrap().clone();
+        let (mut state, sim) = decode(&bytes).unwrap();
+        let k = state.next_sample;
+        assert!(k >= 3 && state.events.len() == k, "{k} {}", state.events.len());
+        // Resumed as it was, it finishes.
+        let whole = done(run(&s, Some(&bytes), &mut Record::default()).unwrap());
+        assert_eq!(whole.samples, s.sample_times().len());
+        // With the history scaled down it is refused in the next interval.
+        for e in state.events.iter_mut() {
+            *e /= 10_000;
+        }
+        let crafted = encode(&state, &sim);
+        match run(&s, Some(&crafted), &mut Record::default()) {
+            Err(e @ JobError::Runaway { sample, t, .. }) => {
+                assert_eq!(sample, k);
+                let times = s.sample_times();
+                assert!(t > times[k - 1] && t <= times[k], "{t}");
+                let text = e.to_string();
+                assert!(text.contains("the job's own history allows"), "{text}");
+            }
+            Err(e) => panic!("another error: {e}"),
+            Ok(_) => panic!("the runaway finished"),
+        }
     }
 
     #[test]

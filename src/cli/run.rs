@@ -229,9 +229,10 @@ impl Bar {
                 attempt,
                 error,
             } => tracing::error!(job_id, attempt, %error, "job failed"),
-            Progress::StartedOver { job_id, error } => {
-                tracing::warn!(job_id, %error, "starting the job over")
-            }
+            Progress::StartedOver { job_id, error } => self.say(format!(
+                "warning: {error}\n  job {job_id} starts again from the beginning (its results \
+                 will be those of an uninterrupted run); recorded in the table `damage`"
+            )),
             Progress::StopAfter { running } => self.say(format!(
                 "--stop-after reached: no new jobs; checkpointing {running} running jobs"
             )),

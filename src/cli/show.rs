@@ -56,6 +56,9 @@ pub(super) async fn report(store: &Store, campaign: &str, out: &Path) -> Result<
     if !b.written.empty.is_empty() {
         eprintln!("figures without data yet: {}", b.written.empty.join(", "));
     }
+    for d in &b.damaged {
+        eprintln!("warning: {d}; the report leaves this frame out (`sweep doctor` lists every damaged row)");
+    }
     Ok(())
 }
 

@@ -69,6 +69,9 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         let store = open(db, false).await?;
         let s = submit(&store, db, &opts, &Slurm).await?;
         eprint!("{}", super::show::merged_lines(&s.merged));
+        for d in &s.damaged {
+            eprintln!("warning: {d}; the job starts from the beginning in its shard");
+        }
         if s.jobs == 0 {
             eprintln!(
                 "campaign {}: nothing to submit ({} jobs still in queued or running tasks)",

@@ -19,7 +19,7 @@ use super::rows::{self, StoredJobError};
 use crate::analysis::observe::Observation;
 use crate::campaign::runner::{self, JobError, Outcome, Sink};
 use crate::sim::EventCounts;
-use crate::store::{Claim, Claimed, Place, Store, Usage, Write};
+use crate::store::{Blob, Claim, Claimed, Damage, Place, Store, Usage, Write};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -301,6 +301,35 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// One job on a worker thread, start to end.
 fn work(claimed: Claimed, sh: &Shared) {
     let Claimed { job, checkpoint } = claimed;
+    let mut notes = vec![];
+    let damaged = |detail: String, idx: Option<i64>| Damage {
+        job_id: job.job_id.clone(),
+        what: Blob::Checkpoint,
+        idx,
+        kind: None,
+        detail,
+    };
+    // A damaged checkpoint is never continued: the run is a pure function of its spec, so
+    // starting over gives the results of an uninterrupted run, at the cost of time.
+    let start_over = |d: Damage, notes: &mut Vec<Progress>| {
+        notes.push(Progress::StartedOver {
+            job_id: d.job_id.clone(),
+            error: d.to_string(),
+        });
+        let _ = sh.tx.blocking_send(Write::Damage {
+            damage: d,
+            found_by: "run",
+            action: "the job started again from the beginning".into(),
+        });
+    };
+    let checkpoint = match checkpoint {
+        Some(Err(d)) => {
+            start_over(d, &mut notes);
+            None
+        }
+        Some(Ok(bytes)) => Some(bytes),
+        None => None,
+    };
     let (cpu0, wall0) = (thread_cpu_seconds(), Instant::now());
     let events = Arc::new(AtomicU64::new(0));
     sh.live
@@ -308,7 +337,6 @@ fn work(claimed: Claimed, sh: &Shared) {
         .unwrap()
         .insert(job.job_id.clone(), events.clone());
     let resumed = checkpoint.is_some();
-    let mut notes = vec![];
     let mut base = 0;
     let outcome: Result<Outcome, JobFailure> = match rows::spec_of(&job) {
         Err(e) => Err(e.into()),
@@ -325,13 +353,11 @@ fn work(claimed: Claimed, sh: &Shared) {
             };
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 match runner::run(&spec, checkpoint.as_deref(), &mut sink) {
-                    // An unreadable checkpoint costs time, not results: the run is a pure
-                    // function of its spec, so starting over gives the same samples.
-                    Err(e @ JobError::Checkpoint(_)) => {
-                        notes.push(Progress::StartedOver {
-                            job_id: job.job_id.clone(),
-                            error: e.to_string(),
-                        });
+                    // A checkpoint that decodes to a state the simulator cannot trust (or to
+                    // another job's) is damage the checksum did not see, or a row written
+                    // before checksums: the same remedy.
+                    Err(e @ (JobError::Checkpoint(_) | JobError::ForeignCheckpoint)) => {
+                        start_over(damaged(e.to_string(), None), &mut notes);
                         runner::run(&spec, None, &mut sink)
                     }
                     other => other,
@@ -547,7 +573,7 @@ pub async fn run_campaign(
                 Some(job) => {
                     progress(Progress::Claimed {
                         job_id: job.job.job_id.clone(),
-                        resumed: job.checkpoint.is_some(),
+                        resumed: matches!(job.checkpoint, Some(Ok(_))),
                     });
                     claimed += 1;
                     in_flight += 1;

@@ -5,7 +5,7 @@
 use super::ExecError;
 use super::merge::{merge_all, recorded_shards};
 use crate::sched::{Scheduler, TaskArray, slurm::parse_time};
-use crate::store::{MergeCounts, Store, open, open_read_only};
+use crate::store::{MergeCounts, Store, Write, open, open_read_only};
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
@@ -53,6 +53,9 @@ pub struct Submitted {
     pub script: String,
     /// The scheduler's id of the array (None for a dry run or nothing to submit).
     pub job_id: Option<String>,
+    /// Checkpoints that failed their checksum: recorded and deleted, so those jobs start from
+    /// the beginning in their shards.
+    pub damaged: Vec<crate::store::Damage>,
 }
 
 /// The tasks of the array: job indices dealt round-robin (longest first) over `k` tasks.
@@ -114,6 +117,7 @@ pub async fn submit(
         script_path: PathBuf::new(),
         script: String::new(),
         job_id: None,
+        damaged: vec![],
     };
     let mut busy = HashSet::new();
     if o.missing {
@@ -151,6 +155,19 @@ pub async fn submit(
         .into_iter()
         .filter(|j| !busy.contains(&j.row.job_id))
         .collect();
+    out.damaged = jobs.iter().filter_map(|j| j.damaged.clone()).collect();
+    if !out.damaged.is_empty() && !o.dry_run {
+        let writes: Vec<Write> = out
+            .damaged
+            .iter()
+            .map(|d| Write::Damage {
+                damage: d.clone(),
+                found_by: "submit",
+                action: "deleted; the job starts from the beginning in its shard".into(),
+            })
+            .collect();
+        store.apply(&writes).await?;
+    }
     if jobs.is_empty() {
         return Ok(out);
     }

@@ -1,7 +1,7 @@
 //! Reading a campaign's rows from the store: everything the report needs, as plain rows.
 
 use super::points::points;
-use crate::store::{JobInfo, PlanInfo, SampleRow, Store, StoredFit};
+use crate::store::{Damage, JobInfo, PlanInfo, SampleRow, Store, StoreError, StoredFit};
 use std::collections::HashMap;
 
 /// Everything the report reads, as the store returns it.
@@ -17,6 +17,8 @@ pub struct Input {
     pub distributions: HashMap<&'static str, Vec<(String, i64, String)>>,
     /// Frames to draw: up to three of the first finished job of each point, (job, time, bytes).
     pub frames: Vec<(String, f64, Vec<u8>)>,
+    /// Frames that failed their checksum: left out of the report (which says so), nothing else.
+    pub damaged: Vec<Damage>,
 }
 
 /// Frames drawn per parameter point.
@@ -50,7 +52,7 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
     for (j, idx, t, _) in store.campaign_frames(campaign).await? {
         by_job.entry(j).or_default().push((idx, t));
     }
-    let mut frames = vec![];
+    let (mut frames, mut damaged) = (vec![], vec![]);
     for p in points(&jobs) {
         let Some((job, list)) = p.done.iter().find_map(|j| by_job.get(j).map(|l| (j, l))) else {
             continue;
@@ -63,8 +65,11 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         pick.dedup();
         for k in pick {
             let (idx, t) = list[k];
-            if let Some(bytes) = store.frame(job, idx).await? {
-                frames.push((job.clone(), t, bytes));
+            match store.frame(job, idx).await {
+                Ok(Some(bytes)) => frames.push((job.clone(), t, bytes)),
+                Ok(None) => {}
+                Err(StoreError::Damaged(d)) => damaged.push(d),
+                Err(e) => return Err(e),
             }
         }
     }
@@ -72,6 +77,7 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         campaign: campaign.to_string(),
         description: store.campaign_description(campaign).await?,
         frames,
+        damaged,
         jobs,
         samples: store.campaign_samples(campaign).await?,
         fits: store.campaign_fits(campaign).await?,

@@ -66,6 +66,8 @@ pub struct Built {
     pub total_seconds: f64,
     /// `out/index.html`.
     pub index: PathBuf,
+    /// Frames left out because they failed their checksum.
+    pub damaged: Vec<crate::store::Damage>,
 }
 
 /// The whole report of `campaign` from an open store into the folder `out`.
@@ -78,6 +80,7 @@ pub async fn build(
     let input = load(store, campaign).await?;
     let read_seconds = t.elapsed().as_secs_f64();
     let done = input.jobs.iter().filter(|j| j.state == "done").count();
+    let damaged = input.damaged.clone();
     let dir = out.to_path_buf();
     let written = tokio::task::spawn_blocking(move || write(&input, &dir))
         .await
@@ -91,5 +94,6 @@ pub async fn build(
         read_seconds,
         total_seconds: t.elapsed().as_secs_f64(),
         index: out.join("index.html"),
+        damaged,
     })
 }

@@ -33,6 +33,8 @@ pub enum CheckpointError {
     Version(u32),
     #[error("checkpoint is truncated or corrupt: {0}")]
     Corrupt(String),
+    #[error("the checkpoint's state cannot be trusted: {0}")]
+    Untrusted(String),
 }
 
 struct Writer(Vec<u8>);
@@ -355,6 +357,65 @@ impl Sim {
         }
         sim.set_resort_interval(super::RESORT_EVENTS_PER_PARTICLE);
         sim.start_looks();
+        sim.check_restored().map_err(CheckpointError::Untrusted)?;
         Ok(sim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small gas after some events, and the offset of particle 0's record in its checkpoint.
+    fn state() -> (Sim, Vec<u8>, usize) {
+        let p = Params {
+            n: 200,
+            phi: 0.05,
+            ..Params::default()
+        };
+        let mut sim = Sim::new(&p).unwrap();
+        sim.advance_events(20_000);
+        let bytes = sim.checkpoint();
+        let plen = serde_json::to_vec(&p).unwrap().len();
+        let first = 8 + 4 + 4 + plen + 4 + 3 * 8 + 11 * 8;
+        (sim, bytes, first)
+    }
+
+    fn refused(bytes: &[u8]) -> String {
+        match Sim::restore(bytes) {
+            Err(CheckpointError::Untrusted(why)) => why,
+            Err(e) => panic!("refused for another reason: {e}"),
+            Ok(_) => panic!("a damaged state was restored"),
+        }
+    }
+
+    #[test]
+    fn a_restored_state_is_checked_before_it_is_trusted() {
+        let (sim, bytes, first) = state();
+        let back = Sim::restore(&bytes).unwrap();
+        assert_eq!(back.checkpoint(), bytes, "a good state restores as it was");
+        assert_eq!(back.kinetic_energy(), sim.kinetic_energy());
+
+        let put = |at: usize, x: f64| {
+            let mut b = bytes.clone();
+            b[at..at + 8].copy_from_slice(&x.to_bits().to_le_bytes());
+            b
+        };
+        let get = |at: usize| f64::from_bits(u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()));
+        // Particle 0's velocity x, a part in 10^3 larger: nothing moves out of place, but the
+        // energy account no longer balances.
+        let vx = first + 24;
+        let why = refused(&put(vx, 1.001 * get(vx)));
+        assert!(why.contains("energy account"), "{why}");
+        // A NaN position.
+        let why = refused(&put(first, f64::NAN));
+        assert!(why.contains("particle 0 has position [NaN"), "{why}");
+        // Particle 0 put onto particle 1: its position, velocity and clock copied (records are
+        // in external-id order, 105 bytes each).
+        let rec = 6 * 8 + 8 + 4 + 4 + 8 + 8 + 4 + 4 + 1 + 1 + 8 + 4 + 4 + 1 + 8;
+        let mut b = bytes.clone();
+        b.copy_within(first + rec..first + rec + 56, first);
+        let why = refused(&b);
+        assert!(why.contains("overlaps") || why.contains("outside its cell"), "{why}");
     }
 }

@@ -106,6 +106,43 @@ impl Sim {
         Ok(())
     }
 
+    /// Whether a restored state can be trusted: every number finite, every invariant of
+    /// [`Sim::validate`], and the energy account (kinetic energy lost = ruptures x dE + the loss
+    /// to restitution, to a part in 10^9 of the initial energy). A checkpoint damaged in a way its
+    /// own format cannot see (a flipped bit in a velocity, say) fails one of these, and is
+    /// refused rather than continued.
+    pub(super) fn check_restored(&self) -> Result<(), String> {
+        for (name, x) in [
+            ("the clock", self.now),
+            ("the initial energy", self.e_initial),
+            ("the restitution loss", self.e_restitution),
+        ] {
+            if !x.is_finite() {
+                return Err(format!("{name} is {x}"));
+            }
+        }
+        for s in self.by_ext() {
+            let k = &s.kin;
+            if !(k.r.iter().chain(&k.v).all(|x| x.is_finite()) && k.t.is_finite()) {
+                return Err(format!(
+                    "particle {} has position {:?}, velocity {:?} and clock {}",
+                    k.ext, k.r, k.v, k.t
+                ));
+            }
+        }
+        self.validate()?;
+        let lost = self.e_initial - self.kinetic_energy();
+        let account = self.counts.ruptures as f64 * DE + self.e_restitution;
+        if !((lost - account).abs() <= 1e-9 * self.e_initial.abs().max(f64::MIN_POSITIVE)) {
+            return Err(format!(
+                "the energy account does not balance: {lost} of the initial {} was lost, but \
+                 {} ruptures x dE and restitution account for {account}",
+                self.e_initial, self.counts.ruptures
+            ));
+        }
+        Ok(())
+    }
+
     /// Particle i's list holds exactly the particles whose centres are within reach, and each of
     /// them lists i.
     pub(super) fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {

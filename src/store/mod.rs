@@ -5,6 +5,7 @@
 //! Writers open every transaction as `BEGIN IMMEDIATE` (a deferred transaction that upgrades to
 //! a write lock cannot wait on the busy timeout), so several processes can share one file.
 
+mod checksum;
 mod open;
 mod query;
 mod read;
@@ -12,6 +13,7 @@ mod refit;
 mod shard;
 mod status;
 
+pub use checksum::{Blob, Damage};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
@@ -50,6 +52,8 @@ pub enum StoreError {
         known: i64,
         what: String,
     },
+    #[error("{0}")]
+    Damaged(Damage),
     #[error("no campaign named {0:?} in the database")]
     NoCampaign(String),
     #[error(transparent)]
@@ -183,11 +187,12 @@ impl StoredJob {
     }
 }
 
-/// A job handed to a worker: the job and, if it ran before, its last checkpoint.
+/// A job handed to a worker: the job and, if it ran before, its last checkpoint, or the damage
+/// that its checksum revealed (the bytes are then withheld).
 #[derive(Clone, Debug)]
 pub struct Claimed {
     pub job: StoredJob,
-    pub checkpoint: Option<Vec<u8>>,
+    pub checkpoint: Option<std::result::Result<Vec<u8>, Damage>>,
 }
 
 /// Where a job runs (stored with it): the host, and the Slurm array job and task if any.
@@ -240,6 +245,13 @@ pub enum Write {
         worker: String,
         error: String,
         usage: Usage,
+    },
+    /// Damage found in a stored row: recorded in `damage` with what was done about it, and a
+    /// damaged checkpoint deleted (the job then starts from the beginning).
+    Damage {
+        damage: Damage,
+        found_by: &'static str,
+        action: String,
     },
     /// Stopped on request after its checkpoint: back to `pending`.
     Released {
@@ -503,7 +515,9 @@ impl Store {
              WHERE job_id = ?1 AND state = 'pending'
              RETURNING job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, attempts,
                        (SELECT config FROM run_configs c WHERE c.config_id = jobs.config_id),
-                       (SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id)",
+                       (SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id),
+                       (SELECT crc32c FROM checkpoints k WHERE k.job_id = jobs.job_id),
+                       (SELECT next_sample FROM checkpoints k WHERE k.job_id = jobs.job_id)",
         )
         .bind(&job_id)
         .bind(worker)
@@ -514,9 +528,20 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
+        let checkpoint = row.get::<Option<Vec<u8>>, _>(11).map(|bytes| {
+            checksum::verify(
+                &bytes,
+                row.get(12),
+                &job_id,
+                Blob::Checkpoint,
+                row.get(13),
+                None,
+            )
+            .map(|()| bytes)
+        });
         Ok(Some(Claimed {
             job: StoredJob::from_row(&row),
-            checkpoint: row.get(11),
+            checkpoint,
         }))
     }
 
@@ -560,15 +585,45 @@ async fn insert_distributions(
 ) -> Result<()> {
     for (idx, kind, data) in d {
         sqlx::query(
-            "INSERT INTO distributions (job_id, idx, kind, data) VALUES (?1, ?2, ?3, ?4)
+            "INSERT INTO distributions (job_id, idx, kind, data, crc32c) VALUES (?1, ?2, ?3, ?4, ?5)
              ON CONFLICT DO NOTHING",
         )
         .bind(job_id)
         .bind(idx)
         .bind(*kind)
         .bind(data)
+        .bind(checksum::crc(data.as_bytes()))
         .execute(&mut **tx)
         .await?;
+    }
+    Ok(())
+}
+
+/// Records a finding in `damage`; a damaged checkpoint is deleted (never continued).
+pub(crate) async fn record_damage(
+    tx: &mut Transaction<'static, Sqlite>,
+    damage: &Damage,
+    found_by: &str,
+    action: &str,
+) -> Result<()> {
+    sqlx::query(
+        "INSERT INTO damage (job_id, found_at, found_by, what, idx, kind, detail, action)
+         VALUES (?1, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?2, ?3, ?4, ?5, ?6, ?7)",
+    )
+    .bind(&damage.job_id)
+    .bind(found_by)
+    .bind(damage.what.as_str())
+    .bind(damage.idx)
+    .bind(&damage.kind)
+    .bind(&damage.detail)
+    .bind(action)
+    .execute(&mut **tx)
+    .await?;
+    if damage.what == Blob::Checkpoint {
+        sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1")
+            .bind(&damage.job_id)
+            .execute(&mut **tx)
+            .await?;
     }
     Ok(())
 }
@@ -620,14 +675,15 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             state,
         } => {
             sqlx::query(
-                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
-                 VALUES (?1, ?2, ?3, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at, crc32c)
+                 VALUES (?1, ?2, ?3, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?4)
                  ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample,
-                   state = excluded.state, saved_at = excluded.saved_at",
+                   state = excluded.state, saved_at = excluded.saved_at, crc32c = excluded.crc32c",
             )
             .bind(job_id)
             .bind(next_sample)
             .bind(state.as_slice())
+            .bind(checksum::crc(state))
             .execute(&mut **tx)
             .await?;
         }
@@ -639,7 +695,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             frame,
         } => {
             sqlx::query(
-                "INSERT INTO snapshots (job_id, idx, t, n, frame) VALUES (?1, ?2, ?3, ?4, ?5)
+                "INSERT INTO snapshots (job_id, idx, t, n, frame, crc32c) VALUES (?1, ?2, ?3, ?4, ?5, ?6)
                  ON CONFLICT (job_id, idx) DO NOTHING",
             )
             .bind(job_id)
@@ -647,6 +703,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .bind(t)
             .bind(particles)
             .bind(frame.as_slice())
+            .bind(checksum::crc(frame))
             .execute(&mut **tx)
             .await?;
         }
@@ -705,6 +762,11 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .execute(&mut **tx)
             .await?;
         }
+        Write::Damage {
+            damage,
+            found_by,
+            action,
+        } => record_damage(tx, damage, found_by, action).await?,
         Write::Released {
             job_id,
             worker,

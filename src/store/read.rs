@@ -1,6 +1,7 @@
 //! Bulk reads of one campaign for the report: plain rows, each in one query.
 
-use super::{Result, SampleRow, Store};
+use super::checksum::{self, Blob};
+use super::{Result, SampleRow, Store, StoreError};
 use sqlx::Row;
 
 /// A job of a campaign as the report needs it.
@@ -170,7 +171,7 @@ impl Store {
         unfinished_too: bool,
     ) -> Result<Vec<(String, i64, String)>> {
         let rows = sqlx::query(
-            "SELECT d.job_id, d.idx, d.data
+            "SELECT d.job_id, d.idx, d.data, d.crc32c
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?5)
              JOIN distributions d ON d.job_id = j.job_id AND d.kind = ?2
              LEFT JOIN samples s ON s.job_id = d.job_id AND s.idx = d.idx
@@ -184,10 +185,14 @@ impl Store {
         .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
-            .map(|r| (r.get(0), r.get(1), r.get(2)))
-            .collect())
+        rows.iter()
+            .map(|r| {
+                let (job, idx, data): (String, i64, String) = (r.get(0), r.get(1), r.get(2));
+                checksum::verify(data.as_bytes(), r.get(3), &job, Blob::Distribution, Some(idx), Some(kind))
+                    .map_err(StoreError::Damaged)?;
+                Ok((job, idx, data))
+            })
+            .collect()
     }
 
     pub async fn campaign_fits(&self, campaign: &str) -> Result<Vec<StoredFit>> {
@@ -274,14 +279,19 @@ impl Store {
             .collect())
     }
 
+    /// A stored frame's bytes, checked against their checksum: a damaged frame is
+    /// [`StoreError::Damaged`], never handed out.
     pub async fn frame(&self, job_id: &str, idx: i64) -> Result<Option<Vec<u8>>> {
-        Ok(
-            sqlx::query_scalar("SELECT frame FROM snapshots WHERE job_id = ?1 AND idx = ?2")
-                .bind(job_id)
-                .bind(idx)
-                .fetch_optional(self.pool())
-                .await?,
-        )
+        let row = sqlx::query("SELECT frame, crc32c FROM snapshots WHERE job_id = ?1 AND idx = ?2")
+            .bind(job_id)
+            .bind(idx)
+            .fetch_optional(self.pool())
+            .await?;
+        let Some(row) = row else { return Ok(None) };
+        let bytes: Vec<u8> = row.get(0);
+        checksum::verify(&bytes, row.get(1), job_id, Blob::Frame, Some(idx), None)
+            .map_err(StoreError::Damaged)?;
+        Ok(Some(bytes))
     }
 
     /// The frames of a campaign's finished jobs (without their bytes).

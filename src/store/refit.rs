@@ -36,13 +36,14 @@ impl Store {
         upsert_fits(&mut tx, job_id, fits).await?;
         for (idx, kind, data) in distributions {
             sqlx::query(
-                "INSERT INTO distributions (job_id, idx, kind, data) VALUES (?1, ?2, ?3, ?4)
-                 ON CONFLICT DO UPDATE SET data = excluded.data",
+                "INSERT INTO distributions (job_id, idx, kind, data, crc32c) VALUES (?1, ?2, ?3, ?4, ?5)
+                 ON CONFLICT DO UPDATE SET data = excluded.data, crc32c = excluded.crc32c",
             )
             .bind(job_id)
             .bind(idx)
             .bind(*kind)
             .bind(data)
+            .bind(super::checksum::crc(data.as_bytes()))
             .execute(&mut *tx)
             .await?;
         }

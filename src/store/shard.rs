@@ -2,6 +2,7 @@
 //! file (one writer per file, never a shared file on a network filesystem), the record of a
 //! submitted job array, and merging the shards back (idempotent: unique keys everywhere).
 
+use super::checksum::{self, Blob, Damage};
 use super::{JobRow, Provenance, Result, Store, StoreError, Write};
 use sqlx::Row;
 use std::path::Path;
@@ -11,7 +12,11 @@ use std::path::Path;
 pub struct ShardJob {
     pub row: JobRow,
     pub config: String,
+    /// Its last checkpoint (next sample, bytes), checked against its checksum.
     pub checkpoint: Option<(i64, Vec<u8>)>,
+    /// A checkpoint that failed its checksum: not given to the shard, whose run of the job then
+    /// starts from the beginning.
+    pub damaged: Option<Damage>,
 }
 
 /// What a merge brought in.
@@ -47,7 +52,7 @@ impl Store {
     pub async fn unfinished_jobs(&self, campaign: &str) -> Result<Vec<ShardJob>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.config_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
-                    j.restitution, j.t_end_t0, j.t0_theory, c.config, k.next_sample, k.state
+                    j.restitution, j.t_end_t0, j.t0_theory, c.config, k.next_sample, k.state, k.crc32c
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              JOIN run_configs c ON c.config_id = j.config_id
              LEFT JOIN checkpoints k ON k.job_id = j.job_id
@@ -58,9 +63,21 @@ impl Store {
         .await?;
         Ok(rows
             .iter()
-            .map(|r| ShardJob {
+            .map(|r| {
+                let job_id: String = r.get(0);
+                let (checkpoint, damaged) =
+                    match (r.get::<Option<i64>, _>(13), r.get::<Option<Vec<u8>>, _>(14)) {
+                        (Some(n), Some(b)) => {
+                            match checksum::verify(&b, r.get(15), &job_id, Blob::Checkpoint, Some(n), None) {
+                                Ok(()) => (Some((n, b)), None),
+                                Err(d) => (None, Some(d)),
+                            }
+                        }
+                        _ => (None, None),
+                    };
+                ShardJob {
                 row: JobRow {
-                    job_id: r.get(0),
+                    job_id,
                     config_id: r.get(1),
                     film: film(r.get::<&str, _>(2)),
                     phi: r.get(3),
@@ -74,11 +91,9 @@ impl Store {
                     t0_theory: r.get(11),
                 },
                 config: r.get(12),
-                checkpoint: match (r.get::<Option<i64>, _>(13), r.get::<Option<Vec<u8>>, _>(14)) {
-                    (Some(n), Some(b)) => Some((n, b)),
-                    _ => None,
-                },
-            })
+                checkpoint,
+                damaged,
+            }})
             .collect())
     }
 
@@ -268,7 +283,8 @@ impl Store {
                     "INSERT INTO main.checkpoints SELECT k.* FROM shard.checkpoints k JOIN main.jobs j ON j.job_id = k.job_id
                      WHERE j.state != 'done' AND true
                      ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample, state = excluded.state,
-                       saved_at = excluded.saved_at WHERE excluded.next_sample > checkpoints.next_sample",
+                       saved_at = excluded.saved_at, crc32c = excluded.crc32c
+                       WHERE excluded.next_sample > checkpoints.next_sample",
                 )
                 .execute(&mut *conn)
                 .await?
