@@ -174,6 +174,77 @@ fn a_stopped_campaign_resumes_from_its_checkpoints_to_identical_results() {
     });
 }
 
+/// A checkpoint damaged on disk (one flipped bit, caught by its checksum; or cut short, in a row
+/// without a checksum, caught when it is decoded) is never continued: the job starts over, the
+/// damage is said and recorded, and the results are those of an uninterrupted run.
+#[test]
+fn a_damaged_checkpoint_is_never_continued() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = sweep_file(dir.path(), "d", "[5]", 400, 2.0);
+    let (straight, damaged) = (dir.path().join("a.sqlite"), dir.path().join("b.sqlite"));
+    rt().block_on(async {
+        let a = planned(&straight, &f).await;
+        assert_eq!(run(&a, &options(2)).await.done, 4);
+        let b = planned(&damaged, &f).await;
+        let stop = StopToken::new();
+        let o = RunOptions {
+            checkpoint_every: Duration::from_millis(50),
+            ..options(2)
+        };
+        exec::run_campaign(&b, &o, &stop, &mut |p| {
+            if matches!(p, Progress::Tick { .. }) {
+                stop.stop();
+            }
+        })
+        .await
+        .unwrap();
+        let kept = rows(&b, "select job_id, state from checkpoints order by job_id").await;
+        assert!(!kept.is_empty(), "the stop left checkpoints");
+        let hex = |b: &[u8]| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
+        let mut expect = vec![];
+        for (k, row) in kept.iter().enumerate() {
+            let (Cell::Text(job), Cell::Blob(bytes)) = (&row[0], &row[1]) else { panic!("{row:?}") };
+            let mut bytes = bytes.clone();
+            let sql = if k == 0 {
+                let at = bytes.len() / 2;
+                bytes[at] ^= 0x10;
+                expect.push((job.clone(), "CRC-32C"));
+                format!("update checkpoints set state = x'{}' where job_id = '{job}'", hex(&bytes))
+            } else {
+                bytes.truncate(bytes.len() - 9);
+                expect.push((job.clone(), "truncated"));
+                format!("update checkpoints set state = x'{}', crc32c = null where job_id = '{job}'", hex(&bytes))
+            };
+            execute(&damaged, &sql).await;
+        }
+        let mut said = vec![];
+        while exec::run_campaign(&b, &options(2), &StopToken::new(), &mut |p| {
+            if let Progress::StartedOver { job_id, error } = p {
+                said.push((job_id, error));
+            }
+        })
+        .await
+        .unwrap()
+        .done
+            > 0
+        {}
+        said.sort();
+        assert_eq!(said.len(), expect.len(), "{said:?}");
+        for ((job, error), (want_job, want)) in said.iter().zip(&expect) {
+            assert_eq!(job, want_job);
+            assert!(error.contains(&format!("job {job}: the checkpoint")) && error.contains(want), "{error}");
+        }
+        let recorded = rows(&b, "select job_id, found_by, what, action from damage order by job_id").await;
+        assert_eq!(recorded.len(), expect.len(), "{recorded:?}");
+        for (r, (job, _)) in recorded.iter().zip(&expect) {
+            assert_eq!(r[0], Cell::Text(job.clone()));
+            assert_eq!(r[1..3], [Cell::Text("run".into()), Cell::Text("checkpoint".into())]);
+        }
+        assert_eq!(rows(&b, "select count(*) from checkpoints").await, vec![vec![Cell::Integer(0)]]);
+        assert_eq!(results(&a).await, results(&b).await, "the results of an uninterrupted run");
+    });
+}
+
 #[test]
 fn stop_after_ends_a_run_with_the_work_checkpointed() {
     let dir = tempfile::tempdir().unwrap();

@@ -17,13 +17,17 @@ fn real(c: &Cell) -> Option<f64> {
 }
 
 /// Everything a job stores, for comparison before and after a migration.
+fn crc(bytes: &[u8]) -> i64 {
+    crc32c::crc32c(bytes) as i64
+}
+
 async fn results(store: &Store) -> Vec<Vec<Cell>> {
     let mut all = vec![];
     for q in [
         "select * from jobs order by job_id",
         "select * from samples order by job_id, idx",
         "select * from fits order by job_id, name",
-        "select * from distributions order by job_id, idx, kind",
+        "select job_id, idx, kind, data from distributions order by job_id, idx, kind",
         "select job_id, idx, t, n, frame from snapshots order by job_id, idx",
         "select * from campaigns",
         "select * from plans",
@@ -251,7 +255,8 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         // the fits of its finished run, which must not come over).
         execute(&shard_path, &format!(
             "update jobs set state = 'pending' where job_id in ('{j3}', '{j4}');
-             insert into checkpoints values ('{j3}', 40, x'0303', 'shard'), ('{j4}', 10, x'0404', 'shard');"
+             insert into checkpoints values ('{j3}', 40, x'0303', 'shard', {}), ('{j4}', 10, x'0404', 'shard', {});",
+            crc(&[3, 3]), crc(&[4, 4])
         )).await;
         // The main database: j1 done here too (run again from its row: same results), j2 with an
         // earlier attempt of 5 CPU-s, checkpoints of j3 at sample 20 and of j4 at 30.
@@ -261,7 +266,8 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         execute(&db, &format!(
             "update jobs set state = 'pending', error = null where job_id != '{j1}';
              update jobs set attempts = 1, cpu_seconds = 5.0 where job_id = '{j2}';
-             insert into checkpoints values ('{j3}', 20, x'3333', 'main'), ('{j4}', 30, x'4444', 'main');"
+             insert into checkpoints values ('{j3}', 20, x'3333', 'main', {}), ('{j4}', 30, x'4444', 'main', {});",
+            crc(&[0x33, 0x33]), crc(&[0x44, 0x44])
         )).await;
         let j1_before = rows(&store, &format!("select attempts, cpu_seconds, events, finished_at from jobs where job_id = '{j1}'")).await;
         let fits_before = rows(&store, "select * from fits order by job_id, name").await;
@@ -284,12 +290,12 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         assert_eq!(got[0][0], Cell::Text("done".into()));
         assert_eq!(real(&got[0][1]).unwrap(), 1.0 + real(&shard_j2[0][0]).unwrap());
         assert!((real(&got[0][2]).unwrap() - want_cpu).abs() < 1e-9, "{got:?} against {want_cpu}");
-        // The furthest checkpoint wins: j3's from the shard, j4's from here.
+        // The furthest checkpoint wins, with its own checksum: j3's from the shard, j4's from here.
         assert_eq!(
-            rows(&store, "select job_id, next_sample, state from checkpoints order by job_id").await,
+            rows(&store, "select job_id, next_sample, state, crc32c from checkpoints order by job_id").await,
             vec![
-                vec![Cell::Text(j3.clone()), Cell::Integer(40), Cell::Blob(vec![3, 3])],
-                vec![Cell::Text(j4.clone()), Cell::Integer(30), Cell::Blob(vec![0x44, 0x44])],
+                vec![Cell::Text(j3.clone()), Cell::Integer(40), Cell::Blob(vec![3, 3]), Cell::Integer(crc(&[3, 3]))],
+                vec![Cell::Text(j4.clone()), Cell::Integer(30), Cell::Blob(vec![0x44, 0x44]), Cell::Integer(crc(&[0x44, 0x44]))],
             ]
         );
         // Fits: j2's came over; none of j3 or j4 (not done in the shard); j1's stayed.
