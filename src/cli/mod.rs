@@ -3,6 +3,7 @@
 //! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
 
 mod check;
+mod doctor;
 mod merge;
 mod plan;
 mod query;
@@ -56,6 +57,9 @@ enum Command {
     Refit(refit::Args),
     /// A stored frame of a job's gas as extended XYZ (for OVITO, ASE, ParaView).
     Snapshot(snapshot::Args),
+    /// Check the database: SQLite's integrity, every checksum, done jobs complete, no dead
+    /// claims; `--repair` requeues what is damaged.
+    Doctor(doctor::Args),
     /// Submit a campaign's unfinished jobs as a Slurm job array (one SQLite shard per task).
     Submit(submit::Args),
     /// Fold the shards of Slurm array tasks into this database (idempotent).
@@ -94,6 +98,7 @@ pub fn main() -> ExitCode {
         Command::Snapshot(args) => snapshot::run(args, &cli.db),
         Command::Submit(args) => submit::run(args, &cli.db),
         Command::Merge(args) => merge::run(args, &cli.db),
+        Command::Doctor(args) => doctor::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -176,7 +176,7 @@ fn claimer(host: &str) -> String {
 }
 
 /// Whether a claim is abandoned: its process is gone from this host, or its heartbeat is old.
-fn is_stale(c: &Claim, host: &str, now: f64, stale_after: f64) -> bool {
+pub(crate) fn is_stale(c: &Claim, host: &str, now: f64, stale_after: f64) -> bool {
     let mut parts = c.claimed_by.split('/');
     if let (Some(h), Some(pid)) = (
         parts.next(),

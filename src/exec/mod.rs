@@ -9,6 +9,7 @@
 
 pub mod clock;
 pub mod engine;
+pub mod doctor;
 pub mod merge;
 pub mod plan;
 pub mod refit;

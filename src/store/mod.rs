@@ -6,6 +6,7 @@
 //! a write lock cannot wait on the busy timeout), so several processes can share one file.
 
 mod checksum;
+mod doctor;
 mod open;
 mod query;
 mod read;
@@ -14,6 +15,7 @@ mod shard;
 mod status;
 
 pub use checksum::{Blob, Damage};
+pub use doctor::{Examined, Problem};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};

@@ -2,6 +2,7 @@
 
 mod campaign;
 mod cli;
+mod doctor;
 mod engine;
 mod invariants;
 mod layering;

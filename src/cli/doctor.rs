@@ -1,0 +1,66 @@
+//! `sweep doctor [--repair]`: SQLite's integrity check, every stored checksum and the store's
+//! invariants, each problem named with the rows it concerns; exits 1 while a problem is left.
+
+use crate::exec::doctor::doctor;
+use crate::store::{open, open_read_only};
+use anyhow::{Result, bail};
+use std::path::Path;
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sweep doctor                 (examine; exit 1 on any problem)\n  sweep doctor --repair        (requeue damaged jobs, release dead claims; no good result is deleted)"
+)]
+pub struct Args {
+    /// Mend what can be mended: a damaged row is recorded in table `damage` and deleted (its job
+    /// runs again and writes it anew), an incomplete done job is queued again, a checkpoint of a
+    /// done job is deleted, a dead claim is released.
+    #[arg(long)]
+    pub repair: bool,
+    /// A running job's claim is dead when its heartbeat is older than this (seconds), or when
+    /// its process is gone from this host.
+    #[arg(long, default_value_t = 120)]
+    pub stale_after: u64,
+}
+
+pub fn run(a: Args, db: &Path) -> Result<()> {
+    super::runtime()?.block_on(async {
+        let store = if a.repair {
+            open(db, false).await?
+        } else {
+            let s = open_read_only(db).await?;
+            s.require_current("`sweep doctor` without --repair").await?;
+            s
+        };
+        let d = doctor(&store, Duration::from_secs(a.stale_after), a.repair).await?;
+        let e = d.examined;
+        eprintln!(
+            "{}: {} jobs, {} running claims, {} checksummed rows checked ({} written before checksums, unchecked)",
+            db.display(),
+            e.jobs,
+            d.claims,
+            e.checked,
+            e.unchecked
+        );
+        for p in &d.problems {
+            let state = if d.mended.contains(p) {
+                "repaired"
+            } else if a.repair || !p.repairable() {
+                "left"
+            } else {
+                "repairable"
+            };
+            println!("{state}: {p}");
+        }
+        let left = d.left();
+        if d.problems.is_empty() {
+            eprintln!("no problems found");
+        } else if !left.is_empty() {
+            let hint = if a.repair { "" } else { " (`sweep doctor --repair` mends the repairable ones)" };
+            bail!("{} problems found, {} left{hint}", d.problems.len(), left.len());
+        } else {
+            eprintln!("{} problems found, all repaired; `sweep run` runs the requeued jobs", d.problems.len());
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,54 @@
+//! `sweep doctor`: the store's examination (integrity, checksums, invariants) and the claims
+//! held by processes that are gone, judged by the engine's own take-over rule; and the repair.
+
+use super::ExecError;
+use super::clock::{host, unix_now};
+use super::engine::is_stale;
+use crate::store::{Examined, Problem, Store};
+use std::time::Duration;
+
+/// What the doctor found and, with `repair`, mended.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Diagnosis {
+    pub problems: Vec<Problem>,
+    pub examined: Examined,
+    /// Running jobs whose claims were looked at.
+    pub claims: u64,
+    /// Of the problems, those that were mended (only with `repair`).
+    pub mended: Vec<Problem>,
+}
+
+impl Diagnosis {
+    /// Problems still there: all of them without `repair`, the unmended ones with it.
+    pub fn left(&self) -> Vec<&Problem> {
+        self.problems
+            .iter()
+            .filter(|p| !self.mended.contains(p))
+            .collect()
+    }
+}
+
+/// Examines the store; with `repair`, mends what can be mended without deleting a good result.
+/// A claim is dead under the rule of `sweep run`: its process is gone from this host, or its
+/// heartbeat is older than `stale_after`.
+pub async fn doctor(store: &Store, stale_after: Duration, repair: bool) -> Result<Diagnosis, ExecError> {
+    let (mut problems, examined) = store.examine().await?;
+    let claims = store.running_claims(None).await?;
+    let (me, now) = (host(), unix_now());
+    for c in &claims {
+        if is_stale(c, &me, now, stale_after.as_secs_f64()) {
+            problems.push(Problem::DeadClaim {
+                job_id: c.job_id.clone(),
+                claimed_by: c.claimed_by.clone(),
+                heartbeat_age: now - c.heartbeat_at,
+            });
+        }
+    }
+    let mended = if repair { store.repair(&problems).await? } else { vec![] };
+    Ok(Diagnosis {
+        problems,
+        examined,
+        claims: claims.len() as u64,
+        mended,
+    })
+}
