@@ -12,7 +12,9 @@
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
 //! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
-//! N = 16384 warm-up (see `tiled_table`).
+//! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
+//! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
+//! restoring it with the checks of a restored state.
 mod common;
 use common::median;
 
@@ -97,6 +99,10 @@ fn main() {
     if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "resort") {
         let list = std::env::var("SWEEP_BENCH_RESORT").unwrap_or("0,1,4,16".into());
         resort_table(&list, events, repeats, warm);
+        return;
+    }
+    if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "integrity") {
+        integrity_table(repeats, warm);
         return;
     }
     if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "tiled") {
@@ -387,4 +393,54 @@ fn row(n: u32, film: Film, state: &str, rates: &[Rate], bytes: f64) {
         m(|r| r.crossings_per_s),
         m(|r| r.sim_time_per_s)
     );
+}
+
+/// SWEEP_BENCH_ONLY=integrity: a checkpoint's size and the CPU time of taking it, of its CRC-32C
+/// (what the store adds on every write and read) and of restoring it (decoding, and checking
+/// the state before it is trusted: finite values, every invariant, the energy account), at
+/// N = 32768; medians over the repeats. The clustered rows need the cached warm-up.
+fn integrity_table(repeats: usize, warm: f64) {
+    println!("| N | film | state | checkpoint bytes per particle | take (ms) | CRC-32C (ms) | restore and check (ms) |");
+    println!("|---|---|---|---|---|---|---|");
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 32768,
+            phi: 0.0195,
+            ..Params::default()
+        };
+        let hot = Sim::new(&p).unwrap();
+        let cache = std::path::PathBuf::from(format!("target/bench-cache/{film}-32768-{warm}t0.ck"));
+        let mut states = vec![("hot", hot)];
+        if let Ok(bytes) = std::fs::read(&cache) {
+            states.push(("clustered", Sim::restore(&bytes).unwrap()));
+        }
+        for (name, sim) in states {
+            let time = |f: &mut dyn FnMut()| {
+                let t: Vec<f64> = (0..repeats.max(3))
+                    .map(|_| {
+                        let c = cpu_seconds();
+                        f();
+                        cpu_seconds() - c
+                    })
+                    .collect();
+                median(t) * 1e3
+            };
+            let bytes = sim.checkpoint();
+            let take = time(&mut || {
+                std::hint::black_box(sim.checkpoint());
+            });
+            let crc = time(&mut || {
+                std::hint::black_box(crc32c::crc32c(&bytes));
+            });
+            let restore = time(&mut || {
+                std::hint::black_box(Sim::restore(&bytes).unwrap());
+            });
+            println!(
+                "| {} | {film} | {name} | {:.0} | {take:.2} | {crc:.3} | {restore:.1} |",
+                p.n,
+                bytes.len() as f64 / p.n as f64
+            );
+        }
+    }
 }
