@@ -69,6 +69,35 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
+    /// Three points worked by hand, with T0 = 1 so that y = sqrt(T): x = 1, 2, 3 and
+    /// 1 - y = 0.1, 0.2, 0.4. Then sum x^2 = 14, sum x (1 - y) = 1.7, the slope s = 17/140 and
+    /// t0 = 1/s = 140/17. The residuals y - (1 - s x) are 3/140, 6/140 and -5/140, so their sum of
+    /// squares is 70/140^2 = 1/280; with 2 degrees of freedom sigma^2 = 1/560, the slope's
+    /// standard error is sigma / sqrt(14) = 1/sqrt(7840), and t0's is that over s^2; the rms is
+    /// sqrt(1/840). A sample at t = 0 and one with T exactly at the threshold are left out.
+    #[test]
+    fn t0_and_its_error_by_hand() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let temp = [1.0, 0.81, 0.64, 0.36, 0.25];
+        let f = fit_t0(&t, &temp, 1.0, 0.25).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(f.value, 140.0 / 17.0), "{f:?}");
+        assert!(close(f.stderr, (140.0f64 / 17.0).powi(2) / 7840f64.sqrt()), "{f:?}");
+        assert!(close(f.rms, (1.0f64 / 840.0).sqrt()), "{f:?}");
+        assert_eq!((f.points, f.window), (3, (1.0, 3.0)));
+        // Warming instead of cooling: no decay, with the slope of 1 - y against t (-0.6/14).
+        let warm = [1.0, 1.21, 1.21, 1.21, 0.1];
+        match fit_t0(&t, &warm, 1.0, 0.25) {
+            Err(FitError::NoDecay { slope }) => assert!(close(slope, 0.6 / 14.0), "{slope}"),
+            other => panic!("{other:?}"),
+        }
+        // Two points are too few.
+        assert!(matches!(
+            fit_t0(&t[..3], &temp[..3], 1.0, 0.25),
+            Err(FitError::TooFewPoints { got: 2, need: 3 })
+        ));
+    }
+
     #[test]
     fn recovers_t0_from_noisy_haff_cooling() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
