@@ -400,7 +400,9 @@ fn row(n: u32, film: Film, state: &str, rates: &[Rate], bytes: f64) {
 /// the state before it is trusted: finite values, every invariant, the energy account), at
 /// N = 32768; medians over the repeats. The clustered rows need the cached warm-up.
 fn integrity_table(repeats: usize, warm: f64) {
-    println!("| N | film | state | checkpoint bytes per particle | take (ms) | CRC-32C (ms) | restore and check (ms) |");
+    println!(
+        "| N | film | state | checkpoint bytes per particle | take (ms) | CRC-32C (ms) | restore and check (ms) |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for film in [Film::Thin, Film::Thick] {
         let p = Params {
@@ -410,7 +412,8 @@ fn integrity_table(repeats: usize, warm: f64) {
             ..Params::default()
         };
         let hot = Sim::new(&p).unwrap();
-        let cache = std::path::PathBuf::from(format!("target/bench-cache/{film}-32768-{warm}t0.ck"));
+        let cache =
+            std::path::PathBuf::from(format!("target/bench-cache/{film}-32768-{warm}t0.ck"));
         let mut states = vec![("hot", hot)];
         if let Ok(bytes) = std::fs::read(&cache) {
             states.push(("clustered", Sim::restore(&bytes).unwrap()));

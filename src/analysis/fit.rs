@@ -82,7 +82,10 @@ mod tests {
         let f = fit_t0(&t, &temp, 1.0, 0.25).unwrap();
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
         assert!(close(f.value, 140.0 / 17.0), "{f:?}");
-        assert!(close(f.stderr, (140.0f64 / 17.0).powi(2) / 7840f64.sqrt()), "{f:?}");
+        assert!(
+            close(f.stderr, (140.0f64 / 17.0).powi(2) / 7840f64.sqrt()),
+            "{f:?}"
+        );
         assert!(close(f.rms, (1.0f64 / 840.0).sqrt()), "{f:?}");
         assert_eq!((f.points, f.window), (3, (1.0, 3.0)));
         // Warming instead of cooling: no decay, with the slope of 1 - y against t (-0.6/14).

@@ -105,7 +105,9 @@ pub enum JobError {
     #[error("the checkpoint belongs to another job")]
     ForeignCheckpoint,
     /// The run stopped making progress: refused rather than left to spin.
-    #[error("the run stopped making progress at t = {t} ({t_t0:.4} t0), before sample {sample}: {why}")]
+    #[error(
+        "the run stopped making progress at t = {t} ({t_t0:.4} t0), before sample {sample}: {why}"
+    )]
     Runaway {
         t: f64,
         t_t0: f64,
@@ -189,7 +191,12 @@ pub fn run(
         // The interval's budget, from the job's own history (complete only if the history
         // covers every sample taken).
         let history: Vec<(f64, u64)> = if state.events.len() == k {
-            state.observations.iter().map(|o| o.t).zip(state.events.iter().copied()).collect()
+            state
+                .observations
+                .iter()
+                .map(|o| o.t)
+                .zip(state.events.iter().copied())
+                .collect()
         } else {
             vec![]
         };
@@ -434,11 +441,18 @@ mod tests {
             stop_after_checkpoints: Some(2),
             ..Record::default()
         };
-        assert!(matches!(run(&s, None, &mut first).unwrap(), Outcome::Stopped));
+        assert!(matches!(
+            run(&s, None, &mut first).unwrap(),
+            Outcome::Stopped
+        ));
         let (_, bytes) = first.checkpoints.last().unwrap().clone();
         let (mut state, sim) = decode(&bytes).unwrap();
         let k = state.next_sample;
-        assert!(k >= 3 && state.events.len() == k, "{k} {}", state.events.len());
+        assert!(
+            k >= 3 && state.events.len() == k,
+            "{k} {}",
+            state.events.len()
+        );
         // Resumed as it was, it finishes.
         let whole = done(run(&s, Some(&bytes), &mut Record::default()).unwrap());
         assert_eq!(whole.samples, s.sample_times().len());

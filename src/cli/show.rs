@@ -57,7 +57,9 @@ pub(super) async fn report(store: &Store, campaign: &str, out: &Path) -> Result<
         eprintln!("figures without data yet: {}", b.written.empty.join(", "));
     }
     for d in &b.damaged {
-        eprintln!("warning: {d}; the report leaves this frame out (`sweep doctor` lists every damaged row)");
+        eprintln!(
+            "warning: {d}; the report leaves this frame out (`sweep doctor` lists every damaged row)"
+        );
     }
     Ok(())
 }

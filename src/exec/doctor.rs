@@ -31,7 +31,11 @@ impl Diagnosis {
 /// Examines the store; with `repair`, mends what can be mended without deleting a good result.
 /// A claim is dead under the rule of `sweep run`: its process is gone from this host, or its
 /// heartbeat is older than `stale_after`.
-pub async fn doctor(store: &Store, stale_after: Duration, repair: bool) -> Result<Diagnosis, ExecError> {
+pub async fn doctor(
+    store: &Store,
+    stale_after: Duration,
+    repair: bool,
+) -> Result<Diagnosis, ExecError> {
     let (mut problems, examined) = store.examine().await?;
     let claims = store.running_claims(None).await?;
     let (me, now) = (host(), unix_now());
@@ -44,7 +48,11 @@ pub async fn doctor(store: &Store, stale_after: Duration, repair: bool) -> Resul
             });
         }
     }
-    let mended = if repair { store.repair(&problems).await? } else { vec![] };
+    let mended = if repair {
+        store.repair(&problems).await?
+    } else {
+        vec![]
+    };
     Ok(Diagnosis {
         problems,
         examined,

@@ -8,8 +8,8 @@
 //! through the [`engine::Progress`] callback.
 
 pub mod clock;
-pub mod engine;
 pub mod doctor;
+pub mod engine;
 pub mod merge;
 pub mod plan;
 pub mod refit;

@@ -401,7 +401,8 @@ mod tests {
             b[at..at + 8].copy_from_slice(&x.to_bits().to_le_bytes());
             b
         };
-        let get = |at: usize| f64::from_bits(u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()));
+        let get =
+            |at: usize| f64::from_bits(u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()));
         // Particle 0's velocity x, a part in 10^3 larger: nothing moves out of place, but the
         // energy account no longer balances.
         let vx = first + 24;
@@ -416,6 +417,9 @@ mod tests {
         let mut b = bytes.clone();
         b.copy_within(first + rec..first + rec + 56, first);
         let why = refused(&b);
-        assert!(why.contains("overlaps") || why.contains("outside its cell"), "{why}");
+        assert!(
+            why.contains("overlaps") || why.contains("outside its cell"),
+            "{why}"
+        );
     }
 }

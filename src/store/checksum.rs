@@ -95,7 +95,10 @@ mod tests {
             let d = verify(&b, Some(c), "j", Blob::Frame, Some(3), None).unwrap_err();
             assert_eq!(d.what, Blob::Frame);
             let text = d.to_string();
-            assert!(text.starts_with("job j: the frame at sample 3 is damaged"), "{text}");
+            assert!(
+                text.starts_with("job j: the frame at sample 3 is damaged"),
+                "{text}"
+            );
             assert!(text.contains(&format!("{c:08x} was stored")), "{text}");
             b[bit / 8] ^= 1 << (bit % 8);
         }

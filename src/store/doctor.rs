@@ -16,7 +16,10 @@ pub enum Problem {
     /// starts over; a frame or distribution: the job is run again, which writes it anew).
     Damaged(Damage),
     /// A done job without samples or without fits. Repair: run it again.
-    Incomplete { job_id: String, missing: &'static str },
+    Incomplete {
+        job_id: String,
+        missing: &'static str,
+    },
     /// A checkpoint left for a done job. Repair: delete it (it is not a result).
     StaleCheckpoint { job_id: String },
     /// Rows of a job id the `jobs` table does not have. Not repaired: they are no campaign's
@@ -56,7 +59,10 @@ impl std::fmt::Display for Problem {
                 table,
                 job_id,
                 rows,
-            } => write!(f, "{rows} rows of table {table} belong to job {job_id}, which is not in table jobs"),
+            } => write!(
+                f,
+                "{rows} rows of table {table} belong to job {job_id}, which is not in table jobs"
+            ),
             Problem::DeadClaim {
                 job_id,
                 claimed_by,
@@ -119,7 +125,10 @@ impl Store {
             )))
             .fetch_all(self.pool())
             .await?;
-            found.extend(ids.into_iter().map(|job_id| Problem::Incomplete { job_id, missing }));
+            found.extend(
+                ids.into_iter()
+                    .map(|job_id| Problem::Incomplete { job_id, missing }),
+            );
         }
         let ids: Vec<String> = sqlx::query_scalar(
             "SELECT k.job_id FROM checkpoints k JOIN jobs j ON j.job_id = k.job_id
@@ -127,7 +136,10 @@ impl Store {
         )
         .fetch_all(self.pool())
         .await?;
-        found.extend(ids.into_iter().map(|job_id| Problem::StaleCheckpoint { job_id }));
+        found.extend(
+            ids.into_iter()
+                .map(|job_id| Problem::StaleCheckpoint { job_id }),
+        );
         for table in JOB_TABLES {
             let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
                 "SELECT job_id, count(*) FROM {table} t WHERE NOT EXISTS
@@ -184,7 +196,9 @@ impl Store {
                         seen.unchecked += 1;
                     }
                     let kind_ref = (what == Blob::Distribution).then_some(kind.as_str());
-                    if let Err(d) = checksum::verify(&bytes, stored, &job, what, Some(idx), kind_ref) {
+                    if let Err(d) =
+                        checksum::verify(&bytes, stored, &job, what, Some(idx), kind_ref)
+                    {
                         found.push(Problem::Damaged(d));
                     }
                     after = (job, idx, kind);
@@ -230,12 +244,14 @@ impl Store {
                 }
                 Problem::Incomplete { job_id, .. } => requeue(&mut tx, job_id).await?,
                 Problem::StaleCheckpoint { job_id } => {
-                    sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1 AND job_id IN
-                                   (SELECT job_id FROM jobs WHERE state = 'done')")
-                        .bind(job_id)
-                        .execute(&mut *tx)
-                        .await?
-                        .rows_affected()
+                    sqlx::query(
+                        "DELETE FROM checkpoints WHERE job_id = ?1 AND job_id IN
+                                   (SELECT job_id FROM jobs WHERE state = 'done')",
+                    )
+                    .bind(job_id)
+                    .execute(&mut *tx)
+                    .await?
+                    .rows_affected()
                         > 0
                 }
                 Problem::DeadClaim {
@@ -266,10 +282,12 @@ impl Store {
 /// A done job back to `pending`: run again, it writes what is missing and the same bits of what
 /// is there (samples, frames and distributions are kept once; fits are replaced by equal ones).
 async fn requeue(tx: &mut sqlx::Transaction<'static, sqlx::Sqlite>, job_id: &str) -> Result<bool> {
-    sqlx::query("UPDATE jobs SET state = 'pending', claimed_by = NULL WHERE job_id = ?1 AND state = 'done'")
-        .bind(job_id)
-        .execute(&mut **tx)
-        .await?;
+    sqlx::query(
+        "UPDATE jobs SET state = 'pending', claimed_by = NULL WHERE job_id = ?1 AND state = 'done'",
+    )
+    .bind(job_id)
+    .execute(&mut **tx)
+    .await?;
     // Mended when it waits to run (also when an earlier repair of the same job queued it).
     let state: Option<String> = sqlx::query_scalar("SELECT state FROM jobs WHERE job_id = ?1")
         .bind(job_id)

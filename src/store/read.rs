@@ -188,8 +188,15 @@ impl Store {
         rows.iter()
             .map(|r| {
                 let (job, idx, data): (String, i64, String) = (r.get(0), r.get(1), r.get(2));
-                checksum::verify(data.as_bytes(), r.get(3), &job, Blob::Distribution, Some(idx), Some(kind))
-                    .map_err(StoreError::Damaged)?;
+                checksum::verify(
+                    data.as_bytes(),
+                    r.get(3),
+                    &job,
+                    Blob::Distribution,
+                    Some(idx),
+                    Some(kind),
+                )
+                .map_err(StoreError::Damaged)?;
                 Ok((job, idx, data))
             })
             .collect()

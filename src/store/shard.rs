@@ -68,7 +68,14 @@ impl Store {
                 let (checkpoint, damaged) =
                     match (r.get::<Option<i64>, _>(13), r.get::<Option<Vec<u8>>, _>(14)) {
                         (Some(n), Some(b)) => {
-                            match checksum::verify(&b, r.get(15), &job_id, Blob::Checkpoint, Some(n), None) {
+                            match checksum::verify(
+                                &b,
+                                r.get(15),
+                                &job_id,
+                                Blob::Checkpoint,
+                                Some(n),
+                                None,
+                            ) {
                                 Ok(()) => (Some((n, b)), None),
                                 Err(d) => (None, Some(d)),
                             }
@@ -76,24 +83,25 @@ impl Store {
                         _ => (None, None),
                     };
                 ShardJob {
-                row: JobRow {
-                    job_id,
-                    config_id: r.get(1),
-                    film: film(r.get::<&str, _>(2)),
-                    phi: r.get(3),
-                    n: r.get::<i64, _>(4) as u32,
-                    d_c: r.get(5),
-                    seed: r.get::<i64, _>(6) as u64,
-                    temperature0: r.get(7),
-                    boundary: boundary(r.get::<&str, _>(8)),
-                    restitution: r.get(9),
-                    t_end_t0: r.get(10),
-                    t0_theory: r.get(11),
-                },
-                config: r.get(12),
-                checkpoint,
-                damaged,
-            }})
+                    row: JobRow {
+                        job_id,
+                        config_id: r.get(1),
+                        film: film(r.get::<&str, _>(2)),
+                        phi: r.get(3),
+                        n: r.get::<i64, _>(4) as u32,
+                        d_c: r.get(5),
+                        seed: r.get::<i64, _>(6) as u64,
+                        temperature0: r.get(7),
+                        boundary: boundary(r.get::<&str, _>(8)),
+                        restitution: r.get(9),
+                        t_end_t0: r.get(10),
+                        t0_theory: r.get(11),
+                    },
+                    config: r.get(12),
+                    checkpoint,
+                    damaged,
+                }
+            })
             .collect())
     }
 

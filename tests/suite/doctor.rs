@@ -16,27 +16,59 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
     let f = sweep_file(dir.path(), "doc", "[1]", 150, 1.5);
     ok(sweep(&db).arg("run").arg(&f));
     let out = ok(sweep(&db).arg("doctor"));
-    assert!(stderr(&out).contains("no problems found"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("no problems found"),
+        "{}",
+        stderr(&out)
+    );
     let frames = "select job_id, idx, t, n, hex(frame), crc32c from snapshots order by job_id, idx";
     let before = (results(&db), csv(&db, frames));
 
     // One bit of the last frame of the first job.
     let job = scalar(&db, "select job_id from jobs order by job_id limit 1");
-    let idx = scalar(&db, &format!("select max(idx) from snapshots where job_id = '{job}'"));
-    let hex = scalar(&db, &format!("select hex(frame) from snapshots where job_id = '{job}' and idx = {idx}"));
-    let mut bytes: Vec<u8> = (0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect();
+    let idx = scalar(
+        &db,
+        &format!("select max(idx) from snapshots where job_id = '{job}'"),
+    );
+    let hex = scalar(
+        &db,
+        &format!("select hex(frame) from snapshots where job_id = '{job}' and idx = {idx}"),
+    );
+    let mut bytes: Vec<u8> = (0..hex.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+        .collect();
     let at = bytes.len() / 3;
     bytes[at] ^= 0x04;
     let flipped: String = bytes.iter().map(|b| format!("{b:02x}")).collect();
-    sql(&db, &format!("update snapshots set frame = x'{flipped}' where job_id = '{job}' and idx = {idx}"));
+    sql(
+        &db,
+        &format!(
+            "update snapshots set frame = x'{flipped}' where job_id = '{job}' and idx = {idx}"
+        ),
+    );
 
-    let snap = sweep(&db).args(["snapshot", &job, "--out"]).arg(dir.path().join("x.xyz")).output().unwrap();
+    let snap = sweep(&db)
+        .args(["snapshot", &job, "--out"])
+        .arg(dir.path().join("x.xyz"))
+        .output()
+        .unwrap();
     assert!(!snap.status.success());
     let e = stderr(&snap);
-    assert!(e.contains(&format!("job {job}: the frame at sample {idx} is damaged")), "{e}");
-    let rep = ok(sweep(&db).args(["report", "--out"]).arg(dir.path().join("report")));
+    assert!(
+        e.contains(&format!("job {job}: the frame at sample {idx} is damaged")),
+        "{e}"
+    );
+    let rep = ok(sweep(&db)
+        .args(["report", "--out"])
+        .arg(dir.path().join("report")));
     let e = stderr(&rep);
-    assert!(e.contains(&format!("warning: job {job}: the frame at sample {idx} is damaged")), "{e}");
+    assert!(
+        e.contains(&format!(
+            "warning: job {job}: the frame at sample {idx} is damaged"
+        )),
+        "{e}"
+    );
     assert!(dir.path().join("report/index.html").exists());
 
     // More damage: a distribution's digit, a done job's fits gone, a checkpoint left for a done
@@ -64,12 +96,17 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
         format!("repairable: job {j2} is done but has no fits"),
         format!("repairable: job {j4} is done but a checkpoint of it is left"),
         format!("repairable: job {j3} is claimed by elsewhere/1/0, which is gone"),
-        "left: 1 rows of table fits belong to job 0000000000000000, which is not in table jobs".to_string(),
+        "left: 1 rows of table fits belong to job 0000000000000000, which is not in table jobs"
+            .to_string(),
     ] {
         assert!(text.contains(&want), "{want:?} not in\n{text}");
     }
     assert_eq!(text.lines().count(), 6, "{text}");
-    assert!(stderr(&out).contains("6 problems found, 6 left"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("6 problems found, 6 left"),
+        "{}",
+        stderr(&out)
+    );
 
     let out = sweep(&db).args(["doctor", "--repair"]).output().unwrap();
     assert!(!out.status.success(), "the orphan is left, so still exit 1");
@@ -77,14 +114,30 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
     assert_eq!(text.matches("repaired: ").count(), 5, "{text}");
     assert!(text.contains("left: 1 rows of table fits"), "{text}");
     assert_eq!(
-        csv(&db, "select job_id, found_by, what, idx, kind from damage order by job_id"),
-        format!("job_id,found_by,what,idx,kind\n{job},doctor,frame,{idx},\n{j2},doctor,distribution,3,mass\n")
+        csv(
+            &db,
+            "select job_id, found_by, what, idx, kind from damage order by job_id"
+        ),
+        format!(
+            "job_id,found_by,what,idx,kind\n{job},doctor,frame,{idx},\n{j2},doctor,distribution,3,mass\n"
+        )
     );
     sql(&db, "delete from fits where job_id = '0000000000000000'");
     ok(sweep(&db).arg("run"));
-    assert_eq!(scalar(&db, "select count(*) from jobs where state = 'done'"), "4");
+    assert_eq!(
+        scalar(&db, "select count(*) from jobs where state = 'done'"),
+        "4"
+    );
     let out = ok(sweep(&db).arg("doctor"));
-    assert!(stderr(&out).contains("no problems found"), "{}", stderr(&out));
-    assert_eq!((results(&db), csv(&db, frames)), before, "the repaired store holds the results of before");
+    assert!(
+        stderr(&out).contains("no problems found"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        (results(&db), csv(&db, frames)),
+        before,
+        "the repaired store holds the results of before"
+    );
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "0");
 }

@@ -203,17 +203,25 @@ fn a_damaged_checkpoint_is_never_continued() {
         let hex = |b: &[u8]| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
         let mut expect = vec![];
         for (k, row) in kept.iter().enumerate() {
-            let (Cell::Text(job), Cell::Blob(bytes)) = (&row[0], &row[1]) else { panic!("{row:?}") };
+            let (Cell::Text(job), Cell::Blob(bytes)) = (&row[0], &row[1]) else {
+                panic!("{row:?}")
+            };
             let mut bytes = bytes.clone();
             let sql = if k == 0 {
                 let at = bytes.len() / 2;
                 bytes[at] ^= 0x10;
                 expect.push((job.clone(), "CRC-32C"));
-                format!("update checkpoints set state = x'{}' where job_id = '{job}'", hex(&bytes))
+                format!(
+                    "update checkpoints set state = x'{}' where job_id = '{job}'",
+                    hex(&bytes)
+                )
             } else {
                 bytes.truncate(bytes.len() - 9);
                 expect.push((job.clone(), "truncated"));
-                format!("update checkpoints set state = x'{}', crc32c = null where job_id = '{job}'", hex(&bytes))
+                format!(
+                    "update checkpoints set state = x'{}', crc32c = null where job_id = '{job}'",
+                    hex(&bytes)
+                )
             };
             execute(&damaged, &sql).await;
         }
@@ -232,16 +240,33 @@ fn a_damaged_checkpoint_is_never_continued() {
         assert_eq!(said.len(), expect.len(), "{said:?}");
         for ((job, error), (want_job, want)) in said.iter().zip(&expect) {
             assert_eq!(job, want_job);
-            assert!(error.contains(&format!("job {job}: the checkpoint")) && error.contains(want), "{error}");
+            assert!(
+                error.contains(&format!("job {job}: the checkpoint")) && error.contains(want),
+                "{error}"
+            );
         }
-        let recorded = rows(&b, "select job_id, found_by, what, action from damage order by job_id").await;
+        let recorded = rows(
+            &b,
+            "select job_id, found_by, what, action from damage order by job_id",
+        )
+        .await;
         assert_eq!(recorded.len(), expect.len(), "{recorded:?}");
         for (r, (job, _)) in recorded.iter().zip(&expect) {
             assert_eq!(r[0], Cell::Text(job.clone()));
-            assert_eq!(r[1..3], [Cell::Text("run".into()), Cell::Text("checkpoint".into())]);
+            assert_eq!(
+                r[1..3],
+                [Cell::Text("run".into()), Cell::Text("checkpoint".into())]
+            );
         }
-        assert_eq!(rows(&b, "select count(*) from checkpoints").await, vec![vec![Cell::Integer(0)]]);
-        assert_eq!(results(&a).await, results(&b).await, "the results of an uninterrupted run");
+        assert_eq!(
+            rows(&b, "select count(*) from checkpoints").await,
+            vec![vec![Cell::Integer(0)]]
+        );
+        assert_eq!(
+            results(&a).await,
+            results(&b).await,
+            "the results of an uninterrupted run"
+        );
     });
 }
 
