@@ -114,10 +114,11 @@ impl Frame {
         }
         let f64_at = |k: usize| f64::from_le_bytes(b[k..k + 8].try_into().unwrap());
         let (t, l, flags) = (f64_at(8), f64_at(16), b[24]);
-        let n = u64::from_le_bytes(b[25..33].try_into().unwrap()) as usize;
-        if b.len() != 33 + 29 * n {
+        let n = u64::from_le_bytes(b[25..33].try_into().unwrap());
+        if n.checked_mul(29).and_then(|x| x.checked_add(33)) != Some(b.len() as u64) {
             return Err(bad(&format!("{} bytes for {n} particles", b.len())));
         }
+        let n = n as usize;
         let mut f = Frame {
             t,
             l,
@@ -196,6 +197,16 @@ mod tests {
             v: vec![[0.1, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, -1.0, 0.5]],
             bonds: vec![(0, 1)],
         }
+    }
+
+    /// Found by fuzzing: a particle count whose byte size overflows was a panic.
+    #[test]
+    fn a_frame_claiming_too_many_particles_is_refused() {
+        let mut b = Frame::of(&snap()).encode();
+        let n = u64::MAX / 29 + 2;
+        b[25..33].copy_from_slice(&n.to_le_bytes());
+        let e = Frame::decode(&b).unwrap_err().to_string();
+        assert!(e.contains(&format!("for {n} particles")), "{e}");
     }
 
     #[test]

@@ -34,7 +34,7 @@ impl Schedule {
     /// Sample times in (0, t_end], sorted, distinct, ending exactly at `t_end`.
     pub fn times(&self, t0: f64, t_end: f64) -> Vec<f64> {
         let mut out = Vec::new();
-        if !(t_end > 0.0 && t0 > 0.0) {
+        if !(t_end > 0.0 && t0 > 0.0 && t_end.is_finite() && t0.is_finite()) {
             return out;
         }
         let start = self.start_t0 * t0;

@@ -14,6 +14,9 @@ use toml::{Spanned, Value};
 /// The most jobs one sweep file may expand to (a typo such as `seed = { first = 1, count =
 /// 1000000000 }` must not exhaust memory).
 pub const MAX_JOBS: usize = 2_000_000;
+/// The latest end time a sweep file may ask for, in t0 (the paper's runs end near 52 t0): it
+/// bounds a job's sample count at about 1000 per decade x 326 decades.
+pub const MAX_T_END_T0: f64 = 1e6;
 
 /// A mistake in a sweep file, located.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -293,12 +296,19 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
 
     let r = &raw.run;
     let t_end_t0 = *r.t_end_t0.get_ref();
-    if !(t_end_t0.is_finite() && t_end_t0 > 0.0) {
+    // The value as written (a float's Display spells 1e308 out in 309 digits).
+    let t_end_written = src
+        .text
+        .get(r.t_end_t0.span())
+        .unwrap_or_default()
+        .trim()
+        .to_string();
+    if !(t_end_t0.is_finite() && t_end_t0 > 0.0 && t_end_t0 <= MAX_T_END_T0) {
         return Err(src.error(
             r.t_end_t0.span(),
             Some("run.t_end_t0"),
-            Some(t_end_t0.to_string()),
-            "the end time (in multiples of t0) must be positive",
+            Some(t_end_written.clone()),
+            format!("the end time (in multiples of t0) must lie in (0, {MAX_T_END_T0}]"),
         ));
     }
     let boundary = match &r.boundary {
@@ -388,6 +398,18 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
                     // Seeds do not enter validation: check each point once.
                     if let Err(e) = params.validate() {
                         return Err(param_error(&src, &raw, e, ip, inn, id));
+                    }
+                    let t0 = params.t0_theory();
+                    if !(t0 > 0.0 && (t0 * t_end_t0).is_finite()) {
+                        return Err(src.error(
+                            r.t_end_t0.span(),
+                            Some("run.t_end_t0"),
+                            Some(t_end_written.clone()),
+                            format!(
+                                "t0 of the point phi = {phi}, n = {n}, d_c = {d_c} is {t0}: the end \
+                                 time is not a finite time (check run.temperature0)"
+                            ),
+                        ));
                     }
                     for &seed in &seed_list {
                         jobs.push(JobSpec {
@@ -557,6 +579,10 @@ t_end_t0 = 2
 
         let e = err(&GOOD.replace("t_end_t0 = 2", "t_end_t0 = -1"));
         assert_eq!(e.key.as_deref(), Some("run.t_end_t0"), "{e}");
+        // Found by fuzzing: an end time whose product with t0 overflows asked for 2^32 samples.
+        let e = err(&GOOD.replace("t_end_t0 = 2", "t_end_t0 = 1e308"));
+        assert_eq!(e.key.as_deref(), Some("run.t_end_t0"), "{e}");
+        assert_eq!(e.value.as_deref(), Some("1e308"), "{e}");
 
         let e = err(&GOOD.replace("count = 2", "count = 0"));
         assert_eq!(e.key.as_deref(), Some("grid.seed"), "{e}");

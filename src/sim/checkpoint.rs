@@ -192,6 +192,9 @@ impl Sim {
         let periodic = [0, 1, 2].map(|k| params.boundary.periodic(k));
         let mut grid = Grid::with_cells(geo.l, per_axis, periodic, n);
         let now = r.f64()?;
+        if !(now >= 0.0 && now.is_finite()) {
+            return Err(CheckpointError::Corrupt(format!("the clock is at {now}")));
+        }
         let e_initial = r.f64()?;
         let e_restitution = r.f64()?;
         let mut counts = EventCounts::default();
@@ -237,6 +240,16 @@ impl Sim {
                 pair2_kind: r.u8()?,
                 horizon: r.f64()?,
             };
+            if [p.pair_t, p.other_t, p.pair2_t, p.horizon]
+                .iter()
+                .any(|t| t.is_nan() || *t < 0.0)
+                || !(t >= 0.0 && t.is_finite())
+            {
+                return Err(CheckpointError::Corrupt(format!(
+                    "particle {i} has clock {t} and pending event times {}, {}, {} and horizon {}",
+                    p.pair_t, p.other_t, p.pair2_t, p.horizon
+                )));
+            }
             if (p.pair_t.is_finite() && p.partner as usize >= n)
                 || (p.pair2_t.is_finite() && p.partner2 as usize >= n)
             {
