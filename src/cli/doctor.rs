@@ -33,6 +33,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             s
         };
         let d = doctor(&store, Duration::from_secs(a.stale_after), a.repair).await?;
+        store.close().await;
         let e = d.examined;
         eprintln!(
             "{}: {} jobs, {} running claims, {} checksummed rows checked ({} written before checksums, unchecked)",

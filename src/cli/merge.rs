@@ -37,6 +37,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             "merged {} shards: {done} jobs done, {samples} samples new here",
             shards.len()
         );
+        store.close().await;
         Ok(())
     })
 }

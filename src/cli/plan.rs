@@ -31,6 +31,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         let store = crate::store::open(db, true).await?;
         let counts = plan(&store, &a.file, &c).await?;
         eprintln!("{}", super::show::planned_line(&c.name, &a.file, &counts));
+        store.close().await;
         anyhow::Ok(())
     })
 }

@@ -114,6 +114,9 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
             }
             super::show::report(&store, c, dir).await?;
         }
+        // Closing checkpoints the write-ahead log into the file, so that a copy of the file
+        // alone (a shard fetched from a cluster) holds every result.
+        store.close().await;
         if summary.failed > 0 {
             anyhow::bail!(
                 "{} jobs failed (see `sweep query \"select job_id, attempts, error from jobs where state = 'failed'\"`; \

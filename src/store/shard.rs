@@ -212,11 +212,33 @@ impl Store {
         // Checks the shard on its own first (clear errors for junk and newer files).
         let s = super::open_read_only(shard).await?;
         let version = s.schema_version().await?;
-        s.pool().close().await;
         let mine = self.schema_version().await?;
         if version != mine {
+            s.pool().close().await;
             return Err(StoreError::Io(format!(
                 "{path} has schema version {version} and this database {mine}: merge with the sweep that wrote the shard"
+            )));
+        }
+        // A shard cut short in a copy, or damaged on the way, is refused whole: SQLite's own
+        // check, every checksum, done jobs complete (a cut file can read as fewer rows).
+        let (problems, _) = match s.examine().await {
+            Ok(x) => x,
+            Err(e) => {
+                s.pool().close().await;
+                return Err(StoreError::Io(format!(
+                    "{path} cannot be read whole ({e}), so nothing of it was merged"
+                )));
+            }
+        };
+        s.pool().close().await;
+        if !problems.is_empty() {
+            let shown: Vec<String> = problems.iter().take(3).map(|p| p.to_string()).collect();
+            return Err(StoreError::Io(format!(
+                "{path} failed its check, so nothing of it was merged ({} problems: {}{}); \
+                 `sweep --db {path} doctor` lists them",
+                problems.len(),
+                shown.join("; "),
+                if problems.len() > 3 { "; ..." } else { "" }
             )));
         }
         let mut conn = self.pool().acquire().await?;

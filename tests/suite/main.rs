@@ -4,6 +4,7 @@ mod campaign;
 mod cli;
 mod doctor;
 mod engine;
+mod faults;
 mod fuzz;
 mod invariants;
 mod layering;

@@ -1,0 +1,162 @@
+//! Faults a campaign meets on real machines, through the real binary: runners killed with
+//! SIGKILL at random moments (in checkpoints and sample writes too), one or both of two at a
+//! time; the result must be every job done, each sample stored once, the store sound
+//! (`sweep doctor`), and the results of an uninterrupted run. `SWEEP_KILLS` sets the number of
+//! kills (the suite: 5; `scripts/torture.sh`: 100), `SWEEP_KILL_SEED` the seed of the moments.
+
+use super::campaign::{csv, ok, results, scalar, stderr, sweep};
+use rand::{RngExt, SeedableRng};
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::Duration;
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+const CAMPAIGN: &str = "name = \"kills\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = \"3.9%\"\nn = 300\nseed = [1, 2, 3]\n[run]\nt_end_t0 = 2.0\nsnapshots_t0 = [1.0]\n";
+
+fn runner(db: &Path) -> Child {
+    sweep(db)
+        .args([
+            "run",
+            "--workers",
+            "1",
+            "--checkpoint-every",
+            "0.05",
+            "--no-progress",
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn done(db: &Path) -> u64 {
+    scalar(db, "select count(*) from jobs where state = 'done'")
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn random_kills_of_two_runners_lose_nothing() {
+    let kills = env("SWEEP_KILLS", 5);
+    let seed = env("SWEEP_KILL_SEED", 1);
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("kills.toml");
+    std::fs::write(&f, CAMPAIGN).unwrap();
+    let reference = dir.path().join("reference.sqlite");
+    ok(sweep(&reference).arg("run").arg(&f).arg("--no-progress"));
+    let frames = "select job_id, idx, t, n, hex(frame) from snapshots order by job_id, idx";
+    let want = (results(&reference), csv(&reference, frames));
+    let jobs: u64 = scalar(&reference, "select count(*) from jobs")
+        .parse()
+        .unwrap();
+
+    // Rounds of fresh stores, each killed until it is done, until `kills` kills are made.
+    let (mut made, mut rounds, mut both) = (0, 0, 0);
+    while made < kills {
+        rounds += 1;
+        let db = dir.path().join(format!("round-{rounds}.sqlite"));
+        ok(sweep(&db).arg("plan").arg(&f));
+        while done(&db) < jobs && made < kills {
+            let mut pair = [runner(&db), runner(&db)];
+            std::thread::sleep(Duration::from_millis(rng.random_range(30..600)));
+            let which = rng.random_range(0..3);
+            for (k, c) in pair.iter_mut().enumerate() {
+                if which == 2 || which == k {
+                    c.kill().unwrap(); // SIGKILL
+                }
+            }
+            both += (which == 2) as u64;
+            made += 1;
+            for c in pair.iter_mut() {
+                c.wait().unwrap();
+            }
+        }
+        // A final run finishes what the kills left.
+        let e = stderr(&ok(sweep(&db).args(["run", "--no-progress"])));
+        assert_eq!(done(&db), jobs, "round {rounds}: {e}");
+        let d = ok(sweep(&db).arg("doctor"));
+        assert!(
+            stderr(&d).contains("no problems found"),
+            "round {rounds}: {}",
+            stderr(&d)
+        );
+        assert_eq!(
+            (results(&db), csv(&db, frames)),
+            want,
+            "round {rounds} (seed {seed}): results differ from the uninterrupted run"
+        );
+    }
+    eprintln!(
+        "{made} kills ({both} of both runners) over {rounds} campaigns of {jobs} jobs (seed {seed}): \
+         0 jobs lost, every result identical, doctor clean"
+    );
+}
+
+/// A shard cut short in a copy (at a page boundary and in the middle of a page) or with a
+/// flipped bit in a frame is refused by `sweep merge`, naming the shard, and the main store is
+/// unchanged; the whole shard then merges.
+#[test]
+fn a_cut_or_damaged_shard_is_refused_and_nothing_is_merged() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("kills.toml");
+    std::fs::write(&f, CAMPAIGN.replace("seed = [1, 2, 3]", "seed = 1")).unwrap();
+    let (main, whole) = (
+        dir.path().join("main.sqlite"),
+        dir.path().join("whole.sqlite"),
+    );
+    ok(sweep(&main).arg("plan").arg(&f));
+    // The shard: the same campaign, run to the end elsewhere.
+    ok(sweep(&whole).arg("run").arg(&f).arg("--no-progress"));
+    let bytes = std::fs::read(&whole).unwrap();
+    let state = || (results(&main), scalar(&main, "select count(*) from merges"));
+    let before = state();
+    let cut_page = (bytes.len() / 4096 / 2) * 4096;
+    let frame_at = {
+        // A byte inside a stored frame: its blob's text is unique enough to find.
+        let hex = scalar(
+            &whole,
+            "select hex(substr(frame, 100, 16)) from snapshots limit 1",
+        );
+        let needle: Vec<u8> = (0..hex.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+            .collect();
+        bytes
+            .windows(needle.len())
+            .position(|w| w == needle)
+            .unwrap_or_else(|| panic!("{hex} not in the {} bytes", bytes.len()))
+    };
+    for (name, damaged) in [
+        ("cut at a page", bytes[..cut_page].to_vec()),
+        ("cut mid-page", bytes[..cut_page + 1000].to_vec()),
+        ("a flipped bit in a frame", {
+            let mut b = bytes.clone();
+            b[frame_at + 3] ^= 0x20;
+            b
+        }),
+    ] {
+        let shard = dir.path().join("shard.sqlite");
+        std::fs::write(&shard, &damaged).unwrap();
+        let out = sweep(&main).arg("merge").arg(&shard).output().unwrap();
+        assert!(!out.status.success(), "{name}: merged");
+        let e = stderr(&out);
+        assert!(
+            e.contains("shard.sqlite")
+                && (e.contains("nothing of it was merged")
+                    || e.contains("malformed")
+                    || e.contains("not a SQLite")),
+            "{name}: {e}"
+        );
+        assert_eq!(state(), before, "{name}: the main store changed");
+    }
+    let shard = dir.path().join("shard.sqlite");
+    std::fs::write(&shard, &bytes).unwrap();
+    ok(sweep(&main).arg("merge").arg(&shard));
+    assert_eq!(results(&main), results(&whole), "the whole shard merges");
+}
