@@ -154,6 +154,16 @@ fn decode(bytes: &[u8]) -> Result<(State, Sim), JobError> {
     Ok((state, sim))
 }
 
+/// Decodes a checkpoint of `spec` (as [`run`] would resume it) without running it: the sample
+/// it continues from, or why it cannot be trusted.
+pub fn inspect(spec: &JobSpec, bytes: &[u8]) -> Result<usize, JobError> {
+    let (s, sim) = decode(bytes)?;
+    if s.spec_id != spec.id() || sim.params() != &spec.params {
+        return Err(JobError::ForeignCheckpoint);
+    }
+    Ok(s.next_sample)
+}
+
 /// Runs `spec` from the start, or from `resume` (a checkpoint this function handed out).
 pub fn run(
     spec: &JobSpec,

@@ -308,7 +308,9 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
             r.t_end_t0.span(),
             Some("run.t_end_t0"),
             Some(t_end_written.clone()),
-            format!("the end time (in multiples of t0) must lie in (0, {MAX_T_END_T0}]"),
+            format!(
+                "the end time (in multiples of t0) must be positive and at most {MAX_T_END_T0}"
+            ),
         ));
     }
     let boundary = match &r.boundary {

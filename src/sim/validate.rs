@@ -131,6 +131,7 @@ impl Sim {
             }
         }
         self.validate()?;
+        self.check_predictions()?;
         let lost = self.e_initial - self.kinetic_energy();
         let account = self.counts.ruptures as f64 * DE + self.e_restitution;
         if !((lost - account).abs() <= 1e-9 * self.e_initial.abs().max(f64::MIN_POSITIVE)) {
@@ -139,6 +140,42 @@ impl Sim {
                  {} ruptures x dE and restitution account for {account}",
                 self.e_initial, self.counts.ruptures
             ));
+        }
+        Ok(())
+    }
+
+    /// Every event that will happen is scheduled: each particle's next crossing (or wall hit,
+    /// or sphere exit) is no earlier than its queue key, and the earliest pair event of each
+    /// particle with any neighbour is no earlier than the earlier key of the two. A stored
+    /// prediction damaged to a later time would otherwise let a pair pass through each other or
+    /// a bond stretch past d_c. Predictions made afresh here differ from the stored ones only by
+    /// rounding (they are computed from another reference time), hence the tolerance of a part
+    /// in 10^6 of the time ahead. Costs one prediction of every neighbour pair.
+    pub(super) fn check_predictions(&self) -> Result<(), String> {
+        let n = self.slots.len() as u32;
+        let key = |i: u32| self.slots[i as usize].pend.key();
+        let slack = |t: f64| 1e-6 * (t - self.now).abs().max(1.0);
+        for i in 0..n {
+            let (ts, _) = self.next_single(i);
+            if key(i) > ts + slack(ts) {
+                return Err(format!(
+                    "particle {i}'s next crossing or wall hit at {ts} is before its scheduled event at {}",
+                    key(i)
+                ));
+            }
+            let mut fresh = Pending::EMPTY;
+            match &self.lists {
+                Some(l) => self.scan_list(i, l, &mut fresh),
+                None => self.scan(i, None, &mut fresh),
+            }
+            let (t, j) = (fresh.pair_t, fresh.partner);
+            if t.is_finite() && key(i).min(key(j)) > t + slack(t) {
+                return Err(format!(
+                    "the pair ({i}, {j}) meets at {t}, before the events scheduled for either ({} and {})",
+                    key(i),
+                    key(j)
+                ));
+            }
         }
         Ok(())
     }

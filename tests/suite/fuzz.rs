@@ -8,7 +8,7 @@
 //! writes each sweep-file input there first, so the one that aborted is kept.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::cell::RefCell;
 use std::collections::BTreeSet;
 use sweep::analysis::frame::Frame;
@@ -103,13 +103,26 @@ fn fuzz(
     check: impl Fn(&[u8]) -> Result<(), String>,
 ) {
     let n = cases(default_cases);
+    // A fixed seed by default, so that a run is reproducible; the soak varies it.
+    let seed: u64 = std::env::var("SWEEP_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
+    if let Ok(dir) = std::env::var("SWEEP_FUZZ_BASES") {
+        std::fs::write(format!("{dir}/{}.bin", name.replace(' ', "-")), &base).unwrap();
+    }
     let errors = RefCell::new(BTreeSet::new());
     let ok = RefCell::new(0u64);
-    let mut runner = TestRunner::new(Config {
-        cases: n,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: n,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &bytes),
+    );
     runner
         .run(&inputs(base), |input| {
             match check(&input) {
@@ -135,7 +148,7 @@ fn fuzz(
         })
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     eprintln!(
-        "fuzz {name}: {n} cases, 0 panics, {} accepted, {} distinct errors",
+        "fuzz {name}: {n} cases (seed {seed}), 0 panics, {} accepted, {} distinct errors",
         ok.borrow(),
         errors.borrow().len()
     );
@@ -182,14 +195,17 @@ fn small_gas() -> Sim {
 
 #[test]
 fn simulator_checkpoints() {
+    // Restoring never panics, and a state it accepts passes every invariant. (Running such a
+    // state is another matter: a flip in the low bits of a position, below the checks'
+    // tolerances, can leave a bonded pair a rounding beyond d_c, which only the checksum that
+    // the store keeps can catch; see RELIABILITY.md.)
     fuzz(
         "simulator checkpoints",
         2000,
         small_gas().checkpoint(),
         |b| match Sim::restore(b) {
-            Ok(mut sim) => {
-                // A state that passed the checks runs.
-                sim.advance_events(500);
+            Ok(sim) => {
+                sim.validate().unwrap();
                 Ok(())
             }
             Err(e) => Err(e.to_string()),
@@ -215,8 +231,8 @@ fn frames() {
     );
 }
 
-/// The runner's envelope (job state and simulator), through `runner::run`: a tiny job, so that an
-/// input that decodes finishes at once.
+/// The runner's envelope (job state and simulator), through `runner::inspect`, which decodes a
+/// checkpoint as `runner::run` resumes it.
 #[test]
 fn job_checkpoints() {
     let spec: JobSpec = {
@@ -242,10 +258,62 @@ fn job_checkpoints() {
     let mut keep = Keep(None);
     let _ = runner::run(&spec, None, &mut keep).unwrap();
     let base = keep.0.expect("the job checkpointed");
-    fuzz("job checkpoints", 300, base, |b| {
-        match runner::run(&spec, Some(b), &mut Keep(Some(vec![]))) {
+    fuzz("job checkpoints", 2000, base, |b| {
+        match runner::inspect(&spec, b) {
             Ok(_) => Ok(()),
             Err(e) => Err(e.to_string()),
         }
+    });
+}
+
+/// Shard files: a real shard's bytes mutated, given to `merge` in a fresh copy of the main store.
+/// Merging either refuses, naming the shard, or merges; it never panics. (SQLite parses the
+/// file; the merge examines it first: integrity, checksums, done jobs complete.)
+#[test]
+fn shard_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(
+        &f,
+        "name = \"s\"\n[grid]\nfilm = \"thin\"\nphi = \"5%\"\nn = 40\nseed = [1, 2]\n[run]\nt_end_t0 = 0.3\n",
+    )
+    .unwrap();
+    let (main, whole) = (
+        dir.path().join("main.sqlite"),
+        dir.path().join("whole.sqlite"),
+    );
+    let rt = super::util::rt();
+    rt.block_on(async {
+        super::util::planned(&main, &f).await.close().await;
+        let w = super::util::planned(&whole, &f).await;
+        super::util::run(&w, &sweep::exec::RunOptions::new(None)).await;
+        w.close().await;
+    });
+    let (main_bytes, shard_bytes) = (
+        std::fs::read(&main).unwrap(),
+        std::fs::read(&whole).unwrap(),
+    );
+    let (m, s) = (dir.path().join("m.sqlite"), dir.path().join("shard.sqlite"));
+    fuzz("shard files", 200, shard_bytes, |b| {
+        for p in [&m, &s] {
+            for ext in ["-wal", "-shm"] {
+                let _ = std::fs::remove_file(format!("{}{ext}", p.display()));
+            }
+        }
+        std::fs::write(&m, &main_bytes).unwrap();
+        std::fs::write(&s, b).unwrap();
+        rt.block_on(async {
+            let store = sweep::store::open(&m, false).await.unwrap();
+            let r = store.merge(&s).await;
+            store.close().await;
+            match r {
+                Ok(_) => Ok(()),
+                Err(e) => {
+                    let text = e.to_string();
+                    assert!(!text.is_empty());
+                    Err(text.replace(&s.display().to_string(), "SHARD"))
+                }
+            }
+        })
     });
 }
