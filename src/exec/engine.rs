@@ -463,7 +463,7 @@ async fn writer(
                     }
                 }
                 let t = Instant::now();
-                store.apply(&batch).await.map_err(ExecError::Storing)?;
+                store.apply(&batch).await.map_err(|source| ExecError::Storing { path: store.path().to_string(), source })?;
                 let mut s = stats.lock().unwrap();
                 s.busy += t.elapsed();
                 s.batches += 1;
@@ -477,7 +477,7 @@ async fn writer(
                     .map(|(k, v)| (k.clone(), v.load(Ordering::Relaxed) as i64))
                     .collect();
                 let t = Instant::now();
-                store.heartbeat(&worker, unix_now(), &events).await.map_err(ExecError::Storing)?;
+                store.heartbeat(&worker, unix_now(), &events).await.map_err(|source| ExecError::Storing { path: store.path().to_string(), source })?;
                 stats.lock().unwrap().busy += t.elapsed();
             }
         }

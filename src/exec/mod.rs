@@ -70,8 +70,14 @@ pub enum ExecError {
     Pool(#[from] rayon::ThreadPoolBuildError),
     #[error("the writer task failed: {0}")]
     Writer(String),
-    #[error("cannot store results: {0}")]
-    Storing(#[source] StoreError),
+    #[error(
+        "cannot store results in {path}: {source} (what was stored before is intact; the jobs resume from their checkpoints when `sweep run` is started again)"
+    )]
+    Storing {
+        path: String,
+        #[source]
+        source: StoreError,
+    },
 }
 
 /// The campaigns a command acts on: the one named (which must exist), or every campaign, oldest

@@ -69,6 +69,10 @@ async fn inspect(conn: &mut SqliteConnection, path: &Path) -> Result<bool> {
             },
         });
     }
+    if !tables.iter().any(|t| t == "_sqlx_migrations") {
+        // Ours, but its first migration never finished.
+        return Ok(false);
+    }
     let found: i64 = sqlx::query_scalar(SCHEMA_VERSION)
         .fetch_one(&mut *conn)
         .await
@@ -132,7 +136,8 @@ pub async fn open(path: &Path, create: bool) -> Result<Store> {
     let opts = options(path).create_if_missing(create);
     let mut conn = opts.connect().await.map_err(|e| not_sqlite(path, &e))?;
     let fresh = inspect(&mut conn, path).await?;
-    MIGRATOR.run(&mut conn).await?;
+    // Marked as ours before the first migration, so that a file whose migrations were cut short
+    // (a full disk) is still known as a sweep database, and migrates on the next open.
     if fresh {
         sqlx::query(sqlx::AssertSqlSafe(format!(
             "PRAGMA application_id = {APPLICATION_ID}"
@@ -140,6 +145,7 @@ pub async fn open(path: &Path, create: bool) -> Result<Store> {
         .execute(&mut conn)
         .await?;
     }
+    MIGRATOR.run(&mut conn).await?;
     conn.close().await?;
     let pool = SqlitePoolOptions::new()
         .max_connections(4)

@@ -160,3 +160,135 @@ fn a_cut_or_damaged_shard_is_refused_and_nothing_is_merged() {
     ok(sweep(&main).arg("merge").arg(&shard));
     assert_eq!(results(&main), results(&whole), "the whole shard merges");
 }
+
+/// `sweep query`, `status` and `report` read while two runners write the same store: WAL
+/// readers never wait for the writers, and the busy timeout covers the instants of a checkpoint,
+/// so no reader fails with "database is locked".
+#[test]
+fn readers_beside_two_writers_are_never_locked_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("kills.toml");
+    std::fs::write(&f, CAMPAIGN).unwrap();
+    let db = dir.path().join("rw.sqlite");
+    ok(sweep(&db).arg("plan").arg(&f));
+    let mut writers = [runner(&db), runner(&db)];
+    let (mut rounds, out) = (0, dir.path().join("report"));
+    while writers.iter_mut().all(|w| w.try_wait().unwrap().is_none()) {
+        for args in [
+            vec![
+                "query",
+                "--csv",
+                "select state, count(*) from jobs group by state",
+            ],
+            vec!["query", "select count(*) from samples"],
+            vec!["status"],
+        ] {
+            let o = sweep(&db).args(&args).output().unwrap();
+            assert!(
+                o.status.success(),
+                "{args:?} beside two writers: {}",
+                stderr(&o)
+            );
+        }
+        let o = sweep(&db)
+            .args(["report", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "report beside two writers: {}",
+            stderr(&o)
+        );
+        rounds += 1;
+    }
+    for w in writers.iter_mut() {
+        assert!(w.wait().unwrap().success());
+    }
+    assert!(
+        rounds >= 2,
+        "only {rounds} rounds of reads while the writers ran"
+    );
+    assert_eq!(done(&db), 6);
+    eprintln!("{rounds} rounds of query, status and report beside two writers, none locked out");
+}
+
+/// Whether this process may mount a file system (root, and `mount` works here).
+fn tmpfs(dir: &Path, size: &str) -> bool {
+    std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+        .arg(dir)
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// The database's file system fills up mid-run: `sweep run` exits 1 naming it, the file stays
+/// sound, and once there is room again the campaign finishes with the results of an
+/// uninterrupted run. Needs root for a small tmpfs; without it the test says so loudly, and fails
+/// under CI=true.
+#[test]
+fn a_full_disk_stops_the_run_and_loses_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mnt = dir.path().join("small");
+    std::fs::create_dir(&mnt).unwrap();
+    if !tmpfs(&mnt, "64m") {
+        let msg =
+            "NO TMPFS: the full-disk test did not run (it mounts a small tmpfs, which needs root)";
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("{msg} (CI=true: this is a failure)");
+        }
+        super::slurm::shout(msg);
+        return;
+    }
+    struct Unmount<'a>(&'a Path);
+    impl Drop for Unmount<'_> {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(self.0).status();
+        }
+    }
+    let _guard = Unmount(&mnt);
+    let f = dir.path().join("full.toml");
+    std::fs::write(&f, CAMPAIGN.replace("seed = [1, 2, 3]", "seed = [1, 2]")).unwrap();
+    let reference = dir.path().join("reference.sqlite");
+    ok(sweep(&reference).arg("run").arg(&f).arg("--no-progress"));
+    let db = mnt.join("full.sqlite");
+    ok(sweep(&db).arg("plan").arg(&f));
+    // Fill the file system but for 96 kB: the run's samples and frames need more.
+    let free = {
+        let path = std::ffi::CString::new(mnt.to_str().unwrap()).unwrap();
+        // SAFETY: statvfs writes one struct we own, for a path we own.
+        let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+        assert_eq!(unsafe { libc::statvfs(path.as_ptr(), &mut st) }, 0);
+        st.f_bavail as u64 * st.f_frsize as u64
+    };
+    let filler = mnt.join("filler");
+    std::fs::write(&filler, vec![0u8; (free - 96 * 1024) as usize]).unwrap();
+    let o = sweep(&db).args(["run", "--no-progress"]).output().unwrap();
+    assert!(!o.status.success(), "the run fitted in 96 kB");
+    let e = stderr(&o);
+    assert!(e.contains("database or disk is full"), "{e}");
+    let integrity = csv(&db, "pragma integrity_check");
+    assert_eq!(
+        integrity, "integrity_check\nok\n",
+        "the file is sound after the full disk"
+    );
+    let kept: u64 = scalar(&db, "select count(*) from samples").parse().unwrap();
+    assert!(
+        kept > 0,
+        "the disk filled before the first sample: not mid-run"
+    );
+    eprintln!(
+        "the disk filled mid-run with {kept} samples stored: {}",
+        e.lines().last().unwrap_or("")
+    );
+    std::fs::remove_file(&filler).unwrap();
+    ok(sweep(&db).args(["run", "--no-progress"]));
+    let d = ok(sweep(&db).arg("doctor"));
+    assert!(stderr(&d).contains("no problems found"), "{}", stderr(&d));
+    let frames = "select job_id, idx, t, n, hex(frame) from snapshots order by job_id, idx";
+    assert_eq!(
+        (results(&db), csv(&db, frames)),
+        (results(&reference), csv(&reference, frames)),
+        "the results of an uninterrupted run"
+    );
+}
