@@ -109,7 +109,7 @@ fn finished(c: &Cluster, array: &str) -> bool {
 }
 
 #[test]
-fn a_campaign_on_slurm_with_a_cancelled_task_equals_a_local_run() {
+fn a_campaign_on_slurm_with_a_killed_and_a_cancelled_task_equals_a_local_run() {
     let Some(cluster) = start() else { return };
     let (local_dir, _) = super::report::quick();
     let local = local_dir.path().join("quick.sqlite");
@@ -136,11 +136,39 @@ fn a_campaign_on_slurm_with_a_cancelled_task_equals_a_local_run() {
         "4",
         "the submission is recorded"
     );
+    // Kill task 2's sweep with SIGKILL inside its allocation (not by scancel, as a node's
+    // out-of-memory killer would), once it runs and has checkpointed.
+    let shard_of = |t: u32| {
+        PathBuf::from(scalar(
+            &db,
+            &format!("select shard from submission_tasks where task = {t}"),
+        ))
+    };
+    let checkpointed = |shard: &Path| {
+        shard.exists()
+            && sweep(shard)
+                .args(["query", "--csv", "select count(*) from checkpoints"])
+                .output()
+                .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).lines().nth(1) == Some("1"))
+    };
+    let shard2 = shard_of(2);
+    wait_until(
+        "task 2 to run and checkpoint",
+        Duration::from_secs(300),
+        || {
+            tasks(&cluster, &first)
+                .iter()
+                .any(|(t, s)| t == "2" && s == "RUNNING")
+                && checkpointed(&shard2)
+        },
+    );
+    let killed = Command::new("pkill")
+        .args(["-KILL", "-f", &format!("{} run", shard2.display())])
+        .status()
+        .unwrap();
+    assert!(killed.success(), "no process of task 2 to kill");
     // Cancel the last task in the middle of its work: running, with a checkpoint in its shard.
-    let shard3 = PathBuf::from(scalar(
-        &db,
-        "select shard from submission_tasks where task = 3",
-    ));
+    let shard3 = shard_of(3);
     wait_until(
         "task 3 to run and checkpoint",
         Duration::from_secs(300),
@@ -148,11 +176,7 @@ fn a_campaign_on_slurm_with_a_cancelled_task_equals_a_local_run() {
             tasks(&cluster, &first)
                 .iter()
                 .any(|(t, s)| t == "3" && s == "RUNNING")
-                && shard3.exists()
-                && sweep(&shard3)
-                    .args(["query", "--csv", "select count(*) from checkpoints"])
-                    .output()
-                    .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).lines().nth(1) == Some("1"))
+                && checkpointed(&shard3)
         },
     );
     slurm(&cluster, "scancel", &[&format!("{first}_3")]);
@@ -161,7 +185,8 @@ fn a_campaign_on_slurm_with_a_cancelled_task_equals_a_local_run() {
     });
     let states = tasks(&cluster, &first);
     assert!(
-        states.iter().any(|(t, s)| t == "3" && s == "CANCELLED"),
+        states.iter().any(|(t, s)| t == "3" && s == "CANCELLED")
+            && states.iter().any(|(t, s)| t == "2" && s == "FAILED"),
         "{states:?}"
     );
     // The status shows the array from squeue.
@@ -178,7 +203,7 @@ fn a_campaign_on_slurm_with_a_cancelled_task_equals_a_local_run() {
         .parse()
         .unwrap();
     assert!(
-        (9..12).contains(&done_before),
+        (6..12).contains(&done_before),
         "{done_before} done after the first array"
     );
     let resubmitted: u64 = scalar(
