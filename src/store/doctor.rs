@@ -147,11 +147,13 @@ impl Store {
             )))
             .fetch_all(self.pool())
             .await?;
-            found.extend(rows.iter().map(|r| Problem::Orphans {
-                table,
-                job_id: r.get(0),
-                rows: r.get(1),
-            }));
+            for r in &rows {
+                found.push(Problem::Orphans {
+                    table,
+                    job_id: r.try_get(0)?,
+                    rows: r.try_get(1)?,
+                });
+            }
         }
         Ok((found, seen))
     }
@@ -187,9 +189,11 @@ impl Store {
                     .fetch_all(self.pool())
                     .await?;
                 for r in &rows {
-                    let (job, idx, kind): (String, i64, String) = (r.get(0), r.get(1), r.get(2));
-                    let bytes: Vec<u8> = r.get(3);
-                    let stored: Option<i64> = r.get(4);
+                    // try_get: a file under examination may hold values of the wrong type.
+                    let (job, idx, kind): (String, i64, String) =
+                        (r.try_get(0)?, r.try_get(1)?, r.try_get(2)?);
+                    let bytes: Vec<u8> = r.try_get(3)?;
+                    let stored: Option<i64> = r.try_get(4)?;
                     if stored.is_some() {
                         seen.checked += 1;
                     } else {
