@@ -52,7 +52,7 @@ pub struct Campaign {
     pub text: String,
     /// The file's `[run]` table: every job's run config.
     pub run: RunConfig,
-    /// The jobs of the grid, in grid order (film, phi, n, d_c, seed; the last varies fastest).
+    /// The jobs of the grid, in grid order (film, phi, n, d_c, temperature0, restitution, boundary, seed; the last varies fastest).
     pub jobs: Vec<JobSpec>,
 }
 
@@ -72,6 +72,9 @@ struct Grid {
     phi: Spanned<Value>,
     n: Spanned<Value>,
     d_c: Option<Spanned<Value>>,
+    temperature0: Option<Spanned<Value>>,
+    restitution: Option<Spanned<Value>>,
+    boundary: Option<Spanned<Value>>,
     seed: Option<Spanned<Value>>,
 }
 
@@ -177,6 +180,13 @@ fn fraction(v: &Value) -> Result<f64, String> {
     }
 }
 
+fn boundary_value(v: &Value) -> Result<Boundary, String> {
+    match v {
+        Value::String(s) => s.parse(),
+        _ => Err("expected \"walls\" or \"periodic\"".into()),
+    }
+}
+
 fn number(v: &Value) -> Result<f64, String> {
     match v {
         Value::Float(x) => Ok(*x),
@@ -271,6 +281,58 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         Some(v) => elements(&src, "grid.d_c", v, number)?,
         None => vec![Params::default().d_c],
     };
+    // temperature0, restitution and boundary: a value or a list in [grid], or (the older form)
+    // one value in [run]; not both.
+    let r = &raw.run;
+    let both = |key: &str, grid: &Option<Spanned<Value>>, run_span: Option<Range<usize>>| match (
+        grid, run_span,
+    ) {
+        (Some(g), Some(_)) => Err(src.value_error(
+            g,
+            &format!("grid.{key}"),
+            g.get_ref(),
+            &format!("{key} is given in both [grid] and [run]: keep one"),
+        )),
+        _ => Ok(()),
+    };
+    both(
+        "temperature0",
+        &g.temperature0,
+        r.temperature0.as_ref().map(|t| t.span()),
+    )?;
+    both(
+        "restitution",
+        &g.restitution,
+        r.restitution.as_ref().map(|t| t.span()),
+    )?;
+    both(
+        "boundary",
+        &g.boundary,
+        r.boundary.as_ref().map(|t| t.span()),
+    )?;
+    let base = Params::default();
+    let temperatures = match (&g.temperature0, &r.temperature0) {
+        (Some(v), _) => elements(&src, "grid.temperature0", v, number)?,
+        (None, Some(t)) => vec![*t.get_ref()],
+        (None, None) => vec![base.temperature0],
+    };
+    let restitutions = match (&g.restitution, &r.restitution) {
+        (Some(v), _) => elements(&src, "grid.restitution", v, number)?,
+        (None, Some(t)) => vec![*t.get_ref()],
+        (None, None) => vec![base.restitution],
+    };
+    let boundaries = match (&g.boundary, &r.boundary) {
+        (Some(v), _) => elements(&src, "grid.boundary", v, boundary_value)?,
+        (None, Some(b)) => vec![b.get_ref().parse::<Boundary>().map_err(|m| {
+            src.error(
+                b.span(),
+                Some("run.boundary"),
+                Some(format!("{:?}", b.get_ref())),
+                m,
+            )
+        })?],
+        (None, None) => vec![Boundary::Walls],
+    };
     let seed_list = match &g.seed {
         Some(v) => seeds(&src, v)?,
         None => vec![1],
@@ -280,6 +342,9 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         phis.len(),
         ns.len(),
         dcs.len(),
+        temperatures.len(),
+        restitutions.len(),
+        boundaries.len(),
         seed_list.len(),
     ]
     .iter()
@@ -294,7 +359,6 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         ));
     };
 
-    let r = &raw.run;
     let t_end_t0 = *r.t_end_t0.get_ref();
     // The value as written (a float's Display spells 1e308 out in 309 digits).
     let t_end_written = src
@@ -313,17 +377,6 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
             ),
         ));
     }
-    let boundary = match &r.boundary {
-        Some(b) => b.get_ref().parse::<Boundary>().map_err(|m| {
-            src.error(
-                b.span(),
-                Some("run.boundary"),
-                Some(format!("{:?}", b.get_ref())),
-                m,
-            )
-        })?,
-        None => Boundary::Walls,
-    };
     if let Some(s) = &r.stop_temperature {
         let x = *s.get_ref();
         if !(x.is_finite() && x > 0.0) {
@@ -349,15 +402,6 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         .as_ref()
         .map(|w| w.get_ref().clone())
         .unwrap_or_default();
-    let base = Params::default();
-    let temperature0 = r
-        .temperature0
-        .as_ref()
-        .map_or(base.temperature0, |t| *t.get_ref());
-    let restitution = r
-        .restitution
-        .as_ref()
-        .map_or(base.restitution, |t| *t.get_ref());
 
     let mut snapshots_t0 = vec![];
     if let Some(s) = &r.snapshots_t0 {
@@ -387,40 +431,54 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         for (ip, &phi) in phis.iter().enumerate() {
             for (inn, &n) in ns.iter().enumerate() {
                 for (id, &d_c) in dcs.iter().enumerate() {
-                    let params = Params {
-                        film,
-                        phi,
-                        n,
-                        d_c,
-                        seed: 0,
-                        temperature0,
-                        boundary,
-                        restitution,
-                    };
-                    // Seeds do not enter validation: check each point once.
-                    if let Err(e) = params.validate() {
-                        return Err(param_error(&src, &raw, e, ip, inn, id));
-                    }
-                    let t0 = params.t0_theory();
-                    if !(t0 > 0.0 && (t0 * t_end_t0).is_finite()) {
-                        return Err(src.error(
-                            r.t_end_t0.span(),
-                            Some("run.t_end_t0"),
-                            Some(t_end_written.clone()),
-                            format!(
-                                "t0 of the point phi = {phi}, n = {n}, d_c = {d_c} is {t0}: the end \
-                                 time is not a finite time (check run.temperature0)"
-                            ),
-                        ));
-                    }
-                    for &seed in &seed_list {
-                        jobs.push(JobSpec {
-                            params: Params {
-                                seed,
-                                ..params.clone()
-                            },
-                            run: run.clone(),
-                        });
+                    for (it, &temperature0) in temperatures.iter().enumerate() {
+                        for (ie, &restitution) in restitutions.iter().enumerate() {
+                            for &boundary in &boundaries {
+                                let params = Params {
+                                    film,
+                                    phi,
+                                    n,
+                                    d_c,
+                                    seed: 0,
+                                    temperature0,
+                                    boundary,
+                                    restitution,
+                                };
+                                // Seeds do not enter validation: check each point once.
+                                let at = At {
+                                    ip,
+                                    inn,
+                                    id,
+                                    it,
+                                    ie,
+                                };
+                                if let Err(e) = params.validate() {
+                                    return Err(param_error(&src, &raw, e, at));
+                                }
+                                let t0 = params.t0_theory();
+                                if !(t0 > 0.0 && (t0 * t_end_t0).is_finite()) {
+                                    return Err(src.error(
+                                        r.t_end_t0.span(),
+                                        Some("run.t_end_t0"),
+                                        Some(t_end_written.clone()),
+                                        format!(
+                                            "t0 of the point phi = {phi}, n = {n}, d_c = {d_c}, \
+                                             T0 = {temperature0} is {t0}: the end time is not a \
+                                             finite time"
+                                        ),
+                                    ));
+                                }
+                                for &seed in &seed_list {
+                                    jobs.push(JobSpec {
+                                        params: Params {
+                                            seed,
+                                            ..params.clone()
+                                        },
+                                        run: run.clone(),
+                                    });
+                                }
+                            }
+                        }
                     }
                 }
             }
@@ -435,15 +493,24 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     })
 }
 
-/// Points an invalid parameter at the key it came from.
-fn param_error(
-    src: &Source,
-    raw: &File,
-    e: ParamError,
+/// Where in the grid a point is: its index along each axis that validation can refuse.
+struct At {
     ip: usize,
     inn: usize,
     id: usize,
-) -> SpecError {
+    it: usize,
+    ie: usize,
+}
+
+/// Points an invalid parameter at the key it came from.
+fn param_error(src: &Source, raw: &File, e: ParamError, at: At) -> SpecError {
+    let At {
+        ip,
+        inn,
+        id,
+        it,
+        ie,
+    } = at;
     let idx = |v: &Spanned<Value>, k: usize, key: &str| match v.get_ref() {
         Value::Array(a) => (format!("{key}[{k}]"), a.get(k).map(show)),
         one => (key.to_string(), Some(show(one))),
@@ -462,13 +529,15 @@ fn param_error(
                 Some(v) => (v.span(), idx(v, id, "grid.d_c")),
                 None => (0..0, ("grid.d_c".into(), Some(value.clone()))),
             },
-            "temperature0" => match &raw.run.temperature0 {
-                Some(v) => (v.span(), ("run.temperature0".into(), Some(value.clone()))),
-                None => (0..0, ("run.temperature0".into(), Some(value.clone()))),
+            "temperature0" => match (&raw.grid.get_ref().temperature0, &raw.run.temperature0) {
+                (Some(v), _) => (v.span(), idx(v, it, "grid.temperature0")),
+                (None, Some(v)) => (v.span(), ("run.temperature0".into(), Some(value.clone()))),
+                (None, None) => (0..0, ("run.temperature0".into(), Some(value.clone()))),
             },
-            "restitution" => match &raw.run.restitution {
-                Some(v) => (v.span(), ("run.restitution".into(), Some(value.clone()))),
-                None => (0..0, ("run.restitution".into(), Some(value.clone()))),
+            "restitution" => match (&raw.grid.get_ref().restitution, &raw.run.restitution) {
+                (Some(v), _) => (v.span(), idx(v, ie, "grid.restitution")),
+                (None, Some(v)) => (v.span(), ("run.restitution".into(), Some(value.clone()))),
+                (None, None) => (0..0, ("run.restitution".into(), Some(value.clone()))),
             },
             other => (0..0, (other.to_string(), Some(value.clone()))),
         },
@@ -536,6 +605,76 @@ seed = { first = 3, count = 2 }
 [run]
 t_end_t0 = 2
 "#;
+
+    #[test]
+    fn temperature_restitution_and_boundary_are_grid_axes() {
+        let text = GOOD.replace(
+            "n = 1000\n",
+            "n = 1000\ntemperature0 = [45, 20.5]\nrestitution = [1.0, 0.9, 0.75]\nboundary = [\"walls\", \"periodic\"]\n",
+        );
+        let c = parse("t.toml", &text).unwrap();
+        // 2 films x 2 phi x 2 T0 x 3 restitutions x 2 boundaries x 2 seeds.
+        assert_eq!(c.jobs.len(), 2 * 2 * 2 * 3 * 2 * 2);
+        let mut seen = std::collections::BTreeSet::new();
+        for j in &c.jobs {
+            let p = &j.params;
+            assert!([45.0, 20.5].contains(&p.temperature0));
+            assert!([1.0, 0.9, 0.75].contains(&p.restitution));
+            seen.insert((
+                p.film.to_string(),
+                p.phi.to_bits(),
+                p.temperature0.to_bits(),
+                p.restitution.to_bits(),
+                format!("{:?}", p.boundary),
+                p.seed,
+            ));
+        }
+        assert_eq!(seen.len(), c.jobs.len(), "every point once");
+        // Grid order: the boundary varies fastest after the seed.
+        let b: Vec<_> = c.jobs[..4]
+            .iter()
+            .map(|j| (format!("{:?}", j.params.boundary), j.params.seed))
+            .collect();
+        assert_eq!(
+            b,
+            [
+                ("Walls".into(), 3),
+                ("Walls".into(), 4),
+                ("Periodic".into(), 3),
+                ("Periodic".into(), 4)
+            ]
+        );
+        // One value in [run] (the older form) gives the same jobs as one value in [grid].
+        let run_form = GOOD.replace("t_end_t0 = 2\n", "t_end_t0 = 2\nrestitution = 0.9\n");
+        let grid_form = GOOD.replace("n = 1000\n", "n = 1000\nrestitution = 0.9\n");
+        assert_eq!(
+            parse("a.toml", &run_form).unwrap().jobs,
+            parse("b.toml", &grid_form).unwrap().jobs
+        );
+        // Not both.
+        let e = parse("t.toml", &format!("{}restitution = 0.9\n", text)).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("grid.restitution"), "{e}");
+        assert!(e.message.contains("both [grid] and [run]"), "{e}");
+        // A wrong value names its place in the list.
+        let e = parse("t.toml", &text.replace("[1.0, 0.9, 0.75]", "[1.0, 1.2]")).unwrap_err();
+        assert_eq!(
+            (e.key.as_deref(), e.value.as_deref()),
+            (Some("grid.restitution[1]"), Some("1.2")),
+            "{e}"
+        );
+        let e = parse("t.toml", &text.replace("\"periodic\"]", "\"open\"]")).unwrap_err();
+        assert_eq!(
+            (e.key.as_deref(), e.value.as_deref()),
+            (Some("grid.boundary[1]"), Some("\"open\"")),
+            "{e}"
+        );
+        let e = parse("t.toml", &text.replace("[45, 20.5]", "[45, -1]")).unwrap_err();
+        assert_eq!(
+            (e.key.as_deref(), e.value.as_deref()),
+            (Some("grid.temperature0[1]"), Some("-1")),
+            "{e}"
+        );
+    }
 
     #[test]
     fn a_grid_is_the_product_of_its_keys() {

@@ -68,6 +68,42 @@ pub(crate) fn results(db: &Path) -> String {
     .join("\n")
 }
 
+/// temperature0, restitution and boundary as grid axes: the product is planned, each job stores
+/// its own values, and t0_theory follows T0 (t0 ~ 1/sqrt(T0) at fixed phi and N).
+#[test]
+fn a_grid_over_restitution_temperature_and_boundary_plans_the_product() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("g.sqlite");
+    let f = dir.path().join("g.toml");
+    std::fs::write(
+        &f,
+        "name = \"g\"\n[grid]\nfilm = \"thin\"\nphi = \"3.9%\"\nn = 300\ntemperature0 = [45, 11.25]\n\
+         restitution = [1.0, 0.9]\nboundary = [\"walls\", \"periodic\"]\nseed = [1, 2]\n[run]\nt_end_t0 = 1.0\n",
+    )
+    .unwrap();
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&f)));
+    assert!(e.contains("16 jobs"), "{e}");
+    assert_eq!(
+        csv(
+            &db,
+            "select temperature0, restitution, boundary, count(*) from jobs group by 1, 2, 3 order by 1, 2, 3"
+        ),
+        "temperature0,restitution,boundary,count(*)\n\
+         11.25,0.9,periodic,2\n11.25,0.9,walls,2\n11.25,1.0,periodic,2\n11.25,1.0,walls,2\n\
+         45.0,0.9,periodic,2\n45.0,0.9,walls,2\n45.0,1.0,periodic,2\n45.0,1.0,walls,2\n"
+    );
+    let ratio: f64 = scalar(
+        &db,
+        "select max(t0_theory) / min(t0_theory) from jobs where restitution = 1.0 and boundary = 'walls'",
+    )
+    .parse()
+    .unwrap();
+    assert!(
+        (ratio - 2.0).abs() < 1e-12,
+        "a quarter of T0 doubles t0: {ratio}"
+    );
+}
+
 #[test]
 fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
     let dir = tempfile::tempdir().unwrap();
