@@ -6,4 +6,4 @@ pub mod runner;
 pub mod spec;
 
 pub use job::{JobSpec, RunConfig};
-pub use spec::{Campaign, SpecError, parse, parse_fraction};
+pub use spec::{Campaign, SpecError, format_percent, parse, parse_fraction};

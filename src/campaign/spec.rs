@@ -255,6 +255,21 @@ pub fn parse_fraction(s: &str) -> Result<f64, String> {
     Ok(x * scale)
 }
 
+/// A fraction as the percentage a sweep file would write for it: the fewest decimals that parse
+/// back (through [`parse_fraction`]) to the same bits, so `"0.977%"` shows as `0.977%`, not as
+/// `0.9769999999999999%`.
+pub fn format_percent(phi: f64) -> String {
+    if phi.is_finite() {
+        for digits in 0..=17 {
+            let text = format!("{:.digits$}%", phi * 100.0);
+            if parse_fraction(&text).is_ok_and(|x| x.to_bits() == phi.to_bits()) {
+                return text;
+            }
+        }
+    }
+    format!("{}%", phi * 100.0)
+}
+
 /// Parses and validates a sweep file. `file` is the name used in messages.
 pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     let src = Source { file, text };
@@ -587,6 +602,22 @@ fn check_schedule(s: &Schedule) -> Result<(), (&'static str, String, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn percentages_are_shown_as_written() {
+        for written in [
+            "0.977%", "1.95%", "0.061%", "15.6%", "3.9%", "100%", "0.0305%",
+        ] {
+            let phi = parse_fraction(written).unwrap();
+            assert_eq!(format_percent(phi), written);
+        }
+        // A fraction written as such shows as the percentage that gives the same bits back.
+        assert_eq!(format_percent(0.0195), "1.95%");
+        assert_eq!(
+            format_percent(1.0 / 3.0),
+            format!("{}%", "33.33333333333333")
+        );
+    }
 
     #[test]
     fn fractions_and_percentages() {

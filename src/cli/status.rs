@@ -114,7 +114,7 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
                 .collect::<Vec<_>>(),
         ];
         for (phi, cells) in rows {
-            let mut row = vec![format!("{}%", f64::from_bits(*phi) * 100.0)];
+            let mut row = vec![crate::campaign::format_percent(f64::from_bits(*phi))];
             for n in &ns {
                 row.push(match cells.get(n) {
                     None => "-".into(),

@@ -77,7 +77,7 @@ fn a_grid_over_restitution_temperature_and_boundary_plans_the_product() {
     let f = dir.path().join("g.toml");
     std::fs::write(
         &f,
-        "name = \"g\"\n[grid]\nfilm = \"thin\"\nphi = \"3.9%\"\nn = 300\ntemperature0 = [45, 11.25]\n\
+        "name = \"g\"\n[grid]\nfilm = \"thin\"\nphi = \"0.977%\"\nn = 300\ntemperature0 = [45, 11.25]\n\
          restitution = [1.0, 0.9]\nboundary = [\"walls\", \"periodic\"]\nseed = [1, 2]\n[run]\nt_end_t0 = 1.0\n",
     )
     .unwrap();
