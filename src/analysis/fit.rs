@@ -399,6 +399,68 @@ mod more_tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
+    /// x = 0, 1, 2, 3 and y = 1, 3, 2, 5: mean x 1.5, mean y 2.75, S_xx = 5, S_xy = 5.5, so the
+    /// slope is 1.1 and the intercept 2.75 - 1.1 x 1.5 = 1.1. The residuals are -0.1, 0.8, -1.3
+    /// and 0.6: their sum of squares 2.7, the slope's standard error sqrt(2.7 / 2 / 5), the rms
+    /// sqrt(2.7 / 4).
+    #[test]
+    fn a_line_by_hand() {
+        let l = line(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 2.0, 5.0]);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(
+            close(l.slope, 1.1) && close(l.intercept, 1.1),
+            "{} {}",
+            l.slope,
+            l.intercept
+        );
+        assert!(close(l.ss, 2.7), "{}", l.ss);
+        assert!(close(l.slope_stderr, 0.27f64.sqrt()), "{}", l.slope_stderr);
+        assert!(close(l.rms, 0.675f64.sqrt()), "{}", l.rms);
+        // Two points: a line through them, no error to give.
+        let two = line(&[0.0, 2.0], &[1.0, 5.0]);
+        assert!(close(two.slope, 2.0) && two.slope_stderr.is_nan());
+    }
+
+    /// D_f = 1 / slope of ln r_g against ln m, over the clusters of mass >= m_min with r_g > 0;
+    /// its standard error is the slope's over the slope squared (the error of 1/b), and the
+    /// window is in mass.
+    #[test]
+    fn fractal_dimension_its_error_and_its_window() {
+        let noise = [0.1, -0.1, 0.05, 0.0];
+        let kept: Vec<(u32, f64)> = [4u32, 8, 16, 32]
+            .iter()
+            .zip(noise)
+            .map(|(&m, e)| (m, (0.5 * (m as f64).ln() + e).exp()))
+            .collect();
+        // Left out: a cluster below m_min and one with r_g = 0.
+        let mut all = vec![(2, 5.0), (7, 0.0)];
+        all.extend(&kept);
+        let f = fit_fractal_dimension(&all, 3).unwrap();
+        let (x, y): (Vec<f64>, Vec<f64>) =
+            kept.iter().map(|&(m, r)| ((m as f64).ln(), r.ln())).unzip();
+        let l = line(&x, &y);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(f.value, 1.0 / l.slope), "{f:?}");
+        assert!(
+            close(f.stderr, l.slope_stderr / (l.slope * l.slope)),
+            "{f:?}"
+        );
+        assert!(close(f.rms, l.rms), "{f:?}");
+        assert_eq!(f.points, 4);
+        assert!(close(f.window.0, 4.0) && close(f.window.1, 32.0), "{f:?}");
+        // Exactly three points are enough; r_g the same at every mass is no power law.
+        assert!(fit_fractal_dimension(&kept[..3], 3).is_ok());
+        assert!(matches!(
+            fit_fractal_dimension(&kept[..2], 3),
+            Err(FitError::TooFewPoints { got: 2, need: 3 })
+        ));
+        let flat = [(4, 1.0), (8, 1.0), (16, 1.0)];
+        assert!(matches!(
+            fit_fractal_dimension(&flat, 3),
+            Err(FitError::NoDecay { .. })
+        ));
+    }
+
     #[test]
     fn fractal_dimension_from_gyration() {
         // r_g = 0.8 m^(1/2) exactly: D_f = 2.
@@ -491,6 +553,49 @@ mod more_tests {
             "rms {} is not the 2 % noise",
             f.rms
         );
+    }
+
+    /// The standard error gamma reports is the scatter of gamma itself: over 40 realisations of
+    /// 2 % noise on the exact late law, the sample standard deviation of the fitted gamma and the
+    /// mean reported error agree within the sampling error of a standard deviation from 40 values
+    /// (about 11 %), and the rms is the noise.
+    #[test]
+    fn the_error_of_gamma_is_its_scatter() {
+        let (gamma, temp1) = (0.7, 0.4);
+        let dts: Vec<f64> = (0..30).map(|k| 10f64.powf(k as f64 / 5.0)).collect();
+        let law: Vec<f64> = dts
+            .iter()
+            .map(|&dt| late_law_temperature(temp1, gamma, dt))
+            .collect();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let (mut values, mut errors, mut rms) = (vec![], vec![], vec![]);
+        for _ in 0..40 {
+            let mut t = vec![0.0];
+            let mut temp = vec![temp1];
+            for (&dt, &x) in dts.iter().zip(&law) {
+                t.push(dt);
+                temp.push(x * (1.0 + 0.02 * 3f64.sqrt() * rng.random_range(-1.0..1.0)));
+            }
+            let f = fit_gamma(&t, &temp, temp1).unwrap();
+            assert_eq!((f.points, f.window), (30, (0.0, dts[29])));
+            values.push(f.value);
+            errors.push(f.stderr);
+            rms.push(f.rms);
+        }
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let reported = errors.iter().sum::<f64>() / n;
+        assert!(
+            (mean / gamma - 1.0).abs() < 3.0 * sd / n.sqrt() / gamma + 1e-3,
+            "{mean} {sd}"
+        );
+        assert!(
+            (reported / sd - 1.0).abs() < 0.35,
+            "reported {reported}, scatter {sd}"
+        );
+        let rms_mean = rms.iter().sum::<f64>() / n;
+        assert!((rms_mean / 0.02 - 1.0).abs() < 0.15, "rms {rms_mean}");
     }
 
     #[test]
