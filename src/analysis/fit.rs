@@ -596,6 +596,22 @@ mod more_tests {
         );
         let rms_mean = rms.iter().sum::<f64>() / n;
         assert!((rms_mean / 0.02 - 1.0).abs() < 0.15, "rms {rms_mean}");
+        // Three samples after the first at or below the threshold are enough, two are not.
+        let mut t = vec![0.0];
+        let mut temp = vec![temp1];
+        for (&dt, &x) in dts.iter().zip(&law).skip(10).take(3) {
+            t.push(dt);
+            temp.push(x);
+        }
+        let f = fit_gamma(&t, &temp, temp1).unwrap();
+        assert!(
+            (f.value / gamma - 1.0).abs() < 1e-6 && f.points == 3,
+            "{f:?}"
+        );
+        assert!(matches!(
+            fit_gamma(&t[..3], &temp[..3], temp1),
+            Err(FitError::TooFewPoints { got: 2, need: 3 })
+        ));
     }
 
     #[test]
