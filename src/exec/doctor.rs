@@ -4,7 +4,9 @@
 use super::ExecError;
 use super::clock::{host, unix_now};
 use super::engine::is_stale;
-use crate::store::{Examined, Problem, Store};
+use super::rows;
+use crate::campaign::runner;
+use crate::store::{Blob, Damage, Examined, Problem, Store};
 use std::time::Duration;
 
 /// What the doctor found and, with `repair`, mended.
@@ -37,6 +39,36 @@ pub async fn doctor(
     repair: bool,
 ) -> Result<Diagnosis, ExecError> {
     let (mut problems, examined) = store.examine().await?;
+    // A checkpoint whose checksum is right (or that has none: written before checksums) must
+    // also decode to a state the simulator trusts, as `sweep run` would resume it.
+    let mut after = String::new();
+    loop {
+        let page = store.checkpoints_after(&after, 64).await?;
+        for (job, bytes, crc) in &page {
+            after = job.job_id.clone();
+            let already = problems.iter().any(|p| {
+                matches!(p, Problem::Damaged(d) if d.job_id == job.job_id && d.what == Blob::Checkpoint)
+            });
+            if already || crc.is_some_and(|c| c != i64::from(crc32c::crc32c(bytes))) {
+                continue;
+            }
+            let Ok(spec) = rows::spec_of(job) else {
+                continue;
+            };
+            if let Err(e) = runner::inspect(&spec, bytes) {
+                problems.push(Problem::Damaged(Damage {
+                    job_id: job.job_id.clone(),
+                    what: Blob::Checkpoint,
+                    idx: None,
+                    kind: None,
+                    detail: format!("it does not decode to a state that can be continued: {e}"),
+                }));
+            }
+        }
+        if page.len() < 64 {
+            break;
+        }
+    }
     let claims = store.running_claims(None).await?;
     let (me, now) = (host(), unix_now());
     for c in &claims {

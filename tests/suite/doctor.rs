@@ -84,6 +84,7 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
          delete from fits where job_id = '{j2}';
          insert into checkpoints (job_id, next_sample, state, saved_at, crc32c) values ('{j4}', 2, x'00', 'x', {});
          update jobs set state = 'running', claimed_by = 'elsewhere/1/0', heartbeat_at = 0 where job_id = '{j3}';
+         insert into checkpoints (job_id, next_sample, state, saved_at) values ('{j3}', 5, x'5357454550', 'before checksums');
          insert into fits (job_id, name, value) values ('0000000000000000', 't0', 1.0);",
         crc32c::crc32c(&[0]) as i64
     ));
@@ -96,14 +97,17 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
         format!("repairable: job {j2} is done but has no fits"),
         format!("repairable: job {j4} is done but a checkpoint of it is left"),
         format!("repairable: job {j3} is claimed by elsewhere/1/0, which is gone"),
+        format!(
+            "repairable: job {j3}: the checkpoint is damaged: it does not decode to a state that can be continued"
+        ),
         "left: 1 rows of table fits belong to job 0000000000000000, which is not in table jobs"
             .to_string(),
     ] {
         assert!(text.contains(&want), "{want:?} not in\n{text}");
     }
-    assert_eq!(text.lines().count(), 6, "{text}");
+    assert_eq!(text.lines().count(), 7, "{text}");
     assert!(
-        stderr(&out).contains("6 problems found, 6 left"),
+        stderr(&out).contains("7 problems found, 7 left"),
         "{}",
         stderr(&out)
     );
@@ -111,17 +115,22 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
     let out = sweep(&db).args(["doctor", "--repair"]).output().unwrap();
     assert!(!out.status.success(), "the orphan is left, so still exit 1");
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert_eq!(text.matches("repaired: ").count(), 5, "{text}");
+    assert_eq!(text.matches("repaired: ").count(), 6, "{text}");
     assert!(text.contains("left: 1 rows of table fits"), "{text}");
-    assert_eq!(
-        csv(
-            &db,
-            "select job_id, found_by, what, idx, kind from damage order by job_id"
-        ),
-        format!(
-            "job_id,found_by,what,idx,kind\n{job},doctor,frame,{idx},\n{j2},doctor,distribution,3,mass\n"
-        )
-    );
+    let mut recorded: Vec<String> =
+        csv(&db, "select job_id, found_by, what, idx, kind from damage")
+            .lines()
+            .skip(1)
+            .map(str::to_string)
+            .collect();
+    recorded.sort();
+    let mut want = vec![
+        format!("{job},doctor,frame,{idx},"),
+        format!("{j2},doctor,distribution,3,mass"),
+        format!("{j3},doctor,checkpoint,,"),
+    ];
+    want.sort();
+    assert_eq!(recorded, want);
     sql(&db, "delete from fits where job_id = '0000000000000000'");
     ok(sweep(&db).arg("run"));
     assert_eq!(
