@@ -196,6 +196,74 @@ mod tests {
         assert!((below.value - 1.0).abs() < 0.05, "{below:?}");
     }
 
+    /// Eight points on a line at x = 10, 11, ..., 17, box sides from 1 to 7.5 with two per
+    /// doubling: 1, 2, 4 and sqrt 2, 2 sqrt 2, 4 sqrt 2 (8 and 8 sqrt 2 exceed 7.5). Counted by
+    /// hand from x - 10 = 0..7: side 1 gives 8 boxes, sqrt 2 (floors 0 0 1 2 2 3 4 4) 5, 2 gives
+    /// 4, 2 sqrt 2 (0 0 0 1 1 1 2 2) 3, 4 gives 2 and 4 sqrt 2 (0 0 0 0 0 0 1 1) 2.
+    #[test]
+    fn box_counts_by_hand() {
+        let pts: Vec<[f64; 3]> = (10..18).map(|x| [x as f64, 3.0, -2.0]).collect();
+        let r2 = 2f64.sqrt();
+        let got = box_counts(&pts, 1.0, 7.5, 2);
+        let want = [
+            (1.0, 8),
+            (r2, 5),
+            (2.0, 4),
+            (2.0 * r2, 3),
+            (4.0, 2),
+            (4.0 * r2, 2),
+        ];
+        assert_eq!(got.len(), want.len(), "{got:?}");
+        for ((s, n), (ws, wn)) in got.iter().zip(want) {
+            assert!((s - ws).abs() < 1e-12 && *n == wn, "{got:?}");
+        }
+        // A maximum side that is one of the sides is included; nothing for an empty set or
+        // impossible sides.
+        assert_eq!(box_counts(&pts, 1.0, 8.0, 1).last(), Some(&(8.0, 1)));
+        assert_eq!(box_counts(&pts, 2.0, 2.0, 1), vec![(2.0, 4)]);
+        // A phase whose first side is already past the maximum adds nothing.
+        assert_eq!(box_counts(&pts, 1.0, 1.2, 2), vec![(1.0, 8)]);
+        assert!(box_counts(&[], 1.0, 8.0, 2).is_empty());
+        assert!(box_counts(&pts, 0.0, 8.0, 2).is_empty());
+        assert!(box_counts(&pts, 4.0, 2.0, 2).is_empty());
+    }
+
+    /// Exact power laws: N = 2^20 / L^2 for L = 1 .. 8 and N = 2^17 / L for L = 16 .. 128, and
+    /// a count of 1 at L = 256 (a single box is left out). The crossover is at the geometric
+    /// mean of 8 and 16, each segment has 4 points and its own window, and the slopes are 2
+    /// and 1 exactly.
+    #[test]
+    fn a_crossover_by_hand() {
+        let mut counts: Vec<(f64, u64)> = (0..4)
+            .map(|k| ((1u64 << k) as f64, 1u64 << (20 - 2 * k)))
+            .collect();
+        counts.extend((4..8).map(|k| ((1u64 << k) as f64, 1u64 << (17 - k))));
+        counts.push((256.0, 1));
+        let (below, above, l_co) = fit_box_counting(&counts).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+        assert!(
+            close(below.value, 2.0) && close(above.value, 1.0),
+            "{below:?} {above:?}"
+        );
+        assert!(close(l_co, 128f64.sqrt()), "{l_co}");
+        assert_eq!((below.points, above.points), (4, 4));
+        assert!(
+            close(below.window.0, 1.0) && close(below.window.1, 8.0),
+            "{below:?}"
+        );
+        assert!(
+            close(above.window.0, 16.0) && close(above.window.1, 128.0),
+            "{above:?}"
+        );
+        assert!(below.rms < 1e-9 && above.rms < 1e-9);
+        // Six points are the fewest (three a segment), five are too few.
+        assert!(fit_box_counting(&counts[1..7]).is_ok());
+        assert!(matches!(
+            fit_box_counting(&counts[2..7]),
+            Err(FitError::TooFewPoints { got: 5, need: 6 })
+        ));
+    }
+
     #[test]
     fn nested_counting_equals_direct_counting() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
