@@ -614,6 +614,46 @@ mod more_tests {
         ));
     }
 
+    /// An exact law n = 1e8 (t - 300)^-2 from t = 500, with the scan of t* from 100 to 500 in
+    /// 400 steps of 1: t* = 300 is a point of the scan, so it is found exactly, with xi = 2 and
+    /// no residual. A sample with no clusters left is left out; four samples are enough.
+    #[test]
+    fn growth_with_t_star_on_the_scan() {
+        let t: Vec<f64> = (0..40).map(|k| 500.0 * 1.05f64.powi(k)).collect();
+        let n: Vec<f64> = t.iter().map(|&x| 1e8 * (x - 300.0).powi(-2)).collect();
+        let window = (500.0, t[39]);
+        let (f, ts) = fit_growth(&t, &n, window, 100.0).unwrap();
+        assert!((ts - 300.0).abs() < 1e-9, "{ts}");
+        assert!(
+            (f.value - 2.0).abs() < 1e-9 && f.rms < 1e-9 && f.points == 40,
+            "{f:?}"
+        );
+        let (mut t0, mut n0) = (t.clone(), n.clone());
+        t0.insert(10, 0.5 * (t[9] + t[10]));
+        n0.insert(10, 0.0);
+        let (g, gs) = fit_growth(&t0, &n0, window, 100.0).unwrap();
+        assert_eq!(
+            (g.value.to_bits(), gs.to_bits(), g.points),
+            (f.value.to_bits(), ts.to_bits(), 40)
+        );
+        assert!(fit_growth(&t[..4], &n[..4], window, 100.0).is_ok());
+        assert!(matches!(
+            fit_growth(&t[..3], &n[..3], window, 100.0),
+            Err(FitError::TooFewPoints { got: 3, need: 4 })
+        ));
+        // Counts that do not fall: no decay, and the slope it reports is that of the counts.
+        let flat = vec![50.0; t.len()];
+        assert!(matches!(
+            fit_growth(&t, &flat, window, 100.0),
+            Err(FitError::NoDecay { .. })
+        ));
+        let rising: Vec<f64> = t.iter().map(|&x| 1e-3 * (x - 300.0).powi(2)).collect();
+        match fit_growth(&t, &rising, window, 100.0) {
+            Err(FitError::NoDecay { slope }) => assert!(slope < 0.0, "{slope}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
     #[test]
     fn recovers_xi_and_t_star() {
         let (xi, t_star) = (2.0, 300.0);
