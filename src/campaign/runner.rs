@@ -212,7 +212,9 @@ pub fn run(
         };
         let from = if k == 0 { 0.0 } else { times[k - 1] };
         let budget = interval_budget(&history, from, ts, particles);
-        let at_start = history.last().map_or(0, |h| h.1);
+        // Events are counted from the last sample, or, without a complete history (a checkpoint
+        // written before histories were kept), from where this interval's run began here.
+        let at_start = history.last().map_or(sim.counts().total(), |h| h.1);
         let (mut clock, mut still) = (sim.now(), 0u64);
         let judge = |sim: &Sim, still: u64| -> Result<(), JobError> {
             let spent = sim.counts().total().saturating_sub(at_start);
@@ -375,6 +377,19 @@ mod tests {
         }
     }
 
+    /// `spec` run until its second checkpoint, then stopped: what it recorded.
+    fn stopped_after_two_checkpoints(spec: &JobSpec) -> Record {
+        let mut first = Record {
+            stop_after_checkpoints: Some(2),
+            ..Record::default()
+        };
+        assert!(matches!(
+            run(spec, None, &mut first).unwrap(),
+            Outcome::Stopped
+        ));
+        first
+    }
+
     fn done(o: Outcome) -> JobResult {
         match o {
             Outcome::Done(r) => *r,
@@ -394,14 +409,7 @@ mod tests {
             straight.checkpoints.len()
         );
 
-        let mut first = Record {
-            stop_after_checkpoints: Some(2),
-            ..Record::default()
-        };
-        assert!(matches!(
-            run(&s, None, &mut first).unwrap(),
-            Outcome::Stopped
-        ));
+        let first = stopped_after_two_checkpoints(&s);
         let (next, bytes) = first.checkpoints.last().unwrap().clone();
         assert_eq!(first.samples.len(), next);
         let mut second = Record::default();
@@ -447,14 +455,7 @@ mod tests {
     #[test]
     fn a_run_far_beyond_its_own_history_is_refused() {
         let s = spec();
-        let mut first = Record {
-            stop_after_checkpoints: Some(2),
-            ..Record::default()
-        };
-        assert!(matches!(
-            run(&s, None, &mut first).unwrap(),
-            Outcome::Stopped
-        ));
+        let first = stopped_after_two_checkpoints(&s);
         let (_, bytes) = first.checkpoints.last().unwrap().clone();
         let (mut state, sim) = decode(&bytes).unwrap();
         let k = state.next_sample;
