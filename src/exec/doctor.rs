@@ -40,16 +40,17 @@ pub async fn doctor(
 ) -> Result<Diagnosis, ExecError> {
     let (mut problems, examined) = store.examine().await?;
     // A checkpoint whose checksum is right (or that has none: written before checksums) must
-    // also decode to a state the simulator trusts, as `sweep run` would resume it.
+    // also decode to a state the simulator trusts, as `sweep run` would resume it. Those whose
+    // checksum failed are already among the problems.
     let mut after = String::new();
     loop {
         let page = store.checkpoints_after(&after, 64).await?;
-        for (job, bytes, crc) in &page {
+        for (job, bytes) in &page {
             after = job.job_id.clone();
             let already = problems.iter().any(|p| {
                 matches!(p, Problem::Damaged(d) if d.job_id == job.job_id && d.what == Blob::Checkpoint)
             });
-            if already || crc.is_some_and(|c| c != i64::from(crc32c::crc32c(bytes))) {
+            if already {
                 continue;
             }
             let Ok(spec) = rows::spec_of(job) else {

@@ -302,10 +302,10 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 fn work(claimed: Claimed, sh: &Shared) {
     let Claimed { job, checkpoint } = claimed;
     let mut notes = vec![];
-    let damaged = |detail: String, idx: Option<i64>| Damage {
+    let damaged = |detail: String| Damage {
         job_id: job.job_id.clone(),
         what: Blob::Checkpoint,
-        idx,
+        idx: None,
         kind: None,
         detail,
     };
@@ -357,7 +357,7 @@ fn work(claimed: Claimed, sh: &Shared) {
                     // another job's) is damage the checksum did not see, or a row written
                     // before checksums: the same remedy.
                     Err(e @ (JobError::Checkpoint(_) | JobError::ForeignCheckpoint)) => {
-                        start_over(damaged(e.to_string(), None), &mut notes);
+                        start_over(damaged(e.to_string()), &mut notes);
                         runner::run(&spec, None, &mut sink)
                     }
                     other => other,

@@ -215,16 +215,17 @@ impl Store {
         Ok(())
     }
 
-    /// Checkpoints of jobs not done (those of done jobs are a problem of their own) with their jobs, a page at a time in job order after `after`: (job, bytes,
-    /// stored checksum). The engine decodes them (`exec::doctor`), which the store cannot.
+    /// Checkpoints of jobs not done (those of done jobs are a problem of their own), with their
+    /// jobs, a page at a time in job order after `after`. Their checksums are checked by
+    /// [`Store::examine`]; the engine decodes them (`exec::doctor`), which the store cannot.
     pub async fn checkpoints_after(
         &self,
         after: &str,
         limit: i64,
-    ) -> Result<Vec<(super::StoredJob, Vec<u8>, Option<i64>)>> {
+    ) -> Result<Vec<(super::StoredJob, Vec<u8>)>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
-                    j.restitution, j.attempts, c.config, k.state, k.crc32c
+                    j.restitution, j.attempts, c.config, k.state
              FROM checkpoints k JOIN jobs j ON j.job_id = k.job_id
              LEFT JOIN run_configs c ON c.config_id = j.config_id
              WHERE k.job_id > ?1 AND j.state != 'done' ORDER BY k.job_id LIMIT ?2",
@@ -234,13 +235,7 @@ impl Store {
         .fetch_all(self.pool())
         .await?;
         rows.iter()
-            .map(|r| {
-                Ok((
-                    super::StoredJob::from_row(r),
-                    r.try_get(11)?,
-                    r.try_get(12)?,
-                ))
-            })
+            .map(|r| Ok((super::StoredJob::from_row(r), r.try_get(11)?)))
             .collect()
     }
 

@@ -54,6 +54,24 @@ pub(crate) fn sweep_file(dir: &Path, name: &str, seeds: &str, n: u32, t_end: f64
 }
 
 /// Everything a job stores that must be bit-identical between runs.
+/// The stored frames, bytes included, for comparisons beside [`results`].
+pub(crate) fn frames(db: &Path) -> String {
+    csv(
+        db,
+        "select job_id, idx, t, n, hex(frame) from snapshots order by job_id, idx",
+    )
+}
+
+/// `sweep doctor` on the store finds nothing (`what` says which store, for the message).
+pub(crate) fn assert_doctor_clean(db: &Path, what: &str) {
+    let d = ok(sweep(db).arg("doctor"));
+    assert!(
+        stderr(&d).contains("no problems found"),
+        "{what}: {}",
+        stderr(&d)
+    );
+}
+
 pub(crate) fn results(db: &Path) -> String {
     [
         "select * from samples order by job_id, idx",

@@ -2,7 +2,7 @@
 //! refused by `sweep snapshot` and left out of the report; the doctor names every problem with
 //! its rows, `--repair` mends what it can, and after a run the results are those of before.
 
-use super::campaign::{csv, ok, results, scalar, stderr, sweep, sweep_file};
+use super::campaign::{assert_doctor_clean, csv, ok, results, scalar, stderr, sweep, sweep_file};
 use std::path::Path;
 
 fn sql(db: &Path, statements: &str) {
@@ -15,12 +15,7 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
     let db = dir.path().join("d.sqlite");
     let f = sweep_file(dir.path(), "doc", "[1]", 150, 1.5);
     ok(sweep(&db).arg("run").arg(&f));
-    let out = ok(sweep(&db).arg("doctor"));
-    assert!(
-        stderr(&out).contains("no problems found"),
-        "{}",
-        stderr(&out)
-    );
+    assert_doctor_clean(&db, "the store");
     let frames = "select job_id, idx, t, n, hex(frame), crc32c from snapshots order by job_id, idx";
     let before = (results(&db), csv(&db, frames));
 
@@ -137,12 +132,7 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
         scalar(&db, "select count(*) from jobs where state = 'done'"),
         "4"
     );
-    let out = ok(sweep(&db).arg("doctor"));
-    assert!(
-        stderr(&out).contains("no problems found"),
-        "{}",
-        stderr(&out)
-    );
+    assert_doctor_clean(&db, "the store");
     assert_eq!(
         (results(&db), csv(&db, frames)),
         before,

@@ -4,7 +4,7 @@
 //! (`sweep doctor`), and the results of an uninterrupted run. `SWEEP_KILLS` sets the number of
 //! kills (the suite: 5; `scripts/torture.sh`: 100), `SWEEP_KILL_SEED` the seed of the moments.
 
-use super::campaign::{csv, ok, results, scalar, stderr, sweep};
+use super::campaign::{assert_doctor_clean, csv, frames, ok, results, scalar, stderr, sweep};
 use rand::{RngExt, SeedableRng};
 use std::path::Path;
 use std::process::{Child, Stdio};
@@ -50,8 +50,7 @@ fn random_kills_of_two_runners_lose_nothing() {
     std::fs::write(&f, CAMPAIGN).unwrap();
     let reference = dir.path().join("reference.sqlite");
     ok(sweep(&reference).arg("run").arg(&f).arg("--no-progress"));
-    let frames = "select job_id, idx, t, n, hex(frame) from snapshots order by job_id, idx";
-    let want = (results(&reference), csv(&reference, frames));
+    let want = (results(&reference), frames(&reference));
     let jobs: u64 = scalar(&reference, "select count(*) from jobs")
         .parse()
         .unwrap();
@@ -80,14 +79,9 @@ fn random_kills_of_two_runners_lose_nothing() {
         // A final run finishes what the kills left.
         let e = stderr(&ok(sweep(&db).args(["run", "--no-progress"])));
         assert_eq!(done(&db), jobs, "round {rounds}: {e}");
-        let d = ok(sweep(&db).arg("doctor"));
-        assert!(
-            stderr(&d).contains("no problems found"),
-            "round {rounds}: {}",
-            stderr(&d)
-        );
+        assert_doctor_clean(&db, &format!("round {rounds}"));
         assert_eq!(
-            (results(&db), csv(&db, frames)),
+            (results(&db), frames(&db)),
             want,
             "round {rounds} (seed {seed}): results differ from the uninterrupted run"
         );
@@ -283,12 +277,10 @@ fn a_full_disk_stops_the_run_and_loses_nothing() {
     );
     std::fs::remove_file(&filler).unwrap();
     ok(sweep(&db).args(["run", "--no-progress"]));
-    let d = ok(sweep(&db).arg("doctor"));
-    assert!(stderr(&d).contains("no problems found"), "{}", stderr(&d));
-    let frames = "select job_id, idx, t, n, hex(frame) from snapshots order by job_id, idx";
+    assert_doctor_clean(&db, "after the full disk");
     assert_eq!(
-        (results(&db), csv(&db, frames)),
-        (results(&reference), csv(&reference, frames)),
+        (results(&db), frames(&db)),
+        (results(&reference), frames(&reference)),
         "the results of an uninterrupted run"
     );
 }
