@@ -209,6 +209,47 @@ mod tests {
         assert!(e.contains(&format!("for {n} particles")), "{e}");
     }
 
+    /// Every combination of periodic axes, an empty gas, the largest cluster not labelled 0,
+    /// and headers cut anywhere.
+    #[test]
+    fn frames_of_every_shape_round_trip() {
+        let mut f = Frame::of(&snap());
+        // A single first, then the dimer: the largest cluster is label 1.
+        f.cluster = vec![0, 1, 1];
+        assert_eq!(f.largest(), Some(1));
+        assert!(!f.is_empty());
+        for bits in 0..8u8 {
+            f.pbc = [bits & 1 != 0, bits & 2 != 0, bits & 4 != 0];
+            let b = f.encode();
+            assert_eq!(b[24], bits);
+            assert_eq!(Frame::count_in(&b), Some(3));
+            assert_eq!(Frame::decode(&b).unwrap(), f, "pbc {:?}", f.pbc);
+        }
+        let empty = Frame {
+            r: vec![],
+            v: vec![],
+            cluster: vec![],
+            coordination: vec![],
+            ..f.clone()
+        };
+        assert!(empty.is_empty());
+        assert_eq!(empty.largest(), None);
+        let b = empty.encode();
+        assert_eq!(b.len(), 33);
+        assert_eq!(Frame::count_in(&b), Some(0));
+        assert_eq!(Frame::decode(&b).unwrap(), empty);
+        for cut in 0..33 {
+            assert_eq!(Frame::count_in(&b[..cut]), None, "{cut} bytes");
+            assert_eq!(
+                Frame::decode(&b[..cut]).unwrap_err().to_string(),
+                "not a sweep frame: wrong magic"
+            );
+        }
+        let mut other = b.clone();
+        other[0] = b'X';
+        assert_eq!(Frame::count_in(&other), None);
+    }
+
     #[test]
     fn frames_round_trip_and_unwrap() {
         let f = Frame::of(&snap());
