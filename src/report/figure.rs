@@ -1,9 +1,18 @@
-//! A figure as data (series of points, error bands, reference lines, a heat map), drawn to SVG
-//! and PNG with plotters, and written as the CSV of exactly what is plotted.
+//! A figure as data (series of points, error bands or bars, reference lines, a heat map), its
+//! axes laid out ([`Scale`]: range, ticks, labels), drawn to SVG, PNG and PDF, and written as the
+//! CSV of exactly what is plotted.
 //!
-//! Log axes are drawn as linear axes over log10 of the data, labelled with the values: one
-//! drawing routine serves every combination of log and linear axes.
+//! - Log axes are drawn as linear axes over log10 of the data. They are labelled at decades
+//!   (1, 2 and 5 times a power of ten when fewer than two decades are in view), with light minor
+//!   lines at 2..9. A log axis over less than a factor 5 of data is drawn linear: it would show
+//!   at most one labelled tick. Linear axes step by 1, 2 or 5 times a power of ten.
+//! - Ranges come from the data (points and heat map cells) with a 5 % margin, never from bands,
+//!   error bars or reference lines, which are clipped to the range. On a log axis a band or bar
+//!   of mean y and standard error s spans y exp(+-s/y), so it never reaches zero.
+//! - The legend and the colour bar sit in a panel right of the plot: they never cover data.
 
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -25,20 +34,37 @@ pub(crate) fn register_font() {
 pub enum Style {
     Line,
     Dashed,
+    /// Markers, with error bars where the series has a band.
     Points,
-    /// A closed form or reference slope: thin, black, dashed.
+    /// A closed form or reference slope: thin, black, dashed, cut to the data's range.
     Reference,
+    /// A value the data should show (the theory's, the paper's): drawn as a reference, but
+    /// inside the range, so that the distance of the data from it can be read.
+    Expected,
+}
+
+/// The marker of a [`Style::Points`] series.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Marker {
+    #[default]
+    Circle,
+    Triangle,
+    Square,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
-    /// (x, low, high): a standard-error band, drawn shaded.
+    /// (x, y - s, y + s): a standard error s about the mean y, drawn as a shaded band (lines)
+    /// or error bars (points).
     pub band: Vec<(f64, f64, f64)>,
     pub style: Style,
     /// Index into the palette.
     pub color: usize,
+    pub marker: Marker,
+    /// Drawn pale, behind the rest, and left out of the legend (raw data behind their means).
+    pub faint: bool,
 }
 
 impl Series {
@@ -54,7 +80,13 @@ impl Series {
             band: vec![],
             style,
             color,
+            marker: Marker::Circle,
+            faint: false,
         }
+    }
+
+    fn in_legend(&self) -> bool {
+        !self.label.is_empty() && !self.faint
     }
 }
 
@@ -62,6 +94,8 @@ impl Series {
 pub struct Axis {
     pub label: String,
     pub log: bool,
+    /// Names of the integer positions 0, 1, ... on a categorical axis (film, boundary).
+    pub categories: Vec<String>,
 }
 
 impl Axis {
@@ -69,12 +103,19 @@ impl Axis {
         Axis {
             label: label.into(),
             log: false,
+            categories: vec![],
         }
     }
     pub fn log(label: &str) -> Axis {
         Axis {
-            label: label.into(),
             log: true,
+            ..Axis::lin(label)
+        }
+    }
+    pub fn categories(label: &str, names: Vec<String>) -> Axis {
+        Axis {
+            categories: names,
+            ..Axis::lin(label)
         }
     }
 }
@@ -88,7 +129,7 @@ pub struct Heat {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figure {
-    /// File stem: `NAME.svg`, `NAME.png`, `NAME.csv`.
+    /// File stem: `NAME.svg`, `NAME.png`, `NAME.pdf`, `NAME.csv`.
     pub name: String,
     pub title: String,
     /// What the figure shows and how to read it (shown under it in the page).
@@ -99,17 +140,17 @@ pub struct Figure {
     pub heat: Option<Heat>,
 }
 
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
+/// Okabe and Ito's colour-blind-safe palette (black is kept for references), then two greys.
+const PALETTE: [RGBColor; 9] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(230, 159, 0),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(240, 228, 66),
+    RGBColor(110, 110, 110),
+    RGBColor(170, 170, 170),
 ];
 
 /// The viridis colour map at f in [0, 1], interpolated between five of its colours.
@@ -133,32 +174,193 @@ pub fn color(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
-fn tx(axis: &Axis, v: f64) -> Option<f64> {
-    if axis.log {
-        (v > 0.0 && v.is_finite()).then(|| v.log10())
-    } else {
-        v.is_finite().then_some(v)
+/// An axis as drawn: whether in log10, its range and ticks, all in plot coordinates (log10 of
+/// the data on a log axis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scale {
+    pub log: bool,
+    pub lo: f64,
+    pub hi: f64,
+    /// The range of the data alone (None without data).
+    pub data: Option<(f64, f64)>,
+    /// Labelled ticks: position and label.
+    pub ticks: Vec<(f64, String)>,
+    /// Unlabelled light grid lines.
+    pub minor: Vec<f64>,
+}
+
+impl Scale {
+    /// A data value in plot coordinates, None where it cannot be drawn (non-positive on a log
+    /// axis, not finite).
+    pub fn to_plot(&self, v: f64) -> Option<f64> {
+        if self.log {
+            (v > 0.0 && v.is_finite()).then(|| v.log10())
+        } else {
+            v.is_finite().then_some(v)
+        }
+    }
+
+    /// (low, high) of a standard error band about y, in plot coordinates.
+    fn band(&self, lo: f64, hi: f64) -> Option<(f64, f64)> {
+        if !self.log {
+            return (lo.is_finite() && hi.is_finite()).then_some((lo, hi));
+        }
+        let (y, s) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
+        let c = self.to_plot(y)?;
+        let d = s / y / std::f64::consts::LN_10;
+        d.is_finite().then_some((c - d, c + d))
+    }
+
+    /// The share of the drawn range the data cover (1 without data, or with a single value,
+    /// which is drawn in the middle).
+    pub fn data_share(&self) -> f64 {
+        match self.data {
+            Some((a, b)) if self.hi > self.lo && b > a => (b - a) / (self.hi - self.lo),
+            _ => 1.0,
+        }
     }
 }
 
-/// A value for a tick label, three significant digits.
-fn tick(axis: &Axis, v: f64) -> String {
-    let x = if axis.log { 10f64.powf(v) } else { v };
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if !(1e-3..1e5).contains(&a) {
-        format!("{x:.1e}")
-    } else {
-        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{x:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
+/// A plotters coordinate over a [`Scale`]'s range whose key points are its ticks (bold grid
+/// lines) and minor ticks (light ones).
+struct Ticked {
+    inner: RangedCoordf64,
+    bold: Vec<f64>,
+    light: Vec<f64>,
+}
+
+impl Ticked {
+    fn of(s: &Scale) -> Ticked {
+        Ticked {
+            inner: (s.lo..s.hi).into(),
+            bold: s.ticks.iter().map(|t| t.0).collect(),
+            light: s.minor.clone(),
         }
     }
+}
+
+impl Ranged for Ticked {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(v, limit)
+    }
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.light.clone()
+        } else {
+            self.bold.clone()
+        }
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+/// Superscript digits for `10ⁿ` labels.
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if n < 0 {
+        s.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        s.push(DIGITS[c as usize - '0' as usize]);
+    }
+    s
+}
+
+/// The label of m x 10^k (m a small integer): plain between 0.001 and 10^4, else `m×10ᵏ`.
+fn power_label(m: u32, k: i32) -> String {
+    if (-3..=4).contains(&k) {
+        let v = m as f64 * 10f64.powi(k);
+        format!("{v:.*}", (-k).max(0) as usize)
+    } else if m == 1 {
+        format!("10{}", superscript(k))
+    } else {
+        format!("{m}×10{}", superscript(k))
+    }
+}
+
+/// Ticks of a log axis over [lo, hi] (log10 units).
+fn log_ticks(lo: f64, hi: f64) -> (Vec<(f64, String)>, Vec<f64>) {
+    let inside = |v: f64| v >= lo - 1e-12 && v <= hi + 1e-12;
+    let (k0, k1) = (lo.floor() as i32, hi.ceil() as i32);
+    let decades: Vec<i32> = (k0..=k1).filter(|&k| inside(k as f64)).collect();
+    let mut ticks = vec![];
+    let mut minor = vec![];
+    if decades.len() >= 2 {
+        // At most 8 labelled decades; the rest are light lines.
+        let step = decades.len().div_ceil(8) as i32;
+        for &k in &decades {
+            if k.rem_euclid(step) == 0 {
+                ticks.push((k as f64, power_label(1, k)));
+            } else {
+                minor.push(k as f64);
+            }
+        }
+        if decades.len() <= 8 {
+            for k in k0..=k1 {
+                for m in 2..=9 {
+                    let v = k as f64 + (m as f64).log10();
+                    if inside(v) {
+                        minor.push(v);
+                    }
+                }
+            }
+        }
+    } else {
+        for k in k0..=k1 {
+            for m in 1..=9u32 {
+                let v = k as f64 + (m as f64).log10();
+                if !inside(v) {
+                    continue;
+                }
+                if matches!(m, 1 | 2 | 5) {
+                    ticks.push((v, power_label(m, k)));
+                } else {
+                    minor.push(v);
+                }
+            }
+        }
+    }
+    (ticks, minor)
+}
+
+/// Ticks of a linear axis over [lo, hi]: multiples of 1, 2 or 5 times a power of ten, 4 to 9
+/// of them.
+fn lin_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return vec![];
+    }
+    let raw = span / 8.0;
+    let e = raw.log10().floor() as i32;
+    let base = 10f64.powi(e);
+    let m = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .find(|m| m * base >= raw * (1.0 - 1e-12))
+        .unwrap_or(10.0);
+    let step = m * base;
+    let (e, m) = if m == 10.0 { (e + 1, 1.0) } else { (e, m) };
+    let decimals = (-e).max(0) as usize;
+    let big = lo.abs().max(hi.abs()) >= 1e6 || e < -4;
+    let (k0, k1) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+    (k0..=k1)
+        .map(|k| {
+            let v = k as f64 * step;
+            let label = if k == 0 {
+                "0".to_string()
+            } else if big {
+                // k x m x 10^e, written as a mantissa times 10^e.
+                let mant = k as f64 * m;
+                format!("{mant}×10{}", superscript(e))
+            } else {
+                format!("{v:.decimals$}")
+            };
+            (v, label)
+        })
+        .collect()
 }
 
 impl Figure {
@@ -168,49 +370,119 @@ impl Figure {
             && self
                 .series
                 .iter()
-                .filter(|s| s.style != Style::Reference)
+                .filter(|s| !matches!(s.style, Style::Reference | Style::Expected))
                 .all(|s| s.points.is_empty())
     }
 
-    /// The data range in plot coordinates, padded by 3 %.
-    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        let mut add = |x: f64, y: f64| {
-            if let (Some(a), Some(b)) = (tx(&self.x, x), tx(&self.y, y)) {
-                x0 = x0.min(a);
-                x1 = x1.max(a);
-                y0 = y0.min(b);
-                y1 = y1.max(b);
-            }
-        };
-        for s in self.series.iter().filter(|s| s.style != Style::Reference) {
-            for &(x, y) in &s.points {
-                add(x, y);
-            }
-            for &(x, lo, hi) in &s.band {
-                add(x, lo);
-                add(x, hi);
+    /// The data's (x, y) pairs that set the ranges: points of every series but the references,
+    /// and the corners of heat map cells.
+    fn data_points(&self) -> Vec<(f64, f64)> {
+        let mut out: Vec<(f64, f64)> = self
+            .series
+            .iter()
+            .filter(|s| !matches!(s.style, Style::Reference | Style::Expected))
+            .flat_map(|s| s.points.iter().copied())
+            .collect();
+        // An expected value sets the y range only (its line spans whatever x the plot has).
+        let xs: Vec<f64> = out.iter().map(|p| p.0).collect();
+        for s in self.series.iter().filter(|s| s.style == Style::Expected) {
+            for &(_, y) in &s.points {
+                out.extend(xs.first().map(|&x| (x, y)));
             }
         }
         if let Some(h) = &self.heat {
-            for &(a, b, c, d, _) in &h.cells {
-                add(a, c);
-                add(b, d);
+            for &(a, b, c, d, v) in &h.cells {
+                if v > 0.0 {
+                    out.push((a, c));
+                    out.push((b, d));
+                }
             }
         }
-        if !x0.is_finite() {
-            return ((0.0, 1.0), (0.0, 1.0));
-        }
-        let pad = |a: f64, b: f64| {
-            let w = if b > a { b - a } else { a.abs().max(1.0) * 0.1 };
-            (a - 0.03 * w, b + 0.03 * w)
+        out
+    }
+
+    /// Both axes as drawn.
+    pub fn scales(&self) -> (Scale, Scale) {
+        let pts = self.data_points();
+        // Whether each axis is drawn in log10: asked for, and over at least a factor 5.
+        let wants_log = |axis: &Axis, vals: &mut dyn Iterator<Item = f64>| {
+            if !axis.log || !axis.categories.is_empty() {
+                return false;
+            }
+            let (a, b) = vals
+                .filter(|v| *v > 0.0 && v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            a.is_finite() && b / a >= 5.0
         };
-        (pad(x0, x1), pad(y0, y1))
+        let xlog = wants_log(&self.x, &mut pts.iter().map(|p| p.0));
+        let ylog = wants_log(&self.y, &mut pts.iter().map(|p| p.1));
+        let t = |log: bool, v: f64| {
+            if log {
+                (v > 0.0 && v.is_finite()).then(|| v.log10())
+            } else {
+                v.is_finite().then_some(v)
+            }
+        };
+        let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+        for &(x, y) in &pts {
+            if let (Some(a), Some(b)) = (t(xlog, x), t(ylog, y)) {
+                range[0] = (range[0].0.min(a), range[0].1.max(a));
+                range[1] = (range[1].0.min(b), range[1].1.max(b));
+            }
+        }
+        let scale = |axis: &Axis, log: bool, (a, b): (f64, f64)| {
+            if !axis.categories.is_empty() {
+                let n = axis.categories.len();
+                return Scale {
+                    log: false,
+                    lo: -0.5,
+                    hi: n as f64 - 0.5,
+                    data: a.is_finite().then_some((a, b)),
+                    ticks: axis
+                        .categories
+                        .iter()
+                        .enumerate()
+                        .map(|(k, c)| (k as f64, c.clone()))
+                        .collect(),
+                    minor: vec![],
+                };
+            }
+            let data = a.is_finite().then_some((a, b));
+            let (lo, hi) = match data {
+                None => (0.0, 1.0),
+                Some((a, b)) if b > a => (a - 0.05 * (b - a), b + 0.05 * (b - a)),
+                // One value: half a decade, or 10 %, either side.
+                Some((a, _)) if log => (a - 0.5, a + 0.5),
+                Some((a, _)) => {
+                    let w = if a == 0.0 { 1.0 } else { 0.1 * a.abs() };
+                    (a - w, a + w)
+                }
+            };
+            let (ticks, minor) = if log {
+                log_ticks(lo, hi)
+            } else {
+                (lin_ticks(lo, hi), vec![])
+            };
+            Scale {
+                log,
+                lo,
+                hi,
+                data,
+                ticks,
+                minor,
+            }
+        };
+        (
+            scale(&self.x, xlog, range[0]),
+            scale(&self.y, ylog, range[1]),
+        )
+    }
+
+    /// Entries of the legend (labelled series, in order).
+    fn legend(&self) -> Vec<&Series> {
+        self.series.iter().filter(|s| s.in_legend()).collect()
     }
 
     fn draw<DB: DrawingBackend>(
@@ -223,160 +495,284 @@ impl Figure {
         register_font();
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&self.title, ("sans-serif", 20))
+        let (sx, sy) = self.scales();
+        let (plot, panel) = root.split_horizontally(Self::SIZE.0 - Self::PANEL);
+        let (xr, yr) = (Ticked::of(&sx), Ticked::of(&sy));
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(&self.title, ("sans-serif", 18))
             .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .x_label_area_size(44)
+            .y_label_area_size(68)
+            .build_cartesian_2d(xr, yr)
             .map_err(e)?;
-        let (xa, ya) = (self.x.clone(), self.y.clone());
+        let label_of = |s: &Scale, v: f64| {
+            s.ticks
+                .iter()
+                .find(|t| (t.0 - v).abs() <= 1e-9 * (1.0 + v.abs()))
+                .map_or(String::new(), |t| t.1.clone())
+        };
+        let (lx, ly) = (sx.clone(), sy.clone());
         chart
             .configure_mesh()
             .x_desc(&self.x.label)
             .y_desc(&self.y.label)
-            .x_label_formatter(&|v| tick(&xa, *v))
-            .y_label_formatter(&|v| tick(&ya, *v))
+            .x_label_formatter(&|v| label_of(&lx, *v))
+            .y_label_formatter(&|v| label_of(&ly, *v))
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 15))
-            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .light_line_style(RGBColor(240, 240, 240))
             .draw()
             .map_err(e)?;
+        let rect = (sx.lo, sx.hi, sy.lo, sy.hi);
         if let Some(h) = &self.heat {
-            let vals: Vec<f64> = h.cells.iter().map(|c| c.4).filter(|v| *v > 0.0).collect();
-            let (lo, hi) = vals
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(v.log10()), b.max(v.log10()))
-                });
+            let (lo, hi) = heat_range(h);
             let span = (hi - lo).max(1e-12);
-            let rects = h
+            let cells: Vec<_> = h
                 .cells
                 .iter()
                 .filter(|c| c.4 > 0.0)
                 .filter_map(|&(a, b, c, d, v)| {
-                    let (a, b, c, d) = (
-                        tx(&self.x, a)?,
-                        tx(&self.x, b)?,
-                        tx(&self.y, c)?,
-                        tx(&self.y, d)?,
-                    );
-                    let f = (v.log10() - lo) / span;
-                    let col = viridis(f);
-                    Some(Rectangle::new([(a, c), (b, d)], col.filled()))
-                });
-            chart.draw_series(rects).map_err(e)?;
+                    let (a, b) = (sx.to_plot(a)?, sx.to_plot(b)?);
+                    let (c, d) = (sy.to_plot(c)?, sy.to_plot(d)?);
+                    let poly = clip_polygon(&[(a, c), (b, c), (b, d), (a, d)], rect);
+                    (poly.len() >= 3)
+                        .then(|| Polygon::new(poly, viridis((v.log10() - lo) / span).filled()))
+                })
+                .collect();
+            chart.draw_series(cells).map_err(e)?;
         }
-        for s in &self.series {
-            let c = if s.style == Style::Reference {
+        // Faint series first, then bands, then lines and markers.
+        let order = self
+            .series
+            .iter()
+            .filter(|s| s.faint)
+            .chain(self.series.iter().filter(|s| !s.faint));
+        for s in order {
+            let c = if matches!(s.style, Style::Reference | Style::Expected) {
                 BLACK
             } else {
                 color(s.color)
             };
-            if !s.band.is_empty() {
-                let upper: Vec<(f64, f64)> = s
-                    .band
-                    .iter()
-                    .filter_map(|&(x, _, h)| Some((tx(&self.x, x)?, tx(&self.y, h)?)))
-                    .collect();
-                let lower: Vec<(f64, f64)> = s
-                    .band
-                    .iter()
-                    .rev()
-                    .filter_map(|&(x, l, _)| Some((tx(&self.x, x)?, tx(&self.y, l)?)))
-                    .collect();
-                let poly: Vec<(f64, f64)> = upper.into_iter().chain(lower).collect();
-                if poly.len() >= 3 {
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.18).filled())))
-                        .map_err(e)?;
-                }
-            }
-            let pts: Vec<(f64, f64)> = s
-                .points
+            let plotted = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
+                pts.iter()
+                    .filter_map(|&(x, y)| Some((sx.to_plot(x)?, sy.to_plot(y)?)))
+                    .collect()
+            };
+            // (x, low, high) in plot coordinates.
+            let bars: Vec<(f64, f64, f64)> = s
+                .band
                 .iter()
-                .filter_map(|&(x, y)| Some((tx(&self.x, x)?, tx(&self.y, y)?)))
+                .filter_map(|&(x, l, h)| {
+                    let (l, h) = sy.band(l, h)?;
+                    Some((sx.to_plot(x)?, l, h))
+                })
                 .collect();
-            let label = s.label.clone();
-            let labelled = !label.is_empty();
             match s.style {
-                Style::Line => {
-                    let a = chart
-                        .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                        .map_err(e)?;
-                    if labelled {
-                        a.label(label).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                        });
-                    }
-                }
-                Style::Dashed | Style::Reference => {
-                    let w = if s.style == Style::Reference { 1 } else { 2 };
-                    let a = chart
-                        .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(w)))
-                        .map_err(e)?;
-                    if labelled {
-                        // Two dashes, as the series is drawn.
-                        a.label(label).legend(move |(x, y)| {
-                            EmptyElement::at((x, y))
-                                + PathElement::new(vec![(0, 0), (7, 0)], c.stroke_width(w))
-                                + PathElement::new(vec![(11, 0), (18, 0)], c.stroke_width(w))
-                        });
-                    }
-                }
                 Style::Points => {
-                    let a = chart
-                        .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, c.filled())))
+                    let pts: Vec<(f64, f64)> = plotted(&s.points)
+                        .into_iter()
+                        .filter(|p| inside(*p, rect))
+                        .collect();
+                    let style = if s.faint {
+                        c.mix(0.22).filled()
+                    } else {
+                        c.filled()
+                    };
+                    let size = if s.faint { 2 } else { 4 };
+                    if !s.faint {
+                        for &(x, l, h) in bars.iter().filter(|b| b.0 >= rect.0 && b.0 <= rect.1) {
+                            let (l, h) = (l.max(rect.2), h.min(rect.3));
+                            if h > l {
+                                chart
+                                    .draw_series(std::iter::once(PathElement::new(
+                                        vec![(x, l), (x, h)],
+                                        c.stroke_width(1),
+                                    )))
+                                    .map_err(e)?;
+                            }
+                        }
+                    }
+                    for p in pts {
+                        match s.marker {
+                            Marker::Circle => chart
+                                .draw_series(std::iter::once(Circle::new(p, size, style)))
+                                .map(|_| ()),
+                            Marker::Triangle => chart
+                                .draw_series(std::iter::once(TriangleMarker::new(
+                                    p,
+                                    size + 1,
+                                    style,
+                                )))
+                                .map(|_| ()),
+                            Marker::Square => chart
+                                .draw_series(std::iter::once(
+                                    EmptyElement::at(p)
+                                        + Rectangle::new([(-size, -size), (size, size)], style),
+                                ))
+                                .map(|_| ()),
+                        }
                         .map_err(e)?;
-                    if labelled {
-                        a.label(label)
-                            .legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
+                    }
+                }
+                Style::Line | Style::Dashed | Style::Reference | Style::Expected => {
+                    if bars.len() >= 2 {
+                        let poly: Vec<(f64, f64)> = bars
+                            .iter()
+                            .map(|b| (b.0, b.2))
+                            .chain(bars.iter().rev().map(|b| (b.0, b.1)))
+                            .collect();
+                        let poly = clip_polygon(&poly, rect);
+                        if poly.len() >= 3 {
+                            chart
+                                .draw_series(std::iter::once(Polygon::new(
+                                    poly,
+                                    c.mix(0.18).filled(),
+                                )))
+                                .map_err(e)?;
+                        }
+                    }
+                    let w = if matches!(s.style, Style::Reference | Style::Expected) {
+                        1
+                    } else {
+                        2
+                    };
+                    let line = if s.faint { c.mix(0.3) } else { c.to_rgba() };
+                    for piece in clip_polyline(&plotted(&s.points), rect) {
+                        if s.style == Style::Line {
+                            chart
+                                .draw_series(LineSeries::new(piece, line.stroke_width(w)))
+                                .map_err(e)?;
+                        } else {
+                            chart
+                                .draw_series(DashedLineSeries::new(
+                                    piece,
+                                    6,
+                                    4,
+                                    line.stroke_width(w),
+                                ))
+                                .map_err(e)?;
+                        }
                     }
                 }
             }
         }
-        if self.series.iter().any(|s| !s.label.is_empty()) {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 12))
-                .position(self.legend_corner(((x0, x1), (y0, y1))))
-                .draw()
-                .map_err(e)?;
-        }
+        self.draw_panel(&panel).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     }
 
-    /// The corner of the plot (in its outer thirds) holding the fewest data points.
-    fn legend_corner(&self, ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64))) -> SeriesLabelPosition {
-        let mut n = [0usize; 4]; // upper right, upper left, lower right, lower left
-        let (xs, ys) = ((x1 - x0) / 3.0, (y1 - y0) / 3.0);
-        for s in self.series.iter().filter(|s| s.style != Style::Reference) {
-            for &(x, y) in &s.points {
-                let (Some(a), Some(b)) = (tx(&self.x, x), tx(&self.y, y)) else {
-                    continue;
-                };
-                let (right, left, up, down) = (a > x1 - xs, a < x0 + xs, b > y1 - ys, b < y0 + ys);
-                n[0] += (right && up) as usize;
-                n[1] += (left && up) as usize;
-                n[2] += (right && down) as usize;
-                n[3] += (left && down) as usize;
+    /// The panel right of the plot: the colour bar of a heat map, then the legend.
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        panel: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let text = ("sans-serif", 12).into_font().color(&BLACK);
+        let mut y = 40i32;
+        if let Some(h) = self
+            .heat
+            .as_ref()
+            .filter(|h| h.cells.iter().any(|c| c.4 > 0.0))
+        {
+            let (lo, hi) = heat_range(h);
+            let (top, bottom, x0, x1) = (y + 18, y + 218, 14, 34);
+            panel.draw(&Text::new(
+                format!("{} (log scale)", h.value_label),
+                (8, y),
+                text.clone(),
+            ))?;
+            let steps = 100;
+            for k in 0..steps {
+                let f = k as f64 / steps as f64;
+                let (a, b) = (
+                    bottom - ((bottom - top) as f64 * (f + 1.0 / steps as f64)).round() as i32,
+                    bottom - ((bottom - top) as f64 * f).round() as i32,
+                );
+                panel.draw(&Rectangle::new([(x0, a), (x1, b)], viridis(f).filled()))?;
             }
+            panel.draw(&Rectangle::new(
+                [(x0, top), (x1, bottom)],
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))?;
+            let span = (hi - lo).max(1e-12);
+            let (ticks, _) = if hi - lo >= 5f64.log10() {
+                log_ticks(lo, hi)
+            } else {
+                (
+                    lin_ticks(10f64.powf(lo), 10f64.powf(hi))
+                        .into_iter()
+                        .filter(|t| t.0 > 0.0)
+                        .map(|(v, l)| (v.log10(), l))
+                        .collect(),
+                    vec![],
+                )
+            };
+            for (v, label) in ticks {
+                let py = bottom - ((v - lo) / span * (bottom - top) as f64).round() as i32;
+                panel.draw(&PathElement::new(vec![(x1, py), (x1 + 5, py)], BLACK))?;
+                panel.draw(&Text::new(label, (x1 + 8, py - 6), text.clone()))?;
+            }
+            y = bottom + 30;
         }
-        let k = (0..4).min_by_key(|&k| (n[k], k)).unwrap_or(0);
-        [
-            SeriesLabelPosition::UpperRight,
-            SeriesLabelPosition::UpperLeft,
-            SeriesLabelPosition::LowerRight,
-            SeriesLabelPosition::LowerLeft,
-        ][k]
-            .clone()
+        let entries = self.legend();
+        let max_chars = ((Self::PANEL as i32 - 46) / 6) as usize;
+        for (k, s) in entries.iter().enumerate() {
+            let lines = wrap(&s.label, max_chars, 2).len() as i32;
+            // Room for this entry and, if more follow, the line that says so.
+            let need = 15 * lines + 4 + if k + 1 < entries.len() { 19 } else { 0 };
+            if y + need > Self::SIZE.1 as i32 - 6 {
+                panel.draw(&Text::new(
+                    format!("and {} more (see the CSV)", entries.len() - k),
+                    (8, y),
+                    text.clone(),
+                ))?;
+                break;
+            }
+            let c = if matches!(s.style, Style::Reference | Style::Expected) {
+                BLACK
+            } else {
+                color(s.color)
+            };
+            let mid = y + 7;
+            match s.style {
+                Style::Line => panel.draw(&PathElement::new(
+                    vec![(8, mid), (34, mid)],
+                    c.stroke_width(2),
+                ))?,
+                Style::Dashed | Style::Reference | Style::Expected => {
+                    let w = if s.style == Style::Dashed { 2 } else { 1 };
+                    panel.draw(&PathElement::new(
+                        vec![(8, mid), (16, mid)],
+                        c.stroke_width(w),
+                    ))?;
+                    panel.draw(&PathElement::new(
+                        vec![(21, mid), (29, mid)],
+                        c.stroke_width(w),
+                    ))?;
+                }
+                Style::Points => match s.marker {
+                    Marker::Circle => panel.draw(&Circle::new((21, mid), 4, c.filled()))?,
+                    Marker::Triangle => {
+                        panel.draw(&TriangleMarker::new((21, mid), 5, c.filled()))?
+                    }
+                    Marker::Square => {
+                        panel.draw(&Rectangle::new([(17, mid - 4), (25, mid + 4)], c.filled()))?
+                    }
+                },
+            }
+            for line in wrap(&s.label, max_chars, 2) {
+                panel.draw(&Text::new(line, (40, y), text.clone()))?;
+                y += 15;
+            }
+            y += 4;
+        }
+        Ok(())
     }
 
-    pub const SIZE: (u32, u32) = (760, 520);
+    /// Width and height of every figure, in pixels (the plot, then the panel of its legend).
+    pub const SIZE: (u32, u32) = (900, 520);
+    /// Width of the legend panel.
+    pub const PANEL: u32 = 250;
 
     pub fn svg(&self) -> Result<String, String> {
         let mut out = String::new();
@@ -390,6 +786,25 @@ impl Figure {
     pub fn png(&self, path: &Path) -> Result<(), String> {
         let root = BitMapBackend::new(path, Self::SIZE).into_drawing_area();
         self.draw(root)
+    }
+
+    /// The figure's SVG as a PDF, its text kept as text in the shipped font (embedded), for
+    /// LaTeX.
+    pub fn pdf(svg: &str) -> Result<Vec<u8>, String> {
+        let mut opt = svg2pdf::usvg::Options::default();
+        {
+            let db = opt.fontdb_mut();
+            db.load_font_data(FONT.to_vec());
+            db.set_sans_serif_family("DejaVu Sans");
+        }
+        opt.font_family = "DejaVu Sans".into();
+        let tree = svg2pdf::usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
+        svg2pdf::to_pdf(
+            &tree,
+            svg2pdf::ConversionOptions::default(),
+            svg2pdf::PageOptions::default(),
+        )
+        .map_err(|e| e.to_string())
     }
 
     /// The plotted data: one row per point (`series,x,y,y_low,y_high`), in data units; heat map
@@ -413,9 +828,16 @@ impl Figure {
             }
             out += "\n";
         }
+        let name = |a: &Axis| {
+            if a.categories.is_empty() {
+                q(&a.label)
+            } else {
+                q(&format!("{} ({})", a.label, a.categories.join(" ")))
+            }
+        };
         out += &format!(
             "series,{},{},y_low,y_high\n",
-            q(&self.x.label),
+            name(&self.x),
             q(&self.y.label)
         );
         for s in &self.series {
@@ -435,6 +857,143 @@ impl Figure {
         }
         out
     }
+}
+
+/// A legend label in lines of at most `width` characters, broken after commas where it can be,
+/// at most `lines` of them (the last cut with an ellipsis).
+fn wrap(label: &str, width: usize, lines: usize) -> Vec<String> {
+    let mut out: Vec<String> = vec![];
+    let mut cur = String::new();
+    for word in label.split_inclusive(' ') {
+        if !cur.is_empty() && cur.chars().count() + word.trim_end().chars().count() > width {
+            out.push(cur.trim_end().to_string());
+            cur = String::new();
+        }
+        cur += word;
+    }
+    if !cur.trim().is_empty() {
+        out.push(cur.trim_end().to_string());
+    }
+    if out.len() > lines {
+        out.truncate(lines);
+        let last = &mut out[lines - 1];
+        *last = last
+            .chars()
+            .take(width.saturating_sub(1))
+            .chain(['…'])
+            .collect();
+    }
+    for l in &mut out {
+        if l.chars().count() > width {
+            *l = l
+                .chars()
+                .take(width.saturating_sub(1))
+                .chain(['…'])
+                .collect();
+        }
+    }
+    out
+}
+
+/// log10 of the smallest and largest positive value of a heat map.
+fn heat_range(h: &Heat) -> (f64, f64) {
+    h.cells
+        .iter()
+        .map(|c| c.4)
+        .filter(|v| *v > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v.log10()), b.max(v.log10()))
+        })
+}
+
+type Rect = (f64, f64, f64, f64);
+
+fn inside((x, y): (f64, f64), (x0, x1, y0, y1): Rect) -> bool {
+    x >= x0 && x <= x1 && y >= y0 && y <= y1
+}
+
+/// A polyline cut to a rectangle: the pieces inside it (Liang and Barsky, segment by segment).
+fn clip_polyline(pts: &[(f64, f64)], (x0, x1, y0, y1): Rect) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![];
+    let mut open = false;
+    for w in pts.windows(2) {
+        let ((ax, ay), (bx, by)) = (w[0], w[1]);
+        let (dx, dy) = (bx - ax, by - ay);
+        let (mut u0, mut u1) = (0.0f64, 1.0f64);
+        let mut keep = true;
+        for (p, q) in [(-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    keep = false;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    u0 = u0.max(r);
+                } else {
+                    u1 = u1.min(r);
+                }
+            }
+        }
+        if !keep || u0 > u1 {
+            open = false;
+            continue;
+        }
+        let a = (ax + u0 * dx, ay + u0 * dy);
+        let b = (ax + u1 * dx, ay + u1 * dy);
+        if !(open && u0 == 0.0) {
+            out.push(vec![a]);
+        }
+        out.last_mut().unwrap().push(b);
+        open = u1 == 1.0;
+    }
+    if pts.len() == 1 && inside(pts[0], (x0, x1, y0, y1)) {
+        out.push(vec![pts[0]]);
+    }
+    out
+}
+
+/// A polygon cut to a rectangle (Sutherland and Hodgman).
+fn clip_polygon(pts: &[(f64, f64)], (x0, x1, y0, y1): Rect) -> Vec<(f64, f64)> {
+    type Edge = (
+        fn((f64, f64), f64) -> bool,
+        fn((f64, f64), (f64, f64), f64) -> (f64, f64),
+    );
+    let at_x = |a: (f64, f64), b: (f64, f64), x: f64| {
+        let u = (x - a.0) / (b.0 - a.0);
+        (x, a.1 + u * (b.1 - a.1))
+    };
+    let at_y = |a: (f64, f64), b: (f64, f64), y: f64| {
+        let u = (y - a.1) / (b.1 - a.1);
+        (a.0 + u * (b.0 - a.0), y)
+    };
+    let edges: [(Edge, f64); 4] = [
+        ((|p, v| p.0 >= v, at_x), x0),
+        ((|p, v| p.0 <= v, at_x), x1),
+        ((|p, v| p.1 >= v, at_y), y0),
+        ((|p, v| p.1 <= v, at_y), y1),
+    ];
+    let mut poly = pts.to_vec();
+    for ((keep, cut), v) in edges {
+        let mut next = vec![];
+        for k in 0..poly.len() {
+            let (a, b) = (poly[(k + poly.len() - 1) % poly.len()], poly[k]);
+            match (keep(a, v), keep(b, v)) {
+                (true, true) => next.push(b),
+                (true, false) => next.push(cut(a, b, v)),
+                (false, true) => {
+                    next.push(cut(a, b, v));
+                    next.push(b);
+                }
+                (false, false) => {}
+            }
+        }
+        poly = next;
+        if poly.is_empty() {
+            break;
+        }
+    }
+    poly
 }
 
 #[cfg(test)]
@@ -470,7 +1029,7 @@ mod tests {
     }
 
     #[test]
-    fn svg_png_and_csv() {
+    fn svg_png_pdf_and_csv() {
         let f = fig();
         let svg = f.svg().unwrap();
         assert!(
@@ -481,6 +1040,14 @@ mod tests {
         f.png(&png).unwrap();
         let bytes = std::fs::read(&png).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        let pdf = Figure::pdf(&svg).unwrap();
+        assert!(pdf.starts_with(b"%PDF-"));
+        // Text kept as text: an embedded font and its glyph map, not outlines only.
+        let s = String::from_utf8_lossy(&pdf);
+        assert!(
+            s.contains("/FontFile2") && s.contains("/ToUnicode"),
+            "no embedded font"
+        );
         let csv = f.csv();
         assert!(
             csv.starts_with("series,t / t0,T / T0,y_low,y_high\n"),
@@ -491,13 +1058,205 @@ mod tests {
         assert!(!f.is_empty());
     }
 
+    /// The value of a tick label: plain decimals, `10ⁿ` or `m×10ⁿ`.
+    fn value_of(label: &str) -> f64 {
+        let (m, e) = match label.split_once("10") {
+            Some((m, e)) if e.chars().all(|c| "⁻⁰¹²³⁴⁵⁶⁷⁸⁹".contains(c)) && !e.is_empty() =>
+            {
+                let e: String = e
+                    .chars()
+                    .map(|c| match c {
+                        '⁻' => '-',
+                        c => char::from_digit(
+                            "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).unwrap() as u32,
+                            10,
+                        )
+                        .unwrap(),
+                    })
+                    .collect();
+                let m = m.trim_end_matches('×');
+                (
+                    if m.is_empty() {
+                        1.0
+                    } else {
+                        m.parse().unwrap()
+                    },
+                    e.parse::<i32>().unwrap(),
+                )
+            }
+            _ => return label.parse().unwrap_or_else(|_| panic!("label {label:?}")),
+        };
+        m * 10f64.powi(e)
+    }
+
+    /// 1, 2 or 5 times a power of ten.
+    fn one_two_five(v: f64) -> bool {
+        let e = v.abs().log10().floor();
+        let m = v.abs() / 10f64.powf(e);
+        [1.0, 2.0, 5.0, 10.0].iter().any(|k| (m - k).abs() < 1e-9)
+    }
+
     #[test]
-    fn tick_labels() {
-        let log = Axis::log("x");
-        assert_eq!(tick(&log, 0.0), "1");
-        assert_eq!(tick(&log, -2.0), "0.01");
-        assert_eq!(tick(&log, 0.5), "3.16");
-        assert_eq!(tick(&Axis::lin("x"), 2.5), "2.5");
-        assert_eq!(tick(&Axis::lin("x"), 120000.0), "1.2e5");
+    fn log_axes_label_decades_and_mark_two_to_nine() {
+        let (t, minor) = log_ticks(-2.3, 1.2);
+        let labels: Vec<&str> = t.iter().map(|t| t.1.as_str()).collect();
+        assert_eq!(labels, ["0.01", "0.1", "1", "10"]);
+        assert_eq!(
+            minor.len(),
+            8 * 3 + 3 + 1,
+            "2..9 of each decade in view: {minor:?}"
+        );
+        assert!(minor.iter().any(|v| (v - 2f64.log10()).abs() < 1e-12));
+        // Under two decades: 1, 2 and 5 of each.
+        let (t, _) = log_ticks(0.1, 0.9);
+        let labels: Vec<&str> = t.iter().map(|t| t.1.as_str()).collect();
+        assert_eq!(labels, ["2", "5"]);
+        // Far from 1: powers.
+        let (t, _) = log_ticks(-9.2, -5.5);
+        let labels: Vec<&str> = t.iter().map(|t| t.1.as_str()).collect();
+        assert_eq!(labels, ["10⁻⁹", "10⁻⁸", "10⁻⁷", "10⁻⁶"]);
+        let (t, _) = log_ticks(5.1, 5.9);
+        assert_eq!(t[0].1, "2×10⁵");
+        // Twenty decades: every third labelled.
+        let (t, minor) = log_ticks(-19.0, 0.5);
+        assert!(t.len() <= 8 && t.len() >= 5, "{t:?}");
+        assert_eq!(t.len() + minor.len(), 20);
+        for (lo, hi) in [
+            (-19.0, 0.5),
+            (-2.3, 1.2),
+            (0.1, 0.9),
+            (-9.2, -5.5),
+            (5.1, 5.9),
+            (3.0, 3.7),
+        ] {
+            let (t, _) = log_ticks(lo, hi);
+            assert!(t.len() >= 2, "{lo}..{hi}: {t:?}");
+            for (pos, label) in &t {
+                let v = value_of(label);
+                assert!(one_two_five(v), "{label}");
+                assert!((v.log10() - pos).abs() < 1e-9, "{label} at {pos}");
+            }
+        }
+    }
+
+    #[test]
+    fn linear_axes_step_by_one_two_or_five() {
+        let labels =
+            |lo, hi| -> Vec<String> { lin_ticks(lo, hi).into_iter().map(|t| t.1).collect() };
+        assert_eq!(labels(0.0, 1.0), ["0", "0.2", "0.4", "0.6", "0.8", "1.0"]);
+        assert_eq!(labels(-0.3, 7.2), ["0", "1", "2", "3", "4", "5", "6", "7"]);
+        assert_eq!(
+            labels(1.93, 2.07),
+            ["1.94", "1.96", "1.98", "2.00", "2.02", "2.04", "2.06"]
+        );
+        assert_eq!(
+            labels(0.0, 1.0e7),
+            ["0", "2×10⁶", "4×10⁶", "6×10⁶", "8×10⁶", "10×10⁶"]
+        );
+        assert_eq!(labels(0.0, 24.0), ["0", "5", "10", "15", "20"]);
+        assert!(labels(1.0, 1.0).is_empty());
+    }
+
+    /// A band whose mean minus its error is below zero (the energy partition's rotational
+    /// temperature before any dimer forms) stays in the log decade of its mean: the axis spans
+    /// the data, not 19 decades.
+    #[test]
+    fn ranges_follow_the_data_and_not_the_bands() {
+        let mut f = fig();
+        f.series[0].band = vec![(0.1, -0.2, 1.8), (1.0, 1e-19, 0.12)];
+        f.series.push(Series::new(
+            "far reference",
+            vec![(1e-6, 1e-12), (1e3, 1e9)],
+            Style::Reference,
+            0,
+        ));
+        let (sx, sy) = f.scales();
+        assert!(sx.log && sy.log);
+        // Data: x 0.1 .. 1, y 0.06 .. 0.8, with 5 % margins in log10.
+        let span = 0.8f64.log10() - 0.06f64.log10();
+        assert!(
+            (sy.lo - (0.06f64.log10() - 0.05 * span)).abs() < 1e-12,
+            "{sy:?}"
+        );
+        assert!((sy.hi - (0.8f64.log10() + 0.05 * span)).abs() < 1e-12);
+        assert!((sx.data_share() - 1.0 / 1.1).abs() < 1e-12);
+        // A band about y with error s spans y exp(+-s/y) on a log axis.
+        let (l, h) = sy.band(0.05, 0.07).unwrap();
+        let c = 0.06f64.log10();
+        assert!((h - c - (1.0f64 / 6.0) / std::f64::consts::LN_10).abs() < 1e-12);
+        assert!((c - l - (h - c)).abs() < 1e-12);
+        let (l, _) = sy.band(-0.2, 1.8).unwrap();
+        assert!(l.is_finite() && l > -2.0);
+        // Still drawable.
+        f.svg().unwrap();
+    }
+
+    #[test]
+    fn a_log_axis_over_less_than_a_factor_five_is_drawn_linear() {
+        let mut f = fig();
+        f.series.truncate(1);
+        f.series[0].points = vec![(0.1, 0.8), (1.0, 0.5)];
+        let (sx, sy) = f.scales();
+        assert!(sx.log, "a factor 10 in x");
+        assert!(!sy.log, "a factor 1.6 in y");
+        assert_eq!(
+            sy.ticks.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(),
+            ["0.50", "0.55", "0.60", "0.65", "0.70", "0.75", "0.80"]
+        );
+    }
+
+    #[test]
+    fn categories_sit_at_integers() {
+        let mut f = fig();
+        f.x = Axis::categories("film", vec!["thin".into(), "thick".into()]);
+        f.series = vec![Series::new(
+            "D_f",
+            vec![(0.0, 2.0), (1.0, 1.9)],
+            Style::Points,
+            0,
+        )];
+        let (sx, _) = f.scales();
+        assert_eq!((sx.lo, sx.hi), (-0.5, 1.5));
+        assert_eq!(
+            sx.ticks,
+            [(0.0, "thin".to_string()), (1.0, "thick".to_string())]
+        );
+        assert!(f.csv().starts_with("series,film (thin thick),"));
+    }
+
+    #[test]
+    fn legend_labels_wrap_at_spaces() {
+        assert_eq!(
+            wrap("thin, phi 1.95 %, d_c 1.07, N 2000", 20, 2),
+            ["thin, phi 1.95 %,", "d_c 1.07, N 2000"]
+        );
+        assert_eq!(wrap("short", 20, 2), ["short"]);
+        let w = wrap("a b c d e f g h i j k l m n o p q r s t u v w x y z", 6, 2);
+        assert_eq!(w, ["a b c", "d e f…"]);
+        assert_eq!(wrap("averyveryverylongword", 8, 2), ["averyve…"]);
+    }
+
+    #[test]
+    fn lines_and_polygons_are_cut_to_the_plot() {
+        let r = (0.0, 1.0, 0.0, 1.0);
+        let pieces = clip_polyline(
+            &[(-1.0, 0.5), (0.5, 0.5), (0.5, 2.0), (0.7, 0.5), (0.9, 0.5)],
+            r,
+        );
+        assert_eq!(pieces.len(), 2, "{pieces:?}");
+        assert_eq!(pieces[0], [(0.0, 0.5), (0.5, 0.5), (0.5, 1.0)]);
+        assert!((pieces[1][0].0 - (0.5 + 0.2 * 2.0 / 3.0)).abs() < 1e-12);
+        assert_eq!(pieces[1][1..], [(0.7, 0.5), (0.9, 0.5)]);
+        assert!(clip_polyline(&[(2.0, 2.0), (3.0, 3.0)], r).is_empty());
+        let p = clip_polygon(&[(-1.0, -1.0), (2.0, -1.0), (2.0, 0.5), (-1.0, 0.5)], r);
+        let area: f64 = (0..p.len())
+            .map(|k| {
+                let (a, b) = (p[k], p[(k + 1) % p.len()]);
+                a.0 * b.1 - b.0 * a.1
+            })
+            .sum::<f64>()
+            / 2.0;
+        assert!((area.abs() - 0.5).abs() < 1e-12, "{p:?}");
+        assert!(clip_polygon(&[(2.0, 2.0), (3.0, 2.0), (3.0, 3.0)], r).is_empty());
     }
 }

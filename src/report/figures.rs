@@ -30,6 +30,48 @@ fn series_with_band(
     }
 }
 
+/// Raw points drawn behind their means: at most this many per parameter point.
+const RAW_CAP: usize = 2000;
+
+/// Every k-th of `pts`, so that at most [`RAW_CAP`] are left (the same ones on every run).
+fn thin_out(pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let k = pts.len().div_ceil(RAW_CAP).max(1);
+    pts.into_iter().step_by(k).collect()
+}
+
+/// Raw values of a point, pale behind the means, out of the legend.
+fn faint(label: &str, pts: Vec<(f64, f64)>, p: &Point) -> Series {
+    Series {
+        faint: true,
+        marker: super::trends::marker(&p.film),
+        ..Series::new(format!("{label} (raw)"), pts, Style::Points, p.color)
+    }
+}
+
+/// Log-binned means of (x, y) with the standard error of each bin's mean (bins of three values
+/// or more), drawn as the point's line, over the raw values (thinned out) drawn faint.
+fn binned_with_raw(label: &str, pts: Vec<(f64, f64)>, p: &Point) -> [Series; 2] {
+    let mut bins: BTreeMap<i32, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for &(x, y) in pts.iter().filter(|q| q.0 > 0.0) {
+        let b = bins.entry(log_bin(x)).or_default();
+        b.0.push(x);
+        b.1.push(y);
+    }
+    let rows: Vec<(f64, f64, Option<f64>)> = bins
+        .values()
+        .filter(|(xs, _)| xs.len() >= 3)
+        .filter_map(|(xs, ys)| {
+            let (mx, _) = mean_se(xs)?;
+            let (my, se) = mean_se(ys)?;
+            Some((mx, my, se))
+        })
+        .collect();
+    [
+        faint(label, thin_out(pts), p),
+        series_with_band(label, &rows, p.style(), p.color),
+    ]
+}
+
 /// A reference power law y = a x^slope through (x0, y0), over [x_lo, x_hi].
 fn slope_line(label: &str, slope: f64, x0: f64, y0: f64, x_lo: f64, x_hi: f64) -> Series {
     let pts = (0..=20)
@@ -290,6 +332,7 @@ fn gyration(d: &Data) -> Figure {
     let mut anchor = None;
     for p in &d.points {
         let mut bins: BTreeMap<i32, Vec<f64>> = BTreeMap::new();
+        let mut raw = vec![];
         let jobs: HashMap<&str, f64> = p
             .done
             .iter()
@@ -309,6 +352,7 @@ fn gyration(d: &Data) -> Figure {
             }
             for (m, rg) in parse::<Vec<(u32, f64)>>(data).unwrap_or_default() {
                 bins.entry(log_bin(m as f64)).or_default().push(rg);
+                raw.push((m as f64, rg));
             }
         }
         let rows: Vec<(f64, f64, Option<f64>)> = bins
@@ -319,6 +363,7 @@ fn gyration(d: &Data) -> Figure {
         if anchor.is_none() {
             anchor = rows.first().map(|r| (r.0, r.1, rows.last().unwrap().0));
         }
+        series.push(faint(&p.label, thin_out(raw), p));
         series.push(series_with_band(&p.label, &rows, p.style(), p.color));
     }
     if let Some((x0, y0, x1)) = anchor {
@@ -334,9 +379,12 @@ fn gyration(d: &Data) -> Figure {
     Figure {
         name: "gyration".into(),
         title: "Radius of gyration against cluster mass".into(),
-        caption: "r_g of every cluster in t0 <= t < t_c, pooled over samples and seeds, mean per mass bin; the \
-                  reference slope 1/2 is D_f = 2."
-            .into(),
+        caption: format!(
+            "r_g of every cluster in t0 <= t < t_c, pooled over samples and seeds: means in log bins of m a factor \
+             sqrt 2 wide with the standard error of each bin's mean as a band (bins of three clusters or more), the \
+             raw values faint behind ({RAW_CAP} at most per point, every k-th); the reference slope 1/2 is D_f = 2. \
+             Compare the paper's Fig. 13, which grows partial clusters of the largest one."
+        ),
         x: Axis::log("m"),
         y: Axis::log("r_g"),
         series,
@@ -396,14 +444,17 @@ fn mass_collapse(d: &Data) -> Figure {
                 }
             }
         }
-        series.push(Series::new(&p.label, pts, Style::Points, p.color));
+        series.extend(binned_with_raw(&p.label, pts, p));
     }
     Figure {
         name: "mass_collapse".into(),
         title: "Scaling of the mass distribution: N_m m^2 against m / m_bar".into(),
-        caption: "Every sample in t0 < t < 2 t0 of every seed (m = 1 left out), N_m m^2 / N against m / m_bar: the \
-                  scaling form N_m = m^-2 f(m / m_bar) makes them collapse."
-            .into(),
+        caption: format!(
+            "N_m m^2 / N against m / m_bar over every sample in t0 < t < 2 t0 of every seed (m = 1 left out): \
+             means in log bins a factor sqrt 2 wide, with the standard error of each bin's mean as a band \
+             (bins of three values or more); the raw values faint behind ({RAW_CAP} at most per point, every k-th). \
+             The scaling form N_m = m^-2 f(m / m_bar) makes the points collapse onto one curve."
+        ),
         x: Axis::log("m / m_bar"),
         y: Axis::log("N_m m^2 / N"),
         series,
@@ -666,8 +717,51 @@ fn asymptotic(d: &Data) -> Figure {
     }
 }
 
-/// Every figure of the report, in page order.
+/// The figure of the paper each figure reproduces, named at the end of its caption.
+const PAPER_FIGURES: [(&str, &str); 16] = [
+    ("cooling", "The paper's Fig. 3 (its inset)."),
+    ("cooling_films", "The paper's Fig. 4."),
+    ("mass_collapse", "The paper's Fig. 11."),
+    ("late_cooling", "The paper's Fig. 5."),
+    ("energy_partition", "The paper's Fig. 6 (bottom)."),
+    ("degrees_of_freedom", "The paper's Fig. 6 (top)."),
+    ("mass_map", "The paper's Fig. 9."),
+    (
+        "d_f_time",
+        "Not in the paper: its fit of D_f, sample by sample.",
+    ),
+    ("n_clusters", "The paper's Fig. 12 (inset)."),
+    ("partial_clusters", "The paper's Fig. 13."),
+    ("box_counting", "The paper's Fig. 15 (top)."),
+    ("box_collapse", "The paper's Fig. 16."),
+    (
+        "coordination",
+        "Compare the paper's Figs. 18 and 19, which follow the largest cluster.",
+    ),
+    ("coordination_histogram", "The paper's Fig. 17."),
+    ("asymptotic_coordination", "The paper's Fig. 19 (right)."),
+    ("trend", "Not in the paper: the sweep's own figure."),
+];
+
+/// Every figure of the report, in page order, each caption ending with the paper's figure it
+/// reproduces.
 pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
+    let mut figs = paper_figures(d);
+    figs.extend(super::trends::trend_figures(d));
+    for f in &mut figs {
+        let key = if f.name.starts_with("trend_") {
+            "trend"
+        } else {
+            f.name.as_str()
+        };
+        if let Some((_, note)) = PAPER_FIGURES.iter().find(|(n, _)| *n == key) {
+            f.caption = format!("{} {note}", f.caption);
+        }
+    }
+    figs
+}
+
+fn paper_figures(d: &Data) -> Vec<Figure> {
     vec![
         cooling(d),
         cooling_films(d),

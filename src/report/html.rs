@@ -39,14 +39,18 @@ fn cell(v: &Option<(f64, Option<f64>, usize)>) -> String {
 const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
 th{background:#f3f3f3}td.l,th.l{text-align:left}td.none{color:#aaa}figure{margin:2em 0}
-figcaption{max-width:760px;font-size:90%;color:#444}img{border:1px solid #ddd}
+figcaption{max-width:900px;font-size:90%;color:#444}img{border:1px solid #ddd;max-width:100%;height:auto;box-sizing:border-box}
+.scroll{overflow-x:auto;max-width:100%}
 pre{background:#f7f7f7;padding:.8em;overflow:auto;font-size:85%}.warn{color:#a40}";
 
 /// Marks the page with how many images loaded, for the browser test and for a reader who sees
-/// a broken picture: `data-images-loaded` and `data-images-broken` on <body>.
+/// a broken picture: `data-images-loaded` and `data-images-broken` on <body>, and with its
+/// width against the window's (`data-page-width`, `data-view-width`).
 const SCRIPT: &str = "window.addEventListener('load',function(){var i=document.images,ok=0,bad=0;
 for(var k=0;k<i.length;k++){if(i[k].complete&&i[k].naturalWidth>0){ok++}else{bad++}}
 document.body.setAttribute('data-images-loaded',ok);document.body.setAttribute('data-images-broken',bad);
+document.body.setAttribute('data-page-width',document.documentElement.scrollWidth);
+document.body.setAttribute('data-view-width',document.documentElement.clientWidth);
 document.getElementById('imgstatus').textContent=ok+' of '+i.length+' figures loaded'+(bad?', '+bad+' broken':'');});";
 
 /// A picture of the gas: (file name, caption, PNG bytes).
@@ -65,7 +69,7 @@ pub fn page(
     let failed = input.jobs.iter().filter(|j| j.state == "failed").count();
     let cpu: f64 = input.jobs.iter().map(|j| j.cpu_seconds).sum();
     let mut h = String::new();
-    h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
+    h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
     h += &format!(
         "<title>sweep report: {}</title><style>{STYLE}</style>",
         esc(&input.campaign)
@@ -130,7 +134,7 @@ pub fn page(
         h += &format!(
             "<figure id=\"{n}\"><img src=\"data:image/png;base64,{}\" data-file=\"{n}.png\" width=\"{}\" height=\"{}\" \
              alt=\"{}\"><figcaption><b>{}</b>. {}{} <a href=\"{n}.svg\">SVG</a> &middot; <a href=\"{n}.png\">PNG</a> \
-             &middot; <a href=\"{n}.csv\">CSV</a></figcaption></figure>\n",
+             &middot; <a href=\"{n}.pdf\">PDF</a> &middot; <a href=\"{n}.csv\">CSV</a></figcaption></figure>\n",
             b64.encode(png),
             Figure::SIZE.0,
             Figure::SIZE.1,
@@ -189,6 +193,10 @@ pub fn page(
             esc(&p.file_text)
         );
     }
+    // Wide tables scroll inside the page instead of widening it (narrow screens).
+    let mut h = h
+        .replace("<table>", "<div class=\"scroll\"><table>")
+        .replace("</table>", "</table></div>");
     h += &format!(
         "<p><small>Report by sweep {} (commit {}).</small></p>\n</body></html>\n",
         env!("CARGO_PKG_VERSION"),

@@ -4,7 +4,8 @@
 //!
 //! - [`load`] reads a campaign's rows from the store into an [`Input`] (the only SQL-facing part);
 //! - [`data`] indexes them (samples by job, fits by name, [`points`] over seeds);
-//! - [`figures`] builds every [`Figure`] and [`table`] the exponent table (pure);
+//! - [`figures`] builds every [`Figure`] of the paper, [`trends`] the exponents against each
+//!   swept parameter, and [`table`] the exponent table (pure);
 //! - [`figure`] draws one figure to SVG and PNG, [`picture`] one frame of the gas, [`html`] the
 //!   page;
 //! - [`write`] puts it all into a folder (the only part that touches files), and [`build`] does
@@ -19,9 +20,10 @@ mod load;
 pub mod picture;
 mod points;
 mod table;
+mod trends;
 mod write;
 
-pub use figure::{Axis, Figure, Heat, Series, Style};
+pub use figure::{Axis, Figure, Heat, Marker, Scale, Series, Style};
 pub use load::{DISTRIBUTIONS, FRAMES_PER_POINT, Input, load};
 pub use points::{Point, points};
 pub use table::{ExponentRow, Stat};
@@ -29,6 +31,11 @@ pub use write::{Written, write};
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Every figure of a report of `input`, in page order (pure: nothing drawn or written).
+pub fn figures(input: &Input) -> Vec<Figure> {
+    figures::figures_of(&data::Data::new(input))
+}
 
 /// What can stop a report from being written.
 #[derive(Debug, thiserror::Error)]

@@ -1,8 +1,9 @@
-//! Writing a report: every figure drawn (SVG, PNG) with its CSV, the pictures of the gas, and
+//! Writing a report: every figure drawn (SVG, PNG, PDF) with its CSV, the pictures of the gas, and
 //! the page, into one folder. The only part of the report that touches files.
 
 use super::ReportError;
 use super::data::Data;
+use super::figure::Figure;
 use super::figures::figures_of;
 use super::load::Input;
 use super::table::table_of;
@@ -18,7 +19,7 @@ pub struct Written {
     pub files: Vec<std::path::PathBuf>,
 }
 
-/// Draws every figure (SVG, PNG, CSV) into `out` and writes `out/index.html`.
+/// Draws every figure (SVG, PNG, PDF, CSV) into `out` and writes `out/index.html`.
 pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
     std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
     // One index of the input (samples by job, fits by name, the points) for figures and table.
@@ -29,7 +30,9 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
     let mut pngs = vec![];
     let io = ReportError::io;
     use rayon::prelude::*;
-    let drawn: Vec<Result<(String, Vec<u8>), ReportError>> = figs
+    // Per figure: (SVG, PNG bytes, PDF bytes), or why it could not be drawn.
+    type Files = Result<(String, Vec<u8>, Vec<u8>), ReportError>;
+    let drawn: Vec<Files> = figs
         .par_iter()
         .map(|f| {
             let draw = |message| ReportError::Draw {
@@ -40,12 +43,17 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
             let png_path = out.join(format!("{}.png", f.name));
             f.png(&png_path).map_err(draw)?;
             let png = std::fs::read(&png_path).map_err(|e| io(&png_path, e))?;
-            Ok((svg, png))
+            let pdf = Figure::pdf(&svg).map_err(draw)?;
+            Ok((svg, png, pdf))
         })
         .collect();
     for (f, r) in figs.iter().zip(drawn) {
-        let (svg, png) = r?;
-        for (ext, bytes) in [("svg", svg.into_bytes()), ("csv", f.csv().into_bytes())] {
+        let (svg, png, pdf) = r?;
+        for (ext, bytes) in [
+            ("svg", svg.into_bytes()),
+            ("pdf", pdf),
+            ("csv", f.csv().into_bytes()),
+        ] {
             let p = out.join(format!("{}.{ext}", f.name));
             std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
             files.push(p);

@@ -50,6 +50,33 @@ const FIGURES: [&str; 16] = [
     "asymptotic_coordination",
 ];
 
+/// The sweep's own figures for the quick campaign, which varies phi and the film.
+fn trends() -> Vec<String> {
+    let exps = [
+        "t0",
+        "gamma",
+        "d_f",
+        "d_f_box",
+        "xi",
+        "t_star",
+        "t_c",
+        "coordination",
+    ];
+    ["phi", "film"]
+        .iter()
+        .flat_map(|a| exps.iter().map(move |e| format!("trend_{e}_{a}")))
+        .collect()
+}
+
+/// Every figure of the report, the paper's and the sweep's own.
+fn all_figures() -> Vec<String> {
+    FIGURES
+        .iter()
+        .map(|f| f.to_string())
+        .chain(trends())
+        .collect()
+}
+
 /// Every value of `attr="..."` in the page.
 fn attrs<'a>(html: &'a str, attr: &str) -> Vec<&'a str> {
     let key = format!("{attr}=\"");
@@ -64,23 +91,23 @@ fn attrs<'a>(html: &'a str, attr: &str) -> Vec<&'a str> {
 #[test]
 fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
     let (_, out) = quick();
-    for f in FIGURES {
-        for ext in ["svg", "png", "csv"] {
+    for f in all_figures() {
+        let f = f.as_str();
+        for ext in ["svg", "png", "pdf", "csv"] {
             let p = out.join(format!("{f}.{ext}"));
             let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
             // No quick job gets cold enough for the asymptotic coordination (T < 0.06): its
-            // CSV is a header alone, and the page says so.
-            let least = if f == "asymptotic_coordination" && ext == "csv" {
-                20
-            } else {
-                100
-            };
+            // CSVs are a header alone, and the page says so.
+            let empty = f == "asymptotic_coordination" || f.starts_with("trend_coordination");
+            let least = if empty && ext == "csv" { 20 } else { 100 };
             assert!(len > least, "{} missing or empty", p.display());
         }
         let png = std::fs::read(out.join(format!("{f}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png");
         let svg = std::fs::read_to_string(out.join(format!("{f}.svg"))).unwrap();
         assert!(svg.starts_with("<svg"), "{f}.svg");
+        let pdf = std::fs::read(out.join(format!("{f}.pdf"))).unwrap();
+        assert!(pdf.starts_with(b"%PDF-"), "{f}.pdf");
     }
     // The CSVs hold the plotted data: the cooling curves of all four points and the closed form.
     let csv = std::fs::read_to_string(out.join("cooling.csv")).unwrap();
@@ -91,7 +118,7 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let imgs = html.matches("<img ").count();
     // The figures, and three pictures of the gas for each of the four points.
-    assert_eq!(imgs, FIGURES.len() + 12);
+    assert_eq!(imgs, all_figures().len() + 12);
     assert_eq!(html.matches("<img class=\"gas\"").count(), 12);
     assert_eq!(
         html.matches("src=\"data:image/png;base64,").count(),
@@ -106,19 +133,31 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
         .into_iter()
         .chain(attrs(&html, "href"))
         .collect();
-    assert!(named.len() >= 4 * FIGURES.len(), "{}", named.len());
+    assert!(named.len() >= 5 * all_figures().len(), "{}", named.len());
     for f in named {
         assert!(
             out.join(f).is_file(),
             "the page names {f}, which is not there"
         );
     }
-    let at = html.find("id=\"asymptotic_coordination\"").unwrap();
-    assert!(html[at..].contains("(no data yet)"));
+    for f in [
+        "asymptotic_coordination",
+        "trend_coordination_phi",
+        "trend_coordination_film",
+    ] {
+        let at = html.find(&format!("id=\"{f}\"")).unwrap();
+        assert!(html[at..].contains("(no data yet)"), "{f}");
+    }
     assert_eq!(
         html.matches("(no data yet)").count(),
-        1,
-        "only that figure is empty"
+        3,
+        "only the asymptotic coordination's figures are empty"
+    );
+    // Each figure names the paper's figure it reproduces, or says it is not in the paper.
+    assert!(html.contains("The paper's Fig. 3 (its inset)."));
+    assert_eq!(
+        html.matches("Not in the paper: the sweep").count(),
+        trends().len()
     );
     // The tables: every point, the exponents with their theory row, the provenance.
     assert!(html.contains("All 12 jobs are done"));
@@ -179,24 +218,103 @@ fn the_report_page_loads_every_image_in_headless_chromium() {
     let body = &dom[dom.find("<body").expect("a body")..];
     let body = &body[..body.find('>').unwrap()];
     assert!(
-        body.contains(&format!("data-images-loaded=\"{}\"", FIGURES.len() + 12)),
+        body.contains(&format!(
+            "data-images-loaded=\"{}\"",
+            all_figures().len() + 12
+        )),
         "not every image loaded: {body}"
     );
     assert!(body.contains("data-images-broken=\"0\""), "{body}");
-    let shot = out.join("screenshot.png");
-    run(&[
-        "--window-size=1100,3000",
-        &format!("--screenshot={}", shot.display()),
-    ]);
-    let png = std::fs::read(&shot).unwrap();
-    assert!(
-        png.len() > 20_000 && &png[..4] == b"\x89PNG",
-        "screenshot of {} bytes",
-        png.len()
-    );
-    // Kept for a look: target/report-screenshot.png.
-    let keep = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/report-screenshot.png");
-    let _ = std::fs::copy(&shot, keep);
+    // A desktop and a phone: the page never gets wider than the window (tables scroll inside
+    // it, images scale down).
+    for (name, width) in [("desktop", 1100), ("narrow", 420)] {
+        let size = format!("--window-size={width},3000");
+        let dom = String::from_utf8(
+            run(&[size.as_str(), "--virtual-time-budget=10000", "--dump-dom"]).stdout,
+        )
+        .unwrap();
+        let body = &dom[dom.find("<body").expect("a body")..];
+        let body = &body[..body.find('>').unwrap()];
+        let attr = |k: &str| -> u32 {
+            let at = body
+                .find(&format!("{k}=\""))
+                .unwrap_or_else(|| panic!("no {k}: {body}"));
+            let rest = &body[at + k.len() + 2..];
+            rest[..rest.find('"').unwrap()].parse().unwrap()
+        };
+        let (page, view) = (attr("data-page-width"), attr("data-view-width"));
+        assert!(
+            page <= view,
+            "{name}: the page is {page} px wide in a {view} px window"
+        );
+        let shot = out.join(format!("screenshot-{name}.png"));
+        run(&[size.as_str(), &format!("--screenshot={}", shot.display())]);
+        let png = std::fs::read(&shot).unwrap();
+        assert!(
+            png.len() > 20_000 && &png[..4] == b"\x89PNG",
+            "screenshot of {} bytes",
+            png.len()
+        );
+        // Kept for a look: target/report-screenshot-desktop.png and -narrow.png.
+        let keep = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("target/report-screenshot-{name}.png"));
+        let _ = std::fs::copy(&shot, keep);
+    }
+}
+
+/// Every figure of the quick report: its data span at least a third of each axis (in log10 on
+/// log axes), so that no band, error bar or reference squeezes them into a corner; every
+/// labelled tick of a log axis is 1, 2 or 5 times a power of ten; linear ticks are evenly
+/// spaced.
+#[test]
+fn every_figure_spans_its_axes_with_its_data_and_labels_log_axes_at_one_two_five() {
+    let (dir, _) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let figs = super::util::rt().block_on(async {
+        let store = sweep::store::open_read_only(&db).await.unwrap();
+        let input = sweep::report::load(&store, "quick").await.unwrap();
+        sweep::report::figures(&input)
+    });
+    assert_eq!(figs.len(), all_figures().len());
+    let mut log_axes = 0;
+    for f in figs.iter().filter(|f| !f.is_empty()) {
+        let (sx, sy) = f.scales();
+        for (which, s) in [("x", &sx), ("y", &sy)] {
+            let share = s.data_share();
+            assert!(
+                share >= 1.0 / 3.0,
+                "{}: the data span {:.0} % of the {which} axis ({s:?})",
+                f.name,
+                100.0 * share
+            );
+            assert!(
+                s.ticks.len() >= 2 || !f.x.categories.is_empty(),
+                "{}: {which} ticks {s:?}",
+                f.name
+            );
+            if s.log {
+                log_axes += 1;
+                for (pos, label) in &s.ticks {
+                    let v = 10f64.powf(*pos);
+                    let e = v.log10().floor();
+                    let m = v / 10f64.powf(e);
+                    assert!(
+                        [1.0, 2.0, 5.0, 10.0].iter().any(|k| (m - k).abs() < 1e-6),
+                        "{}: log tick {label} at {v}",
+                        f.name
+                    );
+                }
+            } else if s.ticks.len() >= 3 && f.x.categories.is_empty() {
+                let d: Vec<f64> = s.ticks.windows(2).map(|w| w[1].0 - w[0].0).collect();
+                assert!(
+                    d.iter().all(|x| (x - d[0]).abs() < 1e-9 * d[0].abs()),
+                    "{}: {d:?}",
+                    f.name
+                );
+            }
+        }
+    }
+    assert!(log_axes >= 20, "{log_axes} log axes");
 }
 
 #[test]
