@@ -65,6 +65,9 @@ pub struct Series {
     pub marker: Marker,
     /// Drawn pale, behind the rest, and left out of the legend (raw data behind their means).
     pub faint: bool,
+    /// Markers and error bars drawn shifted by this share of the x axis, so that series at the
+    /// same x do not hide each other (the CSV keeps the true x).
+    pub dodge: f64,
 }
 
 impl Series {
@@ -82,6 +85,7 @@ impl Series {
             color,
             marker: Marker::Circle,
             faint: false,
+            dodge: 0.0,
         }
     }
 
@@ -570,10 +574,14 @@ impl Figure {
                 .collect();
             match s.style {
                 Style::Points => {
+                    let shift = s.dodge * (sx.hi - sx.lo);
                     let pts: Vec<(f64, f64)> = plotted(&s.points)
                         .into_iter()
+                        .map(|(x, y)| (x + shift, y))
                         .filter(|p| inside(*p, rect))
                         .collect();
+                    let bars: Vec<(f64, f64, f64)> =
+                        bars.iter().map(|&(x, l, h)| (x + shift, l, h)).collect();
                     let style = if s.faint {
                         c.mix(0.22).filled()
                     } else {

@@ -260,8 +260,12 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
             }
         })
         .collect();
-    // Order the legend as the points were planned.
+    // Order the legend as the points were planned; side by side where they share an x.
     series.sort_by_key(|s| s.color);
+    let n = series.len() as f64;
+    for (k, s) in series.iter_mut().enumerate() {
+        s.dodge = 0.015 * (k as f64 - (n - 1.0) / 2.0);
+    }
     let xs: Vec<f64> = series
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.0))
@@ -309,7 +313,8 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         title: format!("{} against {}", e.label, axis.label),
         caption: format!(
             "{} of every parameter point, mean over its seeds with the standard error as error bars \
-             ({seeds_text}); markers: thin film circles, thick film triangles.{}{against}",
+             ({seeds_text}), drawn side by side where they share a value; markers: thin film circles, thick film \
+             triangles.{}{against}",
             e.label,
             if e.source.is_empty() {
                 String::new()
