@@ -409,7 +409,9 @@ mod tests {
             panic!("{:?}", gamma(&samples, true))
         };
         assert!((late.value / 2.0 - 1.0).abs() < 1e-3, "{late:?}");
-        assert!(late.window.0 >= t_c, "{late:?}");
+        // The window starts on the first spanning sample itself (t_c is in it).
+        let first_spanning = samples.iter().find(|s| s.spanning).unwrap().t;
+        assert_eq!(late.window.0, first_spanning, "{late:?}");
         let Fitted::Value(mixed) = gamma(&samples, false) else {
             panic!()
         };
@@ -428,6 +430,133 @@ mod tests {
                 reason: "no spanning cluster: the window starts at t_c".into()
             }
         );
+    }
+
+    #[test]
+    fn temperature_by_hand() {
+        let s = Snapshot {
+            t: 0.0,
+            l: 100.0,
+            boundary: crate::sim::Boundary::Periodic,
+            r: vec![[10.0; 3], [30.0; 3], [50.0; 3]],
+            // |v|^2 = 1 + 4 + 4, 0 + 0 + 9, 1: 19 over 3 N = 9.
+            v: vec![[1.0, 2.0, 2.0], [0.0, 0.0, 3.0], [-1.0, 0.0, 0.0]],
+            bonds: vec![],
+        };
+        assert_eq!(temperature(&s), 19.0 / 9.0);
+    }
+
+    /// The largest cluster's box counts: a bonded chain of three touching particles (d = 4,
+    /// at rest with each other) beside a single one; box sides from d / 2 up.
+    #[test]
+    fn the_largest_cluster_is_box_counted_from_half_a_diameter() {
+        let mut s = Snapshot {
+            t: 0.0,
+            l: 100.0,
+            boundary: crate::sim::Boundary::Periodic,
+            r: vec![
+                [60.0, 60.0, 60.0],
+                [10.0, 50.0, 50.0],
+                [14.0, 50.0, 50.0],
+                [18.0, 50.0, 50.0],
+            ],
+            v: vec![
+                [1.0, 0.0, 0.0],
+                [0.0, 0.5, 0.0],
+                [0.0, 0.5, 0.0],
+                [0.0, 0.5, 0.0],
+            ],
+            bonds: vec![(1, 2), (2, 3)],
+        };
+        let b = largest_cluster_box_counts(&s);
+        assert_eq!(b[0].0, D / 2.0, "{b:?}");
+        assert_eq!(
+            b[0].1, 3,
+            "the chain's three centres, 4 apart, in boxes of side 2"
+        );
+        assert_eq!(b.last().unwrap().1, 1, "{b:?}");
+        assert!(b.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 >= w[1].1));
+        // The same counts as the chain's own centres give, and not the single's.
+        let chain = [[10.0, 50.0, 50.0], [14.0, 50.0, 50.0], [18.0, 50.0, 50.0]];
+        assert_eq!(b, box_counts(&chain, D / 2.0, 100.0, 4));
+        s.r.clear();
+        s.v.clear();
+        s.bonds.clear();
+        assert!(largest_cluster_box_counts(&s).is_empty());
+    }
+
+    /// The edges of the other windows: box counts below d are left out of the box-counting fit
+    /// (the side d itself is in), the asymptotic coordination is taken at the first sample
+    /// strictly colder than its threshold, and t* is not searched below t_star_min_t0 t0.
+    #[test]
+    fn the_box_fit_starts_at_d_and_the_coordination_below_its_threshold() {
+        let t0 = 100.0;
+        // Box counts: a plateau (every centre its own box) below d, then slope -2 up to the
+        // crossover at 8 d and -3 above it.
+        let mut boxes: Vec<(f64, u64)> = vec![(0.5 * D, 4096), (0.7 * D, 4096)];
+        for k in 0..12 {
+            let l = D * 2f64.powf(k as f64 / 2.0);
+            let n = if l <= 8.0 * D {
+                1e6 * (l / D).powi(-2)
+            } else {
+                1e6 / 64.0 * (l / (8.0 * D)).powi(-3)
+            };
+            boxes.push((l, n.round() as u64));
+        }
+        let temps = [1.0, 0.5, 0.07, 0.06, 0.05, 0.04];
+        let obs: Vec<FitSample> = temps
+            .iter()
+            .enumerate()
+            .map(|(k, &temperature)| FitSample {
+                t: t0 * (1.0 + k as f64),
+                temperature,
+                n_clusters: 100,
+                spanning: false,
+                coordination: k as f64,
+                gyration: vec![],
+            })
+            .collect();
+        let e = exponents_of(&obs, &boxes, t0, 45.0, &Windows::default());
+        let Fitted::Value(f) = &e.d_f_box else {
+            panic!("{:?}", e.d_f_box)
+        };
+        assert_eq!(f.window.0, D, "{f:?}");
+        assert!((f.value - 2.0).abs() < 1e-3, "{f:?}");
+        assert_eq!(
+            e.coordination_asymptotic,
+            Some(4.0),
+            "T = 0.05 is the first below 0.06"
+        );
+    }
+
+    /// An exact growth law whose t* (0.3 t0) lies below the scan's floor (0.5 t0): the fit
+    /// may not go below the floor.
+    #[test]
+    fn t_star_is_not_searched_below_its_floor() {
+        let t0 = 100.0;
+        let obs: Vec<FitSample> = (0..30)
+            .map(|k| {
+                let t = t0 * (1.0 + 0.1 * k as f64);
+                FitSample {
+                    t,
+                    temperature: 1.0,
+                    n_clusters: (1e9 * (t - 0.3 * t0).powi(-2)).round() as usize,
+                    spanning: false,
+                    coordination: 1.0,
+                    gyration: vec![],
+                }
+            })
+            .collect();
+        let e = exponents_of(&obs, &[], t0, 45.0, &Windows::default());
+        let t_star = e.t_star.unwrap();
+        assert!(t_star >= 0.5 * t0 * (1.0 - 1e-12), "t* = {t_star}");
+        // Lowering the floor finds the law's own t*.
+        let w = Windows {
+            t_star_min_t0: 0.1,
+            ..Windows::default()
+        };
+        let t_star = exponents_of(&obs, &[], t0, 45.0, &w).t_star.unwrap();
+        assert!((t_star / (0.3 * t0) - 1.0).abs() < 0.02, "t* = {t_star}");
     }
 
     /// The growth window's edges, one rule for D_f and xi: a sample on t0 (or a rounding below

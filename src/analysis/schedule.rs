@@ -83,4 +83,45 @@ mod tests {
         // A run shorter than the first sample still ends with one sample.
         assert_eq!(s.times(100.0, 0.5), vec![0.5]);
     }
+
+    /// Worked out by hand: t0 = 5, t_end = 20, start 0.1 t0 = 0.5, 2 per decade (0.5, 1.58,
+    /// 5, 15.8; 50 is past the end), a band of 2 from 1.000000002 t0 (5 + 10^-8, within
+    /// 10^-9 t_end of the log sample at 5: one sample) to 2 t0 = 10, and the end.
+    #[test]
+    fn times_by_hand() {
+        let s = Schedule {
+            start_t0: 0.1,
+            per_decade: 2,
+            band_lo_t0: 1.000000002,
+            band_hi_t0: 2.0,
+            band_samples: 2,
+        };
+        let log = |k: f64| 0.5 * 10f64.powf(k / 2.0);
+        assert_eq!(
+            s.times(5.0, 20.0),
+            vec![0.5, log(1.0), 5.0, 10.0, log(3.0), 20.0]
+        );
+        // No log samples; a band from 0 (t = 0 is not a sample) to t0.
+        let band = Schedule {
+            start_t0: 0.1,
+            per_decade: 0,
+            band_lo_t0: 0.0,
+            band_hi_t0: 1.0,
+            band_samples: 3,
+        };
+        assert_eq!(band.times(10.0, 20.0), vec![5.0, 10.0, 20.0]);
+        // Nothing to sample.
+        for (t0, end) in [
+            (0.0, 10.0),
+            (-1.0, 10.0),
+            (10.0, 0.0),
+            (10.0, -1.0),
+            (f64::NAN, 10.0),
+            (10.0, f64::NAN),
+            (f64::INFINITY, 10.0),
+            (10.0, f64::INFINITY),
+        ] {
+            assert!(s.times(t0, end).is_empty(), "t0 {t0}, end {end}");
+        }
+    }
 }
