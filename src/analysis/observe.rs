@@ -479,6 +479,11 @@ mod tests {
         // The same counts as the chain's own centres give, and not the single's.
         let chain = [[10.0, 50.0, 50.0], [14.0, 50.0, 50.0], [18.0, 50.0, 50.0]];
         assert_eq!(b, box_counts(&chain, D / 2.0, 100.0, 4));
+        // Its radius of gyration, the single left out: deviations 4, 0, 4 from the centre.
+        let o = observe(&s);
+        assert_eq!(o.gyration.len(), 1, "{:?}", o.gyration);
+        assert_eq!(o.gyration[0].0, 3);
+        assert!((o.gyration[0].1 - (32.0f64 / 3.0).sqrt()).abs() < 1e-12);
         s.r.clear();
         s.v.clear();
         s.bonds.clear();
