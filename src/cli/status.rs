@@ -3,6 +3,7 @@
 
 use crate::exec::campaigns_in_scope;
 use crate::sched::{Scheduler, slurm::Slurm};
+use crate::campaign::CostModel;
 use crate::store::{PointStatus, Submission, open_read_only, status};
 use anyhow::Result;
 use std::collections::BTreeMap;
@@ -21,37 +22,32 @@ fn key(x: f64) -> u64 {
     x.to_bits()
 }
 
-/// The remaining CPU seconds, scaled from the finished jobs by the work measure n * t_end_t0; a
-/// running or released job counts only the simulated time it has left.
+/// The remaining CPU seconds by the cost model: a pending, running or released job counts
+/// only the simulated time it has left (`work_left`, n x t0 still to run), at its film's cost
+/// per particle per t0 at its phi.
 ///
 /// The cost of a t0 is close to even along a run: the late-stage jobs to 50 t0 of VALIDATION.md
 /// had run 24 % of their events at 12.6 t0 (the hot start is cheap: a dilute gas), so the work
 /// left scales with the simulated time left.
-fn remaining_cpu(points: &[PointStatus]) -> Option<f64> {
-    let (cpu, work): (f64, f64) = points
-        .iter()
-        .filter(|p| p.state == "done")
-        .fold((0.0, 0.0), |(c, w), p| (c + p.cpu_seconds, w + p.work));
-    if work <= 0.0 {
-        return None;
-    }
-    let left: f64 = points
+fn remaining_cpu(points: &[PointStatus], model: &CostModel) -> f64 {
+    points
         .iter()
         .filter(|p| p.state == "pending" || p.state == "running")
-        .map(|p| p.work_left)
-        .sum();
-    Some(cpu / work * left)
+        .map(|p| model.per_particle_t0(&p.film, p.phi).0 * p.work_left)
+        .sum()
 }
 
-fn hours(s: f64) -> String {
-    if s < 3600.0 {
+pub(crate) fn hours(s: f64) -> String {
+    if s < 60.0 {
+        format!("{s:.1} s")
+    } else if s < 3600.0 {
         format!("{:.1} min", s / 60.0)
     } else {
         format!("{:.2} h", s / 3600.0)
     }
 }
 
-pub fn render(c: &crate::store::CampaignStatus) -> String {
+pub fn render(c: &crate::store::CampaignStatus, model: &CostModel) -> String {
     let mut by_state: BTreeMap<&str, i64> = BTreeMap::new();
     let (mut events, mut cpu) = (0i64, 0.0f64);
     for p in &c.points {
@@ -69,24 +65,27 @@ pub fn render(c: &crate::store::CampaignStatus) -> String {
         get("pending"),
         get("failed")
     );
-    let left = remaining_cpu(&c.points);
+    let left = remaining_cpu(&c.points, model);
     let running = get("running");
     out += &format!(
         "  {events} events; CPU {} spent, {}; {}\n",
         hours(cpu),
-        match left {
-            Some(l) if l <= 0.0 => "none left".into(),
-            Some(l) => format!("about {} left", hours(l)),
-            None => "no estimate of what is left until a job is done".into(),
+        if left <= 0.0 {
+            "none left".to_string()
+        } else {
+            format!("about {} left", hours(left))
         },
-        match (left, running) {
-            (Some(l), r) if r > 0 =>
-                format!("ETA about {} at {r} running jobs", hours(l / r as f64)),
-            (Some(l), _) if l > 0.0 => "ETA unknown: no job is running".into(),
-            (None, _) if get("pending") + running > 0 => "ETA unknown".into(),
+        match running {
+            r if r > 0 && left > 0.0 => {
+                format!("ETA about {} at {r} running jobs", hours(left / r as f64))
+            }
+            _ if left > 0.0 => "ETA unknown: no job is running".into(),
             _ => "nothing left to run".into(),
         }
     );
+    if left > 0.0 {
+        out += &format!("  (CPU left by {})\n", model.describe());
+    }
     // The grid: one table per film, phi down, n across.
     let mut films: BTreeMap<&str, BTreeMap<u64, BTreeMap<i64, [i64; 4]>>> = BTreeMap::new();
     for p in &c.points {
@@ -176,11 +175,12 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         let store = open_read_only(db).await?;
         let names = campaigns_in_scope(&store, a.campaign.as_deref()).await?;
+        let model = crate::exec::plan::cost_model(&store).await?;
         if names.is_empty() {
             println!("no campaigns in {}", store.path());
         }
         for name in names {
-            print!("{}", render(&status(&store, &name).await?));
+            print!("{}", render(&status(&store, &name).await?, &model));
             let subs = store.submissions(&name).await.unwrap_or_default();
             match queue_lines(&subs, &Slurm) {
                 Some(lines) => lines.iter().for_each(|l| println!("{l}")),
@@ -215,14 +215,35 @@ mod tests {
         }
     }
 
-    /// A finished job sets the cost per unit of work; a job half way counts half its work.
+    /// A finished job sets the cost per unit of work; a job half way counts half its work;
+    /// without a finished job the default model gives an estimate too.
     #[test]
     fn the_estimate_counts_only_the_work_left() {
+        use crate::campaign::cost::{DEFAULT_COST_PHI, Done};
         let done = point("done", 100.0, 1000.0, 0.0);
-        assert_eq!(remaining_cpu(std::slice::from_ref(&done)), Some(0.0));
+        let model = CostModel::fit(&[Done {
+            film: done.film.clone(),
+            phi: done.phi,
+            n: done.n,
+            jobs: 1,
+            cpu_seconds: 100.0,
+            work: 1000.0,
+        }]);
+        assert_eq!(remaining_cpu(std::slice::from_ref(&done), &model), 0.0);
         let half = point("pending", 60.0, 1000.0, 500.0);
         let fresh = point("running", 0.0, 2000.0, 2000.0);
-        assert_eq!(remaining_cpu(&[done.clone(), half, fresh]), Some(250.0));
-        assert_eq!(remaining_cpu(&[point("pending", 0.0, 1.0, 1.0)]), None);
+        let left = remaining_cpu(&[done.clone(), half.clone(), fresh], &model);
+        assert!((left - 250.0).abs() < 1e-9, "{left}");
+        let default = remaining_cpu(&[half], &CostModel::default());
+        assert!((default - DEFAULT_COST_PHI / 0.0195 * 500.0).abs() < 1e-9);
+        let text = render(
+            &crate::store::CampaignStatus {
+                name: "c".into(),
+                points: vec![point("pending", 0.0, 1e5, 1e5)],
+            },
+            &CostModel::default(),
+        );
+        assert!(text.contains("about 3.2 min left"), "{text}");
+        assert!(text.contains("the default cost model"), "{text}");
     }
 }

@@ -20,7 +20,7 @@ pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
 pub use shard::{MergeCounts, ShardJob, Submission};
-pub use status::{CampaignStatus, PointStatus, status};
+pub use status::{CampaignStatus, PointStatus, done_work, job_ids, status};
 
 use sqlx::sqlite::SqlitePool;
 use sqlx::{QueryBuilder, Row, Sqlite, Transaction};

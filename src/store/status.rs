@@ -61,3 +61,42 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
             .collect(),
     })
 }
+
+/// The finished jobs of the whole store by (film, phi, n), what a cost model is fitted to:
+/// `work` is the sum of n x the simulated time in t0 (to the last stored sample, so that a job
+/// ended early by its stopping rule counts what it ran), `work_left` is 0.
+pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
+    let rows = sqlx::query(
+        "SELECT j.film, j.phi, j.n, COUNT(*), COALESCE(SUM(j.events), 0),
+                COALESCE(SUM(j.cpu_seconds), 0.0),
+                COALESCE(SUM(j.n * COALESCE((SELECT s.t_over_t0 FROM samples s
+                    WHERE s.job_id = j.job_id ORDER BY s.idx DESC LIMIT 1), j.t_end_t0)), 0.0)
+         FROM jobs j WHERE j.state = 'done' AND j.cpu_seconds > 0
+         GROUP BY j.film, j.phi, j.n ORDER BY j.film, j.phi, j.n",
+    )
+    .fetch_all(store.pool())
+    .await?;
+    Ok(rows
+        .iter()
+        .map(|r| PointStatus {
+            film: r.get(0),
+            phi: r.get(1),
+            n: r.get(2),
+            state: "done".into(),
+            jobs: r.get(3),
+            events: r.get(4),
+            cpu_seconds: r.get(5),
+            work: r.get(6),
+            work_left: 0.0,
+        })
+        .collect())
+}
+
+/// The ids of every job in the store.
+pub async fn job_ids(store: &Store) -> Result<std::collections::HashSet<String>> {
+    Ok(sqlx::query_scalar("SELECT job_id FROM jobs")
+        .fetch_all(store.pool())
+        .await?
+        .into_iter()
+        .collect())
+}
