@@ -25,19 +25,30 @@ pub struct Done {
     pub work: f64,
 }
 
-/// cost(phi) = a phi^b CPU-s per particle per t0, fitted to `jobs` finished jobs.
+/// cost(phi, n) = a phi^b (n / 2000)^c CPU-s per particle per t0, fitted to `jobs` finished
+/// jobs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Law {
     pub a: f64,
     pub b: f64,
+    pub c: f64,
     pub jobs: i64,
 }
 
 impl Law {
-    pub fn at(&self, phi: f64) -> f64 {
-        self.a * phi.powf(self.b)
+    pub fn at(&self, phi: f64, n: f64) -> f64 {
+        self.a * phi.powf(self.b) * (n / N_REF).powf(self.c)
     }
 }
+
+/// The size the default cost and the N term are referred to.
+pub const N_REF: f64 = 2000.0;
+
+/// How the cost per particle grows with N when the store has one size only: the per-event cost
+/// rises with N as the gas outgrows the caches. BENCHMARKS.md: the clustered rate at N = 1048576
+/// is 0.55 of that at 32768 (N^0.17), the hot rate at 262144 0.32 to 0.43 of that at 4000
+/// (N^0.2 to N^0.27).
+pub const DEFAULT_N_EXPONENT: f64 = 0.2;
 
 /// Where an estimate comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,32 +67,53 @@ pub struct CostModel {
     pub films: Vec<(String, Law)>,
 }
 
-/// The least-squares power law through (phi, cost) points weighted by their jobs; the slope is
-/// -1 when all points share one phi, and held in [-2, 0] (the measured -1, with room), so that
-/// it never extrapolates to a cost that rises with phi or falls faster than 1/phi^2.
-fn fit_law(points: &[(f64, f64, i64)]) -> Option<Law> {
-    let pts: Vec<(f64, f64, f64)> = points
+/// The weighted least-squares law through (phi, n, cost, jobs) points. A slope is fitted only
+/// where its variable takes two values or more (else -1 for phi, [`DEFAULT_N_EXPONENT`] for n),
+/// and held in [-2, 0] for phi and [0, 0.5] for n (the measured -1 and 0.2, with room), so that
+/// it never extrapolates to a cost that rises with phi or falls with N.
+fn fit_law(points: &[(f64, f64, f64, i64)]) -> Option<Law> {
+    let pts: Vec<(f64, f64, f64, f64)> = points
         .iter()
-        .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.1.is_finite() && p.2 > 0)
-        .map(|&(phi, c, w)| (phi.ln(), c.ln(), w as f64))
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.2 > 0.0 && p.2.is_finite() && p.3 > 0)
+        .map(|&(phi, n, c, w)| (phi.ln(), (n / N_REF).ln(), c.ln(), w as f64))
         .collect();
-    let w: f64 = pts.iter().map(|p| p.2).sum();
+    let w: f64 = pts.iter().map(|p| p.3).sum();
     if w <= 0.0 {
         return None;
     }
-    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / w;
-    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / w;
-    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
-    let b = if sxx > 1e-12 * w {
-        (sxy / sxx).clamp(-2.0, 0.0)
-    } else {
-        -1.0
+    let mean =
+        |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>() / w;
+    let (mx, mn, my) = (mean(&|p| p.0), mean(&|p| p.1), mean(&|p| p.2));
+    let s = |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>();
+    let sxx = s(&|p| (p.0 - mx).powi(2));
+    let snn = s(&|p| (p.1 - mn).powi(2));
+    let sxn = s(&|p| (p.0 - mx) * (p.1 - mn));
+    let sxy = s(&|p| (p.0 - mx) * (p.2 - my));
+    let sny = s(&|p| (p.1 - mn) * (p.2 - my));
+    let tiny = 1e-12 * w;
+    let det = sxx * snn - sxn * sxn;
+    let (b, c) = match (sxx > tiny, snn > tiny) {
+        (true, true) if det > tiny * (sxx + snn) => (
+            ((sxy * snn - sny * sxn) / det).clamp(-2.0, 0.0),
+            ((sny * sxx - sxy * sxn) / det).clamp(0.0, 0.5),
+        ),
+        // One of them varies (or both together, along one line): fit that one, the other at
+        // its default.
+        (true, _) => {
+            let c = DEFAULT_N_EXPONENT;
+            (((sxy - c * sxn) / sxx).clamp(-2.0, 0.0), c)
+        }
+        (false, true) => {
+            let b = -1.0;
+            (b, ((sny - b * sxn) / snn).clamp(0.0, 0.5))
+        }
+        (false, false) => (-1.0, DEFAULT_N_EXPONENT),
     };
     Some(Law {
-        a: (my - b * mx).exp(),
+        a: (my - b * mx - c * mn).exp(),
         b,
-        jobs: points.iter().map(|p| p.2).sum(),
+        c,
+        jobs: points.iter().map(|p| p.3).sum(),
     })
 }
 
@@ -95,10 +127,10 @@ impl CostModel {
             films: films
                 .into_iter()
                 .filter_map(|f| {
-                    let pts: Vec<(f64, f64, i64)> = done
+                    let pts: Vec<(f64, f64, f64, i64)> = done
                         .iter()
                         .filter(|d| d.film == f && d.work > 0.0)
-                        .map(|d| (d.phi, d.cpu_seconds / d.work, d.jobs))
+                        .map(|d| (d.phi, d.n as f64, d.cpu_seconds / d.work, d.jobs))
                         .collect();
                     fit_law(&pts).map(|l| (f, l))
                 })
@@ -106,28 +138,31 @@ impl CostModel {
         }
     }
 
-    /// CPU seconds per particle per t0 of a film at phi, and where the figure comes from. A
-    /// film without finished jobs takes the other film's law.
-    pub fn per_particle_t0(&self, film: &str, phi: f64) -> (f64, Source) {
+    /// CPU seconds per particle per t0 of a film at phi and n, and where the figure comes
+    /// from. A film without finished jobs takes the other film's law.
+    pub fn per_particle_t0(&self, film: &str, phi: f64, n: f64) -> (f64, Source) {
         if let Some((_, l)) = self.films.iter().find(|(f, _)| f == film) {
-            return (l.at(phi), Source::Film(l.jobs));
+            return (l.at(phi, n), Source::Film(l.jobs));
         }
         if let Some((_, l)) = self.films.iter().max_by_key(|(_, l)| l.jobs) {
-            return (l.at(phi), Source::OtherFilm(l.jobs));
+            return (l.at(phi, n), Source::OtherFilm(l.jobs));
         }
-        (DEFAULT_COST_PHI / phi, Source::Default)
+        (
+            DEFAULT_COST_PHI / phi * (n / N_REF).powf(DEFAULT_N_EXPONENT),
+            Source::Default,
+        )
     }
 
     /// CPU seconds of `n` particles over `t0s` t0 of simulated time.
     pub fn seconds(&self, film: &str, phi: f64, n: f64, t0s: f64) -> f64 {
-        self.per_particle_t0(film, phi).0 * n * t0s
+        self.per_particle_t0(film, phi, n).0 * n * t0s
     }
 
     /// Where the model's figures come from, in words.
     pub fn describe(&self) -> String {
         if self.films.is_empty() {
             return format!(
-                "the default cost model ({DEFAULT_COST_PHI:e} CPU-s per particle per t0, over phi): no job is done yet"
+                "the default cost model ({DEFAULT_COST_PHI:e} / phi x (N / {N_REF})^{DEFAULT_N_EXPONENT} CPU-s per particle per t0): no job is done yet"
             );
         }
         let parts: Vec<String> = self
@@ -135,12 +170,15 @@ impl CostModel {
             .iter()
             .map(|(f, l)| {
                 format!(
-                    "{f} {:.3e} phi^{:.2} CPU-s per particle per t0 ({} jobs)",
-                    l.a, l.b, l.jobs
+                    "{f} {:.3e} phi^{:.2} (N / {N_REF})^{:.2} CPU-s per particle per t0 ({} jobs)",
+                    l.a, l.b, l.c, l.jobs
                 )
             })
             .collect();
-        format!("a cost model fitted to the store's finished jobs: {}", parts.join("; "))
+        format!(
+            "a cost model fitted to the store's finished jobs: {}",
+            parts.join("; ")
+        )
     }
 }
 
@@ -160,7 +198,8 @@ mod tests {
     }
 
     /// An exact 1/phi law is found again; one phi alone takes the slope -1; a film without
-    /// jobs borrows the other's law; an empty store falls back to the default.
+    /// jobs borrows the other's law; an empty store falls back to the default; with two sizes
+    /// the N exponent is fitted.
     #[test]
     fn the_law_by_hand() {
         let m = CostModel::fit(&[
@@ -168,25 +207,53 @@ mod tests {
             done("thick", 0.02, 3, 2e-3),
             done("thick", 0.04, 1, 1e-3),
         ]);
-        let (c, src) = m.per_particle_t0("thick", 0.005);
-        assert!((c / 8e-3 - 1.0).abs() < 1e-12, "{c}");
-        assert_eq!(src, Source::Film(7));
-        assert!((m.films[0].1.b + 1.0).abs() < 1e-12);
-        let (c, src) = m.per_particle_t0("thin", 0.02);
+        // One size (1000): the default N exponent, referred to 2000.
+        // One size (1000): N's exponent is the default; twice the size costs 2^0.2 more.
+        let twice = m.per_particle_t0("thick", 0.005, 2000.0).0;
+        assert!((twice / (8e-3 * 2f64.powf(DEFAULT_N_EXPONENT)) - 1.0).abs() < 1e-12);
+        let (c, src) = m.per_particle_t0("thin", 0.02, 1000.0);
         assert!((c / 2e-3 - 1.0).abs() < 1e-12);
         assert_eq!(src, Source::OtherFilm(7));
-        assert!((m.seconds("thick", 0.02, 2000.0, 10.0) - 2e-3 * 2000.0 * 10.0).abs() < 1e-9);
+        assert!((m.seconds("thick", 0.02, 1000.0, 10.0) - 2e-3 * 1000.0 * 10.0).abs() < 1e-9);
         let one = CostModel::fit(&[done("thin", 0.02, 2, 1.5e-3)]);
-        assert!((one.per_particle_t0("thin", 0.04).0 / 0.75e-3 - 1.0).abs() < 1e-12);
+        assert!((one.per_particle_t0("thin", 0.04, 1000.0).0 / 0.75e-3 - 1.0).abs() < 1e-12);
         let none = CostModel::fit(&[]);
-        assert_eq!(none.per_particle_t0("thin", 0.02), (DEFAULT_COST_PHI / 0.02, Source::Default));
+        assert_eq!(
+            none.per_particle_t0("thin", 0.02, N_REF),
+            (DEFAULT_COST_PHI / 0.02, Source::Default)
+        );
         assert!(none.describe().contains("no job is done yet"));
         // The slope is held in [-2, 0]: a cost rising with phi is not extrapolated.
         let rising = CostModel::fit(&[done("thin", 0.01, 1, 1e-3), done("thin", 0.02, 1, 4e-3)]);
         assert_eq!(rising.films[0].1.b, 0.0);
-        // The job counts add up over the points.
-        let w = fit_law(&[(0.01, 4e-3, 2), (0.02, 2e-3, 2), (0.04, 1e-3, 1)]).unwrap();
-        assert_eq!(w.jobs, 5);
-        assert!((w.b + 1.0).abs() < 1e-12);
+        // Two sizes and two phi: cost = 1e-5 / phi x (n / 2000)^0.25 found again.
+        let law = |phi: f64, n: f64| 1e-5 / phi * (n / N_REF).powf(0.25);
+        let pts: Vec<(f64, f64, f64, i64)> = [
+            (0.01, 500.0),
+            (0.02, 500.0),
+            (0.01, 8000.0),
+            (0.04, 32000.0),
+        ]
+        .iter()
+        .map(|&(phi, n)| (phi, n, law(phi, n), 2))
+        .collect();
+        let l = fit_law(&pts).unwrap();
+        assert!(
+            (l.b + 1.0).abs() < 1e-9
+                && (l.c - 0.25).abs() < 1e-9
+                && (l.a / 1e-5 - 1.0).abs() < 1e-9,
+            "{l:?}"
+        );
+        assert_eq!(l.jobs, 8);
+        // One phi, two sizes: the N exponent fitted, phi's slope -1.
+        let l = fit_law(&[
+            (0.02, 500.0, law(0.02, 500.0), 1),
+            (0.02, 4000.0, law(0.02, 4000.0), 1),
+        ])
+        .unwrap();
+        assert!(
+            (l.b + 1.0).abs() < 1e-12 && (l.c - 0.25).abs() < 1e-9,
+            "{l:?}"
+        );
     }
 }

@@ -1,9 +1,9 @@
 //! `sweep status`: per campaign, jobs by state over the grid (phi by N), CPU time spent and an
 //! estimate of what is left.
 
+use crate::campaign::CostModel;
 use crate::exec::campaigns_in_scope;
 use crate::sched::{Scheduler, slurm::Slurm};
-use crate::campaign::CostModel;
 use crate::store::{PointStatus, Submission, open_read_only, status};
 use anyhow::Result;
 use std::collections::BTreeMap;
@@ -33,7 +33,7 @@ fn remaining_cpu(points: &[PointStatus], model: &CostModel) -> f64 {
     points
         .iter()
         .filter(|p| p.state == "pending" || p.state == "running")
-        .map(|p| model.per_particle_t0(&p.film, p.phi).0 * p.work_left)
+        .map(|p| model.per_particle_t0(&p.film, p.phi, p.n as f64).0 * p.work_left)
         .sum()
 }
 
@@ -235,7 +235,15 @@ mod tests {
         let left = remaining_cpu(&[done.clone(), half.clone(), fresh], &model);
         assert!((left - 250.0).abs() < 1e-9, "{left}");
         let default = remaining_cpu(&[half], &CostModel::default());
-        assert!((default - DEFAULT_COST_PHI / 0.0195 * 500.0).abs() < 1e-9);
+        assert!(
+            (default
+                - CostModel::default()
+                    .per_particle_t0("thick", 0.0195, 400.0)
+                    .0
+                    * 500.0)
+                .abs()
+                < 1e-9
+        );
         let text = render(
             &crate::store::CampaignStatus {
                 name: "c".into(),
@@ -243,7 +251,8 @@ mod tests {
             },
             &CostModel::default(),
         );
-        assert!(text.contains("about 3.2 min left"), "{text}");
+        // 3.8e-5 / 0.0195 x (400 / 2000)^0.2 x 1e5 = 141 s.
+        assert!(text.contains("about 2.4 min left"), "{text}");
         assert!(text.contains("the default cost model"), "{text}");
     }
 }

@@ -105,7 +105,7 @@ pub async fn dry_run(store: Option<&Store>, c: &Campaign) -> Result<DryRun, Exec
         }
         let p = &j.params;
         let film = p.film.as_str();
-        let (per, source) = model.per_particle_t0(film, p.phi);
+        let (per, source) = model.per_particle_t0(film, p.phi, p.n as f64);
         let seconds = per * p.n as f64 * j.run.t_end_t0;
         match new
             .iter_mut()

@@ -157,17 +157,49 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
         p.contains(env!("CARGO_PKG_VERSION")) && p.contains("t_end_t0 = 1"),
         "{p}"
     );
-    // A dry run writes nothing.
-    let d = sweep_file(dir.path(), "dry", "[7]", 300, 1.0);
-    ok(sweep(&db).arg("plan").arg("--dry-run").arg(&d));
+    // A dry run writes nothing, and says what planning would add and what it would cost.
+    let d = sweep_file(dir.path(), "dry", "[2, 7]", 300, 1.0);
+    let out =
+        String::from_utf8(ok(sweep(&db).arg("plan").arg("--dry-run").arg(&d)).stdout).unwrap();
+    assert!(
+        out.contains("8 jobs") && out.contains("4 new, 4 already planned (left alone)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("estimated CPU time of the new jobs")
+            && out.contains("the default cost model"),
+        "{out}"
+    );
+    assert_eq!(
+        out.lines().filter(|l| l.contains("the default")).count(),
+        1 + 4,
+        "{out}"
+    );
     assert_eq!(
         scalar(&db, "select count(*) from campaigns where name = 'dry'"),
         "0"
     );
+    let out =
+        String::from_utf8(ok(sweep(&db).arg("plan").arg("--dry-run").arg(&a)).stdout).unwrap();
+    assert!(
+        out.contains("0 new, 8 already planned") && out.contains("nothing to add"),
+        "{out}"
+    );
+    // Without a database, nothing is created.
+    let none = dir.path().join("none.sqlite");
+    let out =
+        String::from_utf8(ok(sweep(&none).arg("plan").arg("--dry-run").arg(&d)).stdout).unwrap();
+    assert!(out.contains("8 new, 0 already planned"), "{out}");
+    assert!(!none.exists());
     // The status table covers the grid.
     let s = String::from_utf8(ok(sweep(&db).arg("status")).stdout).unwrap();
     assert!(
         s.contains("campaign c: 12 jobs: 0 done, 0 running, 12 pending"),
+        "{s}"
+    );
+    // Before any job is done the default cost model estimates what is left.
+    assert!(
+        s.contains(" left; ETA unknown: no job is running") && s.contains("the default cost model"),
         "{s}"
     );
     assert!(s.contains("1.95%") && s.contains("0/3"), "{s}");
