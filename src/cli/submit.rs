@@ -86,6 +86,18 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
                 s.jobs.div_ceil(opts.max_array_size)
             );
         }
+        eprintln!(
+            "estimated CPU time: {} (by {})",
+            super::status::hours(s.estimate),
+            s.model
+        );
+        if s.long_jobs > 0 {
+            eprintln!(
+                "{} jobs are estimated to run longer than a task of {} may: each continues from its checkpoints \
+                 over up to {} resubmissions (`sweep merge && sweep submit --missing` after each array)",
+                s.long_jobs, opts.time, s.resubmissions
+            );
+        }
         match &s.job_id {
             None => {
                 println!("{}", s.script);

@@ -53,6 +53,13 @@ pub struct Submitted {
     pub script: String,
     /// The scheduler's id of the array (None for a dry run or nothing to submit).
     pub job_id: Option<String>,
+    /// Estimated CPU seconds of the submitted jobs, and the cost model's words.
+    pub estimate: f64,
+    pub model: String,
+    /// Jobs estimated to take longer than a task may run: each continues from its checkpoints
+    /// over resubmissions (`sweep merge && sweep submit --missing`), at most `resubmissions`.
+    pub long_jobs: usize,
+    pub resubmissions: usize,
     /// Checkpoints that failed their checksum: recorded and deleted, so those jobs start from
     /// the beginning in their shards.
     pub damaged: Vec<crate::store::Damage>,
@@ -68,6 +75,31 @@ pub fn deal(priorities: &[f64], k: usize) -> Vec<Vec<usize>> {
     }
     tasks.retain(|t| !t.is_empty());
     tasks
+}
+
+/// Tasks by estimated cost, longest job first, each into the first task it fits: at most
+/// `per_task` jobs, and estimated seconds at most `workers` x `per_worker` (the task's claim
+/// time on each of its workers). A job longer than `per_worker` gets a task of its own: it runs
+/// across several tasks through its checkpoints.
+pub fn pack(costs: &[f64], per_worker: f64, workers: usize, per_task: usize) -> Vec<Vec<usize>> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(a.cmp(&b)));
+    let room = per_worker * workers as f64;
+    let mut tasks: Vec<(Vec<usize>, f64)> = vec![];
+    for j in order {
+        let c = costs[j];
+        let fits = |t: &(Vec<usize>, f64)| {
+            t.0.len() < per_task && c <= per_worker && t.1 + c <= room && t.1 <= room
+        };
+        match tasks.iter_mut().find(|t| fits(t)) {
+            Some(t) => {
+                t.0.push(j);
+                t.1 += c;
+            }
+            None => tasks.push((vec![j], if c > per_worker { f64::INFINITY } else { c })),
+        }
+    }
+    tasks.into_iter().map(|t| t.0).collect()
 }
 
 /// Seconds a task may claim jobs for: its limit less 10 % (at least 2 and at most 15 minutes,
@@ -118,6 +150,10 @@ pub async fn submit(
         script: String::new(),
         job_id: None,
         damaged: vec![],
+        estimate: 0.0,
+        model: String::new(),
+        long_jobs: 0,
+        resubmissions: 0,
     };
     let mut busy = HashSet::new();
     if o.missing {
@@ -171,22 +207,41 @@ pub async fn submit(
     if jobs.is_empty() {
         return Ok(out);
     }
-    let mut k = match (o.tasks, o.jobs_per_task) {
-        (Some(t), _) => t.min(jobs.len()),
-        (None, Some(m)) => jobs.len().div_ceil(m),
-        (None, None) => jobs.len(),
+    // Each job's estimated CPU seconds, by the cost model of the store's finished jobs.
+    let model = super::plan::cost_model(store).await?;
+    let costs: Vec<f64> = jobs
+        .iter()
+        .map(|j| model.seconds(j.row.film, j.row.phi, j.row.n as f64, j.row.t_end_t0))
+        .collect();
+    out.estimate = costs.iter().sum();
+    out.model = model.describe();
+    let per_worker = claim_time(limit) as f64;
+    out.long_jobs = costs.iter().filter(|&&c| c > per_worker).count();
+    out.resubmissions = costs
+        .iter()
+        .map(|&c| ((c / per_worker).ceil() as usize).saturating_sub(1))
+        .max()
+        .unwrap_or(0);
+    let tasks = match o.tasks {
+        Some(t) => deal(&costs, t.min(jobs.len()).min(o.max_array_size)),
+        None => {
+            let packed = pack(
+                &costs,
+                per_worker,
+                o.cpus_per_task,
+                o.jobs_per_task.unwrap_or(1),
+            );
+            if packed.len() > o.max_array_size {
+                out.capped_from = Some(packed.len());
+                deal(&costs, o.max_array_size)
+            } else {
+                packed
+            }
+        }
     };
-    if k > o.max_array_size {
-        out.capped_from = Some(k);
-        k = o.max_array_size;
+    if let Some(t) = o.tasks.filter(|&t| t > o.max_array_size) {
+        out.capped_from = Some(t);
     }
-    let tasks = deal(
-        &jobs
-            .iter()
-            .map(|j| j.row.n as f64 * j.row.t_end_t0)
-            .collect::<Vec<_>>(),
-        k,
-    );
     let base = o
         .shard_dir
         .clone()
@@ -269,5 +324,26 @@ mod tests {
         assert_eq!(claim_time(600), 600 - 120);
         assert_eq!(claim_time(200), 100);
         assert_eq!(claim_time(86400), 86400 - 900);
+    }
+
+    /// Packing by cost: four jobs of 10 h into tasks of 4 h run alone (each over resubmissions);
+    /// small jobs fill a task up to its workers' time and its job count.
+    #[test]
+    fn packing_by_estimated_cost() {
+        let h = 3600.0;
+        assert_eq!(
+            pack(&[10.0 * h; 4], 3.8 * h, 1, 4),
+            vec![vec![0], vec![1], vec![2], vec![3]]
+        );
+        // 1 h each, a 3.8 h task of 2 workers: 7 fit (7 h <= 7.6 h), at most 8 per task.
+        let t = pack(&[h; 10], 3.8 * h, 2, 8);
+        assert_eq!(t.iter().map(|t| t.len()).collect::<Vec<_>>(), [7, 3]);
+        // The job count caps a task too, and the longest go first.
+        let t = pack(&[1.0, 5.0, 3.0, 2.0, 4.0], 100.0, 1, 2);
+        assert_eq!(t, vec![vec![1, 4], vec![2, 3], vec![0]]);
+        // A long job never takes company; short ones still share.
+        let t = pack(&[10.0, 1.0, 1.0], 5.0, 4, 4);
+        assert_eq!(t, vec![vec![0], vec![1, 2]]);
+        assert!(pack(&[], 1.0, 1, 1).is_empty());
     }
 }
