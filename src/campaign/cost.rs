@@ -72,7 +72,9 @@ pub struct CostModel {
 /// and held in [-2, 0] for phi and [0, 0.5] for n (the measured -1 and 0.2, with room), so that
 /// it never extrapolates to a cost that rises with phi or falls with N.
 fn fit_law(points: &[(f64, f64, f64, i64)]) -> Option<Law> {
-    let pts: Vec<(f64, f64, f64, f64)> = points
+    // (ln phi, ln (n / N_REF), ln cost, weight)
+    type Point = (f64, f64, f64, f64);
+    let pts: Vec<Point> = points
         .iter()
         .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.2 > 0.0 && p.2.is_finite() && p.3 > 0)
         .map(|&(phi, n, c, w)| (phi.ln(), (n / N_REF).ln(), c.ln(), w as f64))
@@ -81,10 +83,9 @@ fn fit_law(points: &[(f64, f64, f64, i64)]) -> Option<Law> {
     if w <= 0.0 {
         return None;
     }
-    let mean =
-        |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>() / w;
+    let mean = |f: &dyn Fn(&Point) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>() / w;
     let (mx, mn, my) = (mean(&|p| p.0), mean(&|p| p.1), mean(&|p| p.2));
-    let s = |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>();
+    let s = |f: &dyn Fn(&Point) -> f64| pts.iter().map(|p| p.3 * f(p)).sum::<f64>();
     let sxx = s(&|p| (p.0 - mx).powi(2));
     let snn = s(&|p| (p.1 - mn).powi(2));
     let sxn = s(&|p| (p.0 - mx) * (p.1 - mn));

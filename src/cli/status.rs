@@ -219,7 +219,7 @@ mod tests {
     /// without a finished job the default model gives an estimate too.
     #[test]
     fn the_estimate_counts_only_the_work_left() {
-        use crate::campaign::cost::{DEFAULT_COST_PHI, Done};
+        use crate::campaign::cost::Done;
         let done = point("done", 100.0, 1000.0, 0.0);
         let model = CostModel::fit(&[Done {
             film: done.film.clone(),
