@@ -142,6 +142,8 @@ pub struct Figure {
     pub y: Axis,
     pub series: Vec<Series>,
     pub heat: Option<Heat>,
+    /// Lines drawn small at the foot of the panel: the command, build and date of the figure.
+    pub footer: String,
 }
 
 /// Okabe and Ito's colour-blind-safe palette (black is kept for references), then two greys.
@@ -722,13 +724,26 @@ impl Figure {
             }
             y = bottom + 30;
         }
+        // The footer's lines at the foot of the panel; the legend stops above them.
+        let foot: Vec<&str> = self.footer.lines().collect();
+        let grey = ("sans-serif", 10)
+            .into_font()
+            .color(&RGBColor(110, 110, 110));
+        let foot_top = Self::SIZE.1 as i32 - 8 - 12 * foot.len() as i32;
+        for (k, line) in foot.iter().enumerate() {
+            panel.draw(&Text::new(
+                line.to_string(),
+                (8, foot_top + 12 * k as i32),
+                grey.clone(),
+            ))?;
+        }
         let entries = self.legend();
         let max_chars = ((Self::PANEL as i32 - 46) / 6) as usize;
         for (k, s) in entries.iter().enumerate() {
             let lines = wrap(&s.label, max_chars, 2).len() as i32;
             // Room for this entry and, if more follow, the line that says so.
             let need = 15 * lines + 4 + if k + 1 < entries.len() { 19 } else { 0 };
-            if y + need > Self::SIZE.1 as i32 - 6 {
+            if y + need > foot_top - 6 {
                 panel.draw(&Text::new(
                     format!("and {} more (see the CSV)", entries.len() - k),
                     (8, y),
@@ -1033,6 +1048,8 @@ mod tests {
                 ),
             ],
             heat: None,
+            footer: "sweep report --campaign c\nsweep 0.1.0, commit abc\nresults to 2026-12-15"
+                .into(),
         }
     }
 
@@ -1043,6 +1060,7 @@ mod tests {
         assert!(
             svg.starts_with("<svg") && svg.contains("T against t") && svg.contains("<polyline")
         );
+        assert!(svg.contains("sweep report --campaign c") && svg.contains("results to 2026-12-15"));
         let dir = tempfile::tempdir().unwrap();
         let png = dir.path().join("t.png");
         f.png(&png).unwrap();

@@ -109,6 +109,7 @@ fn cooling(d: &Data) -> Figure {
         y: Axis::log("T / T0"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -140,6 +141,7 @@ fn cooling_films(d: &Data) -> Figure {
         y: Axis::log("T / T0"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -202,6 +204,7 @@ fn late_cooling(d: &Data) -> Figure {
         y: Axis::log("T / dE"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -248,6 +251,7 @@ fn partition(d: &Data, dof: bool) -> Figure {
             y: Axis::lin("f / 3N"),
             series,
             heat: None,
+        footer: String::new(),
         }
     } else {
         Figure {
@@ -260,6 +264,7 @@ fn partition(d: &Data, dof: bool) -> Figure {
             y: Axis::log("T_part / T0"),
             series,
             heat: None,
+        footer: String::new(),
         }
     }
 }
@@ -324,6 +329,7 @@ fn mass_map(d: &Data) -> Figure {
             cells,
             value_label: "clusters in bin".into(),
         }),
+        footer: String::new(),
     }
 }
 
@@ -389,6 +395,7 @@ fn gyration(d: &Data) -> Figure {
         y: Axis::log("r_g"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -414,6 +421,7 @@ fn d_f_time(d: &Data) -> Figure {
         y: Axis::lin("D_f"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -459,6 +467,7 @@ fn mass_collapse(d: &Data) -> Figure {
         y: Axis::log("N_m m^2 / N"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -502,6 +511,7 @@ fn n_clusters(d: &Data) -> Figure {
         y: Axis::log("n_cl / N"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -548,6 +558,7 @@ fn partial(d: &Data) -> Figure {
         y: Axis::log("r_g(i)"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -603,6 +614,7 @@ fn boxes(d: &Data, collapse: bool) -> Figure {
             y: Axis::log("N_box phi^-2"),
             series,
             heat: None,
+            footer: String::new(),
         }
     } else {
         Figure {
@@ -615,6 +627,7 @@ fn boxes(d: &Data, collapse: bool) -> Figure {
             y: Axis::log("N_box"),
             series,
             heat: None,
+        footer: String::new(),
         }
     }
 }
@@ -640,6 +653,7 @@ fn coordination(d: &Data) -> Figure {
         y: Axis::lin("coordination"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -674,6 +688,7 @@ fn coordination_histogram(d: &Data) -> Figure {
         y: Axis::lin("fraction of particles"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -714,6 +729,7 @@ fn asymptotic(d: &Data) -> Figure {
         y: Axis::lin("coordination"),
         series,
         heat: None,
+        footer: String::new(),
     }
 }
 
@@ -748,7 +764,9 @@ const PAPER_FIGURES: [(&str, &str); 16] = [
 pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
     let mut figs = paper_figures(d);
     figs.extend(super::trends::trend_figures(d));
+    let footer = footer(d);
     for f in &mut figs {
+        f.footer = footer.clone();
         let key = if f.name.starts_with("trend_") {
             "trend"
         } else {
@@ -759,6 +777,27 @@ pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
         }
     }
     figs
+}
+
+/// What every figure carries: the command that drew it, the build, and the date of the newest
+/// result in it (the same store gives the same figure).
+fn footer(d: &Data) -> String {
+    let newest = d
+        .input
+        .jobs
+        .iter()
+        .filter(|j| j.state == "done")
+        .filter_map(|j| j.finished_at.as_deref())
+        .max()
+        .map_or("no result yet".to_string(), |t| {
+            format!("results to {}", &t[..t.len().min(10)])
+        });
+    format!(
+        "sweep report --campaign {}\nsweep {}, commit {}\n{newest}",
+        d.input.campaign,
+        env!("CARGO_PKG_VERSION"),
+        option_env!("SWEEP_GIT_COMMIT").unwrap_or("unknown"),
+    )
 }
 
 fn paper_figures(d: &Data) -> Vec<Figure> {
@@ -803,6 +842,7 @@ mod tests {
             t_end_t0: 2.0,
             state: "done".into(),
             cpu_seconds: 1.0,
+            finished_at: None,
         }
     }
 

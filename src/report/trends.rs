@@ -326,5 +326,6 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         y: Axis::lin(e.label),
         series,
         heat: None,
+        footer: String::new(),
     }
 }

@@ -20,6 +20,8 @@ pub struct JobInfo {
     pub t_end_t0: f64,
     pub state: String,
     pub cpu_seconds: f64,
+    /// When it finished (UTC, ISO 8601), for a finished job.
+    pub finished_at: Option<String>,
 }
 
 /// A stored fit of a job.
@@ -60,7 +62,7 @@ impl Store {
     pub async fn campaign_jobs(&self, campaign: &str) -> Result<Vec<JobInfo>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory, j.t_end_t0,
-                    j.state, j.cpu_seconds, j.boundary, j.restitution
+                    j.state, j.cpu_seconds, j.boundary, j.restitution, j.finished_at
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              WHERE cj.campaign = ?1 ORDER BY cj.position",
         )
@@ -83,6 +85,7 @@ impl Store {
                 cpu_seconds: r.get(10),
                 boundary: r.get(11),
                 restitution: r.get(12),
+                finished_at: r.get(13),
             })
             .collect())
     }

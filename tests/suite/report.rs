@@ -106,6 +106,11 @@ fn the_quick_report_has_every_figure_csv_and_a_page_naming_only_what_exists() {
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png");
         let svg = std::fs::read_to_string(out.join(format!("{f}.svg"))).unwrap();
         assert!(svg.starts_with("<svg"), "{f}.svg");
+        // Each figure carries its command, build and the date of its newest result.
+        assert!(
+            svg.contains("sweep report --campaign quick") && svg.contains("results to 20"),
+            "{f}.svg has no footer"
+        );
         let pdf = std::fs::read(out.join(format!("{f}.pdf"))).unwrap();
         assert!(pdf.starts_with(b"%PDF-"), "{f}.pdf");
     }
