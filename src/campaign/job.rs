@@ -112,6 +112,51 @@ mod tests {
         }
     }
 
+    /// Frames by hand: samples at 0.1, 1 and 5 t0 (one per decade from 0.1 t0, no band, to
+    /// 5 t0); frames asked at 0.05, 0.5, 1, 3 and 7 t0 fall on the first sample at or after
+    /// each (7 t0 is past the end), and the last sample always has one.
+    #[test]
+    fn frames_are_stored_at_the_first_sample_at_or_after_each_time_and_at_the_end() {
+        let mut s = spec();
+        s.run.t_end_t0 = 5.0;
+        s.run.schedule = Schedule {
+            start_t0: 0.1,
+            per_decade: 1,
+            band_lo_t0: 0.0,
+            band_hi_t0: 0.0,
+            band_samples: 0,
+        };
+        let t0 = s.t0_theory();
+        assert_eq!(s.sample_times(), vec![0.1 * t0, 0.1 * t0 * 10.0, 5.0 * t0]);
+        s.run.snapshots_t0 = vec![0.05, 0.5, 3.0, 7.0];
+        assert_eq!(s.snapshot_indices(), vec![0, 1, 2]);
+        s.run.snapshots_t0 = vec![0.5];
+        assert_eq!(s.snapshot_indices(), vec![1, 2]);
+        s.run.snapshots_t0 = vec![];
+        assert_eq!(s.snapshot_indices(), vec![2], "the end alone");
+        // A sample meant to be on t0 may land an ulp below it (0.01 t0 x 10^2): a frame asked
+        // at 1 t0 is still stored there, not at the next sample.
+        s.run.schedule = Schedule::default();
+        s.run.snapshots_t0 = vec![1.0];
+        let mut below = 0;
+        for k in 0..200 {
+            s.params.phi = 0.005 + 0.0002 * k as f64;
+            let (t0, times) = (s.t0_theory(), s.sample_times());
+            let at = s.snapshot_indices()[0];
+            assert!(
+                (times[at] / t0 - 1.0).abs() < 1e-9,
+                "phi {}: frame at {} t0",
+                s.params.phi,
+                times[at] / t0
+            );
+            below += (times[at] < t0) as usize;
+        }
+        assert!(
+            below > 0,
+            "no t0 whose sample lands below it: the case is not tested"
+        );
+    }
+
     /// Ids pinned across builds: a change of `canonical()` (a renamed field, a new default that
     /// is written out, another float format) would re-id every planned job, so that it could
     /// no longer be found in an existing store. If one of these changes, it is a migration to
