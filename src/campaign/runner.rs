@@ -445,9 +445,69 @@ mod tests {
             interval_budget(&h, 4.0, 6.0, 10),
             30_000 + 10 * SLACK_PER_PARTICLE
         );
-        // A zero-length interval in the history (two samples at one time) is skipped.
+        // A zero-length interval in the history (two samples at one time) is skipped, even
+        // with events between them (an infinite rate otherwise).
         let h = [(1.0, 100), (1.0, 100), (2.0, 200)];
         assert_eq!(interval_budget(&h, 2.0, 3.0, 1), 5_000 + SLACK_PER_PARTICLE);
+        let h = [(1.0, 100), (1.0, 150), (2.0, 250)];
+        assert_eq!(interval_budget(&h, 2.0, 3.0, 1), 5_000 + SLACK_PER_PARTICLE);
+        // An absurd rate is capped at half the range, so the slack still adds without wrapping.
+        let h = [(1e-300, u64::MAX / 4)];
+        assert_eq!(
+            interval_budget(&h, 0.0, 1.0, 1),
+            (u64::MAX as f64 / 2.0) as u64 + SLACK_PER_PARTICLE
+        );
+    }
+
+    /// A sink that keeps the defaults: it never asks for a checkpoint or a stop, so the job
+    /// runs to its end in one go.
+    #[test]
+    fn a_sink_with_the_defaults_runs_the_job_through() {
+        struct Plain(usize, usize);
+        impl Sink for Plain {
+            fn sample(&mut self, _: usize, _: &Observation, _: &EventCounts) {
+                self.0 += 1;
+            }
+            fn checkpoint(&mut self, _: usize, _: Vec<u8>) {
+                self.1 += 1;
+            }
+        }
+        let s = spec();
+        let mut sink = Plain(0, 0);
+        let r = done(run(&s, None, &mut sink).unwrap());
+        assert_eq!(
+            (sink.0, r.samples),
+            (s.sample_times().len(), s.sample_times().len())
+        );
+        assert_eq!(sink.1, 0, "checkpoints nobody asked for");
+    }
+
+    /// A checkpoint is read back as the sample it continues from, and only for its own job: the
+    /// same gas under another run config (another end) is another job.
+    #[test]
+    fn a_checkpoint_belongs_to_its_own_job() {
+        let s = spec();
+        let first = stopped_after_two_checkpoints(&s);
+        let (next, bytes) = first.checkpoints.last().unwrap().clone();
+        assert!(next >= 2);
+        assert_eq!(inspect(&s, &bytes).unwrap(), next);
+        let mut longer = spec();
+        longer.run.t_end_t0 = 2.0;
+        assert_eq!(longer.params, s.params);
+        assert!(matches!(
+            inspect(&longer, &bytes),
+            Err(JobError::ForeignCheckpoint)
+        ));
+        assert!(matches!(
+            run(&longer, Some(&bytes), &mut Record::default()),
+            Err(JobError::ForeignCheckpoint)
+        ));
+        let mut other = spec();
+        other.params.seed += 1;
+        assert!(matches!(
+            inspect(&other, &bytes),
+            Err(JobError::ForeignCheckpoint)
+        ));
     }
 
     /// A job whose state says it ran 10^4 times fewer events per unit time than it now does is a
@@ -473,8 +533,13 @@ mod tests {
         }
         let crafted = encode(&state, &sim);
         match run(&s, Some(&crafted), &mut Record::default()) {
-            Err(e @ JobError::Runaway { sample, t, .. }) => {
+            Err(
+                e @ JobError::Runaway {
+                    sample, t, t_t0, ..
+                },
+            ) => {
                 assert_eq!(sample, k);
+                assert!((t_t0 - t / s.t0_theory()).abs() < 1e-12 * t_t0, "{t_t0}");
                 let times = s.sample_times();
                 assert!(t > times[k - 1] && t <= times[k], "{t}");
                 let text = e.to_string();
