@@ -579,5 +579,12 @@ mod tests {
         assert_eq!(r.t_end, s.sample_times()[first_cold]);
         // Its final frame is that sample's.
         assert_eq!(rec.frames.last(), Some(&first_cold));
+        // A job whose end is that very sample is not stopped early: it ran to its end.
+        let mut at_end = s.clone();
+        at_end.run.t_end_t0 = s.sample_times()[first_cold] / s.t0_theory();
+        assert_eq!(at_end.sample_times().len(), first_cold + 1);
+        let r = done(run(&at_end, None, &mut Record::default()).unwrap());
+        assert_eq!(r.samples, first_cold + 1);
+        assert!(!r.stopped_early);
     }
 }
