@@ -222,26 +222,23 @@ pub async fn submit(
         .map(|&c| ((c / per_worker).ceil() as usize).saturating_sub(1))
         .max()
         .unwrap_or(0);
+    // `--tasks K` deals over K tasks (no more than there are jobs); otherwise pack by cost.
+    // Either way, more tasks than the array allows are dealt over the array's size.
     let tasks = match o.tasks {
-        Some(t) => deal(&costs, t.min(jobs.len()).min(o.max_array_size)),
-        None => {
-            let packed = pack(
-                &costs,
-                per_worker,
-                o.cpus_per_task,
-                o.jobs_per_task.unwrap_or(1),
-            );
-            if packed.len() > o.max_array_size {
-                out.capped_from = Some(packed.len());
-                deal(&costs, o.max_array_size)
-            } else {
-                packed
-            }
-        }
+        Some(t) => deal(&costs, t.min(jobs.len())),
+        None => pack(
+            &costs,
+            per_worker,
+            o.cpus_per_task,
+            o.jobs_per_task.unwrap_or(1),
+        ),
     };
-    if let Some(t) = o.tasks.filter(|&t| t > o.max_array_size) {
-        out.capped_from = Some(t);
-    }
+    let tasks = if tasks.len() > o.max_array_size {
+        out.capped_from = Some(tasks.len());
+        deal(&costs, o.max_array_size)
+    } else {
+        tasks
+    };
     let base = o
         .shard_dir
         .clone()

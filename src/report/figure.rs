@@ -89,6 +89,24 @@ impl Series {
         }
     }
 
+    /// References and expected values are black; data take their palette colour.
+    fn ink(&self) -> RGBColor {
+        if matches!(self.style, Style::Reference | Style::Expected) {
+            BLACK
+        } else {
+            color(self.color)
+        }
+    }
+
+    /// Line width: data 2, references and expected values 1.
+    fn stroke(&self) -> u32 {
+        if matches!(self.style, Style::Reference | Style::Expected) {
+            1
+        } else {
+            2
+        }
+    }
+
     fn in_legend(&self) -> bool {
         !self.label.is_empty() && !self.faint
     }
@@ -195,15 +213,25 @@ pub struct Scale {
     pub minor: Vec<f64>,
 }
 
+/// A data value in plot coordinates (log10 on a log axis), None where it cannot be drawn
+/// (non-positive on a log axis, not finite).
+fn plot_coordinate(log: bool, v: f64) -> Option<f64> {
+    if log {
+        (v > 0.0 && v.is_finite()).then(|| v.log10())
+    } else {
+        v.is_finite().then_some(v)
+    }
+}
+
+/// The least factor between the smallest and largest value for which an axis (or a colour
+/// bar) is drawn in log10: below it a log axis would show at most one labelled tick.
+const LOG_MIN_FACTOR: f64 = 5.0;
+
 impl Scale {
     /// A data value in plot coordinates, None where it cannot be drawn (non-positive on a log
     /// axis, not finite).
     pub fn to_plot(&self, v: f64) -> Option<f64> {
-        if self.log {
-            (v > 0.0 && v.is_finite()).then(|| v.log10())
-        } else {
-            v.is_finite().then_some(v)
-        }
+        plot_coordinate(self.log, v)
     }
 
     /// (low, high) of a standard error band about y, in plot coordinates.
@@ -420,20 +448,13 @@ impl Figure {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                     (a.min(v), b.max(v))
                 });
-            a.is_finite() && b / a >= 5.0
+            a.is_finite() && b / a >= LOG_MIN_FACTOR
         };
         let xlog = wants_log(&self.x, &mut pts.iter().map(|p| p.0));
         let ylog = wants_log(&self.y, &mut pts.iter().map(|p| p.1));
-        let t = |log: bool, v: f64| {
-            if log {
-                (v > 0.0 && v.is_finite()).then(|| v.log10())
-            } else {
-                v.is_finite().then_some(v)
-            }
-        };
         let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
         for &(x, y) in &pts {
-            if let (Some(a), Some(b)) = (t(xlog, x), t(ylog, y)) {
+            if let (Some(a), Some(b)) = (plot_coordinate(xlog, x), plot_coordinate(ylog, y)) {
                 range[0] = (range[0].0.min(a), range[0].1.max(a));
                 range[1] = (range[1].0.min(b), range[1].1.max(b));
             }
@@ -555,11 +576,7 @@ impl Figure {
             .filter(|s| s.faint)
             .chain(self.series.iter().filter(|s| !s.faint));
         for s in order {
-            let c = if matches!(s.style, Style::Reference | Style::Expected) {
-                BLACK
-            } else {
-                color(s.color)
-            };
+            let c = s.ink();
             let plotted = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
                 pts.iter()
                     .filter_map(|&(x, y)| Some((sx.to_plot(x)?, sy.to_plot(y)?)))
@@ -642,11 +659,7 @@ impl Figure {
                                 .map_err(e)?;
                         }
                     }
-                    let w = if matches!(s.style, Style::Reference | Style::Expected) {
-                        1
-                    } else {
-                        2
-                    };
+                    let w = s.stroke();
                     let line = if s.faint { c.mix(0.3) } else { c.to_rgba() };
                     for piece in clip_polyline(&plotted(&s.points), rect) {
                         if s.style == Style::Line {
@@ -705,7 +718,7 @@ impl Figure {
                 RGBColor(120, 120, 120).stroke_width(1),
             ))?;
             let span = (hi - lo).max(1e-12);
-            let (ticks, _) = if hi - lo >= 5f64.log10() {
+            let (ticks, _) = if hi - lo >= LOG_MIN_FACTOR.log10() {
                 log_ticks(lo, hi)
             } else {
                 (
@@ -751,11 +764,7 @@ impl Figure {
                 ))?;
                 break;
             }
-            let c = if matches!(s.style, Style::Reference | Style::Expected) {
-                BLACK
-            } else {
-                color(s.color)
-            };
+            let c = s.ink();
             let mid = y + 7;
             match s.style {
                 Style::Line => panel.draw(&PathElement::new(
@@ -763,7 +772,7 @@ impl Figure {
                     c.stroke_width(2),
                 ))?,
                 Style::Dashed | Style::Reference | Style::Expected => {
-                    let w = if s.style == Style::Dashed { 2 } else { 1 };
+                    let w = s.stroke();
                     panel.draw(&PathElement::new(
                         vec![(8, mid), (16, mid)],
                         c.stroke_width(w),
@@ -814,13 +823,21 @@ impl Figure {
     /// The figure's SVG as a PDF, its text kept as text in the shipped font (embedded), for
     /// LaTeX.
     pub fn pdf(svg: &str) -> Result<Vec<u8>, String> {
-        let mut opt = svg2pdf::usvg::Options::default();
-        {
-            let db = opt.fontdb_mut();
-            db.load_font_data(FONT.to_vec());
+        use std::sync::{Arc, OnceLock};
+        use svg2pdf::usvg::fontdb::{Database, Source};
+        // The shipped font, parsed once and shared by every figure's conversion.
+        static FONTS: OnceLock<Arc<Database>> = OnceLock::new();
+        let fonts = FONTS.get_or_init(|| {
+            let mut db = Database::new();
+            db.load_font_source(Source::Binary(Arc::new(FONT)));
             db.set_sans_serif_family("DejaVu Sans");
-        }
-        opt.font_family = "DejaVu Sans".into();
+            Arc::new(db)
+        });
+        let opt = svg2pdf::usvg::Options {
+            fontdb: fonts.clone(),
+            font_family: "DejaVu Sans".into(),
+            ..Default::default()
+        };
         let tree = svg2pdf::usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
         svg2pdf::to_pdf(
             &tree,

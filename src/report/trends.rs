@@ -170,8 +170,7 @@ pub(super) fn trend_figures(d: &Data) -> Vec<Figure> {
     let swept: Vec<&Param> = PARAMS
         .iter()
         .filter(|a| {
-            let mut v: Vec<Value> = d.points.iter().map(|p| (a.value)(p)).collect();
-            v.dedup();
+            let v: Vec<Value> = d.points.iter().map(|p| (a.value)(p)).collect();
             v.iter().any(|x| *x != v[0])
         })
         .collect();
