@@ -31,16 +31,23 @@ impl Default for Schedule {
 }
 
 impl Schedule {
-    /// Sample times in (0, t_end], sorted, distinct, ending exactly at `t_end`.
+    /// Sample times in (0, t_end], sorted and distinct: the schedule's own times (log-spaced and
+    /// the band, which do not depend on the end) up to the end, and the end itself unless one of
+    /// them lies within [`SAME_TIME`] of it, in which case that one is the last sample.
+    ///
+    /// So the times of a later end begin with those of an earlier end, but for the earlier
+    /// end's own sample: a run extended from one end to a later one samples at exactly the
+    /// times of a run made to the later end at once.
     pub fn times(&self, t0: f64, t_end: f64) -> Vec<f64> {
         let mut out = Vec::new();
         if !(t_end > 0.0 && t0 > 0.0 && t_end.is_finite() && t0.is_finite()) {
             return out;
         }
+        let last = t_end * (1.0 + SAME_TIME);
         let start = self.start_t0 * t0;
-        if self.per_decade > 0 && start < t_end {
-            let decades = (t_end / start).log10();
-            let steps = (decades * self.per_decade as f64).ceil() as u32;
+        if self.per_decade > 0 && start <= last {
+            let decades = (last / start).log10();
+            let steps = (decades * self.per_decade as f64).ceil() as u32 + 1;
             for k in 0..=steps {
                 out.push(start * 10f64.powf(k as f64 / self.per_decade as f64));
             }
@@ -51,17 +58,23 @@ impl Schedule {
                 out.push(lo + (hi - lo) * k as f64 / (self.band_samples - 1) as f64);
             }
         }
-        out.retain(|&t| t > 0.0 && t < t_end);
-        out.push(t_end);
+        out.retain(|&t| t > 0.0 && t <= last);
         out.sort_by(f64::total_cmp);
-        // Two samples closer than a part in 10^9 of the end time are one.
-        let eps = 1e-9 * t_end;
-        out.dedup_by(|a, b| (*a - *b).abs() <= eps);
-        if let Some(last) = out.last_mut() {
-            *last = t_end;
+        out.dedup_by(|a, b| same_time(*a, *b));
+        if !out.last().is_some_and(|&l| same_time(l, t_end)) {
+            out.push(t_end);
         }
         out
     }
+}
+
+/// Two sample times this close (relative) are one sample: the log-spaced and the band times
+/// that are meant to be equal (1 t0 in both) differ by a few ulps.
+pub const SAME_TIME: f64 = 1e-9;
+
+/// Whether `a` and `b` are one sample time (within [`SAME_TIME`] of the larger).
+pub fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= SAME_TIME * a.abs().max(b.abs())
 }
 
 #[cfg(test)]
@@ -87,12 +100,44 @@ mod tests {
     /// Worked out by hand: t0 = 5, t_end = 20, start 0.1 t0 = 0.5, 2 per decade (0.5, 1.58,
     /// 5, 15.8; 50 is past the end), a band of 2 from 1.000000002 t0 (5 + 10^-8, within
     /// 10^-9 t_end of the log sample at 5: one sample) to 2 t0 = 10, and the end.
+    /// The times of a later end begin with those of an earlier end: all of them but the
+    /// earlier end's own sample when that is not one of the schedule's times, and all of them
+    /// when it is (an end on 1 t0 or on 1.6 t0, a band time, ends at the schedule's time, a few ulps off).
+    #[test]
+    fn a_later_end_begins_with_the_times_of_an_earlier_one() {
+        let s = Schedule::default();
+        let t0 = 37.25;
+        for (e1, e2, on_schedule) in [
+            (1.62, 3.2, false),
+            (1.6, 3.2, true),
+            (3.0, 52.0, false),
+            (1.0, 3.2, true),
+            (10.0, 20.0, true),
+            (0.005, 0.02, false),
+        ] {
+            let (a, b) = (s.times(t0, e1 * t0), s.times(t0, e2 * t0));
+            let shared = if on_schedule { a.len() } else { a.len() - 1 };
+            assert_eq!(a[..shared], b[..shared], "{e1} t0 then {e2} t0");
+            assert!(b[shared] > a[a.len() - 1], "{e1} t0 then {e2} t0");
+            assert_eq!(*b.last().unwrap(), e2 * t0);
+            if on_schedule {
+                assert!(same_time(a[a.len() - 1], e1 * t0));
+            } else {
+                assert_eq!(a[a.len() - 1], e1 * t0);
+                assert!(
+                    !b.iter().any(|&t| same_time(t, e1 * t0)),
+                    "the end {e1} t0 is no sample of the later run"
+                );
+            }
+        }
+    }
+
     #[test]
     fn times_by_hand() {
         let s = Schedule {
             start_t0: 0.1,
             per_decade: 2,
-            band_lo_t0: 1.000000002,
+            band_lo_t0: 1.0000000002,
             band_hi_t0: 2.0,
             band_samples: 2,
         };
