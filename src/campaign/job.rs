@@ -35,8 +35,8 @@ impl RunConfig {
     }
 }
 
-/// Everything that determines a job's samples and fits: two jobs with equal specs store equal
-/// results, so the spec's hash is the job's id.
+/// A job to run: its identity (the physics and the sample schedule) and how far to run it and
+/// how to fit it (the rest of the run config, which campaigns sharing the job may set apart).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JobSpec {
@@ -52,6 +52,49 @@ fn hash(domain: &[u8], text: &str) -> String {
     digest[..8].iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// What a job is: two specs with equal identities run the same trajectory and sample it at the
+/// same times, whatever their ends, stopping rules, fit windows or frames.
+#[derive(Serialize)]
+struct Identity<'a> {
+    params: &'a Params,
+    schedule: &'a Schedule,
+}
+
+impl RunConfig {
+    /// Whether running to `self` goes further than running to `other`: a later end, or the same
+    /// end with a lower stopping temperature (none is lowest).
+    pub fn goes_beyond(&self, other: &RunConfig) -> bool {
+        let stop = |r: &RunConfig| r.stop_temperature.unwrap_or(f64::NEG_INFINITY);
+        self.t_end_t0 > other.t_end_t0
+            || (self.t_end_t0 == other.t_end_t0 && stop(self) < stop(other))
+    }
+
+    /// The config a job shared by two configs is run to: the later end, the lower stopping
+    /// temperature (none if either has none), every frame either asks for, and the fit windows
+    /// of `self` (each campaign's fits are made with its own windows in any case).
+    pub fn furthest(&self, other: &RunConfig) -> RunConfig {
+        let stop_temperature = match (self.stop_temperature, other.stop_temperature) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            _ => None,
+        };
+        let mut snapshots_t0: Vec<f64> = self
+            .snapshots_t0
+            .iter()
+            .chain(&other.snapshots_t0)
+            .copied()
+            .collect();
+        snapshots_t0.sort_by(f64::total_cmp);
+        snapshots_t0.dedup();
+        RunConfig {
+            t_end_t0: self.t_end_t0.max(other.t_end_t0),
+            schedule: self.schedule.clone(),
+            stop_temperature,
+            windows: self.windows.clone(),
+            snapshots_t0,
+        }
+    }
+}
+
 impl JobSpec {
     /// The canonical text of the spec: JSON with the fields in declaration order and floats in
     /// their shortest round-trip form, so the same spec always gives the same bytes.
@@ -59,9 +102,22 @@ impl JobSpec {
         serde_json::to_string(self).expect("a job spec serialises")
     }
 
-    /// The job id: the first 16 hex digits (64 bits) of SHA-256 over a versioned canonical text.
-    /// Collisions are negligible (p ~ 3e-10 for 10^5 jobs).
+    /// The job id: the first 16 hex digits (64 bits) of SHA-256 over the versioned canonical
+    /// text of the job's identity (its `Params` and sample `Schedule`), so that the end, the
+    /// stopping rule, the windows and the frames of a campaign can change without making another
+    /// job. Collisions are negligible (p ~ 3e-10 for 10^5 jobs).
     pub fn id(&self) -> String {
+        let identity = Identity {
+            params: &self.params,
+            schedule: &self.run.schedule,
+        };
+        let text = serde_json::to_string(&identity).expect("a job identity serialises");
+        hash(b"sweep-job-v2\n", &text)
+    }
+
+    /// The id this spec had in stores before schema 7, when the whole run config was hashed:
+    /// used to migrate those stores and to recognise their checkpoints.
+    pub fn legacy_id(&self) -> String {
         hash(b"sweep-job-v1\n", &self.canonical())
     }
 
@@ -157,10 +213,11 @@ mod tests {
         );
     }
 
-    /// Ids pinned across builds: a change of `canonical()` (a renamed field, a new default that
-    /// is written out, another float format) would re-id every planned job, so that it could
-    /// no longer be found in an existing store. If one of these changes, it is a migration to
-    /// plan, not an accident.
+    /// Ids pinned across builds: a change of the identity's text (a renamed field, a new
+    /// default that is written out, another float format) would re-id every planned job, so
+    /// that it could no longer be found in an existing store. If one of these changes, it is a
+    /// migration to plan, not an accident. The legacy ids (before schema 7) are pinned too: the
+    /// migration of older stores maps them.
     #[test]
     fn job_ids_are_pinned() {
         let thick = {
@@ -178,20 +235,26 @@ mod tests {
             s.run.stop_temperature = Some(0.09);
             s
         };
-        let got = [spec().id(), thick.id(), windows.id(), spec().run.id()];
+        let legacy = [spec().legacy_id(), thick.legacy_id(), windows.legacy_id()];
+        assert_eq!(
+            legacy,
+            ["26a69218b7c305be", "fd16da1b7b6c46f8", "e30465534652a0a0"]
+        );
+        assert_eq!(spec().run.id(), "5b224709383f2860");
+        let got = [spec().id(), thick.id(), windows.id()];
         assert_eq!(
             got,
-            [
-                "26a69218b7c305be",
-                "fd16da1b7b6c46f8",
-                "e30465534652a0a0",
-                "5b224709383f2860"
-            ]
+            ["6fb820f510fe44a9", "beaee58437ca2c3e", "6fb820f510fe44a9"]
+        );
+        assert_eq!(
+            windows.id(),
+            spec().id(),
+            "windows, frames and stop: one job"
         );
     }
 
     #[test]
-    fn the_id_is_a_stable_hash_of_every_field() {
+    fn the_id_is_a_stable_hash_of_the_physics_and_the_schedule() {
         let a = spec();
         assert_eq!(a.id().len(), 16);
         assert_eq!(a.id(), spec().id());
@@ -200,19 +263,54 @@ mod tests {
         let mut b = spec();
         b.params.seed = 2;
         assert_ne!(a.id(), b.id());
-        let mut c = spec();
-        c.run.windows.t0_min_temperature = 4.0;
-        assert_ne!(a.id(), c.id());
-        let mut e = spec();
-        e.run.snapshots_t0 = vec![1.0];
-        assert_ne!(a.id(), e.id());
-        assert!(!a.canonical().contains("snapshots_t0"), "absent when empty");
-        let mut f = spec();
-        f.run.windows.gamma_from_t_c = true;
-        assert_ne!(a.id(), f.id());
-        assert!(!a.canonical().contains("gamma_from_t_c"), "absent when off");
         let mut d = spec();
         d.params.phi = f64::from_bits(d.params.phi.to_bits() + 1);
         assert_ne!(a.id(), d.id(), "one ulp of phi is another job");
+        let mut g = spec();
+        g.run.schedule.per_decade += 1;
+        assert_ne!(a.id(), g.id(), "another schedule is another job");
+        let mut r = spec();
+        r.params.restitution = 0.95;
+        assert_ne!(a.id(), r.id());
+        // How far and how a job is fitted is not what it is.
+        let mut c = spec();
+        c.run.windows.t0_min_temperature = 4.0;
+        c.run.t_end_t0 = 52.0;
+        c.run.stop_temperature = Some(0.05);
+        c.run.snapshots_t0 = vec![1.0];
+        c.run.windows.gamma_from_t_c = true;
+        assert_eq!(a.id(), c.id());
+        assert_ne!(
+            a.legacy_id(),
+            c.legacy_id(),
+            "but they were before schema 7"
+        );
+        assert!(!a.canonical().contains("snapshots_t0"), "absent when empty");
+        assert!(!a.canonical().contains("gamma_from_t_c"), "absent when off");
+    }
+
+    #[test]
+    fn the_furthest_of_two_configs_runs_far_enough_for_both() {
+        let (mut a, mut b) = (spec().run, spec().run);
+        a.t_end_t0 = 1.6;
+        b.t_end_t0 = 3.2;
+        assert!(b.goes_beyond(&a) && !a.goes_beyond(&b) && !a.goes_beyond(&a));
+        a.stop_temperature = Some(0.1);
+        b.stop_temperature = Some(0.2);
+        a.snapshots_t0 = vec![2.0, 1.0];
+        b.snapshots_t0 = vec![1.0, 3.0];
+        let f = a.furthest(&b);
+        assert_eq!(f.t_end_t0, 3.2);
+        assert_eq!(f.stop_temperature, Some(0.1));
+        assert_eq!(f.snapshots_t0, vec![1.0, 2.0, 3.0]);
+        assert_eq!(f.windows, a.windows);
+        b.stop_temperature = None;
+        assert_eq!(a.furthest(&b).stop_temperature, None, "none is lowest");
+        // The same end with a lower stopping temperature goes further.
+        let mut c = a.clone();
+        c.stop_temperature = Some(0.05);
+        assert!(c.goes_beyond(&a) && !a.goes_beyond(&c));
+        c.stop_temperature = None;
+        assert!(c.goes_beyond(&a));
     }
 }

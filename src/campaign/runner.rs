@@ -9,6 +9,7 @@ use crate::analysis::frame::Frame;
 use crate::analysis::observe::{
     Exponents, Observation, exponents, largest_cluster_box_counts, observe,
 };
+use crate::analysis::schedule::same_time;
 use crate::sim::{EventCounts, Sim};
 use serde::{Deserialize, Serialize};
 
@@ -88,6 +89,9 @@ pub struct JobResult {
     pub samples: usize,
     /// Whether the stopping rule ended the job before `t_end_t0`.
     pub stopped_early: bool,
+    /// The state at the end, from which [`run`] extends the job to a later end.
+    #[serde(skip)]
+    pub end_state: Vec<u8>,
 }
 
 pub enum Outcome {
@@ -154,17 +158,55 @@ fn decode(bytes: &[u8]) -> Result<(State, Sim), JobError> {
     Ok((state, sim))
 }
 
-/// Decodes a checkpoint of `spec` (as [`run`] would resume it) without running it: the sample
-/// it continues from, or why it cannot be trusted.
+/// Decodes a checkpoint or end state of `spec` (as [`run`] would resume it) without running
+/// it: the sample it continues from, or why it cannot be trusted.
 pub fn inspect(spec: &JobSpec, bytes: &[u8]) -> Result<usize, JobError> {
     let (s, sim) = decode(bytes)?;
-    if s.spec_id != spec.id() || sim.params() != &spec.params {
-        return Err(JobError::ForeignCheckpoint);
-    }
-    Ok(s.next_sample)
+    Ok(continued(spec, s, &sim)?.next_sample)
 }
 
-/// Runs `spec` from the start, or from `resume` (a checkpoint this function handed out).
+/// The state `s` (with simulator `sim`) of `spec`'s job, made to continue `spec`: the same job
+/// (its id now, or before schema 7), its samples the first ones of `spec`'s schedule. A state
+/// saved at an end that is not one of `spec`'s sample times (the end of a shorter run, being
+/// extended) drops that last sample: it is no sample of the longer run.
+fn continued(spec: &JobSpec, mut s: State, sim: &Sim) -> Result<State, JobError> {
+    if (s.spec_id != spec.id() && s.spec_id != spec.legacy_id()) || sim.params() != &spec.params {
+        return Err(JobError::ForeignCheckpoint);
+    }
+    let times = spec.sample_times();
+    let shared = s
+        .observations
+        .iter()
+        .zip(&times)
+        .take_while(|(o, t)| same_time(o.t, **t))
+        .count();
+    let off_schedule = s.observations.len() - shared;
+    let bad = |m: String| Err(JobError::Checkpoint(m));
+    if off_schedule > 1 || (off_schedule == 1 && s.next_sample != s.observations.len()) {
+        return bad(format!(
+            "its samples leave this job's schedule at sample {shared} of {}",
+            s.observations.len()
+        ));
+    }
+    s.observations.truncate(shared);
+    s.events.truncate(shared);
+    s.next_sample = s.next_sample.min(shared);
+    if let Some(&next) = times.get(s.next_sample)
+        && sim.now() > next
+    {
+        return bad(format!(
+            "its clock ({} t0) is past the next sample ({} t0)",
+            sim.now() / spec.t0_theory(),
+            next / spec.t0_theory()
+        ));
+    }
+    s.spec_id = spec.id();
+    Ok(s)
+}
+
+/// Runs `spec` from the start, or from `resume`: a checkpoint this function handed out, or the
+/// end state of a finished run of the same job to an earlier end (the job is then extended: its
+/// later samples, frames and fits are those of a run made to `spec`'s end at once).
 pub fn run(
     spec: &JobSpec,
     resume: Option<&[u8]>,
@@ -174,10 +216,7 @@ pub fn run(
     let (mut state, mut sim) = match resume {
         Some(bytes) => {
             let (s, sim) = decode(bytes)?;
-            if s.spec_id != id || sim.params() != &spec.params {
-                return Err(JobError::ForeignCheckpoint);
-            }
-            (s, sim)
+            (continued(spec, s, &sim)?, sim)
         }
         None => (
             State {
@@ -311,7 +350,9 @@ pub fn run(
         spec.params.temperature0,
         &spec.run.windows,
     );
+    let end_state = encode(&state, &sim);
     Ok(Outcome::Done(Box::new(JobResult {
+        end_state,
         exponents: e,
         box_counts,
         partial_clusters: partial,
@@ -491,23 +532,88 @@ mod tests {
         let (next, bytes) = first.checkpoints.last().unwrap().clone();
         assert!(next >= 2);
         assert_eq!(inspect(&s, &bytes).unwrap(), next);
+        // Another end of the same job continues from it, to that end.
         let mut longer = spec();
         longer.run.t_end_t0 = 2.0;
-        assert_eq!(longer.params, s.params);
-        assert!(matches!(
-            inspect(&longer, &bytes),
-            Err(JobError::ForeignCheckpoint)
-        ));
-        assert!(matches!(
-            run(&longer, Some(&bytes), &mut Record::default()),
-            Err(JobError::ForeignCheckpoint)
-        ));
+        assert_eq!(inspect(&longer, &bytes).unwrap(), next);
+        let resumed = done(run(&longer, Some(&bytes), &mut Record::default()).unwrap());
+        let straight = done(run(&longer, None, &mut Record::default()).unwrap());
+        assert_eq!(resumed, straight);
+        // Another seed or another schedule is another job.
         let mut other = spec();
         other.params.seed += 1;
+        let mut sampled = spec();
+        sampled.run.schedule.per_decade = 10;
+        for foreign in [other, sampled] {
+            assert!(matches!(
+                inspect(&foreign, &bytes),
+                Err(JobError::ForeignCheckpoint)
+            ));
+            assert!(matches!(
+                run(&foreign, Some(&bytes), &mut Record::default()),
+                Err(JobError::ForeignCheckpoint)
+            ));
+        }
+        // A state whose clock is past the next sample of the spec is refused: a checkpoint of
+        // a run to 1.5 t0, resumed as a run whose schedule begins later.
+        let mut late = spec();
+        late.run.schedule.start_t0 = 0.011;
         assert!(matches!(
-            inspect(&other, &bytes),
+            inspect(&late, &bytes),
             Err(JobError::ForeignCheckpoint)
         ));
+    }
+
+    /// A finished run's end state extends the job: the samples, frames and results are those of
+    /// a run to the later end at once, for an end that is one of the schedule's times (1.5 t0,
+    /// in the band) and one that is not (1.52 t0: its own last sample is no sample of the longer
+    /// run and is dropped), both films.
+    #[test]
+    fn an_end_state_extends_the_job_as_if_it_had_run_to_the_later_end_at_once() {
+        for (end, film, on_schedule) in [
+            (1.52, crate::sim::Film::Thin, false),
+            (1.5, crate::sim::Film::Thick, true),
+        ] {
+            let mut short = spec();
+            short.params.film = film;
+            short.run.t_end_t0 = end;
+            short.run.snapshots_t0 = vec![0.5, 2.0];
+            let mut long = short.clone();
+            long.run.t_end_t0 = 2.5;
+            let mut straight = Record::default();
+            let a = done(run(&long, None, &mut straight).unwrap());
+            let mut first = Record::default();
+            let s = done(run(&short, None, &mut first).unwrap());
+            assert_eq!(
+                inspect(&long, &s.end_state).unwrap(),
+                first.samples.len() - !on_schedule as usize
+            );
+            let mut more = Record::default();
+            let b = done(run(&long, Some(&s.end_state), &mut more).unwrap());
+            assert_eq!(a, b, "{film:?}: results and end state");
+            let shared = first.samples.len() - !on_schedule as usize;
+            let joined: Vec<_> = first.samples[..shared]
+                .iter()
+                .chain(&more.samples)
+                .cloned()
+                .collect();
+            assert_eq!(joined, straight.samples, "{film:?}: samples");
+            // Frames at 0.5 t0 and at the short end from the first run, then at 2 t0 and the
+            // end: with the short end's frame (kept for the shorter campaign) left out, those
+            // of the straight run.
+            let last = first.samples.len() - 1;
+            assert_eq!(first.frames.last(), Some(&last));
+            let mut frames: Vec<usize> = first.frames.clone();
+            frames.retain(|&k| k != last);
+            frames.extend(&more.frames);
+            assert_eq!(frames, straight.frames, "{film:?}: frames");
+            assert!(more.frames.len() == 2, "{film:?}: {:?}", more.frames);
+            assert!(
+                b.counts.total() > s.counts.total()
+                    && more.samples.len() < straight.samples.len() / 2,
+                "{film:?}: only the later part is simulated"
+            );
+        }
     }
 
     /// A job whose state says it ran 10^4 times fewer events per unit time than it now does is a

@@ -2,7 +2,8 @@
 //! invariants, each problem named with the rows it concerns; exits 1 while a problem is left.
 
 use crate::exec::doctor::doctor;
-use crate::store::{open, open_read_only};
+use crate::exec::open_store as open;
+use crate::store::open_read_only;
 use anyhow::{Result, bail};
 use std::path::Path;
 use std::time::Duration;

@@ -1,7 +1,7 @@
 //! `sweep merge [SHARD...]`: folds shard databases (one per Slurm array task) into this one.
 
 use crate::exec::merge::{merge_all, recorded_shards};
-use crate::store::open;
+use crate::exec::open_store as open;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 

@@ -32,7 +32,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         return Ok(());
     }
     super::runtime()?.block_on(async {
-        let store = crate::store::open(db, true).await?;
+        let store = crate::exec::open_store(db, true).await?;
         let counts = plan(&store, &a.file, &c).await?;
         eprintln!("{}", super::show::planned_line(&c.name, &a.file, &counts));
         store.close().await;

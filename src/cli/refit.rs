@@ -2,7 +2,8 @@
 //! samples (see [`crate::exec::refit`]), printing every value that changes.
 
 use crate::exec::refit::{Mode, refit};
-use crate::store::{FitRow, open, open_read_only};
+use crate::exec::open_store as open;
+use crate::store::{FitRow, open_read_only};
 use anyhow::Result;
 use std::path::Path;
 
@@ -49,7 +50,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     super::runtime()?.block_on(async {
         // A dry run (and --partial, which is one) writes nothing, so it never migrates the file.
         let store = match mode {
-            Mode::Write => open(db, false).await?,
+            Mode::Write | Mode::Fill => open(db, false).await?,
             Mode::DryRun | Mode::Partial => {
                 let s = open_read_only(db).await?;
                 s.require_current(if mode == Mode::Partial {

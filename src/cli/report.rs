@@ -1,6 +1,6 @@
 //! `sweep report`: the campaign's figures, CSVs and `index.html`.
 
-use crate::store::open;
+use crate::exec::open_store as open;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 

@@ -91,7 +91,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         anyhow::bail!("--report needs a campaign: give a sweep file or --campaign NAME");
     }
     super::runtime()?.block_on(async move {
-        let store = crate::store::open(db, planned.is_some()).await?;
+        let store = crate::exec::open_store(db, planned.is_some()).await?;
         if let Some((path, c)) = &planned {
             let counts = crate::exec::plan::plan(&store, path, c).await?;
             eprintln!("{}", super::show::planned_line(&c.name, path, &counts));

@@ -1,12 +1,15 @@
 //! What more than one command prints: the plan line, merged shards, the report's summary,
 //! aligned tables. (Each command's own output stays in its file.)
 
-use crate::store::{MergeCounts, PlanCounts, Store};
+use crate::exec::plan::Planned;
+use crate::store::{MergeCounts, Store};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
-/// The line `sweep plan` and `sweep run FILE` print after planning.
-pub(super) fn planned_line(campaign: &str, file: &Path, counts: &PlanCounts) -> String {
+/// What `sweep plan` and `sweep run FILE` print after planning: the line of counts, then a line
+/// for each kind of change to stored jobs, and a warning for what cannot be had.
+pub(super) fn planned_line(campaign: &str, file: &Path, planned: &Planned) -> String {
+    let counts = &planned.counts;
     let shared = if counts.shared > 0 {
         format!(
             " ({} of them already stored by another campaign)",
@@ -15,13 +18,56 @@ pub(super) fn planned_line(campaign: &str, file: &Path, counts: &PlanCounts) -> 
     } else {
         String::new()
     };
-    format!(
+    let mut out = format!(
         "campaign {campaign}: {} jobs in {}: {} new{shared}, {} already planned",
         counts.total,
         file.display(),
         counts.new,
         counts.total - counts.new
-    )
+    );
+    if planned.extended > 0 {
+        out += &format!(
+            "\n  {} finished jobs to be extended from their end states (only the later part is simulated)",
+            planned.extended
+        );
+    }
+    if planned.retargeted > 0 {
+        out += &format!(
+            "\n  {} unfinished jobs now run to this file's end",
+            planned.retargeted
+        );
+    }
+    if planned.refitted > 0 {
+        out += &format!(
+            "\n  {} finished jobs fitted with this file's windows and end (nothing simulated)",
+            planned.refitted
+        );
+    }
+    if planned.running > 0 {
+        out += &format!(
+            "\n  {} jobs are running to an earlier end: plan the file again when they are done to extend them",
+            planned.running
+        );
+    }
+    if !planned.not_extendable.is_empty() {
+        out += &format!(
+            "\nwarning: {} finished jobs cannot be extended: their end states were dropped \
+             (`sweep gc --end-states`); plan with --rerun-from-start to run them again from t = 0 \
+             (first: {})",
+            planned.not_extendable.len(),
+            planned.not_extendable[0]
+        );
+    }
+    if !planned.frames_missed.is_empty() {
+        let (job, t) = &planned.frames_missed[0];
+        out += &format!(
+            "\nwarning: {} frames are asked for at times that jobs have already run past (first: \
+             job {job} at {t} t0): they cannot be had without running those jobs again; plan \
+             with --rerun-for-snapshots to do so",
+            planned.frames_missed.len()
+        );
+    }
+    out
 }
 
 /// One line per merged shard: what it brought in.

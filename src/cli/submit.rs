@@ -3,7 +3,7 @@
 
 use crate::exec::submit::{SubmitOptions, submit};
 use crate::sched::slurm::Slurm;
-use crate::store::open;
+use crate::exec::open_store as open;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

@@ -381,6 +381,12 @@ fn work(claimed: Claimed, sh: &Shared) {
             Write::Done {
                 job_id: job.job_id.clone(),
                 worker: sh.worker.clone(),
+                config_id: rows::config_id_of(&job),
+                end_state: crate::store::EndState {
+                    next_sample: r.samples as i64,
+                    t: r.t_end,
+                    state: r.end_state.clone(),
+                },
                 fits: rows::fit_rows(&r),
                 distributions: rows::final_distributions(&r),
                 usage: Usage {
@@ -627,6 +633,14 @@ pub async fn run_campaign(
     sum.store_seconds = s.busy.as_secs_f64();
     sum.transactions = s.batches;
     sum.writes = s.writes;
+    drop(s);
+    // A job run to the furthest of its campaigns' runs is fitted with that run's config: the
+    // campaigns whose own config differs get their fits here (nothing is simulated).
+    if sum.done > 0 {
+        for c in super::campaigns_in_scope(store, None).await? {
+            super::refit::fill(store, &c).await?;
+        }
+    }
     Ok(sum)
 }
 

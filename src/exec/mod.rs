@@ -121,3 +121,50 @@ pub async fn campaign_or_newest(store: &Store, named: Option<&str>) -> Result<Pi
         }),
     }
 }
+
+/// Opens a store for reading and writing (see [`crate::store::open`]) and gives the jobs planned
+/// before schema 7 the ids of today (see [`migrate_ids`]).
+pub async fn open_store(path: &std::path::Path, create: bool) -> Result<Store, ExecError> {
+    let store = crate::store::open(path, create).await?;
+    migrate_ids(&store).await?;
+    Ok(store)
+}
+
+/// Re-identifies the jobs planned before schema 7, whose ids hashed their whole run config, by
+/// the ids of today (parameters and schedule only), keeping every result. Jobs that become one
+/// (the same point run to two ends) keep the one that is done and ran furthest; the others'
+/// campaigns link to it, and their own rows go (a shorter run of the same trajectory: its
+/// campaigns see the survivor's samples up to their end, and are fitted again). Returns how
+/// many jobs were re-identified.
+pub async fn migrate_ids(store: &Store) -> Result<usize, ExecError> {
+    let legacy = store.legacy_jobs().await?;
+    if legacy.is_empty() {
+        return Ok(0);
+    }
+    let mut groups: std::collections::BTreeMap<String, Vec<(bool, f64, String)>> =
+        Default::default();
+    for (job, state, t_end_t0) in &legacy {
+        let spec = rows::spec_of_legacy(job).map_err(|source| ExecError::StoredJob {
+            job: job.job_id.clone(),
+            source,
+        })?;
+        groups
+            .entry(spec.id())
+            .or_default()
+            .push((state == "done", t_end_t0.to_owned(), job.job_id.clone()));
+    }
+    let (mut renames, mut merged) = (vec![], vec![]);
+    for (new, mut list) in groups {
+        list.sort_by(|a, b| b.0.cmp(&a.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
+        let survivor = list[0].2.clone();
+        for (_, _, old) in &list[1..] {
+            merged.push((old.clone(), survivor.clone()));
+        }
+        renames.push((survivor, new));
+    }
+    store.reidentify(&renames, &merged).await?;
+    for c in store.campaigns().await? {
+        refit::fill(store, &c).await?;
+    }
+    Ok(legacy.len())
+}

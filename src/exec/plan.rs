@@ -3,7 +3,9 @@
 use super::{ExecError, clock::host, rows::job_row};
 use crate::campaign::cost::{CostModel, Done, Source};
 use crate::campaign::{Campaign, parse};
-use crate::store::{PlanCounts, Provenance, Store};
+use crate::analysis::schedule::same_time;
+use crate::campaign::{JobSpec, RunConfig};
+use crate::store::{CampaignRun, PlanCounts, Provenance, Retarget, Store};
 use std::path::Path;
 
 /// Reads and validates a sweep file; nothing is written anywhere.
@@ -27,19 +29,133 @@ pub fn provenance(file: String, file_text: String) -> Provenance {
     }
 }
 
-/// Stores the campaign's jobs (only new ones are added) and says how many were new.
-pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<PlanCounts, ExecError> {
+/// What planning did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Planned {
+    pub counts: PlanCounts,
+    /// Finished jobs queued again to continue from their end states to a later end.
+    pub extended: usize,
+    /// Unfinished jobs whose run was moved to a later end (or more frames).
+    pub retargeted: usize,
+    /// Finished jobs whose end state was dropped: they cannot be extended, only run again.
+    pub not_extendable: Vec<String>,
+    /// Jobs running now: a later end reaches them when the file is planned again after they
+    /// finish.
+    pub running: usize,
+    /// (job, time in t0) of frames asked for before the end a job has already run to: they
+    /// cannot be had without running the job again.
+    pub frames_missed: Vec<(String, f64)>,
+    /// Finished jobs fitted with the campaign's own run config (a new fit window or an earlier
+    /// end); nothing is simulated for them.
+    pub refitted: usize,
+}
+
+/// Stores the campaign's jobs: new ones are added, stored ones that the file runs further are
+/// extended (from their end states) or moved to the later end, and finished ones are fitted with
+/// the file's windows and end where their fits of it are missing.
+pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<Planned, ExecError> {
     let config_id = c.run.id();
-    let rows: Vec<_> = c.jobs.iter().map(|j| job_row(j, &config_id)).collect();
-    Ok(store
+    let stored = crate::store::stored_runs(store).await?;
+    let mut configs = vec![(config_id.clone(), c.run.canonical())];
+    let (mut rows, mut retarget) = (vec![], vec![]);
+    let mut out = Planned::default();
+    for j in &c.jobs {
+        let id = j.id();
+        let Some(st) = stored.get(&id) else {
+            rows.push(job_row(j, &config_id));
+            continue;
+        };
+        // The link of a stored job to this campaign (and the campaign's own run of it).
+        rows.push(job_row(j, &config_id));
+        let target: RunConfig = serde_json::from_str(&st.config).map_err(|e| {
+            ExecError::StoredJob {
+                job: id.clone(),
+                source: super::rows::StoredJobError::Config(e),
+            }
+        })?;
+        let further = j.run.goes_beyond(&target);
+        let new_frames = j
+            .run
+            .snapshots_t0
+            .iter()
+            .any(|x| !target.snapshots_t0.contains(x));
+        if !further && !new_frames {
+            continue;
+        }
+        let t0 = j.t0_theory();
+        if let Some(reached) = st.reached {
+            for &x in &j.run.snapshots_t0 {
+                if !target.snapshots_t0.contains(&x) && x * t0 <= reached {
+                    out.frames_missed.push((id.clone(), x));
+                }
+            }
+        }
+        let run = j.run.furthest(&target);
+        let longer = JobSpec {
+            params: j.params.clone(),
+            run: run.clone(),
+        };
+        match st.state.as_str() {
+            "running" => {
+                out.running += 1;
+                continue;
+            }
+            "done" if further && !st.end_state => {
+                out.not_extendable.push(id.clone());
+                continue;
+            }
+            "done" if further => {
+                let times = longer.sample_times();
+                let stored_times = crate::store::sample_times(store, &id).await?;
+                let keep = stored_times
+                    .iter()
+                    .zip(&times)
+                    .take_while(|(a, b)| same_time(**a, **b))
+                    .count();
+                retarget.push(Retarget {
+                    job_id: id.clone(),
+                    config_id: run.id(),
+                    t_end_t0: run.t_end_t0,
+                    extend: true,
+                    keep: keep as i64,
+                });
+                out.extended += 1;
+            }
+            _ => {
+                retarget.push(Retarget {
+                    job_id: id.clone(),
+                    config_id: run.id(),
+                    t_end_t0: run.t_end_t0,
+                    extend: false,
+                    keep: 0,
+                });
+                if st.state != "done" {
+                    out.retargeted += 1;
+                }
+            }
+        }
+        configs.push((run.id(), run.canonical()));
+    }
+    configs.sort();
+    configs.dedup();
+    let campaign_run = CampaignRun {
+        config_id: config_id.clone(),
+        t_end_t0: c.run.t_end_t0,
+        stop_temperature: c.run.stop_temperature,
+    };
+    out.counts = store
         .plan(
             &c.name,
             c.description.as_deref(),
-            &[(config_id.clone(), c.run.canonical())],
+            &configs,
             &rows,
+            &campaign_run,
+            &retarget,
             &provenance(path.display().to_string(), c.text.clone()),
         )
-        .await?)
+        .await?;
+    out.refitted = super::refit::fill(store, &c.name).await?;
+    Ok(out)
 }
 
 /// The cost model fitted to a store's finished jobs (the default without any).

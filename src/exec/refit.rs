@@ -3,7 +3,7 @@
 //! documented rule; nothing is simulated again).
 
 use super::ExecError;
-use super::rows::{d_f_by_sample, exponent_rows, spec_of};
+use super::rows::{config_id_of, d_f_by_sample, exponent_rows, spec_of};
 use crate::analysis::observe::{FitSample, exponents_of};
 use crate::store::{FitRow, Store, StoredJob};
 use std::collections::HashMap;
@@ -49,6 +49,18 @@ pub enum Mode {
     DryRun,
     /// Fit the samples stored so far of every job, finished or not; write nothing.
     Partial,
+    /// Fit only the finished jobs that have no fits made with the campaign's run config (a
+    /// new window or end planned), and write those.
+    Fill,
+}
+
+/// Fits the campaign's finished jobs that have no fits made with its run config; returns how
+/// many. Nothing is simulated.
+pub async fn fill(store: &Store, campaign: &str) -> Result<usize, ExecError> {
+    if crate::store::missing_fits(store, campaign).await?.is_empty() {
+        return Ok(0);
+    }
+    Ok(refit(store, campaign, Mode::Fill).await?.jobs)
 }
 
 fn parse<T: serde::de::DeserializeOwned>(
@@ -70,7 +82,11 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         job: job.to_string(),
         what,
     };
-    let jobs = store.campaign_specs(campaign, partial).await?;
+    let mut jobs = store.campaign_specs(campaign, partial).await?;
+    if mode == Mode::Fill {
+        let missing = crate::store::missing_fits(store, campaign).await?;
+        jobs.retain(|j| missing.contains(&j.job_id));
+    }
     if jobs.is_empty() {
         return Err(ExecError::Options(format!(
             "campaign {campaign} has no finished jobs to refit (--partial fits unfinished ones)"
@@ -179,9 +195,9 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
                 });
             }
         }
-        if mode == Mode::Write {
+        if matches!(mode, Mode::Write | Mode::Fill) {
             store
-                .replace_fits(&c.job_id, &rows, &[d_f_by_sample(&e)])
+                .replace_fits(&c.job_id, &config_id_of(&c), &rows, &[d_f_by_sample(&e)])
                 .await?;
         }
     }

@@ -43,6 +43,15 @@ pub enum StoredJobError {
 /// Rebuilds a stored job's spec from its columns and checks it against the job's id, so that a
 /// row edited or damaged since planning is never run under the wrong name.
 pub fn spec_of(c: &StoredJob) -> Result<JobSpec, StoredJobError> {
+    checked(c, JobSpec::id)
+}
+
+/// As [`spec_of`], for a job planned before schema 7 (its id hashed its whole run config).
+pub fn spec_of_legacy(c: &StoredJob) -> Result<JobSpec, StoredJobError> {
+    checked(c, JobSpec::legacy_id)
+}
+
+fn checked(c: &StoredJob, id_of: fn(&JobSpec) -> String) -> Result<JobSpec, StoredJobError> {
     let bad = StoredJobError::Column;
     let run: crate::campaign::RunConfig = serde_json::from_str(&c.config)?;
     let spec = JobSpec {
@@ -58,7 +67,7 @@ pub fn spec_of(c: &StoredJob) -> Result<JobSpec, StoredJobError> {
         },
         run,
     };
-    let id = spec.id();
+    let id = id_of(&spec);
     if id != c.job_id {
         return Err(StoredJobError::Changed {
             id: c.job_id.clone(),
@@ -175,12 +184,23 @@ pub fn exponent_rows(e: &Exponents) -> Vec<FitRow> {
     ]
 }
 
+/// The distributions of the final state, kept at the index of the last sample (so that they
+/// stay with that end when the job is extended past it), and D_f by sample.
 pub fn final_distributions(r: &JobResult) -> Vec<Distribution> {
+    let last = r.samples as i64 - 1;
     vec![
-        (-1, "box_counts", json(&r.box_counts)),
-        (-1, "partial_clusters", json(&r.partial_clusters)),
+        (last, "box_counts", json(&r.box_counts)),
+        (last, "partial_clusters", json(&r.partial_clusters)),
         d_f_by_sample(&r.exponents),
     ]
+}
+
+/// The id of a stored job's run config (the hash of its text as stored).
+pub fn config_id_of(c: &StoredJob) -> String {
+    match serde_json::from_str::<crate::campaign::RunConfig>(&c.config) {
+        Ok(run) => run.id(),
+        Err(_) => String::new(),
+    }
 }
 
 /// D_f of each sample alone, as a per-job distribution: (t, value, stderr) rows.

@@ -88,13 +88,14 @@ pub struct Examined {
 const PAGE: i64 = 256;
 
 /// The tables whose rows name a job.
-const JOB_TABLES: [&str; 7] = [
+const JOB_TABLES: [&str; 8] = [
     "campaign_jobs",
     "samples",
     "fits",
     "distributions",
     "snapshots",
     "checkpoints",
+    "end_states",
     "damage",
 ];
 
@@ -307,15 +308,23 @@ impl Store {
     }
 }
 
-/// A done job back to `pending`: run again, it writes what is missing and the same bits of what
-/// is there (samples, frames and distributions are kept once; fits are replaced by equal ones).
+/// A done job back to `pending`: run again from t = 0 (its end state dropped, so that it is not
+/// merely extended), it writes what is missing and the same bits of what is there (samples,
+/// frames and distributions are kept once; fits are replaced by equal ones).
 async fn requeue(tx: &mut sqlx::Transaction<'static, sqlx::Sqlite>, job_id: &str) -> Result<bool> {
-    sqlx::query(
+    let n = sqlx::query(
         "UPDATE jobs SET state = 'pending', claimed_by = NULL WHERE job_id = ?1 AND state = 'done'",
     )
     .bind(job_id)
     .execute(&mut **tx)
-    .await?;
+    .await?
+    .rows_affected();
+    if n > 0 {
+        sqlx::query("DELETE FROM end_states WHERE job_id = ?1")
+            .bind(job_id)
+            .execute(&mut **tx)
+            .await?;
+    }
     // Mended when it waits to run (also when an earlier repair of the same job queued it).
     let state: Option<String> = sqlx::query_scalar("SELECT state FROM jobs WHERE job_id = ?1")
         .bind(job_id)

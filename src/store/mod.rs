@@ -20,7 +20,10 @@ pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
 pub use shard::{MergeCounts, ShardJob, Submission};
-pub use status::{CampaignStatus, PointStatus, done_work, job_ids, status};
+pub use status::{
+    CampaignStatus, PointStatus, StoredRun, done_work, job_ids, missing_fits, sample_times, status,
+    stored_runs,
+};
 
 use sqlx::sqlite::SqlitePool;
 use sqlx::{QueryBuilder, Row, Sqlite, Transaction};
@@ -92,6 +95,36 @@ pub struct JobRow {
     pub t0_theory: f64,
 }
 
+/// How a campaign runs and fits its jobs: its run config, its end (in t0) and its stopping
+/// temperature. The campaign sees each job's samples up to its own end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignRun {
+    pub config_id: String,
+    pub t_end_t0: f64,
+    pub stop_temperature: Option<f64>,
+}
+
+/// A stored job given a new run by a plan: see `Store::plan`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retarget {
+    pub job_id: String,
+    /// The run config the job is run to from now on, and its end.
+    pub config_id: String,
+    pub t_end_t0: f64,
+    /// A finished job, queued again to continue from its end state.
+    pub extend: bool,
+    /// The stored samples that are samples of the new run: those before this index.
+    pub keep: i64,
+}
+
+/// The state a finished job can be extended from: its samples so far and its end time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndState {
+    pub next_sample: i64,
+    pub t: f64,
+    pub state: Vec<u8>,
+}
+
 /// Where a plan came from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Provenance {
@@ -102,7 +135,7 @@ pub struct Provenance {
     pub host: String,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PlanCounts {
     pub total: u64,
     /// Jobs added to this campaign by this plan.
@@ -234,10 +267,13 @@ pub enum Write {
         particles: i64,
         frame: Vec<u8>,
     },
-    /// The final fits and distributions and the state `done`, in one transaction.
+    /// The final fits (made with run config `config_id`), distributions, the end state and the
+    /// state `done`, in one transaction.
     Done {
         job_id: String,
         worker: String,
+        config_id: String,
+        end_state: EndState,
         fits: Vec<FitRow>,
         distributions: Vec<Distribution>,
         usage: Usage,
@@ -312,14 +348,18 @@ impl Store {
         Ok(self.pool.begin_with("BEGIN IMMEDIATE").await?)
     }
 
-    /// Adds a campaign's jobs and their run configs ((id, JSON) pairs); what is already there is
-    /// kept as it is.
+    /// Adds a campaign's jobs and their run configs ((id, JSON) pairs), records the campaign's
+    /// own run of each job (`run`: its config, end and stopping temperature, replacing what an
+    /// earlier plan of the campaign set), and gives the stored jobs in `retarget` their new run.
+    /// Jobs already stored are otherwise kept as they are.
     pub async fn plan(
         &self,
         campaign: &str,
         description: Option<&str>,
         configs: &[(String, String)],
         jobs: &[JobRow],
+        run: &CampaignRun,
+        retarget: &[Retarget],
         prov: &Provenance,
     ) -> Result<PlanCounts> {
         let mut tx = self.write_tx().await?;
@@ -356,7 +396,7 @@ impl Store {
         for chunk in order.chunks(1000) {
             let mut q = QueryBuilder::<Sqlite>::new(
                 "INSERT INTO jobs (job_id, film, phi, n, d_c, seed, temperature0, boundary, \
-                 restitution, t_end_t0, t0_theory, config_id, priority) ",
+                 restitution, t_end_t0, t0_theory, config_id, priority, id_version) ",
             );
             q.push_values(chunk, |mut b, (_, j)| {
                 b.push_bind(j.job_id.clone())
@@ -371,21 +411,48 @@ impl Store {
                     .push_bind(j.t_end_t0)
                     .push_bind(j.t0_theory)
                     .push_bind(j.config_id.clone())
-                    .push_bind(j.n as f64 * j.t_end_t0);
+                    .push_bind(j.n as f64 * j.t_end_t0)
+                    .push_bind(2i64);
             });
             q.push(" ON CONFLICT (job_id) DO NOTHING");
             inserted_jobs += q.build().execute(&mut *tx).await?.rows_affected();
 
             let mut q = QueryBuilder::<Sqlite>::new(
-                "INSERT INTO campaign_jobs (campaign, job_id, position) ",
+                "INSERT INTO campaign_jobs (campaign, job_id, position, config_id, t_end_t0, t_end, \
+                 stop_temperature) ",
             );
             q.push_values(chunk, |mut b, (i, j)| {
                 b.push_bind(campaign)
                     .push_bind(j.job_id.clone())
-                    .push_bind(start + *i as i64);
+                    .push_bind(start + *i as i64)
+                    .push_bind(run.config_id.clone())
+                    .push_bind(run.t_end_t0)
+                    .push_bind(run.t_end_t0 * j.t0_theory)
+                    .push_bind(run.stop_temperature);
             });
-            q.push(" ON CONFLICT DO NOTHING");
-            linked += q.build().execute(&mut *tx).await?.rows_affected();
+            q.push(
+                " ON CONFLICT DO UPDATE SET config_id = excluded.config_id, \
+                 t_end_t0 = excluded.t_end_t0, t_end = excluded.t_end, \
+                 stop_temperature = excluded.stop_temperature",
+            );
+            // An upsert counts the rows it updated too: the new links are those not there before.
+            let before: i64 = sqlx::query_scalar(
+                "SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1",
+            )
+            .bind(campaign)
+            .fetch_one(&mut *tx)
+            .await?;
+            q.build().execute(&mut *tx).await?;
+            let after: i64 = sqlx::query_scalar(
+                "SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1",
+            )
+            .bind(campaign)
+            .fetch_one(&mut *tx)
+            .await?;
+            linked += (after - before) as u64;
+        }
+        for r in retarget {
+            retarget_job(&mut tx, r).await?;
         }
         sqlx::query(
             "INSERT INTO plans (campaign, file, file_text, sweep_version, git_commit, host, planned_at, \
@@ -517,9 +584,12 @@ impl Store {
              WHERE job_id = ?1 AND state = 'pending'
              RETURNING job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, attempts,
                        (SELECT config FROM run_configs c WHERE c.config_id = jobs.config_id),
-                       (SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id),
-                       (SELECT crc32c FROM checkpoints k WHERE k.job_id = jobs.job_id),
-                       (SELECT next_sample FROM checkpoints k WHERE k.job_id = jobs.job_id)",
+                       COALESCE((SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id),
+                                (SELECT state FROM end_states e WHERE e.job_id = jobs.job_id)),
+                       COALESCE((SELECT crc32c FROM checkpoints k WHERE k.job_id = jobs.job_id),
+                                (SELECT crc32c FROM end_states e WHERE e.job_id = jobs.job_id)),
+                       COALESCE((SELECT next_sample FROM checkpoints k WHERE k.job_id = jobs.job_id),
+                                (SELECT next_sample FROM end_states e WHERE e.job_id = jobs.job_id))",
         )
         .bind(&job_id)
         .bind(worker)
@@ -712,6 +782,8 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
         Write::Done {
             job_id,
             worker,
+            config_id,
+            end_state,
             fits,
             distributions,
             usage,
@@ -738,12 +810,26 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
                 );
                 return Ok(());
             }
-            upsert_fits(tx, job_id, fits).await?;
+            upsert_fits(tx, job_id, config_id, fits).await?;
             insert_distributions(tx, job_id, distributions).await?;
             sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1")
                 .bind(job_id)
                 .execute(&mut **tx)
                 .await?;
+            sqlx::query(
+                "INSERT INTO end_states (job_id, next_sample, t, state, crc32c, saved_at)
+                 VALUES (?1, ?2, ?3, ?4, ?5, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+                 ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample,
+                   t = excluded.t, state = excluded.state, crc32c = excluded.crc32c,
+                   saved_at = excluded.saved_at",
+            )
+            .bind(job_id)
+            .bind(end_state.next_sample)
+            .bind(end_state.t)
+            .bind(end_state.state.as_slice())
+            .bind(checksum::crc(&end_state.state))
+            .execute(&mut **tx)
+            .await?;
         }
         Write::Failed {
             job_id,
@@ -791,19 +877,57 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
     Ok(())
 }
 
-/// Writes a job's fits, replacing any stored under the same names.
+/// Gives a stored job a new run: its run config and end; with `extend`, a finished job goes
+/// back to the queue to continue from its end state, its samples from index `keep` on moved
+/// aside (index -2 - idx) with their distributions and frames: the last sample of a run whose
+/// end is no sample time of the longer run, kept for the campaigns that end there.
+async fn retarget_job(tx: &mut Transaction<'static, Sqlite>, r: &Retarget) -> Result<()> {
+    sqlx::query(
+        "UPDATE jobs SET config_id = ?2, t_end_t0 = ?3, priority = n * ?3 WHERE job_id = ?1",
+    )
+    .bind(&r.job_id)
+    .bind(&r.config_id)
+    .bind(r.t_end_t0)
+    .execute(&mut **tx)
+    .await?;
+    if !r.extend {
+        return Ok(());
+    }
+    for table in ["distributions", "snapshots", "samples"] {
+        sqlx::query(sqlx::AssertSqlSafe(format!(
+            "UPDATE {table} SET idx = -2 - idx WHERE job_id = ?1 AND idx >= ?2"
+        )))
+        .bind(&r.job_id)
+        .bind(r.keep)
+        .execute(&mut **tx)
+        .await?;
+    }
+    sqlx::query(
+        "UPDATE jobs SET state = 'pending', claimed_by = NULL, error = NULL
+         WHERE job_id = ?1 AND state = 'done'",
+    )
+    .bind(&r.job_id)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}
+
+/// Writes a job's fits under a run config, replacing any stored under the same names.
 async fn upsert_fits(
     tx: &mut Transaction<'static, Sqlite>,
     job_id: &str,
+    config_id: &str,
     fits: &[FitRow],
 ) -> Result<()> {
     for f in fits {
         sqlx::query(
-            "INSERT INTO fits (job_id, name, value, stderr, window_lo, window_hi, points, rms, reason)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
-             ON CONFLICT (job_id, name) DO UPDATE SET value = excluded.value, stderr = excluded.stderr,
-               window_lo = excluded.window_lo, window_hi = excluded.window_hi, points = excluded.points,
-               rms = excluded.rms, reason = excluded.reason",
+            "INSERT INTO fits (job_id, config_id, name, value, stderr, window_lo, window_hi, points, \
+               rms, reason)
+             VALUES (?1, ?10, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
+             ON CONFLICT (job_id, config_id, name) DO UPDATE SET value = excluded.value,
+               stderr = excluded.stderr, window_lo = excluded.window_lo,
+               window_hi = excluded.window_hi, points = excluded.points, rms = excluded.rms,
+               reason = excluded.reason",
         )
         .bind(job_id)
         .bind(f.name)
@@ -814,6 +938,7 @@ async fn upsert_fits(
         .bind(f.points)
         .bind(f.rms)
         .bind(&f.reason)
+        .bind(config_id)
         .execute(&mut **tx)
         .await?;
     }
@@ -838,6 +963,14 @@ mod tests {
             restitution: 1.0,
             t_end_t0: 2.0,
             t0_theory: 500.0,
+        }
+    }
+
+    fn run() -> CampaignRun {
+        CampaignRun {
+            config_id: "c".into(),
+            t_end_t0: 2.0,
+            stop_temperature: None,
         }
     }
 
@@ -866,12 +999,12 @@ mod tests {
             let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             let jobs = [row("a", 100), row("b", 300), row("c", 200)];
             let counts = s
-                .plan("k", None, &config, &jobs, &provenance())
+                .plan("k", None, &config, &jobs, &run(), &[], &provenance())
                 .await
                 .unwrap();
             assert_eq!((counts.total, counts.new, counts.shared), (3, 3, 0));
             let again = s
-                .plan("k", None, &config, &jobs, &provenance())
+                .plan("k", None, &config, &jobs, &run(), &[], &provenance())
                 .await
                 .unwrap();
             assert_eq!(again.new, 0, "planning again adds nothing");

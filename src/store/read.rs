@@ -4,6 +4,35 @@ use super::checksum::{self, Blob};
 use super::{Result, SampleRow, Store, StoreError};
 use sqlx::Row;
 
+/// The samples a campaign sees (`?1` the campaign, `?2` whether jobs not done count), as the
+/// common table `v`, with `pos` their place in the campaign's view and `last` the view's last
+/// place; `cjobs` are the campaign's jobs. A campaign sees a job's samples up to its own end
+/// (and its first sample colder than its stopping temperature): the job's schedule samples up
+/// to there and the sample at its end, but not the samples kept from the ends of other runs
+/// (index -2 - idx). A job counts as done for the campaign when it is done, or when the
+/// campaign's fits of it exist (a job being extended past the campaign's end).
+macro_rules! campaign_view {
+    () => {
+        "WITH cjobs AS (
+           SELECT cj.job_id, cj.t_end, cj.stop_temperature FROM campaign_jobs cj
+           JOIN jobs j ON j.job_id = cj.job_id
+           WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR EXISTS (SELECT 1 FROM fits f
+                 WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id))),
+         cut AS (
+           SELECT c.job_id, c.t_end * (1 + 1e-9) AS hi, c.t_end * (1 - 1e-9) AS lo,
+                  (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
+                     AND s.temperature < c.stop_temperature) AS cold
+           FROM cjobs c),
+         v AS (
+           SELECT s.*, ROW_NUMBER() OVER (PARTITION BY s.job_id ORDER BY s.t) - 1 AS pos,
+                  COUNT(*) OVER (PARTITION BY s.job_id) - 1 AS last
+           FROM cut JOIN samples s ON s.job_id = cut.job_id
+           WHERE s.t <= cut.hi AND (s.idx >= 0 OR s.t >= cut.lo)
+             AND (cut.cold IS NULL OR s.t <= cut.cold))
+         "
+    };
+}
+
 /// A job of a campaign as the report needs it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobInfo {
@@ -61,8 +90,12 @@ impl Store {
 
     pub async fn campaign_jobs(&self, campaign: &str) -> Result<Vec<JobInfo>> {
         let rows = sqlx::query(
-            "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory, j.t_end_t0,
-                    j.state, j.cpu_seconds, j.boundary, j.restitution, j.finished_at
+            "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory,
+                    cj.t_end_t0,
+                    CASE WHEN j.state <> 'done' AND EXISTS (SELECT 1 FROM fits f
+                           WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id)
+                         THEN 'done' ELSE j.state END,
+                    j.cpu_seconds, j.boundary, j.restitution, j.finished_at
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              WHERE cj.campaign = ?1 ORDER BY cj.position",
         )
@@ -102,16 +135,15 @@ impl Store {
         campaign: &str,
         unfinished_too: bool,
     ) -> Result<Vec<(String, SampleRow)>> {
-        let rows = sqlx::query(
-            "SELECT s.job_id, s.idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
+        let rows = sqlx::query(concat!(
+            campaign_view!(),
+            "SELECT s.job_id, s.pos, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
                     s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
                     s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
                     s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
                     s.wall_hits, s.cell_crossings, s.list_exits
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?2)
-             JOIN samples s ON s.job_id = j.job_id
-             WHERE cj.campaign = ?1 ORDER BY s.job_id, s.idx",
-        )
+             FROM v s ORDER BY s.job_id, s.pos"
+        ))
         .bind(campaign)
         .bind(unfinished_too)
         .fetch_all(self.pool())
@@ -173,19 +205,27 @@ impl Store {
         to_t0: f64,
         unfinished_too: bool,
     ) -> Result<Vec<(String, i64, String)>> {
-        let rows = sqlx::query(
-            "SELECT d.job_id, d.idx, d.data, d.crc32c
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?5)
-             JOIN distributions d ON d.job_id = j.job_id AND d.kind = ?2
-             LEFT JOIN samples s ON s.job_id = d.job_id AND s.idx = d.idx
-             WHERE cj.campaign = ?1 AND (d.idx < 0 OR (s.t_over_t0 >= ?3 AND s.t_over_t0 < ?4))
-             ORDER BY d.job_id, d.idx",
-        )
+        // Per-job rows (-1) of the campaign's jobs, and the rows of the samples it sees (by
+        // their place in its view). The final state's kinds are kept at the last sample of each
+        // run: the campaign gets those of its own end, as per-job rows.
+        let rows = sqlx::query(concat!(
+            campaign_view!(),
+            "SELECT job_id, idx, data, crc32c FROM (
+               SELECT d.job_id, -1 AS idx, d.data, d.crc32c FROM cjobs c
+               JOIN distributions d ON d.job_id = c.job_id AND d.kind = ?3 AND d.idx = -1
+               UNION ALL
+               SELECT d.job_id, CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN -1
+                                     ELSE s.pos END, d.data, d.crc32c
+               FROM v s JOIN distributions d ON d.job_id = s.job_id AND d.idx = s.idx AND d.kind = ?3
+               WHERE CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN s.pos = s.last
+                          ELSE s.t_over_t0 >= ?4 AND s.t_over_t0 < ?5 END)
+             ORDER BY job_id, idx"
+        ))
         .bind(campaign)
+        .bind(unfinished_too)
         .bind(kind)
         .bind(from_t0)
         .bind(to_t0)
-        .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
         rows.iter()
@@ -205,11 +245,12 @@ impl Store {
             .collect()
     }
 
+    /// The campaign's own fits of its jobs: those made with its run config.
     pub async fn campaign_fits(&self, campaign: &str) -> Result<Vec<StoredFit>> {
         let rows = sqlx::query(
             "SELECT f.job_id, f.name, f.value, f.stderr, f.reason, f.window_lo
-             FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
-             JOIN fits f ON f.job_id = j.job_id
+             FROM campaign_jobs cj
+             JOIN fits f ON f.job_id = cj.job_id AND f.config_id = cj.config_id
              WHERE cj.campaign = ?1",
         )
         .bind(campaign)
@@ -306,13 +347,14 @@ impl Store {
 
     /// The frames of a campaign's finished jobs (without their bytes).
     pub async fn campaign_frames(&self, campaign: &str) -> Result<Vec<FrameRef>> {
-        let rows = sqlx::query(
-            "SELECT s.job_id, s.idx, s.t, s.n FROM campaign_jobs cj
-             JOIN jobs j ON j.job_id = cj.job_id AND j.state = 'done'
-             JOIN snapshots s ON s.job_id = j.job_id
-             WHERE cj.campaign = ?1 ORDER BY s.job_id, s.idx",
-        )
+        let rows = sqlx::query(concat!(
+            campaign_view!(),
+            "SELECT f.job_id, f.idx, f.t, f.n FROM v s
+             JOIN snapshots f ON f.job_id = s.job_id AND f.idx = s.idx
+             ORDER BY f.job_id, s.pos"
+        ))
         .bind(campaign)
+        .bind(false)
         .fetch_all(self.pool())
         .await?;
         Ok(rows

@@ -12,7 +12,10 @@ use std::path::Path;
 pub struct ShardJob {
     pub row: JobRow,
     pub config: String,
-    /// Its last checkpoint (next sample, bytes), checked against its checksum.
+    /// The run config's stopping temperature.
+    pub stop_temperature: Option<f64>,
+    /// Its last checkpoint, or the end state it is extended from (next sample, bytes), checked
+    /// against its checksum.
     pub checkpoint: Option<(i64, Vec<u8>)>,
     /// A checkpoint that failed its checksum: not given to the shard, whose run of the job then
     /// starts from the beginning.
@@ -52,10 +55,13 @@ impl Store {
     pub async fn unfinished_jobs(&self, campaign: &str) -> Result<Vec<ShardJob>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.config_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
-                    j.restitution, j.t_end_t0, j.t0_theory, c.config, k.next_sample, k.state, k.crc32c
+                    j.restitution, j.t_end_t0, j.t0_theory, c.config,
+                    COALESCE(k.next_sample, e.next_sample), COALESCE(k.state, e.state),
+                    COALESCE(k.crc32c, e.crc32c), json_extract(c.config, '$.stop_temperature')
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              JOIN run_configs c ON c.config_id = j.config_id
              LEFT JOIN checkpoints k ON k.job_id = j.job_id
+             LEFT JOIN end_states e ON e.job_id = j.job_id
              WHERE cj.campaign = ?1 AND j.state != 'done' ORDER BY cj.position",
         )
         .bind(campaign)
@@ -98,6 +104,7 @@ impl Store {
                         t0_theory: r.get(11),
                     },
                     config: r.get(12),
+                    stop_temperature: r.get(16),
                     checkpoint,
                     damaged,
                 }
@@ -114,15 +121,25 @@ impl Store {
         jobs: &[ShardJob],
         prov: &Provenance,
     ) -> Result<()> {
+        // The shard's campaign runs each job to the job's own run (fits made there are those
+        // of that run config; the main database's campaigns fill in their own on merging).
         let mut configs: Vec<(String, String)> = jobs
             .iter()
             .map(|j| (j.row.config_id.clone(), j.config.clone()))
             .collect();
         configs.sort();
         configs.dedup();
-        let rows: Vec<JobRow> = jobs.iter().map(|j| j.row.clone()).collect();
-        self.plan(campaign, description, &configs, &rows, prov)
-            .await?;
+        for (config_id, _) in &configs {
+            let group: Vec<&ShardJob> = jobs.iter().filter(|j| &j.row.config_id == config_id).collect();
+            let rows: Vec<JobRow> = group.iter().map(|j| j.row.clone()).collect();
+            let run = super::CampaignRun {
+                config_id: config_id.clone(),
+                t_end_t0: group[0].row.t_end_t0,
+                stop_temperature: group[0].stop_temperature,
+            };
+            self.plan(campaign, description, &configs, &rows, &run, &[], prov)
+                .await?;
+        }
         let writes: Vec<Write> = jobs
             .iter()
             .filter_map(|j| {
@@ -308,6 +325,16 @@ impl Store {
                 .execute(&mut *conn)
                 .await?
                 .rows_affected();
+                // End states of jobs finished in the shard: the longer run's is kept.
+                sqlx::query(
+                    "INSERT INTO main.end_states SELECT e.* FROM shard.end_states e
+                     JOIN shard.jobs j ON j.job_id = e.job_id WHERE j.state = 'done' AND true
+                     ON CONFLICT (job_id) DO UPDATE SET next_sample = excluded.next_sample,
+                       t = excluded.t, state = excluded.state, crc32c = excluded.crc32c,
+                       saved_at = excluded.saved_at WHERE excluded.t > end_states.t",
+                )
+                .execute(&mut *conn)
+                .await?;
                 // Unfinished work: keep the furthest checkpoint.
                 counts.checkpoints = sqlx::query(
                     "INSERT INTO main.checkpoints SELECT k.* FROM shard.checkpoints k JOIN main.jobs j ON j.job_id = k.job_id

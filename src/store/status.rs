@@ -100,3 +100,68 @@ pub async fn job_ids(store: &Store) -> Result<std::collections::HashSet<String>>
         .into_iter()
         .collect())
 }
+
+/// A stored job as planning sees it: its state, the run config it is run to (JSON text),
+/// whether it keeps an end state, and the time of its last stored sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredRun {
+    pub job_id: String,
+    pub state: String,
+    pub config: String,
+    pub end_state: bool,
+    pub reached: Option<f64>,
+}
+
+/// Every stored job's run, by id.
+pub async fn stored_runs(
+    store: &Store,
+) -> Result<std::collections::HashMap<String, StoredRun>> {
+    let rows = sqlx::query(
+        "SELECT j.job_id, j.state, c.config,
+                EXISTS (SELECT 1 FROM end_states e WHERE e.job_id = j.job_id),
+                (SELECT MAX(s.t) FROM samples s WHERE s.job_id = j.job_id AND s.idx >= 0)
+         FROM jobs j JOIN run_configs c ON c.config_id = j.config_id",
+    )
+    .fetch_all(store.pool())
+    .await?;
+    Ok(rows
+        .iter()
+        .map(|r| {
+            let run = StoredRun {
+                job_id: r.get(0),
+                state: r.get(1),
+                config: r.get(2),
+                end_state: r.get(3),
+                reached: r.get(4),
+            };
+            (run.job_id.clone(), run)
+        })
+        .collect())
+}
+
+/// The times of a job's stored samples (not those kept from the ends of other runs), in order.
+pub async fn sample_times(store: &Store, job_id: &str) -> Result<Vec<f64>> {
+    Ok(sqlx::query_scalar(
+        "SELECT t FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY idx",
+    )
+    .bind(job_id)
+    .fetch_all(store.pool())
+    .await?)
+}
+
+/// The campaign's finished jobs that have no fits made with the campaign's run config.
+pub async fn missing_fits(
+    store: &Store,
+    campaign: &str,
+) -> Result<std::collections::HashSet<String>> {
+    Ok(sqlx::query_scalar(
+        "SELECT cj.job_id FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
+         WHERE cj.campaign = ?1 AND j.state = 'done' AND NOT EXISTS
+           (SELECT 1 FROM fits f WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id)",
+    )
+    .bind(campaign)
+    .fetch_all(store.pool())
+    .await?
+    .into_iter()
+    .collect())
+}

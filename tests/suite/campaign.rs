@@ -374,8 +374,21 @@ fn a_campaign_runs_stores_everything_and_is_not_run_again() {
     assert!(samples > 4 * 50, "{samples}");
     // Every sample has its distributions; every job its fits, exponents and no checkpoint.
     assert_eq!(
-        scalar(&db, "select count(*) from distributions where idx >= 0"),
+        scalar(
+            &db,
+            "select count(*) from distributions where idx >= 0
+             and kind in ('mass', 'gyration', 'coordination')"
+        ),
         (3 * samples).to_string()
+    );
+    // The final state's box counts and partial clusters, at each job's last sample.
+    assert_eq!(
+        scalar(
+            &db,
+            "select count(*) from distributions d where kind in ('box_counts', 'partial_clusters')
+             and idx = (select max(idx) from samples s where s.job_id = d.job_id)"
+        ),
+        "8"
     );
     assert_eq!(scalar(&db, "select count(*) from fits"), "40");
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "0");

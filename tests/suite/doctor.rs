@@ -80,7 +80,7 @@ fn the_doctor_finds_and_repairs_damage_and_nothing_good_is_lost() {
          insert into checkpoints (job_id, next_sample, state, saved_at, crc32c) values ('{j4}', 2, x'00', 'x', {});
          update jobs set state = 'running', claimed_by = 'elsewhere/1/0', heartbeat_at = 0 where job_id = '{j3}';
          insert into checkpoints (job_id, next_sample, state, saved_at) values ('{j3}', 5, x'5357454550', 'before checksums');
-         insert into fits (job_id, name, value) values ('0000000000000000', 't0', 1.0);",
+         insert into fits (job_id, config_id, name, value) values ('0000000000000000', 'c', 't0', 1.0);",
         crc32c::crc32c(&[0]) as i64
     ));
     let out = sweep(&db).arg("doctor").output().unwrap();

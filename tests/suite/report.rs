@@ -607,6 +607,10 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
     };
     let right = xi(&db);
     assert!(right.parse::<f64>().is_ok(), "xi of {job}: {right}");
+    let config = scalar(
+        &db,
+        &format!("select config_id from jobs where job_id = '{job}'"),
+    );
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -622,7 +626,10 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
             rms: None,
             reason: None,
         };
-        store.replace_fits(&job, &[wrong], &[]).await.unwrap();
+        store
+            .replace_fits(&job, &config, &[wrong], &[])
+            .await
+            .unwrap();
         store.close().await;
     });
     assert_eq!(xi(&db), "99.0");

@@ -24,10 +24,15 @@ fn crc(bytes: &[u8]) -> i64 {
 async fn results(store: &Store) -> Vec<Vec<Cell>> {
     let mut all = vec![];
     for q in [
-        "select * from jobs order by job_id",
+        "select job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, t_end_t0,
+                t0_theory, config_id, state, attempts, events, cpu_seconds, wall_seconds,
+                started_at, finished_at, host from jobs order by job_id",
         "select * from samples order by job_id, idx",
-        "select * from fits order by job_id, name",
-        "select job_id, idx, kind, data from distributions order by job_id, idx, kind",
+        "select job_id, name, value, stderr, window_lo, window_hi, points, rms, reason
+         from fits order by job_id, name",
+        // The final state's distributions moved from -1 to the last sample in schema 7.
+        "select job_id, case when kind in ('box_counts', 'partial_clusters') then -1 else idx end,
+                kind, data from distributions order by job_id, 2, kind",
         "select job_id, idx, t, n, frame from snapshots order by job_id, idx",
         "select * from campaigns",
         "select * from plans",
@@ -150,8 +155,9 @@ fn a_database_of_schema_4_migrates_forward_and_keeps_every_result() {
     });
 }
 
-/// Seeds pool into one point; restitution, boundary or the end do not: planning a campaign
-/// again with restitution 0.95 makes new points beside the old ones.
+/// Seeds pool into one point; restitution and boundary do not: planning a campaign again with
+/// restitution 0.95 makes new points beside the old ones. Its end is the campaign's: planned
+/// again to 1.6 t0, the jobs planned to 1.5 t0 are the same jobs, run to 1.6 t0.
 #[test]
 fn exponents_mean_averages_seeds_and_keeps_other_parameters_apart() {
     let dir = tempfile::tempdir().unwrap();
@@ -180,8 +186,14 @@ fn exponents_mean_averages_seeds_and_keeps_other_parameters_apart() {
             plan(&store, &f).await;
         }
         let s = run(&store, &RunOptions::new(None)).await;
-        assert_eq!((s.done, s.failed), (12, 0));
-        check_means(&store, 4, 3).await;
+        assert_eq!((s.done, s.failed), (9, 0));
+        check_means(&store, 3, 3).await;
+        let ends = rows(
+            &store,
+            "select distinct t_end_t0 from exponents where restitution = 1.0 and boundary = 'walls'",
+        )
+        .await;
+        assert_eq!(ends, vec![vec![Cell::Real(1.6)]]);
     });
 }
 
