@@ -1,8 +1,8 @@
 //! `sweep refit`: the fits of a campaign's finished jobs computed again from their stored
 //! samples (see [`crate::exec::refit`]), printing every value that changes.
 
-use crate::exec::refit::{Mode, refit};
 use crate::exec::open_store as open;
+use crate::exec::refit::{Mode, refit};
 use crate::store::{FitRow, open_read_only};
 use anyhow::Result;
 use std::path::Path;

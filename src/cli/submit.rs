@@ -1,9 +1,9 @@
 //! `sweep submit`: a campaign's unfinished jobs as a Slurm job array (see
 //! [`crate::exec::submit`]).
 
+use crate::exec::open_store as open;
 use crate::exec::submit::{SubmitOptions, submit};
 use crate::sched::slurm::Slurm;
-use crate::exec::open_store as open;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

@@ -148,10 +148,11 @@ pub async fn migrate_ids(store: &Store) -> Result<usize, ExecError> {
             job: job.job_id.clone(),
             source,
         })?;
-        groups
-            .entry(spec.id())
-            .or_default()
-            .push((state == "done", t_end_t0.to_owned(), job.job_id.clone()));
+        groups.entry(spec.id()).or_default().push((
+            state == "done",
+            t_end_t0.to_owned(),
+            job.job_id.clone(),
+        ));
     }
     let (mut renames, mut merged) = (vec![], vec![]);
     for (new, mut list) in groups {

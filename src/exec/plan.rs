@@ -1,9 +1,9 @@
 //! Planning: a sweep file read and validated, then its jobs added to a store.
 
 use super::{ExecError, clock::host, rows::job_row};
+use crate::analysis::schedule::same_time;
 use crate::campaign::cost::{CostModel, Done, Source};
 use crate::campaign::{Campaign, parse};
-use crate::analysis::schedule::same_time;
 use crate::campaign::{JobSpec, RunConfig};
 use crate::store::{CampaignRun, PlanCounts, Provenance, Retarget, Store};
 use std::path::Path;
@@ -67,12 +67,11 @@ pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<Planned, E
         };
         // The link of a stored job to this campaign (and the campaign's own run of it).
         rows.push(job_row(j, &config_id));
-        let target: RunConfig = serde_json::from_str(&st.config).map_err(|e| {
-            ExecError::StoredJob {
+        let target: RunConfig =
+            serde_json::from_str(&st.config).map_err(|e| ExecError::StoredJob {
                 job: id.clone(),
                 source: super::rows::StoredJobError::Config(e),
-            }
-        })?;
+            })?;
         let further = j.run.goes_beyond(&target);
         let new_frames = j
             .run
@@ -112,12 +111,18 @@ pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<Planned, E
                     .zip(&times)
                     .take_while(|(a, b)| same_time(**a, **b))
                     .count();
+                // The shorter run's end frame, at a sample both runs have, is no frame of the
+                // longer run unless it asks for one there.
+                let park_frame = keep == stored_times.len()
+                    && keep > 0
+                    && !longer.snapshot_indices().contains(&(keep - 1));
                 retarget.push(Retarget {
                     job_id: id.clone(),
                     config_id: run.id(),
                     t_end_t0: run.t_end_t0,
                     extend: true,
                     keep: keep as i64,
+                    park_frame,
                 });
                 out.extended += 1;
             }
@@ -128,6 +133,7 @@ pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<Planned, E
                     t_end_t0: run.t_end_t0,
                     extend: false,
                     keep: 0,
+                    park_frame: false,
                 });
                 if st.state != "done" {
                     out.retargeted += 1;

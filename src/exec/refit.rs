@@ -57,7 +57,10 @@ pub enum Mode {
 /// Fits the campaign's finished jobs that have no fits made with its run config; returns how
 /// many. Nothing is simulated.
 pub async fn fill(store: &Store, campaign: &str) -> Result<usize, ExecError> {
-    if crate::store::missing_fits(store, campaign).await?.is_empty() {
+    if crate::store::missing_fits(store, campaign)
+        .await?
+        .is_empty()
+    {
         return Ok(0);
     }
     Ok(refit(store, campaign, Mode::Fill).await?.jobs)

@@ -115,6 +115,9 @@ pub struct Retarget {
     pub extend: bool,
     /// The stored samples that are samples of the new run: those before this index.
     pub keep: i64,
+    /// Whether the frame at the last kept sample (the end of the shorter run) is no frame of
+    /// the new run: it is then kept aside for the campaigns that end there.
+    pub park_frame: bool,
 }
 
 /// The state a finished job can be extended from: its samples so far and its end time.
@@ -436,19 +439,17 @@ impl Store {
                  stop_temperature = excluded.stop_temperature",
             );
             // An upsert counts the rows it updated too: the new links are those not there before.
-            let before: i64 = sqlx::query_scalar(
-                "SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1",
-            )
-            .bind(campaign)
-            .fetch_one(&mut *tx)
-            .await?;
+            let before: i64 =
+                sqlx::query_scalar("SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1")
+                    .bind(campaign)
+                    .fetch_one(&mut *tx)
+                    .await?;
             q.build().execute(&mut *tx).await?;
-            let after: i64 = sqlx::query_scalar(
-                "SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1",
-            )
-            .bind(campaign)
-            .fetch_one(&mut *tx)
-            .await?;
+            let after: i64 =
+                sqlx::query_scalar("SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1")
+                    .bind(campaign)
+                    .fetch_one(&mut *tx)
+                    .await?;
             linked += (after - before) as u64;
         }
         for r in retarget {
@@ -901,6 +902,13 @@ async fn retarget_job(tx: &mut Transaction<'static, Sqlite>, r: &Retarget) -> Re
         .bind(r.keep)
         .execute(&mut **tx)
         .await?;
+    }
+    if r.park_frame {
+        sqlx::query("UPDATE snapshots SET idx = -2 - idx WHERE job_id = ?1 AND idx = ?2 - 1")
+            .bind(&r.job_id)
+            .bind(r.keep)
+            .execute(&mut **tx)
+            .await?;
     }
     sqlx::query(
         "UPDATE jobs SET state = 'pending', claimed_by = NULL, error = NULL

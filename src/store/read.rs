@@ -345,12 +345,14 @@ impl Store {
         Ok(Some(bytes))
     }
 
-    /// The frames of a campaign's finished jobs (without their bytes).
+    /// The frames of a campaign's finished jobs that it sees (without their bytes): those at its
+    /// samples, and the frame of its end kept aside when a job was extended past it.
     pub async fn campaign_frames(&self, campaign: &str) -> Result<Vec<FrameRef>> {
         let rows = sqlx::query(concat!(
             campaign_view!(),
             "SELECT f.job_id, f.idx, f.t, f.n FROM v s
-             JOIN snapshots f ON f.job_id = s.job_id AND f.idx = s.idx
+             JOIN snapshots f ON f.job_id = s.job_id
+               AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
              ORDER BY f.job_id, s.pos"
         ))
         .bind(campaign)

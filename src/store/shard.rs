@@ -130,7 +130,10 @@ impl Store {
         configs.sort();
         configs.dedup();
         for (config_id, _) in &configs {
-            let group: Vec<&ShardJob> = jobs.iter().filter(|j| &j.row.config_id == config_id).collect();
+            let group: Vec<&ShardJob> = jobs
+                .iter()
+                .filter(|j| &j.row.config_id == config_id)
+                .collect();
             let rows: Vec<JobRow> = group.iter().map(|j| j.row.clone()).collect();
             let run = super::CampaignRun {
                 config_id: config_id.clone(),

@@ -113,9 +113,7 @@ pub struct StoredRun {
 }
 
 /// Every stored job's run, by id.
-pub async fn stored_runs(
-    store: &Store,
-) -> Result<std::collections::HashMap<String, StoredRun>> {
+pub async fn stored_runs(store: &Store) -> Result<std::collections::HashMap<String, StoredRun>> {
     let rows = sqlx::query(
         "SELECT j.job_id, j.state, c.config,
                 EXISTS (SELECT 1 FROM end_states e WHERE e.job_id = j.job_id),
@@ -141,12 +139,12 @@ pub async fn stored_runs(
 
 /// The times of a job's stored samples (not those kept from the ends of other runs), in order.
 pub async fn sample_times(store: &Store, job_id: &str) -> Result<Vec<f64>> {
-    Ok(sqlx::query_scalar(
-        "SELECT t FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY idx",
+    Ok(
+        sqlx::query_scalar("SELECT t FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY idx")
+            .bind(job_id)
+            .fetch_all(store.pool())
+            .await?,
     )
-    .bind(job_id)
-    .fetch_all(store.pool())
-    .await?)
 }
 
 /// The campaign's finished jobs that have no fits made with the campaign's run config.

@@ -6,6 +6,7 @@ mod doctor;
 mod engine;
 mod faults;
 mod fuzz;
+mod grow;
 mod invariants;
 mod layering;
 mod physics;

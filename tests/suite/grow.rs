@@ -1,0 +1,239 @@
+//! Campaigns that grow: a later end continues the stored jobs from their end states, a changed
+//! fit window refits the stored samples, and in both cases the results are those of a campaign
+//! planned that way from the start, bit for bit.
+
+use super::util::{plan, rows, rt, run};
+use std::path::{Path, PathBuf};
+use sweep::exec::{self, RunOptions, plan::Planned};
+use sweep::store::{Cell, Store, open};
+
+fn sweep_file(dir: &Path, name: &str, film: &str, t_end: f64, extra: &str) -> PathBuf {
+    let f = dir.join(format!("{name}-{t_end}-{}.toml", extra.len()));
+    std::fs::write(
+        &f,
+        format!(
+            "name = \"{name}\"\n[grid]\nfilm = {film}\nphi = \"3.9%\"\nn = 200\nseed = [1, 2]\n\
+             [run]\nt_end_t0 = {t_end}\nsnapshots_t0 = {frames}\n{extra}\n",
+            frames = if t_end >= 2.5 { "[1.0, 2.5]" } else { "[1.0]" }
+        ),
+    )
+    .unwrap();
+    f
+}
+
+async fn planned(store: &Store, file: &Path) -> Planned {
+    let c = exec::plan::load(file).unwrap();
+    exec::plan::plan(store, file, &c).await.unwrap()
+}
+
+/// What a campaign stores and shows, in a form to compare between databases: its jobs, the
+/// samples and frames it sees, its own fits and the exponents view.
+async fn seen(store: &Store, campaign: &str) -> Vec<Vec<Cell>> {
+    let mut out = vec![];
+    let jobs: Vec<_> = store
+        .campaign_jobs(campaign)
+        .await
+        .unwrap()
+        .into_iter()
+        .map(|j| (j.job_id, j.state, j.t_end_t0))
+        .collect();
+    out.push(vec![Cell::Text(format!("{jobs:?}"))]);
+    for q in [
+        "select * from exponents where campaign = '{c}' order by job_id",
+        "select * from exponents_mean where campaign = '{c}'",
+    ] {
+        out.extend(rows(store, &q.replace("{c}", campaign)).await);
+    }
+    let samples = store.campaign_samples(campaign).await.unwrap();
+    out.push(vec![Cell::Text(format!("{samples:?}"))]);
+    for kind in ["mass", "gyration", "box_counts", "partial_clusters"] {
+        let d = store
+            .campaign_distributions(campaign, kind, 0.0, f64::INFINITY)
+            .await
+            .unwrap();
+        out.push(vec![Cell::Text(format!("{kind}: {d:?}"))]);
+    }
+    // Frames by job and time (where a frame is stored is the store's business) with their bytes.
+    for (job, idx, t, n) in store.campaign_frames(campaign).await.unwrap() {
+        let bytes = store.frame(&job, idx).await.unwrap().unwrap();
+        out.push(vec![
+            Cell::Text(job),
+            Cell::Real(t),
+            Cell::Integer(n),
+            Cell::Integer(crc32c::crc32c(&bytes) as i64),
+        ]);
+    }
+    out
+}
+
+/// Equal row for row, naming the first row that differs.
+fn same(a: &[Vec<Cell>], b: &[Vec<Cell>], what: &str) {
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_eq!(x, y, "{what}: row {k}");
+    }
+    assert_eq!(a.len(), b.len(), "{what}");
+}
+
+fn count(store_rows: &[Vec<Cell>]) -> i64 {
+    match store_rows[0][0] {
+        Cell::Integer(i) => i,
+        ref c => panic!("{c:?}"),
+    }
+}
+
+/// A campaign run to 1.6 t0, then its file planned and run to 3.2 t0: the same jobs, continued
+/// from their end states (only the events after 1.6 t0 are simulated), and what the campaign
+/// stores and shows is that of a second database run straight to 3.2 t0. Both films; and an
+/// end off the sample schedule (1.63 t0, whose own last sample the longer run does not have).
+#[test]
+fn a_longer_end_extends_the_stored_jobs_and_equals_a_direct_run() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        for (films, first_end) in [("[\"thin\", \"thick\"]", 1.6), ("\"thin\"", 1.63)] {
+            let short = sweep_file(dir.path(), "g", films, first_end, "");
+            let long = sweep_file(dir.path(), "g", films, 3.2, "");
+            let tag = format!("{films} from {first_end}");
+            let grown = open(&dir.path().join(format!("grown-{first_end}.sqlite")), true)
+                .await
+                .unwrap();
+            plan(&grown, &short).await;
+            let first = run(&grown, &RunOptions::new(None)).await;
+            let ids = rows(&grown, "select job_id from jobs order by job_id").await;
+            let p = planned(&grown, &long).await;
+            assert_eq!((p.counts.new, p.extended), (0, ids.len()), "{tag}: {p:?}");
+            let waiting = rows(
+                &grown,
+                "select count(*) from jobs j join end_states e using (job_id) where j.state = 'pending'",
+            )
+            .await;
+            assert_eq!(count(&waiting), ids.len() as i64, "{tag}");
+            let more = run(&grown, &RunOptions::new(None)).await;
+            assert_eq!(more.done as usize, ids.len(), "{tag}");
+            assert_eq!(
+                rows(&grown, "select job_id from jobs order by job_id").await,
+                ids,
+                "{tag}: the same jobs"
+            );
+
+            let direct = open(&dir.path().join(format!("direct-{first_end}.sqlite")), true)
+                .await
+                .unwrap();
+            plan(&direct, &long).await;
+            let straight = run(&direct, &RunOptions::new(None)).await;
+            // Only the later part was simulated: exactly the direct run's events less those
+            // of the first run, and well under the direct run's.
+            assert_eq!(first.events + more.events, straight.events, "{tag}");
+            assert!(
+                (more.events as f64) < 0.8 * straight.events as f64,
+                "{tag}: {} of {}",
+                more.events,
+                straight.events
+            );
+            same(&seen(&grown, "g").await, &seen(&direct, "g").await, &tag);
+            // The stored samples are those of the direct run, but for the first end's own
+            // sample where it is no sample of the schedule: kept aside (negative index).
+            let stored = "select * from samples where idx >= 0 order by job_id, idx";
+            assert_eq!(
+                rows(&grown, stored).await,
+                rows(&direct, stored).await,
+                "{tag}"
+            );
+            let aside = count(&rows(&grown, "select count(*) from samples where idx < 0").await);
+            assert_eq!(aside, if first_end == 1.6 { 0 } else { ids.len() as i64 }, "{tag}");
+            grown.close().await;
+            direct.close().await;
+        }
+    });
+}
+
+/// Two campaigns share jobs with different ends: the shorter sees the samples up to its own
+/// end, with its own fits, also after the longer one extended the jobs past it; its results are
+/// those of a database that ran it alone.
+#[test]
+fn a_campaign_with_an_earlier_end_keeps_its_own_view_of_shared_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        let short = sweep_file(dir.path(), "short", "\"thick\"", 1.63, "");
+        let long = sweep_file(dir.path(), "long", "\"thick\"", 3.2, "");
+        let alone = open(&dir.path().join("alone.sqlite"), true).await.unwrap();
+        plan(&alone, &short).await;
+        run(&alone, &RunOptions::new(None)).await;
+        let both = open(&dir.path().join("both.sqlite"), true).await.unwrap();
+        plan(&both, &short).await;
+        run(&both, &RunOptions::new(None)).await;
+        let p = planned(&both, &long).await;
+        assert_eq!((p.counts.new, p.counts.shared, p.extended), (2, 2, 2), "{p:?}");
+        // While the jobs wait to be extended, the short campaign still shows them done.
+        let alone_seen = seen(&alone, "short").await;
+        same(&seen(&both, "short").await, &alone_seen, "waiting");
+        run(&both, &RunOptions::new(None)).await;
+        same(&seen(&both, "short").await, &alone_seen, "extended");
+        // A third campaign planned later with the short end simulates nothing and sees the
+        // same (its end sample was kept aside when the jobs were extended).
+        let again = sweep_file(dir.path(), "again", "\"thick\"", 1.63, "");
+        let p = planned(&both, &again).await;
+        assert_eq!((p.counts.new, p.counts.shared, p.extended), (2, 2, 0), "{p:?}");
+        let s = run(&both, &RunOptions::new(None)).await;
+        assert_eq!(s.done + s.events, 0);
+        let fits = |c: &str| format!("select t0, gamma, d_f, xi, t_c from exponents where campaign = '{c}' order by job_id");
+        assert_eq!(rows(&both, &fits("again")).await, rows(&alone, &fits("short")).await);
+    });
+}
+
+/// A campaign's t0 window changed: planning refits the stored samples (no job is simulated),
+/// the t0 fits change and nothing else does; planned back, the old fits return.
+#[test]
+fn a_changed_window_refits_and_simulates_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        let before = sweep_file(dir.path(), "w", "[\"thin\", \"thick\"]", 1.6, "");
+        let after = sweep_file(
+            dir.path(),
+            "w",
+            "[\"thin\", \"thick\"]",
+            1.6,
+            "[run.windows]\nt0_min_temperature = 15.0",
+        );
+        let store = open(&dir.path().join("w.sqlite"), true).await.unwrap();
+        plan(&store, &before).await;
+        run(&store, &RunOptions::new(None)).await;
+        let fits = "select job_id, name, value, stderr, window_lo, window_hi, points, rms, reason
+                    from fits f join campaign_jobs cj using (job_id)
+                    where f.config_id = cj.config_id order by job_id, name";
+        let untouched = [
+            "select * from samples order by job_id, idx",
+            "select job_id, idx, kind, data from distributions order by job_id, idx, kind",
+            "select job_id, idx, t, frame from snapshots order by job_id, idx",
+            "select job_id, events, cpu_seconds, finished_at from jobs order by job_id",
+        ];
+        let mut kept = vec![];
+        for q in untouched {
+            kept.push(rows(&store, q).await);
+        }
+        let old = rows(&store, fits).await;
+        let p = planned(&store, &after).await;
+        assert_eq!((p.counts.new, p.extended, p.refitted), (0, 0, 4), "{p:?}");
+        let s = run(&store, &RunOptions::new(None)).await;
+        assert_eq!((s.done, s.events), (0, 0), "nothing is simulated");
+        let new = rows(&store, fits).await;
+        assert_eq!(old.len(), new.len());
+        let mut changed = std::collections::BTreeSet::new();
+        for (a, b) in old.iter().zip(&new) {
+            if a != b {
+                changed.insert(format!("{:?}", a[1]));
+            }
+        }
+        assert!(changed.contains("Text(\"t0\")"), "{changed:?}");
+        assert!(
+            changed.iter().all(|n| n == "Text(\"t0\")" || n == "Text(\"gamma\")"),
+            "only the fits that use the t0 window change (gamma is fitted from the t0 fit): {changed:?}"
+        );
+        for (q, k) in untouched.iter().zip(&kept) {
+            assert_eq!(&rows(&store, q).await, k, "{q}");
+        }
+        // Planned back, the fits of the first windows are the campaign's again, unchanged.
+        let p = planned(&store, &before).await;
+        assert_eq!(p.refitted, 0, "the first windows' fits are still stored");
+        assert_eq!(rows(&store, fits).await, old);
+    });
+}
