@@ -4,6 +4,7 @@
 
 mod check;
 mod doctor;
+mod gc;
 mod merge;
 mod plan;
 mod query;
@@ -64,6 +65,9 @@ enum Command {
     Submit(submit::Args),
     /// Fold the shards of Slurm array tasks into this database (idempotent).
     Merge(merge::Args),
+    /// Drop stored data that only some uses need: `--end-states` (what extending a finished
+    /// job to a later end continues from).
+    Gc(gc::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -99,6 +103,7 @@ pub fn main() -> ExitCode {
         Command::Submit(args) => submit::run(args, &cli.db),
         Command::Merge(args) => merge::run(args, &cli.db),
         Command::Doctor(args) => doctor::run(args, &cli.db),
+        Command::Gc(args) => gc::run(args, &cli.db),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

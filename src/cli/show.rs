@@ -43,6 +43,12 @@ pub(super) fn planned_line(campaign: &str, file: &Path, planned: &Planned) -> St
             planned.refitted
         );
     }
+    if planned.rerun > 0 {
+        out += &format!(
+            "\n  {} jobs to be run again from t = 0 (as asked)",
+            planned.rerun
+        );
+    }
     if planned.running > 0 {
         out += &format!(
             "\n  {} jobs are running to an earlier end: plan the file again when they are done to extend them",

@@ -32,7 +32,7 @@ fn key(x: f64) -> u64 {
 fn remaining_cpu(points: &[PointStatus], model: &CostModel) -> f64 {
     points
         .iter()
-        .filter(|p| p.state == "pending" || p.state == "running")
+        .filter(|p| matches!(p.state.as_str(), "pending" | "running" | "extend"))
         .map(|p| model.per_particle_t0(&p.film, p.phi, p.n as f64).0 * p.work_left)
         .sum()
 }
@@ -57,8 +57,12 @@ pub fn render(c: &crate::store::CampaignStatus, model: &CostModel) -> String {
     }
     let total: i64 = by_state.values().sum();
     let get = |s: &str| by_state.get(s).copied().unwrap_or(0);
+    let extend = match get("extend") {
+        0 => String::new(),
+        k => format!(", {k} waiting to be extended"),
+    };
     let mut out = format!(
-        "campaign {}: {total} jobs: {} done, {} running, {} pending, {} failed\n",
+        "campaign {}: {total} jobs: {} done, {} running, {} pending{extend}, {} failed\n",
         c.name,
         get("done"),
         get("running"),
@@ -99,7 +103,7 @@ pub fn render(c: &crate::store::CampaignStatus, model: &CostModel) -> String {
         let k = match p.state.as_str() {
             "done" => 0,
             "running" => 1,
-            "pending" => 2,
+            "pending" | "extend" => 2,
             _ => 3,
         };
         cell[k] += p.jobs;

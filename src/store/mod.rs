@@ -21,8 +21,8 @@ pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
 pub use shard::{MergeCounts, ShardJob, Submission};
 pub use status::{
-    CampaignStatus, PointStatus, StoredRun, done_work, job_ids, missing_fits, sample_times, status,
-    stored_runs,
+    CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, job_ids,
+    missing_fits, sample_times, status, stored_runs,
 };
 
 use sqlx::sqlite::SqlitePool;
@@ -876,6 +876,41 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
         }
     }
     Ok(())
+}
+
+impl Store {
+    /// Runs the jobs again from t = 0, each to its new run: every result they stored (samples,
+    /// distributions, frames, fits, checkpoint, end state) is deleted and they are queued.
+    pub async fn reset_jobs(&self, jobs: &[Retarget]) -> Result<()> {
+        let mut tx = self.write_tx().await?;
+        for r in jobs {
+            retarget_job(&mut tx, r).await?;
+            for table in [
+                "samples",
+                "distributions",
+                "snapshots",
+                "fits",
+                "checkpoints",
+                "end_states",
+            ] {
+                sqlx::query(sqlx::AssertSqlSafe(format!(
+                    "DELETE FROM {table} WHERE job_id = ?1"
+                )))
+                .bind(&r.job_id)
+                .execute(&mut *tx)
+                .await?;
+            }
+            sqlx::query(
+                "UPDATE jobs SET state = 'pending', claimed_by = NULL, error = NULL, events = 0,
+                   finished_at = NULL WHERE job_id = ?1 AND state != 'running'",
+            )
+            .bind(&r.job_id)
+            .execute(&mut *tx)
+            .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
 }
 
 /// Gives a stored job a new run: its run config and end; with `extend`, a finished job goes

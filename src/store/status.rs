@@ -27,8 +27,16 @@ pub struct CampaignStatus {
 }
 
 pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
+    // A job counts as done for the campaign once the campaign's fits of it exist (while it is
+    // extended for another campaign), and a pending job with an end state waits to be extended.
     let rows = sqlx::query(
-        "SELECT j.film, j.phi, j.n, j.state, COUNT(*), COALESCE(SUM(j.events), 0),
+        "SELECT j.film, j.phi, j.n,
+                CASE WHEN j.state <> 'done' AND EXISTS (SELECT 1 FROM fits f
+                       WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id) THEN 'done'
+                     WHEN j.state = 'pending' AND EXISTS (SELECT 1 FROM end_states e
+                       WHERE e.job_id = j.job_id) THEN 'extend'
+                     ELSE j.state END AS st,
+                COUNT(*), COALESCE(SUM(j.events), 0),
                 COALESCE(SUM(j.cpu_seconds), 0.0), COALESCE(SUM(j.n * j.t_end_t0), 0.0),
                 COALESCE(SUM(j.n * MAX(0.0, j.t_end_t0 - CASE
                     WHEN j.state = 'done' THEN j.t_end_t0
@@ -37,8 +45,8 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
                                    ORDER BY s.idx DESC LIMIT 1), 0.0) END)), 0.0)
          FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
          WHERE cj.campaign = ?1
-         GROUP BY j.film, j.phi, j.n, j.state
-         ORDER BY j.film, j.phi, j.n, j.state",
+         GROUP BY j.film, j.phi, j.n, st
+         ORDER BY j.film, j.phi, j.n, st",
     )
     .bind(campaign)
     .fetch_all(store.pool())
@@ -110,6 +118,8 @@ pub struct StoredRun {
     pub config: String,
     pub end_state: bool,
     pub reached: Option<f64>,
+    /// The run configs the job has fits of.
+    pub fitted: Vec<String>,
 }
 
 /// Every stored job's run, by id.
@@ -117,7 +127,8 @@ pub async fn stored_runs(store: &Store) -> Result<std::collections::HashMap<Stri
     let rows = sqlx::query(
         "SELECT j.job_id, j.state, c.config,
                 EXISTS (SELECT 1 FROM end_states e WHERE e.job_id = j.job_id),
-                (SELECT MAX(s.t) FROM samples s WHERE s.job_id = j.job_id AND s.idx >= 0)
+                (SELECT MAX(s.t) FROM samples s WHERE s.job_id = j.job_id AND s.idx >= 0),
+                (SELECT group_concat(DISTINCT f.config_id) FROM fits f WHERE f.job_id = j.job_id)
          FROM jobs j JOIN run_configs c ON c.config_id = j.config_id",
     )
     .fetch_all(store.pool())
@@ -131,6 +142,10 @@ pub async fn stored_runs(store: &Store) -> Result<std::collections::HashMap<Stri
                 config: r.get(2),
                 end_state: r.get(3),
                 reached: r.get(4),
+                fitted: r
+                    .get::<Option<String>, _>(5)
+                    .map(|t| t.split(',').map(str::to_string).collect())
+                    .unwrap_or_default(),
             };
             (run.job_id.clone(), run)
         })
@@ -162,4 +177,51 @@ pub async fn missing_fits(
     .await?
     .into_iter()
     .collect())
+}
+
+/// What dropping end states freed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Dropped {
+    pub end_states: u64,
+    /// The bytes of the states dropped.
+    pub bytes: u64,
+    /// The database file's size before and after (the file is vacuumed).
+    pub file_before: u64,
+    pub file_after: u64,
+}
+
+/// Drops the end states of the finished jobs (of `campaign`, or all), then vacuums the file so
+/// that the space is returned. The jobs stay done; they can no longer be extended, only run
+/// again from the start.
+pub async fn drop_end_states(store: &Store, campaign: Option<&str>) -> Result<Dropped> {
+    let size = |s: &Store| std::fs::metadata(s.path()).map(|m| m.len()).unwrap_or(0);
+    let scope = "job_id IN (SELECT j.job_id FROM jobs j WHERE j.state = 'done' AND (?1 IS NULL OR
+                   EXISTS (SELECT 1 FROM campaign_jobs cj WHERE cj.job_id = j.job_id AND cj.campaign = ?1)))";
+    // Fold the WAL in first, so that the sizes compare the file alone.
+    sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+        .execute(store.pool())
+        .await?;
+    let file_before = size(store);
+    let (n, bytes): (i64, i64) = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+        "SELECT COUNT(*), COALESCE(SUM(length(state)), 0) FROM end_states WHERE {scope}"
+    )))
+    .bind(campaign)
+    .fetch_one(store.pool())
+    .await?;
+    sqlx::query(sqlx::AssertSqlSafe(format!(
+        "DELETE FROM end_states WHERE {scope}"
+    )))
+    .bind(campaign)
+    .execute(store.pool())
+    .await?;
+    sqlx::query("VACUUM").execute(store.pool()).await?;
+    sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+        .execute(store.pool())
+        .await?;
+    Ok(Dropped {
+        end_states: n as u64,
+        bytes: bytes as u64,
+        file_before,
+        file_after: size(store),
+    })
 }

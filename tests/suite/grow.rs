@@ -237,3 +237,61 @@ fn a_changed_window_refits_and_simulates_nothing() {
         assert_eq!(rows(&store, fits).await, old);
     });
 }
+
+/// The commands of a growing campaign: `plan --dry-run` says what it would extend and what that
+/// costs, `status` shows the jobs waiting to be extended, `gc --end-states` drops the end states
+/// and says what it freed, after which planning the longer file warns that the jobs cannot be
+/// extended, and `--rerun-from-start` runs them again from t = 0 to the results of a direct run.
+#[test]
+fn gc_end_states_frees_them_and_a_later_end_then_runs_again_only_on_request() {
+    use super::campaign::{ok, scalar, stderr, sweep};
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("c.sqlite");
+    let short = sweep_file(dir.path(), "c", "[\"thin\", \"thick\"]", 1.6, "");
+    let long = sweep_file(dir.path(), "c", "[\"thin\", \"thick\"]", 3.2, "");
+    ok(sweep(&db).arg("run").arg(&short));
+    let dry = ok(sweep(&db).args(["plan", "--dry-run"]).arg(&long));
+    let text = String::from_utf8_lossy(&dry.stdout).to_string();
+    assert!(text.contains("0 new, 4 to extend, 0 to refit"), "{text}");
+    assert!(text.contains("  extend   thin "), "{text}");
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&long)));
+    assert!(e.contains("4 finished jobs to be extended"), "{e}");
+    let status = String::from_utf8_lossy(&ok(sweep(&db).arg("status")).stdout).to_string();
+    assert!(status.contains("4 waiting to be extended"), "{status}");
+    ok(sweep(&db).arg("run"));
+    let bytes: u64 = scalar(&db, "select sum(length(state)) from end_states")
+        .parse()
+        .unwrap();
+    assert!(bytes > 4 * 200 * 50, "{bytes}");
+    let e = stderr(&ok(sweep(&db).args(["gc", "--end-states"])));
+    let mib = format!("({:.2} MiB)", bytes as f64 / 1048576.0);
+    assert!(e.contains(&format!("dropped 4 end states {mib}")), "{e}");
+    assert_eq!(scalar(&db, "select count(*) from end_states"), "0");
+    // A later end: refused to extend (with the way out), then run again from t = 0 on request.
+    let longer = sweep_file(dir.path(), "c", "[\"thin\", \"thick\"]", 4.0, "");
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&longer)));
+    assert!(
+        e.contains("warning: 4 finished jobs cannot be extended")
+            && e.contains("--rerun-from-start"),
+        "{e}"
+    );
+    assert_eq!(
+        scalar(&db, "select count(*) from jobs where state = 'done'"),
+        "4"
+    );
+    let e = stderr(&ok(sweep(&db)
+        .args(["plan", "--rerun-from-start"])
+        .arg(&longer)));
+    assert!(e.contains("4 jobs to be run again from t = 0"), "{e}");
+    ok(sweep(&db).arg("run"));
+    let direct = dir.path().join("d.sqlite");
+    ok(sweep(&direct).arg("run").arg(&longer));
+    let q = "select job_id, idx, t, temperature, events from samples where idx >= 0 order by 1, 2";
+    assert_eq!(scalar_all(&db, q), scalar_all(&direct, q));
+    let q = "select job_id, t0, gamma, d_f, xi from exponents order by 1";
+    assert_eq!(scalar_all(&db, q), scalar_all(&direct, q));
+}
+
+fn scalar_all(db: &Path, sql: &str) -> String {
+    super::campaign::csv(db, sql)
+}

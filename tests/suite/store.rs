@@ -334,3 +334,79 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         assert_eq!(scalar(&store, "select count(*) from merges").await, Cell::Integer(2));
     });
 }
+
+/// A database made by sweep 0.1.0 (schema 6; `tests/fixtures/release-0.1.0.sqlite` holds the
+/// campaign of `release-0.1.0.toml`, 4 jobs done, and that of `release-0.1.0-partial.toml`, one
+/// job stopped at a checkpoint) migrates to the ids of today, keeping every result: planning
+/// its file again adds, extends and refits nothing, the stopped job continues from its old
+/// checkpoint to the results of a direct run, and the finished jobs, which kept no end state,
+/// are reported as not extendable.
+#[test]
+fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let db = dir.path().join("old.sqlite");
+    std::fs::copy(fixtures.join("release-0.1.0.sqlite"), &db).unwrap();
+    let release = fixtures.join("release-0.1.0.toml");
+    let partial = fixtures.join("release-0.1.0-partial.toml");
+    let by_point = "select j.film, j.seed, s.idx, s.t, s.temperature, s.n_clusters, s.events
+                    from samples s join jobs j using (job_id) order by 1, 2, 3";
+    let fits =
+        "select j.film, j.seed, f.name, f.value, f.stderr from fits f join jobs j using (job_id)
+                order by 1, 2, 3";
+    rt().block_on(async {
+        let old = open_read_only(&db).await.unwrap();
+        assert_eq!(old.schema_version().await.unwrap(), 6);
+        let (samples, fitted) = (rows(&old, by_point).await, rows(&old, fits).await);
+        assert!(samples.len() > 300 && fitted.len() >= 40);
+        let old_ids = rows(&old, "select job_id from jobs order by job_id").await;
+        old.close().await;
+
+        let store = exec::open_store(&db, false).await.unwrap();
+        assert_eq!(store.schema_version().await.unwrap(), 7);
+        // Each job has the id of today of its spec, and had that spec's legacy id.
+        let mut want = vec![];
+        let mut legacy = vec![];
+        for f in [&release, &partial] {
+            for j in exec::plan::load(f).unwrap().jobs {
+                want.push(vec![Cell::Text(j.id())]);
+                legacy.push(vec![Cell::Text(j.legacy_id())]);
+            }
+        }
+        want.sort_by_key(|r| format!("{r:?}"));
+        legacy.sort_by_key(|r| format!("{r:?}"));
+        assert_eq!(rows(&store, "select job_id from jobs order by job_id").await, want);
+        assert_eq!(old_ids, legacy);
+        assert_eq!(rows(&store, by_point).await, samples, "every sample kept");
+        assert_eq!(rows(&store, fits).await, fitted, "every fit kept");
+        check_means(&store, 2, 2).await;
+
+        let c = exec::plan::load(&release).unwrap();
+        let p = exec::plan::plan(&store, &release, &c).await.unwrap();
+        assert_eq!(
+            (p.counts.new, p.extended, p.refitted, p.not_extendable.len()),
+            (0, 0, 0, 0),
+            "{p:?}"
+        );
+        // The stopped job continues from the checkpoint 0.1.0 wrote.
+        let s = run(&store, &RunOptions::new(None)).await;
+        assert_eq!((s.done, s.failed, s.resumed), (1, 0, 1));
+        let damage = rows(&store, "select count(*) from damage").await;
+        assert_eq!(damage, vec![vec![Cell::Integer(0)]], "the old checkpoint was trusted");
+        let direct = open(&dir.path().join("direct.sqlite"), true).await.unwrap();
+        plan(&direct, &partial).await;
+        run(&direct, &RunOptions::new(None)).await;
+        let one = "select s.* from samples s join campaign_jobs cj using (job_id)
+                   where cj.campaign = 'partial' order by idx";
+        assert_eq!(rows(&store, one).await, rows(&direct, one).await);
+        let q = "select name, value from exponents e join fits using (job_id) where e.campaign = 'partial' order by name";
+        assert_eq!(rows(&store, q).await, rows(&direct, q).await);
+        // Finished by 0.1.0, the jobs kept no end state: a later end cannot extend them.
+        let longer = dir.path().join("longer.toml");
+        let text = std::fs::read_to_string(&release).unwrap();
+        std::fs::write(&longer, text.replace("t_end_t0 = 1.6", "t_end_t0 = 3.2")).unwrap();
+        let c = exec::plan::load(&longer).unwrap();
+        let p = exec::plan::plan(&store, &longer, &c).await.unwrap();
+        assert_eq!((p.extended, p.not_extendable.len()), (0, 4), "{p:?}");
+    });
+}
