@@ -162,11 +162,12 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
     let out =
         String::from_utf8(ok(sweep(&db).arg("plan").arg("--dry-run").arg(&d)).stdout).unwrap();
     assert!(
-        out.contains("8 jobs") && out.contains("4 new, 4 already planned (left alone)"),
+        out.contains("8 jobs")
+            && out.contains("4 new, 0 to extend, 0 to refit, 4 already planned (left alone)"),
         "{out}"
     );
     assert!(
-        out.contains("estimated CPU time of the new jobs")
+        out.contains("estimated CPU time: ")
             && out.contains("the default cost model"),
         "{out}"
     );
@@ -182,14 +183,18 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
     let out =
         String::from_utf8(ok(sweep(&db).arg("plan").arg("--dry-run").arg(&a)).stdout).unwrap();
     assert!(
-        out.contains("0 new, 8 already planned") && out.contains("nothing to add"),
+        out.contains("0 new, 0 to extend, 0 to refit, 8 already planned")
+            && out.contains("nothing to simulate"),
         "{out}"
     );
     // Without a database, nothing is created.
     let none = dir.path().join("none.sqlite");
     let out =
         String::from_utf8(ok(sweep(&none).arg("plan").arg("--dry-run").arg(&d)).stdout).unwrap();
-    assert!(out.contains("8 new, 0 already planned"), "{out}");
+    assert!(
+        out.contains("8 new, 0 to extend, 0 to refit, 0 already planned"),
+        "{out}"
+    );
     assert!(!none.exists());
     // The status table covers the grid.
     let s = String::from_utf8(ok(sweep(&db).arg("status")).stdout).unwrap();

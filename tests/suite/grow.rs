@@ -295,3 +295,78 @@ fn gc_end_states_frees_them_and_a_later_end_then_runs_again_only_on_request() {
 fn scalar_all(db: &Path, sql: &str) -> String {
     super::campaign::csv(db, sql)
 }
+
+/// A scheduler for dry runs: it writes scripts and never submits.
+struct NoSubmit;
+
+impl sweep::sched::Scheduler for NoSubmit {
+    fn make_script(&self, a: &sweep::sched::TaskArray) -> String {
+        format!("# {} tasks\n", a.tasks)
+    }
+    fn submit(&self, _: &Path) -> Result<String, sweep::sched::SchedError> {
+        panic!("a dry run submits nothing")
+    }
+    fn queue(&self, _: &[&str]) -> Result<Vec<sweep::sched::TaskState>, sweep::sched::SchedError> {
+        Ok(vec![])
+    }
+}
+
+/// Extending on a cluster: the jobs waiting to be extended go to a shard with their end states,
+/// run there, and merging brings back the longer run (its samples, fits and end state): the
+/// campaign then equals a direct run to the later end.
+#[test]
+fn an_extension_runs_on_a_shard_and_merging_keeps_the_longer_run() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        let short = sweep_file(dir.path(), "s", "[\"thin\", \"thick\"]", 1.6, "");
+        let long = sweep_file(dir.path(), "s", "[\"thin\", \"thick\"]", 3.2, "");
+        let db = dir.path().join("main.sqlite");
+        let store = open(&db, true).await.unwrap();
+        plan(&store, &short).await;
+        run(&store, &RunOptions::new(None)).await;
+        let p = planned(&store, &long).await;
+        assert_eq!(p.extended, 4);
+        let opts = exec::submit::SubmitOptions {
+            campaign: Some("s".into()),
+            tasks: Some(1),
+            jobs_per_task: None,
+            partition: None,
+            time: "01:00:00".into(),
+            cpus_per_task: 1,
+            max_array_size: 1000,
+            checkpoint_every: 60.0,
+            missing: false,
+            dry_run: true,
+            shard_dir: Some(dir.path().join("shards")),
+            exe: "/bin/true".into(),
+        };
+        let sub = exec::submit::submit(&store, &db, &opts, &NoSubmit)
+            .await
+            .unwrap();
+        assert_eq!((sub.jobs, sub.tasks), (4, 1));
+        let shard_path = sub.dir.join("task-0.sqlite");
+        let shard = open(&shard_path, false).await.unwrap();
+        let first_end = rows(&shard, "select count(*) from checkpoints").await;
+        assert_eq!(count(&first_end), 4, "the end states go to the shard");
+        let s = run(&shard, &RunOptions::new(None)).await;
+        assert_eq!((s.done, s.resumed), (4, 4));
+        shard.close().await;
+        exec::merge::merge_all(&store, std::slice::from_ref(&shard_path))
+            .await
+            .unwrap();
+        let direct = open(&dir.path().join("direct.sqlite"), true).await.unwrap();
+        plan(&direct, &long).await;
+        run(&direct, &RunOptions::new(None)).await;
+        same(
+            &seen(&store, "s").await,
+            &seen(&direct, "s").await,
+            "merged",
+        );
+        let ends = "select job_id, t, next_sample, state from end_states order by job_id";
+        assert_eq!(
+            rows(&store, ends).await,
+            rows(&direct, ends).await,
+            "the longer end state"
+        );
+    });
+}
