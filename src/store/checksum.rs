@@ -12,6 +12,8 @@ pub enum Blob {
     Checkpoint,
     Frame,
     Distribution,
+    /// A finished job's end state (what extending it continues from).
+    EndState,
 }
 
 impl Blob {
@@ -20,6 +22,7 @@ impl Blob {
             Blob::Checkpoint => "checkpoint",
             Blob::Frame => "frame",
             Blob::Distribution => "distribution",
+            Blob::EndState => "end state",
         }
     }
 }
@@ -43,7 +46,7 @@ impl std::fmt::Display for Damage {
             write!(f, " {k:?}")?;
         }
         match (self.what, self.idx) {
-            (Blob::Checkpoint, Some(i)) => write!(f, " (next sample {i})")?,
+            (Blob::Checkpoint | Blob::EndState, Some(i)) => write!(f, " (next sample {i})")?,
             (_, Some(-1)) => write!(f, " of the job's end")?,
             (_, Some(i)) => write!(f, " at sample {i}")?,
             (_, None) => {}

@@ -169,6 +169,11 @@ impl Store {
                  WHERE job_id > ?1 ORDER BY job_id LIMIT ?4",
             ),
             (
+                Blob::EndState,
+                "SELECT job_id, next_sample, '', state, crc32c FROM end_states
+                 WHERE job_id > ?1 ORDER BY job_id LIMIT ?4",
+            ),
+            (
                 Blob::Frame,
                 "SELECT job_id, idx, '', frame, crc32c FROM snapshots
                  WHERE (job_id, idx) > (?1, ?2) ORDER BY job_id, idx LIMIT ?4",
@@ -250,15 +255,24 @@ impl Store {
                 Problem::Damaged(d) => {
                     let action = match d.what {
                         Blob::Checkpoint => "deleted; the job starts from the beginning",
+                        Blob::EndState => {
+                            "deleted; the job stays done, and a later end runs it again from the start"
+                        }
                         _ => "deleted; the job is queued to run again, which writes it anew",
                     };
                     super::record_damage(&mut tx, d, "doctor", action).await?;
                     let (key, table) = match d.what {
                         Blob::Checkpoint => ("", "checkpoints"),
+                        Blob::EndState => ("", "end_states"),
                         Blob::Frame => (" AND idx = ?2", "snapshots"),
                         Blob::Distribution => (" AND idx = ?2 AND kind = ?3", "distributions"),
                     };
-                    if d.what != Blob::Checkpoint {
+                    if d.what == Blob::EndState {
+                        sqlx::query("DELETE FROM end_states WHERE job_id = ?1")
+                            .bind(&d.job_id)
+                            .execute(&mut *tx)
+                            .await?;
+                    } else if d.what != Blob::Checkpoint {
                         sqlx::query(sqlx::AssertSqlSafe(format!(
                             "DELETE FROM {table} WHERE job_id = ?1{key}"
                         )))

@@ -878,6 +878,16 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
     Ok(())
 }
 
+/// The tables of what a job's runs stored.
+pub(crate) const RESULT_TABLES: [&str; 6] = [
+    "samples",
+    "distributions",
+    "snapshots",
+    "fits",
+    "checkpoints",
+    "end_states",
+];
+
 impl Store {
     /// Runs the jobs again from t = 0, each to its new run: every result they stored (samples,
     /// distributions, frames, fits, checkpoint, end state) is deleted and they are queued.
@@ -885,14 +895,7 @@ impl Store {
         let mut tx = self.write_tx().await?;
         for r in jobs {
             retarget_job(&mut tx, r).await?;
-            for table in [
-                "samples",
-                "distributions",
-                "snapshots",
-                "fits",
-                "checkpoints",
-                "end_states",
-            ] {
+            for table in RESULT_TABLES {
                 sqlx::query(sqlx::AssertSqlSafe(format!(
                     "DELETE FROM {table} WHERE job_id = ?1"
                 )))

@@ -55,14 +55,15 @@ impl Store {
     }
 }
 
-/// The tables that name a job, children first.
+/// The tables that name a job, children first: the results (`super::RESULT_TABLES`), then the
+/// records of damage and the campaigns' links.
 const JOB_TABLES: [&str; 8] = [
-    "samples",
-    "distributions",
-    "snapshots",
-    "fits",
-    "checkpoints",
-    "end_states",
+    super::RESULT_TABLES[0],
+    super::RESULT_TABLES[1],
+    super::RESULT_TABLES[2],
+    super::RESULT_TABLES[3],
+    super::RESULT_TABLES[4],
+    super::RESULT_TABLES[5],
     "damage",
     "campaign_jobs",
 ];

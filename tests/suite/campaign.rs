@@ -167,8 +167,7 @@ fn planning_twice_adds_nothing_and_an_overlap_adds_only_the_new() {
         "{out}"
     );
     assert!(
-        out.contains("estimated CPU time: ")
-            && out.contains("the default cost model"),
+        out.contains("estimated CPU time: ") && out.contains("the default cost model"),
         "{out}"
     );
     assert_eq!(

@@ -2,7 +2,7 @@
 //! fit window refits the stored samples, and in both cases the results are those of a campaign
 //! planned that way from the start, bit for bit.
 
-use super::util::{plan, rows, rt, run};
+use super::util::{DryRun, plan, rows, rt, run};
 use std::path::{Path, PathBuf};
 use sweep::exec::{self, RunOptions, plan::Planned};
 use sweep::store::{Cell, Store, open};
@@ -296,21 +296,6 @@ fn scalar_all(db: &Path, sql: &str) -> String {
     super::campaign::csv(db, sql)
 }
 
-/// A scheduler for dry runs: it writes scripts and never submits.
-struct NoSubmit;
-
-impl sweep::sched::Scheduler for NoSubmit {
-    fn make_script(&self, a: &sweep::sched::TaskArray) -> String {
-        format!("# {} tasks\n", a.tasks)
-    }
-    fn submit(&self, _: &Path) -> Result<String, sweep::sched::SchedError> {
-        panic!("a dry run submits nothing")
-    }
-    fn queue(&self, _: &[&str]) -> Result<Vec<sweep::sched::TaskState>, sweep::sched::SchedError> {
-        Ok(vec![])
-    }
-}
-
 /// Extending on a cluster: the jobs waiting to be extended go to a shard with their end states,
 /// run there, and merging brings back the longer run (its samples, fits and end state): the
 /// campaign then equals a direct run to the later end.
@@ -340,7 +325,7 @@ fn an_extension_runs_on_a_shard_and_merging_keeps_the_longer_run() {
             shard_dir: Some(dir.path().join("shards")),
             exe: "/bin/true".into(),
         };
-        let sub = exec::submit::submit(&store, &db, &opts, &NoSubmit)
+        let sub = exec::submit::submit(&store, &db, &opts, &DryRun)
             .await
             .unwrap();
         assert_eq!((sub.jobs, sub.tasks), (4, 1));

@@ -2,7 +2,7 @@
 //! result kept, and the `exponents_mean` view's means and standard errors over seeds, computed
 //! here by hand from the `exponents` rows.
 
-use super::util::{execute, plan, rows, rt, run};
+use super::util::{DryRun, execute, plan, rows, rt, run};
 use std::path::Path;
 use sweep::exec::{self, RunOptions};
 use sweep::store::{Cell, Store, open, open_read_only};
@@ -195,21 +195,6 @@ fn exponents_mean_averages_seeds_and_keeps_other_parameters_apart() {
         .await;
         assert_eq!(ends, vec![vec![Cell::Real(1.6)]]);
     });
-}
-
-/// A scheduler for dry runs: it writes scripts and never submits.
-struct DryRun;
-
-impl sweep::sched::Scheduler for DryRun {
-    fn make_script(&self, a: &sweep::sched::TaskArray) -> String {
-        format!("# {} tasks\n", a.tasks)
-    }
-    fn submit(&self, _: &Path) -> Result<String, sweep::sched::SchedError> {
-        panic!("a dry run submits nothing")
-    }
-    fn queue(&self, _: &[&str]) -> Result<Vec<sweep::sched::TaskState>, sweep::sched::SchedError> {
-        Ok(vec![])
-    }
 }
 
 async fn scalar(store: &Store, sql: &str) -> Cell {

@@ -53,3 +53,18 @@ pub(crate) async fn run(store: &Store, o: &RunOptions) -> Summary {
         .await
         .unwrap()
 }
+
+/// A scheduler for dry runs: it writes scripts and never submits.
+pub(crate) struct DryRun;
+
+impl sweep::sched::Scheduler for DryRun {
+    fn make_script(&self, a: &sweep::sched::TaskArray) -> String {
+        format!("# {} tasks\n", a.tasks)
+    }
+    fn submit(&self, _: &Path) -> Result<String, sweep::sched::SchedError> {
+        panic!("a dry run submits nothing")
+    }
+    fn queue(&self, _: &[&str]) -> Result<Vec<sweep::sched::TaskState>, sweep::sched::SchedError> {
+        Ok(vec![])
+    }
+}
