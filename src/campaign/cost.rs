@@ -257,4 +257,74 @@ mod tests {
             "{l:?}"
         );
     }
+
+    /// Points that cannot be fitted (phi, n or cost zero, a cost that is not finite, no jobs)
+    /// are left out: the law of the good points is found again.
+    #[test]
+    fn points_that_cannot_be_fitted_are_left_out() {
+        let law = |phi: f64, n: f64| 2e-5 / phi * (n / N_REF).powf(0.3);
+        let good: Vec<(f64, f64, f64, i64)> = [(0.01, 500.0), (0.03, 500.0), (0.01, 8000.0)]
+            .iter()
+            .map(|&(phi, n)| (phi, n, law(phi, n), 1))
+            .collect();
+        let clean = fit_law(&good).unwrap();
+        let mut bad = good.clone();
+        bad.extend([
+            (0.0, 500.0, 1e-3, 1),
+            (0.02, 0.0, 1e-3, 1),
+            (0.02, 500.0, 0.0, 1),
+            (0.02, 500.0, f64::INFINITY, 1),
+            (0.02, 500.0, 5.0, 0),
+        ]);
+        let l = fit_law(&bad).unwrap();
+        assert_eq!((l.a, l.b, l.c), (clean.a, clean.b, clean.c));
+        assert!(
+            (l.b + 1.0).abs() < 1e-9 && (l.c - 0.3).abs() < 1e-9,
+            "{l:?}"
+        );
+        assert_eq!(
+            l.jobs,
+            3 + 5 - 1 + 1 - 1,
+            "the weight counts every point given"
+        );
+    }
+
+    /// phi and N doubling together (one line in the plane): N's exponent is held at its default
+    /// and phi's slope fitted along the line with it, exactly.
+    #[test]
+    fn phi_and_n_that_vary_together_fit_phi_alone() {
+        let law = |phi: f64, n: f64| 3e-5 / phi * (n / N_REF).powf(DEFAULT_N_EXPONENT);
+        let pts: Vec<(f64, f64, f64, i64)> = [(0.01, 500.0), (0.02, 1000.0), (0.04, 2000.0)]
+            .iter()
+            .map(|&(phi, n)| (phi, n, law(phi, n), 1))
+            .collect();
+        let l = fit_law(&pts).unwrap();
+        assert!(
+            (l.b + 1.0).abs() < 1e-9
+                && l.c == DEFAULT_N_EXPONENT
+                && (l.a / 3e-5 - 1.0).abs() < 1e-9,
+            "{l:?}"
+        );
+    }
+
+    /// Each film is fitted to its own jobs only.
+    #[test]
+    fn each_film_has_its_own_law() {
+        let m = CostModel::fit(&[
+            done("thick", 0.01, 1, 4e-3),
+            done("thick", 0.02, 1, 2e-3),
+            done("thin", 0.01, 1, 1e-3),
+            done("thin", 0.02, 1, 0.25e-3),
+        ]);
+        let (thick, thin) = (&m.films[0].1, &m.films[1].1);
+        assert_eq!(
+            (m.films[0].0.as_str(), m.films[1].0.as_str()),
+            ("thick", "thin")
+        );
+        assert!(
+            (thick.b + 1.0).abs() < 1e-9 && (thin.b + 2.0).abs() < 1e-9,
+            "{m:?}"
+        );
+        assert_eq!((thick.jobs, thin.jobs), (2, 2));
+    }
 }
