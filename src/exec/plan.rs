@@ -77,16 +77,18 @@ pub fn decide(
             .filter(|x| !target.snapshots_t0.contains(x))
             .collect();
         let t0 = j.t0_theory();
-        if let Some(reached) = st.reached {
-            missed.extend(
-                new_frames
-                    .iter()
-                    .filter(|&&x| x * t0 <= reached)
-                    .map(|&x| (id.clone(), x)),
-            );
-        }
+        // New frame times before where the job has run cannot be had by running it further;
+        // the others are taken when it is.
+        let before = |x: f64| st.reached.is_some_and(|r| x * t0 <= r);
+        missed.extend(
+            new_frames
+                .iter()
+                .filter(|&&x| before(x))
+                .map(|&x| (id.clone(), x)),
+        );
+        let later_frames = new_frames.iter().any(|&x| !before(x));
         let done = st.state == "done";
-        let action = if !further && new_frames.is_empty() {
+        let action = if !further && !later_frames {
             if done && !st.fitted.contains(&config_id) {
                 Action::Refit
             } else {

@@ -406,6 +406,9 @@ fn d_f_time(d: &Data) -> Figure {
             parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
                 .unwrap_or_default()
                 .into_iter()
+                // A job shared with a campaign that runs it further has rows past this
+                // campaign's end: they are not this campaign's.
+                .filter(|(t, _, _)| t / p.t0_theory <= p.t_end_t0 * (1.0 + 1e-9))
                 .filter_map(|(t, v, _)| {
                     v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
                 })

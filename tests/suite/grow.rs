@@ -355,3 +355,87 @@ fn an_extension_runs_on_a_shard_and_merging_keeps_the_longer_run() {
         );
     });
 }
+
+/// A stopping temperature is the campaign's: jobs stopped cold for one campaign are extended
+/// for another that has none, and the first still sees them up to its own first sample colder
+/// than its stopping temperature, as a database that ran it alone (where they stopped there).
+#[test]
+fn a_stopping_temperature_is_the_campaigns_own() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        let cold = sweep_file(
+            dir.path(),
+            "cold",
+            "\"thick\"",
+            3.2,
+            "stop_temperature = 1.0",
+        );
+        let full = sweep_file(dir.path(), "full", "\"thick\"", 3.2, "");
+        let alone = open(&dir.path().join("alone.sqlite"), true).await.unwrap();
+        plan(&alone, &cold).await;
+        run(&alone, &RunOptions::new(None)).await;
+        let reached = rows(&alone, "select max(t_over_t0) from samples").await;
+        assert!(
+            matches!(reached[0][0], Cell::Real(t) if t < 1.5),
+            "the jobs stop cold well before the end: {reached:?}"
+        );
+        let both = open(&dir.path().join("both.sqlite"), true).await.unwrap();
+        plan(&both, &cold).await;
+        run(&both, &RunOptions::new(None)).await;
+        let p = planned(&both, &full).await;
+        assert_eq!(p.extended, 2, "{p:?}");
+        run(&both, &RunOptions::new(None)).await;
+        let longer = rows(&both, "select max(t_over_t0) from samples").await;
+        assert_eq!(longer, vec![vec![Cell::Real(3.2)]]);
+        same(
+            &seen(&both, "cold").await,
+            &seen(&alone, "cold").await,
+            "cold",
+        );
+    });
+}
+
+/// A frame time asked for before where the jobs have run cannot be had by extending: planning
+/// says so and leaves the jobs; with --rerun-for-snapshots they run again from t = 0, and then
+/// hold the frame.
+#[test]
+fn a_frame_before_the_stored_end_is_had_only_by_running_again() {
+    use super::campaign::{ok, scalar, stderr, sweep};
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("f.sqlite");
+    let first = sweep_file(dir.path(), "f", "\"thin\"", 1.6, "");
+    ok(sweep(&db).arg("run").arg(&first));
+    let frames = |db: &Path| scalar(db, "select count(*) from snapshots");
+    assert_eq!(frames(&db), "4", "1 t0 and the end, 2 jobs");
+    let more = dir.path().join("more.toml");
+    let text = std::fs::read_to_string(&first).unwrap();
+    std::fs::write(
+        &more,
+        text.replace("snapshots_t0 = [1.0]", "snapshots_t0 = [0.5, 1.0]"),
+    )
+    .unwrap();
+    let e = stderr(&ok(sweep(&db).arg("plan").arg(&more)));
+    assert!(
+        e.contains("warning: 2 frames are asked for at times that jobs have already run past")
+            && e.contains("at 0.5 t0")
+            && e.contains("--rerun-for-snapshots"),
+        "{e}"
+    );
+    assert_eq!(
+        scalar(&db, "select count(*) from jobs where state = 'done'"),
+        "2"
+    );
+    let e = stderr(&ok(sweep(&db)
+        .args(["plan", "--rerun-for-snapshots"])
+        .arg(&more)));
+    assert!(e.contains("2 jobs to be run again from t = 0"), "{e}");
+    ok(sweep(&db).arg("run"));
+    assert_eq!(frames(&db), "6");
+    let direct = dir.path().join("d.sqlite");
+    ok(sweep(&direct).arg("run").arg(&more));
+    let q = "select job_id, idx, t, crc32c from snapshots order by 1, 2";
+    assert_eq!(
+        super::campaign::csv(&db, q),
+        super::campaign::csv(&direct, q)
+    );
+}
