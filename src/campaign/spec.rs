@@ -762,4 +762,56 @@ t_end_t0 = 2
         let e = err(&format!("{GOOD}[run.schedule]\nper_decade = 0\n"));
         assert_eq!(e.key.as_deref(), Some("run.schedule.per_decade"), "{e}");
     }
+
+    /// The whole message, by hand: file, line and column (1-based, of the value), key and value
+    /// as written, and the three forms (key and value, key alone, neither).
+    #[test]
+    fn an_error_reads_file_line_column_key_value_and_why() {
+        let e = err(&GOOD.replace("phi = [\"1.95%\", 0.01]", "phi =   [\"1.95%\", 0.9]"));
+        // Line 5 is `phi =   ["1.95%", 0.9]`: the list starts at column 9 (the key, with the
+        // element's index, and the value say which element).
+        assert_eq!((e.line, e.column), (5, 9), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("bad.toml:5:9: grid.phi[1] = 0.9: "),
+            "{e}"
+        );
+        let mut k = e.clone();
+        k.value = None;
+        assert_eq!(
+            k.to_string(),
+            format!("bad.toml:5:9: grid.phi[1]: {}", e.message)
+        );
+        k.key = None;
+        assert_eq!(k.to_string(), format!("bad.toml:5:9: {}", e.message));
+        // On the first line, column 1.
+        let e = err(&format!("speed = 3\n{GOOD}"));
+        assert_eq!((e.line, e.column), (1, 1), "{e}");
+    }
+
+    /// Whole numbers: N as an integer in 0..=u32::MAX (a fraction of one, a negative one and
+    /// one past u32 refused, each with its reason); phi as an integer is a number, judged as
+    /// phi (0 is no volume fraction), not refused as the wrong type.
+    #[test]
+    fn whole_numbers_and_integer_fractions() {
+        for (n, why) in [
+            ("-5", "must lie in 0..=4294967295"),
+            ("4294967296", "must lie in 0..=4294967295"),
+            ("1.5", "expected a whole number"),
+        ] {
+            let e = err(&GOOD.replace("n = 1000", &format!("n = {n}")));
+            assert_eq!(e.key.as_deref(), Some("grid.n"), "{e}");
+            assert!(e.message.contains(why), "{n}: {e}");
+        }
+        let ok = parse("ok.toml", &GOOD.replace("n = 1000", "n = 4294967295"));
+        assert!(
+            ok.as_ref()
+                .err()
+                .is_none_or(|e| !e.message.contains("must lie in")),
+            "u32::MAX is a whole number in range: {ok:?}"
+        );
+        let e = err(&GOOD.replace("phi = [\"1.95%\", 0.01]", "phi = [0]"));
+        assert_eq!(e.key.as_deref(), Some("grid.phi[0]"), "{e}");
+        assert!(!e.message.contains("expected a number"), "{e}");
+    }
 }
