@@ -810,6 +810,14 @@ t_end_t0 = 2
                 .is_none_or(|e| !e.message.contains("must lie in")),
             "u32::MAX is a whole number in range: {ok:?}"
         );
+        for (seed, why) in [
+            ("-1", "a seed is a non-negative whole number"),
+            ("1.5", "expected a whole number"),
+        ] {
+            let e = err(&GOOD.replace("{ first = 3, count = 2 }", &format!("[{seed}]")));
+            assert_eq!(e.key.as_deref(), Some("grid.seed[0]"), "{e}");
+            assert!(e.message.contains(why), "{seed}: {e}");
+        }
         let e = err(&GOOD.replace("phi = [\"1.95%\", 0.01]", "phi = [0]"));
         assert_eq!(e.key.as_deref(), Some("grid.phi[0]"), "{e}");
         assert!(!e.message.contains("expected a number"), "{e}");
