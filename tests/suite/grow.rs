@@ -439,3 +439,52 @@ fn a_frame_before_the_stored_end_is_had_only_by_running_again() {
         super::campaign::csv(&direct, q)
     );
 }
+
+/// A damaged end state is never continued: `sweep doctor` names it, and extending the job
+/// starts it over from t = 0 (recorded as damage), to the results of a direct run all the same.
+#[test]
+fn a_damaged_end_state_is_found_and_never_continued() {
+    use super::campaign::{ok, scalar, stderr, sweep};
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("e.sqlite");
+    let short = sweep_file(dir.path(), "e", "\"thick\"", 1.6, "");
+    let long = sweep_file(dir.path(), "e", "\"thick\"", 3.2, "");
+    ok(sweep(&db).arg("run").arg(&short));
+    let job = scalar(&db, "select job_id from jobs order by job_id limit 1");
+    rt().block_on(super::util::execute(
+        &db,
+        &format!(
+            "update end_states set state = substr(state, 1, 100) || x'ff' || substr(state, 102)
+             where job_id = '{job}'"
+        ),
+    ));
+    let out = sweep(&db).arg("doctor").output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), stderr(&out));
+    assert!(
+        text.contains(&format!("job {job}: the end state")) && text.contains("is damaged"),
+        "{text}"
+    );
+    ok(sweep(&db).arg("plan").arg(&long));
+    let e = stderr(&ok(sweep(&db).arg("run")));
+    assert!(e.contains("damaged"), "{e}");
+    assert_eq!(
+        scalar(
+            &db,
+            &format!("select count(*) from damage where job_id = '{job}'")
+        ),
+        "1"
+    );
+    let direct = dir.path().join("d.sqlite");
+    ok(sweep(&direct).arg("run").arg(&long));
+    let q = "select job_id, idx, t, temperature, events from samples where idx >= 0 order by 1, 2";
+    assert_eq!(
+        super::campaign::csv(&db, q),
+        super::campaign::csv(&direct, q)
+    );
+    let q = "select job_id, t0, gamma, d_f, xi from exponents order by 1";
+    assert_eq!(
+        super::campaign::csv(&db, q),
+        super::campaign::csv(&direct, q)
+    );
+}
