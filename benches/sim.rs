@@ -1,7 +1,8 @@
 //! `cargo bench --bench sim`: simulator throughput, printed as the Markdown tables of
 //! BENCHMARKS.md. Pair events (core collisions, captures, ruptures, reflections at d_c) per
 //! CPU-second on one core, cell crossings counted apart, simulated time per CPU-second, and
-//! memory per particle; hot (from T0 = 45) and clustered (after a warm-up to 3 t0).
+//! memory per particle; hot (from T0 = 45) at N = 4000, 32768 and 262144, and clustered (after a
+//! warm-up to 3 t0) at N = 32768.
 //!
 //! Environment: SWEEP_BENCH_EVENTS (events per measurement, default 5e6), SWEEP_BENCH_REPEATS
 //! (default 3; medians are quoted), SWEEP_BENCH_LARGE=1 adds N = 1048576 hot (its clustered
@@ -110,7 +111,9 @@ fn main() {
         return;
     }
     let mut skins = vec![];
-    let mut sizes = vec![32768u32];
+    // N = 4000 and 262144 hot: how the rate falls with N (the paper's largest common size is
+    // 262144); the clustered state at 32768.
+    let mut sizes = vec![4000u32, 32768, 262_144];
     if std::env::var("SWEEP_BENCH_LARGE").is_ok_and(|v| v == "1") {
         sizes.push(1_048_576);
     }
@@ -133,7 +136,7 @@ fn main() {
                 })
                 .collect();
             row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
-            if n > 100_000 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
+            if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
             {
                 continue;
             }
