@@ -136,8 +136,7 @@ fn main() {
                 })
                 .collect();
             row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
-            if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
-            {
+            if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1") {
                 continue;
             }
             let (warmed, warm_s) = warmed_up(&p, warm, sim);

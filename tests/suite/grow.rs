@@ -311,20 +311,7 @@ fn an_extension_runs_on_a_shard_and_merging_keeps_the_longer_run() {
         run(&store, &RunOptions::new(None)).await;
         let p = planned(&store, &long).await;
         assert_eq!(p.extended, 4);
-        let opts = exec::submit::SubmitOptions {
-            campaign: Some("s".into()),
-            tasks: Some(1),
-            jobs_per_task: None,
-            partition: None,
-            time: "01:00:00".into(),
-            cpus_per_task: 1,
-            max_array_size: 1000,
-            checkpoint_every: 60.0,
-            missing: false,
-            dry_run: true,
-            shard_dir: Some(dir.path().join("shards")),
-            exe: "/bin/true".into(),
-        };
+        let opts = super::util::one_task_dry_run("s", &dir.path().join("shards"));
         let sub = exec::submit::submit(&store, &db, &opts, &DryRun)
             .await
             .unwrap();

@@ -218,20 +218,7 @@ fn merging_a_shard_that_holds_part_of_the_work() {
     rt().block_on(async {
         let store = open(&db, true).await.unwrap();
         plan(&store, &f).await;
-        let opts = exec::submit::SubmitOptions {
-            campaign: Some("g".into()),
-            tasks: Some(1),
-            jobs_per_task: None,
-            partition: None,
-            time: "01:00:00".into(),
-            cpus_per_task: 1,
-            max_array_size: 1000,
-            checkpoint_every: 60.0,
-            missing: false,
-            dry_run: true,
-            shard_dir: Some(dir.path().join("shards")),
-            exe: "/bin/true".into(),
-        };
+        let opts = super::util::one_task_dry_run("g", &dir.path().join("shards"));
         let sub = exec::submit::submit(&store, &db, &opts, &DryRun).await.unwrap();
         assert_eq!((sub.jobs, sub.tasks, sub.job_id.as_deref()), (4, 1, None));
         let shard_path = sub.dir.join("task-0.sqlite");

@@ -68,3 +68,21 @@ impl sweep::sched::Scheduler for DryRun {
         Ok(vec![])
     }
 }
+
+/// Submit options of a dry run of the campaign in one task, its shards in `shards`.
+pub(crate) fn one_task_dry_run(campaign: &str, shards: &Path) -> exec::submit::SubmitOptions {
+    exec::submit::SubmitOptions {
+        campaign: Some(campaign.into()),
+        tasks: Some(1),
+        jobs_per_task: None,
+        partition: None,
+        time: "01:00:00".into(),
+        cpus_per_task: 1,
+        max_array_size: 1000,
+        checkpoint_every: 60.0,
+        missing: false,
+        dry_run: true,
+        shard_dir: Some(shards.to_path_buf()),
+        exe: "/bin/true".into(),
+    }
+}
