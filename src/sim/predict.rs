@@ -137,7 +137,12 @@ impl Sim {
     pub(super) fn scan_list(&self, i: u32, lists: &Lists, best: &mut Pending) {
         let a = &self.slots[i as usize].kin;
         let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
-        for &e in &lists.nbr[i as usize] {
+        let nbr = &lists.nbr[i as usize];
+        for (k, &e) in nbr.iter().enumerate() {
+            // The partner two ahead: its record is in cache by the time it is predicted.
+            if let Some(&ahead) = nbr.get(k + 2) {
+                super::prefetch(&self.slots[(ahead & !BONDED) as usize].kin);
+            }
             let j = e & !BONDED;
             if let Some((t, kind)) = self.predict_known(ri, vi, j, e & BONDED != 0) {
                 self.keep(t, j, kind, best);
