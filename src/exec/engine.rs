@@ -338,7 +338,8 @@ fn work(claimed: Claimed, sh: &Shared) {
         .insert(job.job_id.clone(), events.clone());
     let resumed = checkpoint.is_some();
     let mut base = 0;
-    let outcome: Result<Outcome, JobFailure> = match rows::spec_of(&job) {
+    // The outcome, and the id of the run config the job ran to (its fits are made with it).
+    let outcome: Result<(Outcome, String), JobFailure> = match rows::spec_of(&job) {
         Err(e) => Err(e.into()),
         Ok(spec) => {
             let mut sink = JobSink {
@@ -365,7 +366,7 @@ fn work(claimed: Claimed, sh: &Shared) {
             }));
             base = sink.base;
             match r {
-                Ok(Ok(o)) => Ok(o),
+                Ok(Ok(o)) => Ok((o, spec.run.id())),
                 Ok(Err(e)) => Err(e.into()),
                 Err(p) => Err(JobFailure::Panic(panic_message(&*p))),
             }
@@ -377,15 +378,15 @@ fn work(claimed: Claimed, sh: &Shared) {
         wall_seconds: wall0.elapsed().as_secs_f64(),
     };
     let (write, ended) = match outcome {
-        Ok(Outcome::Done(r)) => (
+        Ok((Outcome::Done(mut r), config_id)) => (
             Write::Done {
                 job_id: job.job_id.clone(),
                 worker: sh.worker.clone(),
-                config_id: rows::config_id_of(&job),
+                config_id,
                 end_state: crate::store::EndState {
                     next_sample: r.samples as i64,
                     t: r.t_end,
-                    state: r.end_state.clone(),
+                    state: std::mem::take(&mut r.end_state),
                 },
                 fits: rows::fit_rows(&r),
                 distributions: rows::final_distributions(&r),
@@ -396,7 +397,7 @@ fn work(claimed: Claimed, sh: &Shared) {
             },
             Ended::Done,
         ),
-        Ok(Outcome::Stopped) => (
+        Ok((Outcome::Stopped, _)) => (
             Write::Released {
                 job_id: job.job_id.clone(),
                 worker: sh.worker.clone(),

@@ -49,6 +49,14 @@ pub enum Action {
     Running,
 }
 
+/// The run config a stored job is run to.
+fn stored_run(id: &str, st: &crate::store::StoredRun) -> Result<RunConfig, ExecError> {
+    serde_json::from_str(&st.config).map_err(|e| ExecError::StoredJob {
+        job: id.to_string(),
+        source: super::rows::StoredJobError::Config(e),
+    })
+}
+
 /// Each job of the file with what planning does to it, given the stored jobs; and the frames
 /// asked for before the end a job has already run to (job, time in t0).
 pub fn decide(
@@ -63,11 +71,7 @@ pub fn decide(
             actions.push(Action::New);
             continue;
         };
-        let target: RunConfig =
-            serde_json::from_str(&st.config).map_err(|e| ExecError::StoredJob {
-                job: id.clone(),
-                source: super::rows::StoredJobError::Config(e),
-            })?;
+        let target = stored_run(&id, st)?;
         let further = j.run.goes_beyond(&target);
         let new_frames: Vec<f64> = j
             .run
@@ -184,15 +188,7 @@ pub async fn plan_with(
         {
             let run = match action {
                 Action::Extend { run, .. } | Action::Retarget { run } => run.clone(),
-                _ => {
-                    let st = &stored[&id];
-                    let t: RunConfig =
-                        serde_json::from_str(&st.config).map_err(|e| ExecError::StoredJob {
-                            job: id.clone(),
-                            source: super::rows::StoredJobError::Config(e),
-                        })?;
-                    j.run.furthest(&t)
-                }
+                _ => j.run.furthest(&stored_run(&id, &stored[&id])?),
             };
             reset.push(target(&run, false, 0, false));
             configs.push((run.id(), run.canonical()));

@@ -3,7 +3,7 @@
 //! documented rule; nothing is simulated again).
 
 use super::ExecError;
-use super::rows::{config_id_of, d_f_by_sample, exponent_rows, spec_of};
+use super::rows::{d_f_by_sample, exponent_rows, spec_of};
 use crate::analysis::observe::{FitSample, exponents_of};
 use crate::store::{FitRow, Store, StoredJob};
 use std::collections::HashMap;
@@ -57,12 +57,6 @@ pub enum Mode {
 /// Fits the campaign's finished jobs that have no fits made with its run config; returns how
 /// many. Nothing is simulated.
 pub async fn fill(store: &Store, campaign: &str) -> Result<usize, ExecError> {
-    if crate::store::missing_fits(store, campaign)
-        .await?
-        .is_empty()
-    {
-        return Ok(0);
-    }
     Ok(refit(store, campaign, Mode::Fill).await?.jobs)
 }
 
@@ -85,11 +79,18 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         job: job.to_string(),
         what,
     };
-    let mut jobs = store.campaign_specs(campaign, partial).await?;
-    if mode == Mode::Fill {
+    let jobs = if mode == Mode::Fill {
+        // Usually none is missing: then nothing more is read.
         let missing = crate::store::missing_fits(store, campaign).await?;
+        if missing.is_empty() {
+            return Ok(Refitted::default());
+        }
+        let mut jobs = store.campaign_specs(campaign, partial).await?;
         jobs.retain(|j| missing.contains(&j.job_id));
-    }
+        jobs
+    } else {
+        store.campaign_specs(campaign, partial).await?
+    };
     if jobs.is_empty() {
         return Err(ExecError::Options(format!(
             "campaign {campaign} has no finished jobs to refit (--partial fits unfinished ones)"
@@ -200,7 +201,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         }
         if matches!(mode, Mode::Write | Mode::Fill) {
             store
-                .replace_fits(&c.job_id, &config_id_of(&c), &rows, &[d_f_by_sample(&e)])
+                .replace_fits(&c.job_id, &spec.run.id(), &rows, &[d_f_by_sample(&e)])
                 .await?;
         }
     }

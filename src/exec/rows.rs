@@ -195,14 +195,6 @@ pub fn final_distributions(r: &JobResult) -> Vec<Distribution> {
     ]
 }
 
-/// The id of a stored job's run config (the hash of its text as stored).
-pub fn config_id_of(c: &StoredJob) -> String {
-    match serde_json::from_str::<crate::campaign::RunConfig>(&c.config) {
-        Ok(run) => run.id(),
-        Err(_) => String::new(),
-    }
-}
-
 /// D_f of each sample alone, as a per-job distribution: (t, value, stderr) rows.
 pub fn d_f_by_sample(e: &Exponents) -> Distribution {
     let by_sample: Vec<(f64, Option<f64>, Option<f64>)> = e

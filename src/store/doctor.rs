@@ -4,7 +4,7 @@
 //! `exec::doctor`.
 
 use super::checksum::{self, Blob, Damage};
-use super::{Result, Store};
+use super::{JOB_TABLES, Result, Store};
 use sqlx::Row;
 
 /// What a finding is, and so what `--repair` does about it.
@@ -86,18 +86,6 @@ pub struct Examined {
 
 /// Rows read per query while checking checksums, so that a large store is never in memory.
 const PAGE: i64 = 256;
-
-/// The tables whose rows name a job.
-const JOB_TABLES: [&str; 8] = [
-    "campaign_jobs",
-    "samples",
-    "fits",
-    "distributions",
-    "snapshots",
-    "checkpoints",
-    "end_states",
-    "damage",
-];
 
 impl Store {
     /// Every check but the claims: integrity, checksums, done jobs complete, no checkpoint of a

@@ -5,6 +5,15 @@
 //! Writers open every transaction as `BEGIN IMMEDIATE` (a deferred transaction that upgrades to
 //! a write lock cannot wait on the busy timeout), so several processes can share one file.
 
+/// SQL: whether the campaign's own fits of the job exist (`cj` its `campaign_jobs` row). A job
+/// counts as done for a campaign when it is done or when this holds (a job being extended past
+/// the campaign's end for another campaign).
+macro_rules! fitted_for_campaign {
+    () => {
+        "EXISTS (SELECT 1 FROM fits f WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id)"
+    };
+}
+
 mod checksum;
 mod doctor;
 mod open;
@@ -21,8 +30,8 @@ pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
 pub use shard::{MergeCounts, ShardJob, Submission};
 pub use status::{
-    CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, job_ids,
-    missing_fits, sample_times, status, stored_runs,
+    CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, missing_fits,
+    sample_times, status, stored_runs,
 };
 
 use sqlx::sqlite::SqlitePool;
@@ -384,13 +393,13 @@ impl Store {
         .bind(description)
         .execute(&mut *tx)
         .await?;
-        let start: i64 = sqlx::query_scalar(
-            "SELECT COALESCE(MAX(position) + 1, 0) FROM campaign_jobs WHERE campaign = ?1",
+        let (start, links_before): (i64, i64) = sqlx::query_as(
+            "SELECT COALESCE(MAX(position) + 1, 0), COUNT(*) FROM campaign_jobs WHERE campaign = ?1",
         )
         .bind(campaign)
         .fetch_one(&mut *tx)
         .await?;
-        let (mut inserted_jobs, mut linked) = (0u64, 0u64);
+        let mut inserted_jobs = 0u64;
         // Inserted in job-id order, so that the B-trees keyed by job id grow at their right
         // edge instead of at random pages; the position keeps the file's grid order.
         let mut order: Vec<(usize, &JobRow)> = jobs.iter().enumerate().collect();
@@ -438,20 +447,15 @@ impl Store {
                  t_end_t0 = excluded.t_end_t0, t_end = excluded.t_end, \
                  stop_temperature = excluded.stop_temperature",
             );
-            // An upsert counts the rows it updated too: the new links are those not there before.
-            let before: i64 =
-                sqlx::query_scalar("SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1")
-                    .bind(campaign)
-                    .fetch_one(&mut *tx)
-                    .await?;
             q.build().execute(&mut *tx).await?;
-            let after: i64 =
-                sqlx::query_scalar("SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1")
-                    .bind(campaign)
-                    .fetch_one(&mut *tx)
-                    .await?;
-            linked += (after - before) as u64;
         }
+        // An upsert counts the rows it updated too: the new links are those not there before.
+        let after: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM campaign_jobs WHERE campaign = ?1")
+                .bind(campaign)
+                .fetch_one(&mut *tx)
+                .await?;
+        let linked = (after - links_before) as u64;
         for r in retarget {
             retarget_job(&mut tx, r).await?;
         }
@@ -877,6 +881,18 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
     }
     Ok(())
 }
+
+/// The tables whose rows name a job (besides `jobs`).
+pub(crate) const JOB_TABLES: [&str; 8] = [
+    "campaign_jobs",
+    "samples",
+    "fits",
+    "distributions",
+    "snapshots",
+    "checkpoints",
+    "end_states",
+    "damage",
+];
 
 /// The tables of what a job's runs stored.
 pub(crate) const RESULT_TABLES: [&str; 6] = [

@@ -13,11 +13,13 @@ use sqlx::Row;
 /// campaign's fits of it exist (a job being extended past the campaign's end).
 macro_rules! campaign_view {
     () => {
-        "WITH cjobs AS (
+        concat!(
+            "WITH cjobs AS (
            SELECT cj.job_id, cj.t_end, cj.stop_temperature FROM campaign_jobs cj
            JOIN jobs j ON j.job_id = cj.job_id
-           WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR EXISTS (SELECT 1 FROM fits f
-                 WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id))),
+           WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR ",
+            fitted_for_campaign!(),
+            ")),
          cut AS (
            SELECT c.job_id, c.t_end * (1 + 1e-9) AS hi, c.t_end * (1 - 1e-9) AS lo,
                   (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
@@ -30,6 +32,7 @@ macro_rules! campaign_view {
            WHERE s.t <= cut.hi AND (s.idx >= 0 OR s.t >= cut.lo)
              AND (cut.cold IS NULL OR s.t <= cut.cold))
          "
+        )
     };
 }
 
@@ -89,16 +92,16 @@ impl Store {
     }
 
     pub async fn campaign_jobs(&self, campaign: &str) -> Result<Vec<JobInfo>> {
-        let rows = sqlx::query(
+        let rows = sqlx::query(concat!(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory,
                     cj.t_end_t0,
-                    CASE WHEN j.state <> 'done' AND EXISTS (SELECT 1 FROM fits f
-                           WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id)
-                         THEN 'done' ELSE j.state END,
+                    CASE WHEN j.state <> 'done' AND ",
+            fitted_for_campaign!(),
+            " THEN 'done' ELSE j.state END,
                     j.cpu_seconds, j.boundary, j.restitution, j.finished_at
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
-             WHERE cj.campaign = ?1 ORDER BY cj.position",
-        )
+             WHERE cj.campaign = ?1 ORDER BY cj.position"
+        ))
         .bind(campaign)
         .fetch_all(self.pool())
         .await?;

@@ -1,7 +1,7 @@
 //! Refitting: the stored runs of finished jobs read back, and their fits replaced in place
 //! (`sweep refit`, after the fit code or its documented rules changed).
 
-use super::{Distribution, FitRow, Result, Store, StoredJob, upsert_fits};
+use super::{Distribution, FitRow, JOB_TABLES, Result, Store, StoredJob, upsert_fits};
 use sqlx::Row;
 
 impl Store {
@@ -54,19 +54,6 @@ impl Store {
         Ok(())
     }
 }
-
-/// The tables that name a job, children first: the results (`super::RESULT_TABLES`), then the
-/// records of damage and the campaigns' links.
-const JOB_TABLES: [&str; 8] = [
-    super::RESULT_TABLES[0],
-    super::RESULT_TABLES[1],
-    super::RESULT_TABLES[2],
-    super::RESULT_TABLES[3],
-    super::RESULT_TABLES[4],
-    super::RESULT_TABLES[5],
-    "damage",
-    "campaign_jobs",
-];
 
 impl Store {
     /// Jobs whose ids are of the kind before schema 7 (hashed over the whole run config), with

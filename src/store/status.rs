@@ -29,10 +29,11 @@ pub struct CampaignStatus {
 pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
     // A job counts as done for the campaign once the campaign's fits of it exist (while it is
     // extended for another campaign), and a pending job with an end state waits to be extended.
-    let rows = sqlx::query(
+    let rows = sqlx::query(concat!(
         "SELECT j.film, j.phi, j.n,
-                CASE WHEN j.state <> 'done' AND EXISTS (SELECT 1 FROM fits f
-                       WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id) THEN 'done'
+                CASE WHEN j.state <> 'done' AND ",
+        fitted_for_campaign!(),
+        " THEN 'done'
                      WHEN j.state = 'pending' AND EXISTS (SELECT 1 FROM end_states e
                        WHERE e.job_id = j.job_id) THEN 'extend'
                      ELSE j.state END AS st,
@@ -46,8 +47,8 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
          FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
          WHERE cj.campaign = ?1
          GROUP BY j.film, j.phi, j.n, st
-         ORDER BY j.film, j.phi, j.n, st",
-    )
+         ORDER BY j.film, j.phi, j.n, st"
+    ))
     .bind(campaign)
     .fetch_all(store.pool())
     .await?;
@@ -97,15 +98,6 @@ pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
             work: r.get(6),
             work_left: 0.0,
         })
-        .collect())
-}
-
-/// The ids of every job in the store.
-pub async fn job_ids(store: &Store) -> Result<std::collections::HashSet<String>> {
-    Ok(sqlx::query_scalar("SELECT job_id FROM jobs")
-        .fetch_all(store.pool())
-        .await?
-        .into_iter()
         .collect())
 }
 
@@ -167,11 +159,11 @@ pub async fn missing_fits(
     store: &Store,
     campaign: &str,
 ) -> Result<std::collections::HashSet<String>> {
-    Ok(sqlx::query_scalar(
+    Ok(sqlx::query_scalar(concat!(
         "SELECT cj.job_id FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
-         WHERE cj.campaign = ?1 AND j.state = 'done' AND NOT EXISTS
-           (SELECT 1 FROM fits f WHERE f.job_id = cj.job_id AND f.config_id = cj.config_id)",
-    )
+         WHERE cj.campaign = ?1 AND j.state = 'done' AND NOT ",
+        fitted_for_campaign!()
+    ))
     .bind(campaign)
     .fetch_all(store.pool())
     .await?
