@@ -71,6 +71,27 @@ fn measure(sim: &mut Sim, events: u64) -> Rate {
     }
 }
 
+/// Bytes per particle by part, for each state measured.
+fn memory_table(rows: &[(u32, Film, &str, sweep::sim::Memory)]) {
+    println!();
+    println!("Memory by part (bytes per particle):");
+    println!();
+    println!("| N | film | state | records | bonds | cells | queue | lists | total |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (n, film, state, m) in rows {
+        let per = |b: usize| b as f64 / *n as f64;
+        println!(
+            "| {n} | {film} | {state} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            per(m.records),
+            per(m.bonds),
+            per(m.cells),
+            per(m.queue),
+            per(m.lists),
+            per(m.total())
+        );
+    }
+}
+
 /// The gas of `p` at `warm` t0: from the cache in target/bench-cache/ when it holds this gas,
 /// else `start` advanced (and cached). Returns it with the CPU seconds this took.
 fn warmed_up(p: &Params, warm: f64, start: Sim) -> (Sim, f64) {
@@ -111,6 +132,7 @@ fn main() {
         return;
     }
     let mut skins = vec![];
+    let mut memory = vec![];
     // N = 4000 and 262144 hot: how the rate falls with N (the paper's largest common size is
     // 262144); the clustered state at 32768.
     let mut sizes = vec![4000u32, 32768, 262_144];
@@ -136,6 +158,7 @@ fn main() {
                 })
                 .collect();
             row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
+            memory.push((n, film, "hot", sim.memory()));
             if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1") {
                 continue;
             }
@@ -157,11 +180,15 @@ fn main() {
             let per = |s: &Sim| s.memory_bytes() as f64 / n as f64;
             row(n, film, &format!("{state}, cells"), &on_cells, per(&cells));
             row(n, film, &format!("{state}, lists"), &on_lists, per(&listed));
+            memory.push((n, film, "clustered, cells", cells.memory()));
+            memory.push((n, film, "clustered, lists", listed.memory()));
             if let Ok(list) = std::env::var("SWEEP_BENCH_SKIN") {
                 skins.push((film, listed, list));
             }
         }
     }
+
+    memory_table(&memory);
 
     if let Ok(list) = std::env::var("SWEEP_BENCH_RESORT") {
         resort_table(&list, events, repeats, warm);

@@ -236,6 +236,7 @@ pub fn run(a: Args) -> Result<()> {
         "temperature_final": sim.temperature(),
         "bonds": sim.bond_count(),
         "bytes_per_particle": sim.memory_bytes() as f64 / params.n as f64,
+        "memory_bytes": sim.memory(),
         "box_side": sim.box_side(),
         "cells_per_axis": cells[0],
         "cell_side": side,

@@ -145,11 +145,16 @@ impl Sim {
             w.0.push(p.pair2_kind);
             w.f64(p.horizon);
         }
+        // Partners by external id, in increasing order: the bytes do not depend on the order in
+        // which the bonds (or, on neighbour lists, the list entries) happen to be kept.
+        let mut b = Vec::new();
         for &i in &self.int_of {
-            let b = &self.bonds[i as usize];
+            b.clear();
+            b.extend(self.bonded_to(i).map(ext));
+            b.sort_unstable();
             w.u32(b.len() as u32);
-            for &j in b {
-                w.u32(ext(j));
+            for &j in &b {
+                w.u32(j);
             }
         }
         w.0.push(self.lists.is_some() as u8);
@@ -366,7 +371,7 @@ impl Sim {
         };
         if let Some(mut l) = lists {
             sim.link_all(&mut l);
-            sim.lists = Some(l);
+            sim.set_lists(l);
         }
         sim.set_resort_interval(super::RESORT_EVENTS_PER_PARTICLE);
         sim.start_looks();

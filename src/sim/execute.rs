@@ -11,20 +11,45 @@ impl Sim {
         k.t = t;
     }
 
+    /// Whether i and j are bonded: from the bond lists, or on neighbour lists from the flag of
+    /// j's entry in i's list.
     #[inline]
     pub(super) fn is_bonded(&self, i: u32, j: u32) -> bool {
-        self.bonds[i as usize].contains(&j)
-    }
-
-    pub(super) fn bond(&mut self, i: u32, j: u32) {
-        self.bonds[i as usize].push(j);
-        self.bonds[j as usize].push(i);
-        if let Some(l) = &mut self.lists {
-            l.set_bonded(i, j, true);
+        match &self.lists {
+            Some(l) => l.is_bonded(i, j),
+            None => self.bonds[i as usize].contains(&j),
         }
     }
 
+    /// The bonded partners of i (internal indices): in the order of its bond list, or on
+    /// neighbour lists in the order of its list.
+    pub(super) fn bonded_to(&self, i: u32) -> impl Iterator<Item = u32> + '_ {
+        let (own, listed): (&[u32], &[u32]) = match &self.lists {
+            Some(l) => (&[], &l.nbr[i as usize]),
+            None => (&self.bonds[i as usize], &[]),
+        };
+        own.iter().copied().chain(
+            listed
+                .iter()
+                .filter(|&&e| e & BONDED != 0)
+                .map(|&e| e & !BONDED),
+        )
+    }
+
+    pub(super) fn bond(&mut self, i: u32, j: u32) {
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, true);
+            return;
+        }
+        self.bonds[i as usize].push(j);
+        self.bonds[j as usize].push(i);
+    }
+
     pub(super) fn unbond(&mut self, i: u32, j: u32) {
+        if let Some(l) = &mut self.lists {
+            l.set_bonded(i, j, false);
+            return;
+        }
         let bi = &mut self.bonds[i as usize];
         let p = bi
             .iter()
@@ -37,9 +62,6 @@ impl Sim {
             .position(|&x| x == i)
             .expect("bond to break exists");
         bj.swap_remove(p);
-        if let Some(l) = &mut self.lists {
-            l.set_bonded(i, j, false);
-        }
     }
 
     pub(super) fn apply_single(&mut self, i: u32, kind: u8, t: f64) {

@@ -47,6 +47,12 @@ impl Lists {
         self.nbr[j as usize].push(i | flag);
     }
 
+    /// Whether the pair (i, j) is listed as bonded.
+    #[inline]
+    pub fn is_bonded(&self, i: u32, j: u32) -> bool {
+        self.nbr[i as usize].contains(&(j | BONDED))
+    }
+
     /// Marks the listed pair (i, j) bonded or not (a bonded pair is always listed).
     pub fn set_bonded(&mut self, i: u32, j: u32, bonded: bool) {
         for (a, b) in [(i, j), (j, i)] {

@@ -104,6 +104,27 @@ impl EventCounts {
     }
 }
 
+/// The simulator's memory by part, in bytes (allocated capacity, not what the allocator adds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Memory {
+    /// The particle records, the index of external ids and the simulator's own fields.
+    pub records: usize,
+    /// The bond lists.
+    pub bonds: usize,
+    /// The cell grid: a head per cell, the links of each particle, the occupancy bitmap.
+    pub cells: usize,
+    /// The event queue.
+    pub queue: usize,
+    /// The neighbour lists and their sphere centres (the clustered state only).
+    pub lists: usize,
+}
+
+impl Memory {
+    pub fn total(&self) -> usize {
+        self.records + self.bonds + self.cells + self.queue + self.lists
+    }
+}
+
 /// What one call of [`Sim::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Step {
@@ -145,7 +166,10 @@ pub struct Sim {
     slots: Big<Slot>,
     /// Internal index of each external id.
     int_of: Big<u32>,
-    /// Bonded partners (internal indices) of each internal index.
+    /// Bonded partners (internal indices) of each internal index, on cells. On neighbour lists
+    /// it is empty: the [`BONDED`] flags of the list entries hold the bonds (every bonded pair is
+    /// listed), so the clustered state does not keep them twice. Read through `is_bonded` and
+    /// `bonded_to`, which serve both.
     bonds: Vec<Vec<u32>>,
     grid: Grid,
     queue: Queue,
@@ -414,7 +438,10 @@ impl Sim {
 
     /// Number of bonded pairs.
     pub fn bond_count(&self) -> usize {
-        self.bonds.iter().map(Vec::len).sum::<usize>() / 2
+        (0..self.slots.len() as u32)
+            .map(|i| self.bonded_to(i).count())
+            .sum::<usize>()
+            / 2
     }
 
     /// Position of particle `i` at time `t` (not wrapped).
@@ -440,11 +467,8 @@ impl Sim {
             r.push(p);
         }
         let ext = |i: u32| self.slots[i as usize].kin.ext;
-        let mut bonds: Vec<(u32, u32)> = self
-            .bonds
-            .iter()
-            .enumerate()
-            .flat_map(|(i, b)| b.iter().map(move |&j| (ext(i as u32), ext(j))))
+        let mut bonds: Vec<(u32, u32)> = (0..self.slots.len() as u32)
+            .flat_map(|i| self.bonded_to(i).map(move |j| (ext(i), ext(j))))
             .filter(|&(a, b)| a < b)
             .collect();
         bonds.sort_unstable();
@@ -460,14 +484,21 @@ impl Sim {
 
     /// Bytes of heap and struct memory held, over all particles.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Sim>()
-            + self.slots.capacity() * std::mem::size_of::<Slot>()
-            + self.int_of.capacity() * 4
-            + self.bonds.capacity() * std::mem::size_of::<Vec<u32>>()
-            + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>()
-            + self.grid.heap_bytes()
-            + self.queue.heap_bytes()
-            + self.lists.as_ref().map_or(0, Lists::heap_bytes)
+        self.memory().total()
+    }
+
+    /// Where the bytes of [`Sim::memory_bytes`] are held.
+    pub fn memory(&self) -> Memory {
+        Memory {
+            records: std::mem::size_of::<Sim>()
+                + self.slots.capacity() * std::mem::size_of::<Slot>()
+                + self.int_of.capacity() * 4,
+            bonds: self.bonds.capacity() * std::mem::size_of::<Vec<u32>>()
+                + self.bonds.iter().map(|b| b.capacity() * 4).sum::<usize>(),
+            cells: self.grid.heap_bytes(),
+            queue: self.queue.heap_bytes(),
+            lists: self.lists.as_ref().map_or(0, Lists::heap_bytes),
+        }
     }
 
     /// Time of the next event to execute, if any.

@@ -18,7 +18,9 @@ impl Sim {
 
     /// Chooses the spatial index from the bonded fraction (see [`CLUSTERED_ABOVE`]).
     pub(super) fn adapt_grid(&mut self) {
-        let bonded = self.bonds.iter().filter(|b| !b.is_empty()).count() as f64;
+        let bonded = (0..self.slots.len() as u32)
+            .filter(|&i| self.bonded_to(i).next().is_some())
+            .count() as f64;
         let fraction = bonded / self.slots.len() as f64;
         if fraction > CLUSTERED_ABOVE {
             if self.lists.is_none() {
@@ -99,10 +101,16 @@ impl Sim {
         }
         self.grid = grid;
         self.link_all(&mut lists);
-        self.lists = Some(lists);
+        self.set_lists(lists);
         for i in 0..n as u32 {
             self.repredict(i);
         }
+    }
+
+    /// Puts the gas on `lists`, whose flags now hold the bonds: the bond lists are freed.
+    pub(super) fn set_lists(&mut self, lists: Lists) {
+        self.lists = Some(lists);
+        self.bonds = Vec::new();
     }
 
     /// Lists every pair whose centres are within reach (the cells hold the centres).
@@ -142,6 +150,13 @@ impl Sim {
         self.wrap_into_box(i);
         let p = self.position_at(i, self.now);
         let mut lists = self.lists.take().expect("on neighbour lists");
+        // i's bonded partners, from its flags before its list goes: every one of them is listed
+        // again (a bonded pair's centres are within d_c + skin / 2 of each other).
+        let bonded: Vec<u32> = lists.nbr[i as usize]
+            .iter()
+            .filter(|&&e| e & BONDED != 0)
+            .map(|&e| e & !BONDED)
+            .collect();
         lists.unlink_all(i);
         lists.centre[i as usize] = p;
         let old = self.grid.index(self.slots[i as usize].cc.map(u32::from));
@@ -152,7 +167,7 @@ impl Sim {
             self.slots[i as usize].cc = self.grid.coords(new).map(|x| x as u16);
         }
         for j in self.within_reach(&lists, i, false) {
-            lists.link(i, j, self.is_bonded(i, j));
+            lists.link(i, j, bonded.contains(&j));
         }
         self.lists = Some(lists);
         self.repredict(i);
@@ -174,7 +189,18 @@ impl Sim {
     pub fn regrid(&mut self, factor: f64) {
         let geo = self.params.validate().expect("parameters were validated");
         let mut grid = make_grid(&self.params, &geo, factor, geo.dc);
-        if self.lists.take().is_some() {
+        if let Some(lists) = self.lists.take() {
+            // The bonds go back from the lists' flags to the bond lists.
+            self.bonds = lists
+                .nbr
+                .iter()
+                .map(|l| {
+                    l.iter()
+                        .filter(|&&e| e & BONDED != 0)
+                        .map(|&e| e & !BONDED)
+                        .collect()
+                })
+                .collect();
             for i in 0..self.slots.len() as u32 {
                 self.wrap_into_box(i);
             }
@@ -256,15 +282,17 @@ impl Sim {
         if let Some(lists) = &mut self.lists {
             lists.rename(&order, &new_of_old);
         }
-        let mut old_bonds = std::mem::take(&mut self.bonds);
-        self.bonds = order
-            .iter()
-            .map(|&old| {
-                let mut b = std::mem::take(&mut old_bonds[old as usize]);
-                b.iter_mut().for_each(|j| *j = new_of_old[*j as usize]);
-                b
-            })
-            .collect();
+        if self.lists.is_none() {
+            let mut old_bonds = std::mem::take(&mut self.bonds);
+            self.bonds = order
+                .iter()
+                .map(|&old| {
+                    let mut b = std::mem::take(&mut old_bonds[old as usize]);
+                    b.iter_mut().for_each(|j| *j = new_of_old[*j as usize]);
+                    b
+                })
+                .collect();
+        }
         self.grid.clear();
         for i in (0..n as u32).rev() {
             let cell = self.grid.index(self.slots[i as usize].cc.map(u32::from));

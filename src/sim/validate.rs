@@ -57,8 +57,8 @@ impl Sim {
                     pos[i as usize][2]
                 ));
             }
-            for &j in &self.bonds[i as usize] {
-                if !self.bonds[j as usize].contains(&i) {
+            for j in self.bonded_to(i) {
+                if !self.is_bonded(j, i) {
                     return Err(format!("bond ({i}, {j}) is one-sided"));
                 }
                 let dr = self.separation(pos[i as usize], pos[j as usize]);
@@ -185,15 +185,17 @@ impl Sim {
     pub(super) fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {
         let mut want = self.within_reach(l, i, false);
         let entries = &l.nbr[i as usize];
+        // The flags hold the bonds: each pair's two entries must agree.
         if let Some(&e) = entries
             .iter()
-            .find(|&&e| (e & BONDED != 0) != self.is_bonded(i, e & !BONDED))
+            .find(|&&e| (e & BONDED != 0) != l.is_bonded(e & !BONDED, i))
         {
             return Err(format!(
-                "particle {i}'s list marks {} bonded: {}, but the bond lists say {}",
+                "particle {i}'s list marks {} bonded: {}, but {}'s list says {}",
                 e & !BONDED,
                 e & BONDED != 0,
-                self.is_bonded(i, e & !BONDED)
+                e & !BONDED,
+                l.is_bonded(e & !BONDED, i)
             ));
         }
         let mut have: Vec<u32> = entries.iter().map(|e| e & !BONDED).collect();

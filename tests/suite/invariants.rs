@@ -404,3 +404,64 @@ fn the_calendar_queue_and_the_heap_give_the_same_trajectory() {
         assert!(calendar.counts().core_collisions > 20_000 && calendar.uses_lists());
     }
 }
+
+/// On neighbour lists the bonds are held once, by the flags of the list entries, and given back
+/// to the bond lists when the gas leaves them: the bonded pairs are the same through both
+/// switches, bonds still form and break on lists with every invariant kept, and the bond lists
+/// hold no memory while the lists hold the bonds.
+#[test]
+fn the_lists_hold_the_bonds_and_give_them_back() {
+    for film in [Film::Thin, Film::Thick] {
+        let p = Params {
+            film,
+            n: 600,
+            seed: 9,
+            ..Params::default()
+        };
+        let mut sim = Sim::new(&p).unwrap();
+        sim.advance_to(1.1 * p.t0_theory());
+        if sim.uses_lists() {
+            sim.regrid(sweep::sim::CELL_FACTOR);
+        }
+        let on_cells = sim.snapshot();
+        assert!(
+            on_cells.bonds.len() > 20,
+            "{film}: {} bonds",
+            on_cells.bonds.len()
+        );
+        assert!(sim.memory().bonds > 0);
+        assert!(sim.use_neighbour_lists());
+        sim.validate().unwrap();
+        assert_eq!(
+            sim.snapshot().bonds,
+            on_cells.bonds,
+            "{film}: entering lists"
+        );
+        assert_eq!(sim.memory().bonds, 0, "{film}: the bonds are held twice");
+        assert_eq!(sim.bond_count(), on_cells.bonds.len());
+        let c0 = sim.counts();
+        sim.advance_events(20_000);
+        sim.validate().unwrap();
+        let c = sim.counts();
+        assert!(
+            c.bond_formations > c0.bond_formations && c.ruptures > c0.ruptures,
+            "{film}: no bond formed and broke on lists: {c:?}"
+        );
+        let on_lists = sim.snapshot();
+        sim.regrid(sweep::sim::CELL_FACTOR);
+        assert!(!sim.uses_lists());
+        sim.validate().unwrap();
+        assert_eq!(
+            sim.snapshot().bonds,
+            on_lists.bonds,
+            "{film}: leaving lists"
+        );
+        assert!(sim.memory().bonds > 0);
+        let e0 = sim.kinetic_energy();
+        let r0 = sim.counts().ruptures;
+        sim.advance_events(20_000);
+        sim.validate().unwrap();
+        let lost = e0 - sim.kinetic_energy();
+        assert!((lost - (sim.counts().ruptures - r0) as f64).abs() <= 1e-9 * sim.initial_energy());
+    }
+}
