@@ -12,7 +12,8 @@
 //! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here). The clustered state
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
-//! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
+//! SWEEP_BENCH_ONLY=clustered measures only the clustered state at N = 32768 (for
+//! alternated runs of two builds). SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
 //! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
 //! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
 //! restoring it with the checks of a restored state.
@@ -135,7 +136,12 @@ fn main() {
     let mut memory = vec![];
     // N = 4000 and 262144 hot: how the rate falls with N (the paper's largest common size is
     // 262144); the clustered state at 32768.
-    let mut sizes = vec![4000u32, 32768, 262_144];
+    let clustered_only = std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "clustered");
+    let mut sizes = if clustered_only {
+        vec![32768]
+    } else {
+        vec![4000u32, 32768, 262_144]
+    };
     if std::env::var("SWEEP_BENCH_LARGE").is_ok_and(|v| v == "1") {
         sizes.push(1_048_576);
     }
@@ -151,14 +157,16 @@ fn main() {
             };
             let mut sim = Sim::new(&p).unwrap();
             let bytes = sim.memory_bytes() as f64 / n as f64;
-            let hot: Vec<Rate> = (0..repeats)
+            let hot: Vec<Rate> = (0..if clustered_only { 0 } else { repeats })
                 .map(|_| {
                     let mut s = sim.clone();
                     measure(&mut s, events)
                 })
                 .collect();
-            row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
-            memory.push((n, film, "hot", sim.memory()));
+            if !clustered_only {
+                row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
+                memory.push((n, film, "hot", sim.memory()));
+            }
             if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1") {
                 continue;
             }
@@ -189,6 +197,9 @@ fn main() {
     }
 
     memory_table(&memory);
+    if clustered_only {
+        return;
+    }
 
     if let Ok(list) = std::env::var("SWEEP_BENCH_RESORT") {
         resort_table(&list, events, repeats, warm);
