@@ -85,7 +85,7 @@ pub struct Examined {
 }
 
 /// Rows read per query while checking checksums, so that a large store is never in memory.
-const PAGE: i64 = 256;
+pub(super) const PAGE: i64 = 256;
 
 impl Store {
     /// Every check but the claims: integrity, checksums, done jobs complete, no checkpoint of a

@@ -1133,4 +1133,69 @@ mod tests {
             assert_eq!((again.job.job_id.as_str(), again.job.attempts), ("c", 3));
         });
     }
+
+    /// The doctor reads checksummed rows a page at a time: every row is checked (counted as
+    /// checked, or as unchecked when it was written before checksums), across full pages too,
+    /// and a damaged row is found wherever it sits.
+    #[test]
+    fn examine_checks_every_row_across_pages() {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        rt.block_on(async {
+            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            s.plan(
+                "k",
+                None,
+                &config,
+                &[row("a", 100)],
+                &run(),
+                &[],
+                &provenance(),
+            )
+            .await
+            .unwrap();
+            let (problems, seen) = s.examine().await.unwrap();
+            assert!(problems.is_empty(), "{problems:?}");
+            assert_eq!((seen.jobs, seen.checked, seen.unchecked), (1, 0, 0));
+            // Two full pages and one row more; the last row (in key order) is damaged, and one
+            // row has no checksum.
+            let rows = 2 * super::doctor::PAGE + 1;
+            for idx in 0..rows {
+                let data = format!("[{idx}]");
+                let crc = match idx {
+                    7 => None,
+                    i if i == rows - 1 => Some(checksum::crc(b"something else")),
+                    _ => Some(checksum::crc(data.as_bytes())),
+                };
+                sqlx::query(
+                    "INSERT INTO distributions (job_id, idx, kind, data, crc32c)
+                     VALUES ('a', ?1, 'mass', ?2, ?3)",
+                )
+                .bind(idx)
+                .bind(&data)
+                .bind(crc)
+                .execute(s.pool())
+                .await
+                .unwrap();
+            }
+            let (problems, seen) = s.examine().await.unwrap();
+            assert_eq!(
+                (seen.checked, seen.unchecked),
+                (rows as u64 - 1, 1),
+                "every row is read"
+            );
+            let damaged: Vec<(String, Option<i64>)> = problems
+                .iter()
+                .filter_map(|p| match p {
+                    Problem::Damaged(d) => Some((d.job_id.clone(), d.idx)),
+                    _ => None,
+                })
+                .collect();
+            assert_eq!(damaged, [("a".to_string(), Some(rows - 1))], "{problems:?}");
+        });
+    }
 }
