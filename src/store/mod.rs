@@ -1036,6 +1036,19 @@ mod tests {
         }
     }
 
+    /// Runs `body` on a new store in a temporary directory, on a runtime of one thread.
+    fn on_a_new_store<F: std::future::Future<Output = ()>>(body: impl FnOnce(Store) -> F) {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        rt.block_on(async {
+            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
+            body(s).await
+        });
+    }
+
     fn provenance() -> Provenance {
         Provenance {
             file: "f.toml".into(),
@@ -1051,13 +1064,7 @@ mod tests {
     /// failed jobs come back with `retry_failed`.
     #[test]
     fn claims_heartbeats_releases_and_retries() {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        rt.block_on(async {
-            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
+        on_a_new_store(|s| async move {
             let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             let jobs = [row("a", 100), row("b", 300), row("c", 200)];
             let counts = s
@@ -1139,13 +1146,7 @@ mod tests {
     /// and a damaged row is found wherever it sits.
     #[test]
     fn examine_checks_every_row_across_pages() {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        rt.block_on(async {
-            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
+        on_a_new_store(|s| async move {
             let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             s.plan(
                 "k",

@@ -13,6 +13,14 @@ fn params(film: Film, seed: u64) -> Params {
     }
 }
 
+/// The small gas of the clustered-regime tests: it clusters within about 1.5 t0.
+fn small(film: Film, seed: u64) -> Params {
+    Params {
+        n: 600,
+        ..params(film, seed)
+    }
+}
+
 fn check_invariants(film: Film) {
     let p = params(film, 11);
     let mut sim = Sim::new(&p).unwrap();
@@ -215,12 +223,7 @@ fn snapshot_is_consistent() {
 #[test]
 fn invariants_in_the_clustered_regime() {
     for film in [Film::Thin, Film::Thick] {
-        let p = Params {
-            film,
-            n: 600,
-            seed: 17,
-            ..Params::default()
-        };
+        let p = small(film, 17);
         let mut sim = Sim::new(&p).unwrap();
         let e0 = sim.kinetic_energy();
         let t_end = 2.5 * p.t0_theory();
@@ -259,12 +262,7 @@ fn invariants_in_the_clustered_regime() {
 #[test]
 fn resorting_never_changes_the_trajectory() {
     for film in [Film::Thin, Film::Thick] {
-        let p = Params {
-            film,
-            n: 600,
-            seed: 5,
-            ..Params::default()
-        };
+        let p = small(film, 5);
         let t_end = 1.6 * p.t0_theory();
         let run = |interval: f64| {
             let mut sim = Sim::new(&p).unwrap();
@@ -304,12 +302,7 @@ fn resorting_never_changes_the_trajectory() {
 #[test]
 fn the_grid_follows_the_gas_and_restores_bit_identically() {
     for film in [Film::Thin, Film::Thick] {
-        let p = Params {
-            film,
-            n: 600,
-            seed: 9,
-            ..Params::default()
-        };
+        let p = small(film, 9);
         let t_end = 1.6 * p.t0_theory();
         let mut straight = Sim::new(&p).unwrap();
         let hot_grid = straight.grid_shape();
@@ -412,12 +405,7 @@ fn the_calendar_queue_and_the_heap_give_the_same_trajectory() {
 #[test]
 fn the_lists_hold_the_bonds_and_give_them_back() {
     for film in [Film::Thin, Film::Thick] {
-        let p = Params {
-            film,
-            n: 600,
-            seed: 9,
-            ..Params::default()
-        };
+        let p = small(film, 9);
         let mut sim = Sim::new(&p).unwrap();
         sim.advance_to(1.1 * p.t0_theory());
         if sim.uses_lists() {
