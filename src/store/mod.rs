@@ -1199,4 +1199,47 @@ mod tests {
             assert_eq!(damaged, [("a".to_string(), Some(rows - 1))], "{problems:?}");
         });
     }
+
+    /// A closed store is one file: closing folds the write-ahead log into the database and
+    /// removes it, so a shard can be handed on (copied, moved, merged) as that file alone.
+    #[test]
+    fn a_closed_store_is_one_file() {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.sqlite");
+        rt.block_on(async {
+            let s = open(&path, true).await.unwrap();
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            s.plan(
+                "k",
+                None,
+                &config,
+                &[row("a", 100)],
+                &run(),
+                &[],
+                &provenance(),
+            )
+            .await
+            .unwrap();
+            s.close().await;
+            let wal = dir.path().join("s.sqlite-wal");
+            assert!(
+                !wal.exists() || std::fs::metadata(&wal).unwrap().len() == 0,
+                "the log is left beside the closed store"
+            );
+            // The file alone, copied while the store value is still alive.
+            let copy = dir.path().join("copy.sqlite");
+            std::fs::copy(&path, &copy).unwrap();
+            let c = open_read_only(&copy).await.unwrap();
+            let jobs: i64 = sqlx::query_scalar("SELECT count(*) FROM jobs")
+                .fetch_one(c.pool())
+                .await
+                .unwrap();
+            assert_eq!(jobs, 1);
+            drop(s);
+        });
+    }
 }
