@@ -1036,17 +1036,37 @@ mod tests {
         }
     }
 
-    /// Runs `body` on a new store in a temporary directory, on a runtime of one thread.
-    fn on_a_new_store<F: std::future::Future<Output = ()>>(body: impl FnOnce(Store) -> F) {
+    /// Runs `body` on a new store (and its path) in a temporary directory, on a runtime of one
+    /// thread.
+    fn on_a_new_store<F: std::future::Future<Output = ()>>(
+        body: impl FnOnce(Store, std::path::PathBuf) -> F,
+    ) {
         let rt = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
             .unwrap();
         let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.sqlite");
         rt.block_on(async {
-            let s = open(&dir.path().join("s.sqlite"), true).await.unwrap();
-            body(s).await
+            let s = open(&path, true).await.unwrap();
+            body(s, path).await
         });
+    }
+
+    /// Plans the one job "a" of campaign "k".
+    async fn plan_one(s: &Store) {
+        let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+        s.plan(
+            "k",
+            None,
+            &config,
+            &[row("a", 100)],
+            &run(),
+            &[],
+            &provenance(),
+        )
+        .await
+        .unwrap();
     }
 
     fn provenance() -> Provenance {
@@ -1064,7 +1084,7 @@ mod tests {
     /// failed jobs come back with `retry_failed`.
     #[test]
     fn claims_heartbeats_releases_and_retries() {
-        on_a_new_store(|s| async move {
+        on_a_new_store(|s, _| async move {
             let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             let jobs = [row("a", 100), row("b", 300), row("c", 200)];
             let counts = s
@@ -1146,19 +1166,8 @@ mod tests {
     /// and a damaged row is found wherever it sits.
     #[test]
     fn examine_checks_every_row_across_pages() {
-        on_a_new_store(|s| async move {
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
-            s.plan(
-                "k",
-                None,
-                &config,
-                &[row("a", 100)],
-                &run(),
-                &[],
-                &provenance(),
-            )
-            .await
-            .unwrap();
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
             let (problems, seen) = s.examine().await.unwrap();
             assert!(problems.is_empty(), "{problems:?}");
             assert_eq!((seen.jobs, seen.checked, seen.unchecked), (1, 0, 0));
@@ -1204,34 +1213,16 @@ mod tests {
     /// removes it, so a shard can be handed on (copied, moved, merged) as that file alone.
     #[test]
     fn a_closed_store_is_one_file() {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("s.sqlite");
-        rt.block_on(async {
-            let s = open(&path, true).await.unwrap();
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
-            s.plan(
-                "k",
-                None,
-                &config,
-                &[row("a", 100)],
-                &run(),
-                &[],
-                &provenance(),
-            )
-            .await
-            .unwrap();
+        on_a_new_store(|s, path| async move {
+            plan_one(&s).await;
             s.close().await;
-            let wal = dir.path().join("s.sqlite-wal");
+            let wal = path.with_extension("sqlite-wal");
             assert!(
                 !wal.exists() || std::fs::metadata(&wal).unwrap().len() == 0,
                 "the log is left beside the closed store"
             );
             // The file alone, copied while the store value is still alive.
-            let copy = dir.path().join("copy.sqlite");
+            let copy = path.with_file_name("copy.sqlite");
             std::fs::copy(&path, &copy).unwrap();
             let c = open_read_only(&copy).await.unwrap();
             let jobs: i64 = sqlx::query_scalar("SELECT count(*) FROM jobs")
