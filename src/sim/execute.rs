@@ -24,16 +24,12 @@ impl Sim {
     /// The bonded partners of i (internal indices): in the order of its bond list, or on
     /// neighbour lists in the order of its list.
     pub(super) fn bonded_to(&self, i: u32) -> impl Iterator<Item = u32> + '_ {
-        let (own, listed): (&[u32], &[u32]) = match &self.lists {
-            Some(l) => (&[], &l.nbr[i as usize]),
-            None => (&self.bonds[i as usize], &[]),
+        let own: &[u32] = match &self.lists {
+            Some(_) => &[],
+            None => &self.bonds[i as usize],
         };
-        own.iter().copied().chain(
-            listed
-                .iter()
-                .filter(|&&e| e & BONDED != 0)
-                .map(|&e| e & !BONDED),
-        )
+        let listed = self.lists.iter().flat_map(move |l| l.bonded(i));
+        own.iter().copied().chain(listed)
     }
 
     pub(super) fn bond(&mut self, i: u32, j: u32) {

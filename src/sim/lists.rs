@@ -47,6 +47,14 @@ impl Lists {
         self.nbr[j as usize].push(i | flag);
     }
 
+    /// The partners of i listed as bonded, in list order.
+    pub fn bonded(&self, i: u32) -> impl Iterator<Item = u32> + '_ {
+        self.nbr[i as usize]
+            .iter()
+            .filter(|&&e| e & BONDED != 0)
+            .map(|&e| e & !BONDED)
+    }
+
     /// Whether the pair (i, j) is listed as bonded.
     #[inline]
     pub fn is_bonded(&self, i: u32, j: u32) -> bool {

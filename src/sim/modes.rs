@@ -152,11 +152,7 @@ impl Sim {
         let mut lists = self.lists.take().expect("on neighbour lists");
         // i's bonded partners, from its flags before its list goes: every one of them is listed
         // again (a bonded pair's centres are within d_c + skin / 2 of each other).
-        let bonded: Vec<u32> = lists.nbr[i as usize]
-            .iter()
-            .filter(|&&e| e & BONDED != 0)
-            .map(|&e| e & !BONDED)
-            .collect();
+        let bonded: Vec<u32> = lists.bonded(i).collect();
         lists.unlink_all(i);
         lists.centre[i as usize] = p;
         let old = self.grid.index(self.slots[i as usize].cc.map(u32::from));
@@ -191,15 +187,8 @@ impl Sim {
         let mut grid = make_grid(&self.params, &geo, factor, geo.dc);
         if let Some(lists) = self.lists.take() {
             // The bonds go back from the lists' flags to the bond lists.
-            self.bonds = lists
-                .nbr
-                .iter()
-                .map(|l| {
-                    l.iter()
-                        .filter(|&&e| e & BONDED != 0)
-                        .map(|&e| e & !BONDED)
-                        .collect()
-                })
+            self.bonds = (0..self.slots.len() as u32)
+                .map(|i| lists.bonded(i).collect())
                 .collect();
             for i in 0..self.slots.len() as u32 {
                 self.wrap_into_box(i);
