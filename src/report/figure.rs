@@ -1248,6 +1248,25 @@ mod tests {
         );
     }
 
+    /// The colour map at its five stops and between them, worked out by hand: halfway from
+    /// (68, 1, 84) to (59, 82, 139) is (63.5, 41.5, 111.5), rounded away from zero.
+    #[test]
+    fn viridis_by_hand() {
+        let rgb = |f: f64| {
+            let c = viridis(f);
+            (c.0, c.1, c.2)
+        };
+        assert_eq!(rgb(0.0), (68, 1, 84));
+        assert_eq!(rgb(0.25), (59, 82, 139));
+        assert_eq!(rgb(0.5), (33, 145, 140));
+        assert_eq!(rgb(0.75), (94, 201, 98));
+        assert_eq!(rgb(1.0), (253, 231, 37));
+        assert_eq!(rgb(0.125), (64, 42, 112));
+        assert_eq!(rgb(0.875), (174, 216, 68));
+        assert_eq!(rgb(-1.0), rgb(0.0), "clamped below");
+        assert_eq!(rgb(7.0), rgb(1.0), "clamped above");
+    }
+
     #[test]
     fn categories_sit_at_integers() {
         let mut f = fig();
