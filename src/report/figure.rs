@@ -1267,6 +1267,23 @@ mod tests {
         assert_eq!(rgb(7.0), rgb(1.0), "clamped above");
     }
 
+    /// A point is inside a rectangle (edges included) only when both coordinates are.
+    #[test]
+    fn inside_needs_both_coordinates() {
+        let r = (0.0, 1.0, 10.0, 20.0);
+        assert!(inside((0.5, 15.0), r));
+        assert!(inside((0.0, 10.0), r) && inside((1.0, 20.0), r), "edges");
+        for p in [
+            (2.0, 15.0),
+            (-1.0, 15.0),
+            (0.5, 25.0),
+            (0.5, 5.0),
+            (2.0, 25.0),
+        ] {
+            assert!(!inside(p, r), "{p:?}");
+        }
+    }
+
     #[test]
     fn categories_sit_at_integers() {
         let mut f = fig();
