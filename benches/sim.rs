@@ -12,9 +12,9 @@
 //! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here). The clustered state
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
-//! SWEEP_BENCH_ONLY=clustered measures only the clustered state at N = 32768 (for
-//! alternated runs of two builds). SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
-//! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
+//! SWEEP_BENCH_ONLY=clustered measures only the clustered state at N = 32768 (for alternated
+//! runs of two builds). SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64
+//! copies of the N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
 //! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
 //! restoring it with the checks of a restored state.
 mod common;
@@ -156,14 +156,11 @@ fn main() {
                 ..Params::default()
             };
             let mut sim = Sim::new(&p).unwrap();
-            let bytes = sim.memory_bytes() as f64 / n as f64;
-            let hot: Vec<Rate> = (0..if clustered_only { 0 } else { repeats })
-                .map(|_| {
-                    let mut s = sim.clone();
-                    measure(&mut s, events)
-                })
-                .collect();
             if !clustered_only {
+                let hot: Vec<Rate> = (0..repeats)
+                    .map(|_| measure(&mut sim.clone(), events))
+                    .collect();
+                let bytes = sim.memory_bytes() as f64 / n as f64;
                 row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
                 memory.push((n, film, "hot", sim.memory()));
             }
