@@ -1338,4 +1338,149 @@ mod tests {
         assert!((area.abs() - 0.5).abs() < 1e-12, "{p:?}");
         assert!(clip_polygon(&[(2.0, 2.0), (3.0, 2.0), (3.0, 3.0)], r).is_empty());
     }
+
+    /// The text elements of an SVG: (x, y, text), in drawing order.
+    fn texts(svg: &str) -> Vec<(i32, i32, String)> {
+        let attr = |tag: &str, name: &str| -> i32 {
+            let key = format!(" {name}=\"");
+            let at = tag
+                .find(&key)
+                .unwrap_or_else(|| panic!("no {name} in {tag}"))
+                + key.len();
+            tag[at..].split('"').next().unwrap().parse().unwrap()
+        };
+        svg.split("<text")
+            .skip(1)
+            .map(|t| {
+                let (tag, rest) = t.split_once('>').unwrap();
+                let body = rest.split("</text>").next().unwrap();
+                (
+                    attr(tag, "x"),
+                    attr(tag, "y"),
+                    body.trim().replace("&amp;", "&"),
+                )
+            })
+            .collect()
+    }
+
+    /// A linear axis stays linear over any factor; one value gets 10 % of itself either side
+    /// (1 either side of zero), a range 5 % of its span.
+    #[test]
+    fn linear_axes_stay_linear_and_their_margins_are_five_and_ten_percent() {
+        let mut f = fig();
+        f.x = Axis::lin("x");
+        f.y = Axis::lin("y");
+        f.series.truncate(1);
+        f.series[0].band.clear();
+        f.series[0].points = vec![(1.0, 5.0), (100.0, 5.0)];
+        let (sx, sy) = f.scales();
+        assert!(!sx.log && !sy.log, "a factor 100 on a linear axis");
+        assert!((sx.lo - (1.0 - 0.05 * 99.0)).abs() < 1e-12, "{sx:?}");
+        assert!((sx.hi - (100.0 + 0.05 * 99.0)).abs() < 1e-12, "{sx:?}");
+        assert!(
+            (sy.lo - 4.5).abs() < 1e-12 && (sy.hi - 5.5).abs() < 1e-12,
+            "{sy:?}"
+        );
+        f.series[0].points = vec![(1.0, -20.0), (100.0, -20.0)];
+        let (_, sy) = f.scales();
+        assert!(
+            (sy.lo + 22.0).abs() < 1e-12 && (sy.hi + 18.0).abs() < 1e-12,
+            "{sy:?}"
+        );
+        f.series[0].points = vec![(1.0, 0.0), (100.0, 0.0)];
+        let (_, sy) = f.scales();
+        assert_eq!((sy.lo, sy.hi), (-1.0, 1.0));
+    }
+
+    /// A point's error bar is one more line in the SVG where its band has height, and none
+    /// where it has not.
+    #[test]
+    fn error_bars_are_drawn_where_the_band_has_height() {
+        let lines = |band: Vec<(f64, f64, f64)>| {
+            let mut f = fig();
+            f.x = Axis::lin("x");
+            f.y = Axis::lin("y");
+            f.series = vec![Series {
+                band,
+                ..Series::new(
+                    "data",
+                    vec![(1.0, 1.0), (2.0, 2.0), (3.0, 1.5)],
+                    Style::Points,
+                    0,
+                )
+            }];
+            f.svg().unwrap().matches("<polyline").count()
+        };
+        let none = lines(vec![]);
+        assert_eq!(
+            lines(vec![(1.0, 0.9, 1.1), (2.0, 1.8, 2.2), (3.0, 1.5, 1.5)]),
+            none + 2,
+            "two bars with height, one without"
+        );
+        assert_eq!(lines(vec![(1.0, 1.0, 1.0)]), none);
+    }
+
+    /// The heat map's colour bar is ticked in decades over a factor 1000 and in plain steps
+    /// over a factor 2.
+    #[test]
+    fn a_heat_bar_is_ticked_in_decades_only_over_a_wide_range() {
+        let labels = |top: f64| {
+            let mut f = fig();
+            f.heat = Some(Heat {
+                cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, top)],
+                value_label: "mass".into(),
+            });
+            // The colour bar's labels: to the right of the bar, in the panel.
+            let svg = f.svg().unwrap();
+            let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+            texts(&svg)
+                .into_iter()
+                .filter(|t| t.0 == plot + 34 + 8)
+                .map(|t| t.2)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(labels(1000.0), ["1", "10", "100", "1000"]);
+        let narrow = labels(2.0);
+        assert!(narrow.len() >= 4, "{narrow:?}");
+        let values: Vec<f64> = narrow.iter().map(|l| value_of(l)).collect();
+        assert!(values.iter().all(|v| (1.0..=2.0).contains(v)), "{narrow:?}");
+        assert!(values.windows(2).all(|w| w[1] > w[0]), "{narrow:?}");
+    }
+
+    /// Legend entries of two lines each stop where the next would run into the footer, and the
+    /// line that says how many are left fits above it too.
+    #[test]
+    fn the_legend_stops_above_the_footer_and_counts_the_rest() {
+        let mut f = fig();
+        // Four lines of footer: the entries' room then ends 13 pixels into the 34 of an entry.
+        f.footer.push_str("\nsweep.sqlite");
+        let label = "a label long enough to wrap onto a second line of the legend";
+        f.series = (0..40)
+            .map(|k| {
+                Series::new(
+                    format!("{k} {label}"),
+                    vec![(0.1, 0.5), (1.0, 0.1)],
+                    Style::Line,
+                    k,
+                )
+            })
+            .collect();
+        let t = texts(&f.svg().unwrap());
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let entries: Vec<&(i32, i32, String)> = t.iter().filter(|t| t.0 == plot + 40).collect();
+        assert!(entries.len() >= 4 && entries.len() % 2 == 0, "{entries:?}");
+        let shown = entries.len() / 2;
+        let more = t
+            .iter()
+            .find(|t| t.2.starts_with("and ") && t.2.ends_with(" more (see the CSV)"))
+            .expect("the line that counts the entries left");
+        assert_eq!(more.2, format!("and {} more (see the CSV)", 40 - shown));
+        let foot_top = Figure::SIZE.1 as i32 - 8 - 12 * 4;
+        let last = entries.last().unwrap();
+        assert!(more.1 >= last.1 + 15, "{more:?} under {last:?}");
+        assert!(
+            more.1 + 19 <= foot_top - 6,
+            "{more:?} runs into the footer at {foot_top}"
+        );
+    }
 }
