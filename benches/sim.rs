@@ -13,8 +13,9 @@
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
 //! SWEEP_BENCH_ONLY=clustered measures only the clustered state at N = 32768 (for alternated
-//! runs of two builds). SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64
-//! copies of the N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
+//! runs of two builds); SWEEP_BENCH_ONLY=lists only its rows on lists (for profiles).
+//! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
+//! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
 //! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
 //! restoring it with the checks of a restored state.
 mod common;
@@ -70,6 +71,23 @@ fn measure(sim: &mut Sim, events: u64) -> Rate {
             / dt,
         sim_time_per_s: (sim.now() - t0) / dt,
     }
+}
+
+/// What each pair event costs beyond itself on lists: stale pops, the rescans among them, list
+/// exits and wall hits, per pair event, over `events` events from `sim`.
+fn mix(film: Film, sim: &Sim, events: u64) {
+    let mut s = sim.clone();
+    let c0 = s.counts();
+    s.advance_events(events);
+    let c = s.counts();
+    let pair = (c.pair_events() - c0.pair_events()) as f64;
+    println!(
+        "|  | {film} | per pair event: {:.3} stale pops ({:.3} rescans), {:.3} list exits, {:.3} wall hits |  |  |  |  |",
+        (c.stale - c0.stale) as f64 / pair,
+        (c.rescans - c0.rescans) as f64 / pair,
+        (c.list_exits - c0.list_exits) as f64 / pair,
+        (c.wall_hits - c0.wall_hits) as f64 / pair,
+    );
 }
 
 /// Bytes per particle by part, for each state measured.
@@ -136,7 +154,10 @@ fn main() {
     let mut memory = vec![];
     // N = 4000 and 262144 hot: how the rate falls with N (the paper's largest common size is
     // 262144); the clustered state at 32768.
-    let clustered_only = std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "clustered");
+    let only = std::env::var("SWEEP_BENCH_ONLY").unwrap_or_default();
+    // "lists": the clustered state on lists alone (for profiles of the default path).
+    let lists_only = only == "lists";
+    let clustered_only = only == "clustered" || lists_only;
     let mut sizes = if clustered_only {
         vec![32768]
     } else {
@@ -175,7 +196,9 @@ fn main() {
             assert!(listed.use_neighbour_lists());
             let (mut on_cells, mut on_lists) = (vec![], vec![]);
             for _ in 0..repeats {
-                on_cells.push(measure(&mut cells.clone(), events));
+                if !lists_only {
+                    on_cells.push(measure(&mut cells.clone(), events));
+                }
                 on_lists.push(measure(&mut listed.clone(), events));
             }
             let state = format!(
@@ -183,9 +206,14 @@ fn main() {
                 sim.temperature()
             );
             let per = |s: &Sim| s.memory_bytes() as f64 / n as f64;
-            row(n, film, &format!("{state}, cells"), &on_cells, per(&cells));
+            if !lists_only {
+                row(n, film, &format!("{state}, cells"), &on_cells, per(&cells));
+                memory.push((n, film, "clustered, cells", cells.memory()));
+            }
             row(n, film, &format!("{state}, lists"), &on_lists, per(&listed));
-            memory.push((n, film, "clustered, cells", cells.memory()));
+            if lists_only {
+                mix(film, &listed, events);
+            }
             memory.push((n, film, "clustered, lists", listed.memory()));
             if let Ok(list) = std::env::var("SWEEP_BENCH_SKIN") {
                 skins.push((film, listed, list));

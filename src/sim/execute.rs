@@ -197,6 +197,10 @@ impl Sim {
                 k.count = k.count.wrapping_add(1);
             }
         }
+        // j's partners are asked for now, to arrive while i's are predicted.
+        if let Some(l) = &self.lists {
+            self.prefetch_partners(l.of(j));
+        }
         self.repredict(i);
         self.repredict(j);
     }

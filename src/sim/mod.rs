@@ -582,6 +582,16 @@ impl Sim {
             prefetch(&s.pend);
         }
         let p = self.slots[i as usize].pend;
+        // On lists, the lists and sphere centres this event will read: i's, and its partner's
+        // at a pair event.
+        if let Some(l) = &self.lists {
+            prefetch(l.head(i));
+            prefetch(&l.centre[i as usize]);
+            if p.pair_t <= p.other_t {
+                prefetch(l.head(p.partner));
+                prefetch(&l.centre[p.partner as usize]);
+            }
+        }
         if p.pair_t <= p.other_t {
             let j = p.partner;
             if self.slots[j as usize].kin.count != p.partner_count {

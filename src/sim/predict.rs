@@ -52,21 +52,6 @@ impl Sim {
         self.predict_with(tr, dr, dv, bonded)
     }
 
-    /// As [`Sim::predict_pair`], with whether the pair is bonded known (from a list entry).
-    #[inline]
-    pub(super) fn predict_known(
-        &self,
-        ri: [f64; 3],
-        vi: [f64; 3],
-        j: u32,
-        bonded: bool,
-    ) -> Option<(f64, PairKind)> {
-        let b = &self.slots[j as usize].kin;
-        let tr = self.now;
-        let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));
-        self.predict_with(tr, dr, sub(b.v, vi), bonded)
-    }
-
     /// The next event of a pair at separation `dr` and relative velocity `dv` at time `tr`.
     #[inline]
     pub(super) fn predict_with(
@@ -133,20 +118,55 @@ impl Sim {
         });
     }
 
-    /// Scans i's listed partners for pair events.
+    /// Scans i's listed partners for pair events, [`LANES`] partners at a time: their states are
+    /// gathered into lanes, predicted without branches ([`predict_lanes`], the same operations
+    /// in the same order as [`Sim::predict_with`], so the same bits), then offered in list order.
     pub(super) fn scan_list(&self, i: u32, lists: &Lists, best: &mut Pending) {
         let a = &self.slots[i as usize].kin;
         let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
-        let nbr = &lists.nbr[i as usize];
-        for (k, &e) in nbr.iter().enumerate() {
-            // The partner two ahead: its record is in cache by the time it is predicted.
-            if let Some(&ahead) = nbr.get(k + 2) {
-                super::prefetch(&self.slots[(ahead & !BONDED) as usize].kin);
+        let nbr = lists.of(i);
+        let tr = self.now;
+        let well = Well {
+            core2: D * D,
+            dc2: self.dc * self.dc,
+            thin: self.params.film == Film::Thin,
+        };
+        // Every partner's record asked for at once, so that the misses overlap.
+        self.prefetch_partners(nbr);
+        for chunk in nbr.chunks(LANES) {
+            // Lanes past the chunk's end keep zero separation and velocity, and no bond: no
+            // event.
+            let mut dr = [[0.0; LANES]; 3];
+            let mut dv = [[0.0; LANES]; 3];
+            let mut bonded = [false; LANES];
+            for (k, &e) in chunk.iter().enumerate() {
+                let b = &self.slots[(e & !BONDED) as usize].kin;
+                let rj = add_scaled(b.r, b.v, tr - b.t);
+                for x in 0..3 {
+                    dr[x][k] = rj[x] - ri[x];
+                    dv[x][k] = b.v[x] - vi[x];
+                }
+                bonded[k] = e & BONDED != 0;
             }
-            let j = e & !BONDED;
-            if let Some((t, kind)) = self.predict_known(ri, vi, j, e & BONDED != 0) {
-                self.keep(t, j, kind, best);
+            for (x, d) in dr.iter_mut().enumerate() {
+                if self.grid.periodic[x] {
+                    minimum_image(d, self.l);
+                }
             }
+            let (t, kind) = predict_lanes(tr, &dr, &dv, &bonded, well);
+            for (k, &e) in chunk.iter().enumerate() {
+                if kind[k] != NO_EVENT {
+                    self.keep(t[k], e & !BONDED, PAIR_KINDS[kind[k] as usize], best);
+                }
+            }
+        }
+    }
+
+    /// Asks for the records of the partners in a list (a hint: it changes no value).
+    #[inline]
+    pub(super) fn prefetch_partners(&self, list: &[u32]) {
+        for &e in list {
+            super::prefetch(&self.slots[(e & !BONDED) as usize].kin);
         }
     }
 
@@ -218,5 +238,187 @@ impl Sim {
         self.slots[i as usize].pend = p;
         let ext = self.slots[i as usize].kin.ext;
         self.queue.update(i, ext, p.key());
+    }
+}
+
+/// Partners predicted together in [`Sim::scan_list`].
+pub(super) const LANES: usize = 4;
+
+/// The radii of a pair's events: squared core contact and d_c, and the film.
+#[derive(Clone, Copy)]
+pub(super) struct Well {
+    core2: f64,
+    dc2: f64,
+    thin: bool,
+}
+
+const PAIR_KINDS: [PairKind; 3] = [PairKind::Core, PairKind::Capture, PairKind::Exit];
+
+/// The minimum image of separations along one periodic axis of side `l`, as
+/// [`Sim::separation`] takes it.
+#[inline(always)]
+fn minimum_image(d: &mut [f64; LANES], l: f64) {
+    let half = 0.5 * l;
+    for x in d.iter_mut() {
+        *x = if *x > half {
+            *x - l
+        } else if *x < -half {
+            *x + l
+        } else {
+            *x
+        };
+    }
+}
+
+/// One value per lane.
+#[inline(always)]
+fn lanes<T>(f: impl FnMut(usize) -> T) -> [T; LANES] {
+    std::array::from_fn(f)
+}
+
+/// [`Sim::predict_with`] on [`LANES`] pairs at once: the event times (`tr` plus the root) and
+/// kinds (`PairKind as u8`, or [`NO_EVENT`]). Each lane computes both the approach root of
+/// [`time_to_approach`] and the exit root of [`time_to_exit`] with their operations in the same
+/// order, and keeps the one the scalar branches would have taken, so every lane's bits are those
+/// of the scalar prediction.
+#[inline(always)]
+pub(super) fn predict_lanes(
+    tr: f64,
+    dr: &[[f64; LANES]; 3],
+    dv: &[[f64; LANES]; 3],
+    bonded: &[bool; LANES],
+    well: Well,
+) -> ([f64; LANES], [u8; LANES]) {
+    let dot = |a: &[[f64; LANES]; 3], b: &[[f64; LANES]; 3]| {
+        lanes(|k| a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k])
+    };
+    let rv = dot(dr, dv);
+    let r2 = dot(dr, dr);
+    let v2 = dot(dv, dv);
+    // The approach to the core (bonded, or the thin film) or to d_c (thick film, unbonded).
+    let core: [bool; LANES] = lanes(|k| bonded[k] || well.thin);
+    let c = lanes(|k| r2[k] - if core[k] { well.core2 } else { well.dc2 });
+    let disc = lanes(|k| rv[k] * rv[k] - v2[k] * c[k]);
+    let approach = lanes(|k| (c[k] / (-rv[k] + disc[k].sqrt())).max(0.0));
+    // A bonded pair that does not reach the core leaves d_c.
+    let ce = lanes(|k| r2[k] - well.dc2);
+    let q = lanes(|k| (rv[k] * rv[k] - v2[k] * ce[k]).max(0.0).sqrt());
+    let num = lanes(|k| if rv[k] <= 0.0 { -rv[k] + q[k] } else { -ce[k] });
+    let den = lanes(|k| if rv[k] <= 0.0 { v2[k] } else { rv[k] + q[k] });
+    let exit = lanes(|k| (num[k] / den[k]).max(0.0));
+    let approaches: [bool; LANES] = lanes(|k| !(rv[k] >= 0.0) && !(disc[k] < 0.0));
+    let exits: [bool; LANES] = lanes(|k| bonded[k] && !(v2[k] <= 0.0));
+    let t = lanes(|k| {
+        tr + if approaches[k] {
+            approach[k]
+        } else if exits[k] {
+            exit[k]
+        } else {
+            f64::INFINITY
+        }
+    });
+    let kind = lanes(|k| {
+        if approaches[k] {
+            if core[k] {
+                PairKind::Core as u8
+            } else {
+                PairKind::Capture as u8
+            }
+        } else if exits[k] {
+            PairKind::Exit as u8
+        } else {
+            NO_EVENT
+        }
+    });
+    (t, kind)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The lanes give the scalar prediction's bits, lane by lane: pairs bonded and not, both
+    /// films, approaching, receding and missing, inside and outside d_c, on the core and on d_c
+    /// to rounding, at rest, and a chunk padded with empty lanes.
+    #[test]
+    fn the_lanes_give_the_scalar_bits() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        for film in [Film::Thin, Film::Thick] {
+            let sim = Sim::new(&Params {
+                film,
+                n: 64,
+                ..Params::default()
+            })
+            .unwrap();
+            let well = Well {
+                core2: D * D,
+                dc2: sim.dc * sim.dc,
+                thin: film == Film::Thin,
+            };
+            let mut kinds = [0usize; 4];
+            for round in 0..4000 {
+                let tr = rng.random_range(0.0..1e3);
+                let mut dr = [[0.0; LANES]; 3];
+                let mut dv = [[0.0; LANES]; 3];
+                let mut bonded = [false; LANES];
+                let used = if round % 7 == 0 {
+                    1 + round % LANES
+                } else {
+                    LANES
+                };
+                for k in 0..used {
+                    // A direction, a distance around the core and d_c (some exactly on them),
+                    // and a relative velocity (some zero).
+                    let u: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                    let norm = dot(u, u).sqrt();
+                    let dist = match rng.random_range(0..6) {
+                        0 => D,
+                        1 => sim.dc,
+                        _ => rng.random_range(0.9 * D..1.5 * sim.dc),
+                    };
+                    let still = rng.random_range(0..20) == 0;
+                    for x in 0..3 {
+                        dr[x][k] = u[x] / norm * dist;
+                        dv[x][k] = if still {
+                            0.0
+                        } else {
+                            rng.random_range(-0.5..0.5)
+                        };
+                    }
+                    bonded[k] = dist <= sim.dc && rng.random_range(0..2) == 0;
+                }
+                let (t, kind) = predict_lanes(tr, &dr, &dv, &bonded, well);
+                for k in 0..LANES {
+                    let pick = |a: &[[f64; LANES]; 3]| [a[0][k], a[1][k], a[2][k]];
+                    let want = sim.predict_with(tr, pick(&dr), pick(&dv), bonded[k]);
+                    let got = (kind[k] != NO_EVENT).then(|| (t[k], PAIR_KINDS[kind[k] as usize]));
+                    assert_eq!(
+                        got.map(|(t, w)| (t.to_bits(), w)),
+                        want.map(|(t, w)| (t.to_bits(), w)),
+                        "{film} lane {k}: {got:?} against {want:?}"
+                    );
+                    kinds[got.map_or(3, |(_, w)| w as usize)] += 1;
+                }
+            }
+            // Every outcome was met: core, capture (thick film only), exit, none.
+            assert!(
+                kinds[0] > 100 && kinds[2] > 100 && kinds[3] > 100,
+                "{kinds:?}"
+            );
+            assert_eq!(kinds[1] > 100, film == Film::Thick, "{kinds:?}");
+        }
+    }
+
+    /// The minimum image of the lanes is that of [`Sim::separation`].
+    #[test]
+    fn the_lanes_take_the_minimum_image() {
+        let mut d = [9.0, -9.0, 4.0, -4.0];
+        minimum_image(&mut d, 10.0);
+        assert_eq!(d, [-1.0, 1.0, 4.0, -4.0]);
+        let mut d = [5.0, -5.0, 5.0000001, -5.0000001];
+        minimum_image(&mut d, 10.0);
+        assert_eq!(d[..2], [5.0, -5.0]);
+        assert!((d[2] + 4.9999999).abs() < 1e-12 && (d[3] - 4.9999999).abs() < 1e-12);
     }
 }

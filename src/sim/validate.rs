@@ -184,7 +184,7 @@ impl Sim {
     /// them lists i.
     pub(super) fn validate_list(&self, i: u32, l: &Lists) -> Result<(), String> {
         let mut want = self.within_reach(l, i, false);
-        let entries = &l.nbr[i as usize];
+        let entries = l.of(i);
         // The flags hold the bonds: each pair's two entries must agree.
         if let Some(&e) = entries
             .iter()
@@ -208,7 +208,7 @@ impl Sim {
         }
         if let Some(&j) = have
             .iter()
-            .find(|&&j| !l.nbr[j as usize].iter().any(|&e| e & !BONDED == i))
+            .find(|&&j| !l.of(j).iter().any(|&e| e & !BONDED == i))
         {
             return Err(format!("particle {i} lists {j}, which does not list it"));
         }
