@@ -27,9 +27,10 @@
 //!   one without.
 //!
 //! # Adding a rule
-//! A new pair interaction is a new `PairKind` (`record.rs`): predict it in `predict_pair`
-//! (`predict.rs`), apply it in `apply_pair` (`execute.rs`), count it in [`EventCounts`], and add
-//! a two-particle test in `tests/suite/two_body.rs`.
+//! A new pair interaction is a new `PairKind` (`record.rs`): predict it in `predict_with` and in
+//! its lanes, `predict_lanes` (`predict.rs`; a unit test holds them to the same bits), apply it
+//! in `apply_pair` (`execute.rs`), count it in [`EventCounts`], and add a two-particle test in
+//! `tests/suite/two_body.rs`.
 
 mod calendar;
 pub mod cells;

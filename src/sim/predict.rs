@@ -2,6 +2,15 @@
 //! [`super::kinematics`]) and when a particle next crosses a cell face, hits a wall or leaves its
 //! list sphere (`next_single`); a particle's pending events are made again in `repredict`.
 //! Nothing here changes the trajectory: it only fills [`Pending`] records.
+//!
+//! On neighbour lists (the clustered state) pairs are predicted [`LANES`] at a time
+//! (`scan_list`, `predict_lanes`): the partners' states gathered into small arrays and every
+//! root computed without branches, so that the square roots and divisions of several pairs
+//! overlap in SIMD registers. Each lane does the operations of the scalar rules
+//! (`predict_with`) in their order, without fused multiply-adds, and IEEE square root and
+//! division are correctly rounded: the lanes give the scalar bits (tested). The cell scans of the
+//! hot gas stay scalar: there half the candidates recede and leave before any root, and the
+//! lanes measured slower.
 
 use super::*;
 
