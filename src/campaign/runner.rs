@@ -53,6 +53,17 @@ pub fn interval_budget(history: &[(f64, u64)], from: f64, to: f64, particles: u6
     }
 }
 
+/// The events run since the clock last moved: `still` before a chunk of `done` events that took
+/// the clock from `clock` to `now` (a chunk that moves it starts the count again).
+pub fn still_after(still: u64, clock: f64, now: f64, done: u64) -> u64 {
+    if now == clock { still + done } else { 0 }
+}
+
+/// Whether a run that has gone `still` events without its clock moving has stalled.
+pub fn stalled(still: u64) -> bool {
+    still >= STALL_EVENTS
+}
+
 /// What the runner reports while it works.
 pub trait Sink {
     /// The observation at sample `index` (0-based, in schedule order) with the counters then.
@@ -257,7 +268,7 @@ pub fn run(
         let (mut clock, mut still) = (sim.now(), 0u64);
         let judge = |sim: &Sim, still: u64| -> Result<(), JobError> {
             let spent = sim.counts().total().saturating_sub(at_start);
-            let why = if still >= STALL_EVENTS {
+            let why = if stalled(still) {
                 format!("{still} events without the clock moving")
             } else if spent <= budget {
                 return Ok(());
@@ -286,7 +297,7 @@ pub fn run(
             if done < CHUNK_EVENTS {
                 break;
             }
-            still = if sim.now() == clock { still + done } else { 0 };
+            still = still_after(still, clock, sim.now(), done);
             clock = sim.now();
             judge(&sim, still)?;
             if sink.wants_stop() {
@@ -367,6 +378,45 @@ pub fn run(
 mod tests {
     use super::*;
     use crate::analysis::observe::Windows;
+
+    /// Chunks that leave the clock where it was add up to a stall at exactly STALL_EVENTS; a
+    /// chunk that moves the clock starts the count again.
+    #[test]
+    fn a_stall_is_counted_from_the_clocks_last_move() {
+        assert_eq!(still_after(0, 2.5, 2.5, 7), 7);
+        assert_eq!(still_after(7, 2.5, 2.5, 5), 12);
+        assert_eq!(still_after(12, 2.5, 2.6, 5), 0);
+        let chunks = |moved_at: Option<usize>| {
+            let (mut still, mut clock) = (0, 1.0);
+            (1..=STALL_EVENTS / CHUNK_EVENTS)
+                .map(|k| {
+                    let now = if Some(k as usize) == moved_at {
+                        1.5
+                    } else {
+                        clock
+                    };
+                    still = still_after(still, clock, now, CHUNK_EVENTS);
+                    clock = now;
+                    stalled(still)
+                })
+                .collect::<Vec<bool>>()
+        };
+        let fixed = chunks(None);
+        assert!(
+            fixed.last() == Some(&true),
+            "{STALL_EVENTS} events at one time"
+        );
+        assert_eq!(
+            fixed.iter().filter(|s| **s).count(),
+            1,
+            "stalled at the last chunk only"
+        );
+        assert!(
+            !chunks(Some(30)).iter().any(|s| *s),
+            "the clock moved at chunk 30"
+        );
+        assert!(!stalled(STALL_EVENTS - 1) && stalled(STALL_EVENTS));
+    }
     use crate::analysis::schedule::Schedule;
     use crate::campaign::job::RunConfig;
     use crate::sim::Params;
