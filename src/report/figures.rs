@@ -928,4 +928,44 @@ mod tests {
         assert!(pts[2].label.contains("periodic"), "{}", pts[2].label);
         assert!(pts[3].label.contains("to 3 t0"), "{}", pts[3].label);
     }
+
+    /// The cooling figure's closed form is T0 (1 - t/t0)^2 at 41 even steps of t/t0 from 0 to 1
+    /// (floored at 1e-6 for the log axis).
+    #[test]
+    fn the_cooling_figure_draws_the_closed_form_over_one_t0() {
+        let mut input = Input {
+            campaign: "c".into(),
+            jobs: vec![job("a")],
+            ..Input::default()
+        };
+        input.samples = vec![("a".into(), sample(0, 0.5)), ("a".into(), sample(1, 1.0))];
+        let f = cooling_films(&Data::new(&input));
+        let closed = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the closed form");
+        assert_eq!(closed.points.len(), 41);
+        for (k, &(x, y)) in closed.points.iter().enumerate() {
+            assert_eq!(x, k as f64 / 40.0);
+            assert_eq!(y, ((1.0 - x) * (1.0 - x)).max(1e-6), "at t/t0 = {x}");
+        }
+        assert_eq!(closed.points[40], (1.0, 1e-6));
+    }
+
+    /// Raw points are thinned to every k-th, the first kept, at most RAW_CAP left.
+    #[test]
+    fn raw_points_are_thinned_to_every_kth() {
+        let pts = |n: usize| {
+            (0..n)
+                .map(|k| (k as f64, 2.0 * k as f64))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(thin_out(pts(10)), pts(10));
+        assert_eq!(thin_out(pts(RAW_CAP)), pts(RAW_CAP));
+        let thin = thin_out(pts(3 * RAW_CAP - 1));
+        assert_eq!(thin.len(), RAW_CAP);
+        assert_eq!(thin[..3], [(0.0, 0.0), (3.0, 6.0), (6.0, 12.0)]);
+        assert!(thin_out(vec![]).is_empty());
+    }
 }
