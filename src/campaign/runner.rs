@@ -378,9 +378,6 @@ pub fn run(
 mod tests {
     use super::*;
     use crate::analysis::observe::Windows;
-    use crate::analysis::schedule::Schedule;
-    use crate::campaign::job::RunConfig;
-    use crate::sim::Params;
 
     /// Chunks that leave the clock where it was add up to a stall at exactly STALL_EVENTS; a
     /// chunk that moves the clock starts the count again.
@@ -420,6 +417,9 @@ mod tests {
         );
         assert!(!stalled(STALL_EVENTS - 1) && stalled(STALL_EVENTS));
     }
+    use crate::analysis::schedule::Schedule;
+    use crate::campaign::job::RunConfig;
+    use crate::sim::Params;
 
     #[derive(Default)]
     struct Record {

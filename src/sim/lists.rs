@@ -52,16 +52,10 @@ impl Lists {
         }
     }
 
-    /// Where i's list starts in `entries` (its length, then its partners).
-    #[inline]
-    fn at(&self, i: u32) -> usize {
-        self.stride * i as usize
-    }
-
     /// The listed partners of i (with their [`BONDED`] flags).
     #[inline]
     pub fn of(&self, i: u32) -> &[u32] {
-        let at = self.at(i);
+        let at = self.stride * i as usize;
         let len = self.entries[at] as usize;
         &self.entries[at + 1..at + 1 + len]
     }
@@ -69,20 +63,20 @@ impl Lists {
     /// The start of i's list, to be asked for ahead of a scan ([`super::prefetch`]).
     #[inline]
     pub fn head(&self, i: u32) -> &u32 {
-        &self.entries[self.at(i)]
+        &self.entries[self.stride * i as usize]
     }
 
     fn of_mut(&mut self, i: u32) -> &mut [u32] {
-        let at = self.at(i);
+        let at = self.stride * i as usize;
         let len = self.entries[at] as usize;
         &mut self.entries[at + 1..at + 1 + len]
     }
 
     fn push(&mut self, i: u32, e: u32) {
-        if self.entries[self.at(i)] as usize + 1 == self.stride {
+        if self.entries[self.stride * i as usize] as usize + 1 == self.stride {
             self.widen();
         }
-        let at = self.at(i);
+        let at = self.stride * i as usize;
         let len = self.entries[at] as usize;
         self.entries[at + 1 + len] = e;
         self.entries[at] += 1;
@@ -90,7 +84,7 @@ impl Lists {
 
     /// Removes the entry at `k` of i's list (the last takes its place).
     fn swap_remove(&mut self, i: u32, k: usize) {
-        let at = self.at(i);
+        let at = self.stride * i as usize;
         let len = self.entries[at] as usize;
         debug_assert!(k < len);
         self.entries[at + 1 + k] = self.entries[at + len];
@@ -144,7 +138,7 @@ impl Lists {
 
     /// Removes i from every list it is on and empties its own.
     pub fn unlink_all(&mut self, i: u32) {
-        let at = self.at(i);
+        let at = self.stride * i as usize;
         for k in 0..self.entries[at] as usize {
             let j = self.entries[at + 1 + k] & !BONDED;
             let pos = self

@@ -19,9 +19,14 @@ impl Sim {
     #[inline]
     pub(super) fn separation(&self, ri: [f64; 3], rj: [f64; 3]) -> [f64; 3] {
         let mut dr = [rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]];
+        let half = 0.5 * self.l;
         for (k, x) in dr.iter_mut().enumerate() {
             if self.grid.periodic[k] {
-                *x = nearest_image(*x, self.l);
+                if *x > half {
+                    *x -= self.l;
+                } else if *x < -half {
+                    *x += self.l;
+                }
             }
         }
         dr
@@ -130,7 +135,11 @@ impl Sim {
         let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
         let nbr = lists.of(i);
         let tr = self.now;
-        let well = self.well();
+        let well = Well {
+            core2: D * D,
+            dc2: self.dc * self.dc,
+            thin: self.params.film == Film::Thin,
+        };
         // Every partner's record asked for at once, so that the misses overlap.
         self.prefetch_partners(nbr);
         for chunk in nbr.chunks(LANES) {
@@ -155,19 +164,10 @@ impl Sim {
             }
             let (t, kind) = predict_lanes(tr, &dr, &dv, &bonded, well);
             for (k, &e) in chunk.iter().enumerate() {
-                if let Some(kind) = kind[k] {
-                    self.keep(t[k], e & !BONDED, kind, best);
+                if kind[k] != NO_EVENT {
+                    self.keep(t[k], e & !BONDED, PAIR_KINDS[kind[k] as usize], best);
                 }
             }
-        }
-    }
-
-    /// The radii and film of this gas's pair events, for [`predict_lanes`].
-    fn well(&self) -> Well {
-        Well {
-            core2: D * D,
-            dc2: self.dc * self.dc,
-            thin: self.params.film == Film::Thin,
         }
     }
 
@@ -261,24 +261,21 @@ pub(super) struct Well {
     thin: bool,
 }
 
-/// The nearest image of a separation `x` along a periodic axis of side `l`.
-#[inline(always)]
-fn nearest_image(x: f64, l: f64) -> f64 {
-    let half = 0.5 * l;
-    if x > half {
-        x - l
-    } else if x < -half {
-        x + l
-    } else {
-        x
-    }
-}
+const PAIR_KINDS: [PairKind; 3] = [PairKind::Core, PairKind::Capture, PairKind::Exit];
 
-/// [`nearest_image`] of each lane, as [`Sim::separation`] takes it.
+/// The minimum image of separations along one periodic axis of side `l`, as
+/// [`Sim::separation`] takes it.
 #[inline(always)]
 fn minimum_image(d: &mut [f64; LANES], l: f64) {
+    let half = 0.5 * l;
     for x in d.iter_mut() {
-        *x = nearest_image(*x, l);
+        *x = if *x > half {
+            *x - l
+        } else if *x < -half {
+            *x + l
+        } else {
+            *x
+        };
     }
 }
 
@@ -289,7 +286,7 @@ fn lanes<T>(f: impl FnMut(usize) -> T) -> [T; LANES] {
 }
 
 /// [`Sim::predict_with`] on [`LANES`] pairs at once: the event times (`tr` plus the root) and
-/// kinds (None: no event). Each lane computes both the approach root of
+/// kinds (`PairKind as u8`, or [`NO_EVENT`]). Each lane computes both the approach root of
 /// [`time_to_approach`] and the exit root of [`time_to_exit`] with their operations in the same
 /// order, and keeps the one the scalar branches would have taken, so every lane's bits are those
 /// of the scalar prediction.
@@ -300,7 +297,7 @@ pub(super) fn predict_lanes(
     dv: &[[f64; LANES]; 3],
     bonded: &[bool; LANES],
     well: Well,
-) -> ([f64; LANES], [Option<PairKind>; LANES]) {
+) -> ([f64; LANES], [u8; LANES]) {
     let dot = |a: &[[f64; LANES]; 3], b: &[[f64; LANES]; 3]| {
         lanes(|k| a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k])
     };
@@ -331,15 +328,15 @@ pub(super) fn predict_lanes(
     });
     let kind = lanes(|k| {
         if approaches[k] {
-            Some(if core[k] {
-                PairKind::Core
+            if core[k] {
+                PairKind::Core as u8
             } else {
-                PairKind::Capture
-            })
+                PairKind::Capture as u8
+            }
         } else if exits[k] {
-            Some(PairKind::Exit)
+            PairKind::Exit as u8
         } else {
-            None
+            NO_EVENT
         }
     });
     (t, kind)
@@ -363,7 +360,11 @@ mod tests {
                 ..Params::default()
             })
             .unwrap();
-            let well = sim.well();
+            let well = Well {
+                core2: D * D,
+                dc2: sim.dc * sim.dc,
+                thin: film == Film::Thin,
+            };
             let mut kinds = [0usize; 4];
             for round in 0..4000 {
                 let tr = rng.random_range(0.0..1e3);
@@ -400,7 +401,7 @@ mod tests {
                 for k in 0..LANES {
                     let pick = |a: &[[f64; LANES]; 3]| [a[0][k], a[1][k], a[2][k]];
                     let want = sim.predict_with(tr, pick(&dr), pick(&dv), bonded[k]);
-                    let got = kind[k].map(|w| (t[k], w));
+                    let got = (kind[k] != NO_EVENT).then(|| (t[k], PAIR_KINDS[kind[k] as usize]));
                     assert_eq!(
                         got.map(|(t, w)| (t.to_bits(), w)),
                         want.map(|(t, w)| (t.to_bits(), w)),
