@@ -968,4 +968,79 @@ mod tests {
         assert_eq!(thin[..3], [(0.0, 0.0), (3.0, 6.0), (6.0, 12.0)]);
         assert!(thin_out(vec![]).is_empty());
     }
+
+    /// Behind the binned means the raw values are drawn faint, in the film's marker, and the
+    /// means are not.
+    #[test]
+    fn raw_values_are_drawn_faint_in_the_films_marker() {
+        let mut thick = job("a");
+        thick.film = "thick".into();
+        let p = &crate::report::points(&[thick])[0];
+        let pts: Vec<(f64, f64)> = (1..=30).map(|k| (k as f64, 1.0)).collect();
+        let [raw, means] = binned_with_raw("m", pts, p);
+        assert!(raw.faint && !means.faint);
+        assert_eq!(raw.label, "m (raw)");
+        assert_eq!(raw.marker, super::super::figure::Marker::Triangle);
+        assert_ne!(raw.marker, Series::new("", vec![], Style::Points, 0).marker);
+    }
+
+    /// A trend figure's point is the mean of its seeds' fits with their standard error as its
+    /// error bar: t0 of 100 and 110 over t0_theory = 100 is 1.05 +- 0.05.
+    #[test]
+    fn a_trend_point_carries_the_standard_error_of_its_seeds() {
+        let mut jobs = vec![];
+        for (k, phi) in [(0, 0.0195), (2, 0.03)] {
+            for seed in [1, 2] {
+                let mut j = job(&format!("j{}", k + seed));
+                (j.phi, j.seed) = (phi, seed as i64);
+                jobs.push(j);
+            }
+        }
+        let fit = |job: &str, value: f64| crate::store::StoredFit {
+            job_id: job.into(),
+            name: "t0".into(),
+            value: Some(value),
+            stderr: None,
+            window_lo: None,
+            reason: None,
+        };
+        let input = Input {
+            campaign: "c".into(),
+            jobs,
+            fits: vec![
+                fit("j1", 100.0),
+                fit("j2", 110.0),
+                fit("j3", 95.0),
+                fit("j4", 105.0),
+            ],
+            ..Input::default()
+        };
+        let data = Data::new(&input);
+        let figures = super::super::trends::trend_figures(&data);
+        let f = figures
+            .iter()
+            .find(|f| f.name.contains("t0") && f.name.contains("phi"))
+            .expect("t0 against phi");
+        let s = &f.series[0];
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert_eq!(s.points.len(), 2);
+        assert!(
+            near(s.points[0].1, 1.05) && near(s.points[1].1, 1.0),
+            "{:?}",
+            s.points
+        );
+        assert_eq!(s.band.len(), 2, "one error bar per point");
+        let (x, lo, hi) = s.band[0];
+        assert!(
+            near(x, 0.0195) && near(lo, 1.0) && near(hi, 1.1),
+            "{:?}",
+            s.band
+        );
+        let (x, lo, hi) = s.band[1];
+        assert!(
+            near(x, 0.03) && near(lo, 0.95) && near(hi, 1.05),
+            "{:?}",
+            s.band
+        );
+    }
 }
