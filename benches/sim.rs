@@ -380,6 +380,7 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
 fn tiled_table(events: u64, repeats: usize, warm: f64) {
     const K: usize = 4;
     header();
+    let mut memory = vec![];
     for film in [Film::Thin, Film::Thick] {
         let small = Params {
             film,
@@ -430,8 +431,15 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
         }
         let mut tiled = Sim::from_state(&big, r, v, &bonds).expect("the tiled state is valid");
         assert!(tiled.use_neighbour_lists());
+        // The memory is taken before and after the measured events (the queue's heaps grow).
+        let mut after = None;
         let rates: Vec<Rate> = (0..repeats)
-            .map(|_| measure(&mut tiled.clone(), events))
+            .map(|_| {
+                let mut run = tiled.clone();
+                let rate = measure(&mut run, events);
+                after = Some(run.memory());
+                rate
+            })
             .collect();
         let state = format!(
             "clustered, tiled 4 x 4 x 4 from N = {n} at {warm} t0 (T = {:.3}, warm-up {warm_s:.0} s), lists",
@@ -439,7 +447,12 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
         );
         let bytes = tiled.memory_bytes() as f64 / big.n as f64;
         row(big.n, film, &state, &rates, bytes);
+        memory.push((big.n, film, "clustered (tiled), lists", tiled.memory()));
+        if let Some(m) = after {
+            memory.push((big.n, film, "the same after the measured events", m));
+        }
     }
+    memory_table(&memory);
 }
 
 /// The head of the throughput tables, whose lines [`row`] prints.

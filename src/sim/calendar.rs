@@ -20,18 +20,21 @@ use super::queue::{entry, int_of, time_of};
 pub const EVENTS_PER_BUCKET: f64 = 16.0;
 
 const NONE: u32 = u32::MAX;
-const OFF: u8 = 0;
-const NEAR: u8 = 1;
-const LISTED: u8 = 2;
-const FAR: u8 = 3;
+// Where an entry is, held in `prev` when it is not in a list (a listed entry's `prev` is its
+// predecessor, or NONE at the head of its list): the three values no internal index takes.
+const NEAR: u32 = u32::MAX - 1;
+const FAR: u32 = u32::MAX - 2;
+const OFF: u32 = u32::MAX - 3;
 
 #[derive(Clone, Debug)]
 pub struct CalendarQueue {
-    /// Per internal index: its entry, where it is, its place there (heap position or links).
-    key: Big<u128>,
-    place: Big<u8>,
-    pos: Big<u32>,
-    next: Big<u32>,
+    /// Per internal index: its key's time and external id (the entry is rebuilt from them and
+    /// the index), its heap position (in `near` or `far`) or its successor (in a list), and its
+    /// predecessor in a list or the tag of where else it is. 20 bytes, where an entry, a place
+    /// byte, a position and two links took 29.
+    time: Big<f64>,
+    ext: Big<u32>,
+    link: Big<u32>,
     prev: Big<u32>,
     head: Big<u32>,
     listed: usize,
@@ -51,18 +54,16 @@ impl CalendarQueue {
     pub fn new(keys: &[f64], ext: &[u32]) -> Self {
         assert_eq!(keys.len(), ext.len());
         let n = keys.len();
+        assert!(
+            n < OFF as usize,
+            "{n} particles: the calendar holds fewer than 2^32 - 3"
+        );
         let buckets = n.next_power_of_two().max(16);
-        let finite: Vec<f64> = keys.iter().copied().filter(|t| t.is_finite()).collect();
-        let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-        let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        // One event per particle, spread over about (mean - lo): pops come every (mean - lo) / n.
-        let w = EVENTS_PER_BUCKET * (mean - lo) / finite.len().max(1) as f64;
         let mut q = CalendarQueue {
-            key: (0..n).map(|i| entry(keys[i], ext[i], i as u32)).collect(),
-            place: vec![OFF; n].into(),
-            pos: vec![0; n].into(),
-            next: vec![NONE; n].into(),
-            prev: vec![NONE; n].into(),
+            time: keys.iter().map(|&t| t + 0.0).collect(),
+            ext: ext.to_vec().into(),
+            link: vec![0; n].into(),
+            prev: vec![OFF; n].into(),
             head: vec![NONE; buckets].into(),
             listed: 0,
             near: Vec::new(),
@@ -71,10 +72,24 @@ impl CalendarQueue {
             inv_w: 1.0,
             mask: buckets as u64 - 1,
             pops: 0,
-            mark: if lo.is_finite() { lo } else { 0.0 },
+            mark: 0.0,
         };
-        q.rebuild(if w > 0.0 && w.is_finite() { w } else { 1.0 });
+        let (lo, w) = first_width(keys);
+        q.mark = lo;
+        q.rebuild(w);
         q
+    }
+
+    /// The width set again from the keys alone, as [`CalendarQueue::new`] sets it.
+    pub fn retune(&mut self) {
+        let (lo, w) = first_width(&self.time);
+        (self.mark, self.pops) = (lo, 0);
+        self.rebuild(w);
+    }
+
+    #[inline]
+    fn entry(&self, i: u32) -> u128 {
+        entry(self.time[i as usize], self.ext[i as usize], i)
     }
 
     /// Re-files every entry with buckets of width `w`, the current one holding the earliest.
@@ -84,22 +99,22 @@ impl CalendarQueue {
         self.far.clear();
         self.head.fill(NONE);
         self.listed = 0;
-        self.place.fill(OFF);
-        let first = self
-            .key
-            .iter()
-            .copied()
-            .min()
-            .map_or(f64::INFINITY, time_of);
+        self.prev.fill(OFF);
+        let first = self.time.iter().copied().fold(f64::INFINITY, f64::min);
         self.cur = if first.is_finite() {
             self.bucket(first)
         } else {
             0
         };
-        for i in 0..self.key.len() as u32 {
+        for i in 0..self.time.len() as u32 {
             self.file(i);
         }
         self.settle();
+        // A width far off (the first one, from keys alone) can have filed most entries in a
+        // heap; its room is given back so that it does not stay held for the rest of the run.
+        for h in [&mut self.near, &mut self.far] {
+            h.shrink_to(2 * h.len());
+        }
     }
 
     #[inline]
@@ -109,11 +124,11 @@ impl CalendarQueue {
     }
 
     pub fn len(&self) -> usize {
-        self.key.len()
+        self.time.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.key.is_empty()
+        self.time.is_empty()
     }
 
     /// The internal index with the earliest key, and the key (+inf when no particle has one).
@@ -138,7 +153,7 @@ impl CalendarQueue {
 
     /// The key of internal index `i`.
     pub fn key(&self, i: u32) -> f64 {
-        time_of(self.key[i as usize])
+        self.time[i as usize]
     }
 
     /// Sets the key of internal index `i`, whose external id is `ext`.
@@ -148,7 +163,9 @@ impl CalendarQueue {
             self.count_pop(time_of(self.near[0]));
         }
         self.unfile(i);
-        self.key[i as usize] = entry(t, ext, i);
+        // As the heap's entry holds it: a -0 as +0.
+        self.time[i as usize] = t + 0.0;
+        self.ext[i as usize] = ext;
         self.file(i);
         self.settle();
     }
@@ -157,7 +174,7 @@ impl CalendarQueue {
     #[inline]
     fn count_pop(&mut self, now: f64) {
         self.pops += 1;
-        if self.pops < self.key.len().max(64) as u64 {
+        if self.pops < self.time.len().max(64) as u64 {
             return;
         }
         let w = EVENTS_PER_BUCKET * (now - self.mark) / self.pops as f64;
@@ -172,21 +189,20 @@ impl CalendarQueue {
     /// Puts i where its key belongs.
     #[inline]
     fn file(&mut self, i: u32) {
-        let e = self.key[i as usize];
-        let t = time_of(e);
+        let t = self.time[i as usize];
         if t == f64::INFINITY {
-            self.place[i as usize] = OFF;
+            self.prev[i as usize] = OFF;
             return;
         }
         let b = self.bucket(t);
         if b <= self.cur {
-            self.place[i as usize] = NEAR;
-            push(&mut self.near, &mut self.pos, e);
+            self.prev[i as usize] = NEAR;
+            let e = self.entry(i);
+            push(&mut self.near, &mut self.link, e);
         } else if b - self.cur <= self.mask {
-            self.place[i as usize] = LISTED;
             let s = (b & self.mask) as usize;
             let h = self.head[s];
-            self.next[i as usize] = h;
+            self.link[i as usize] = h;
             self.prev[i as usize] = NONE;
             if h != NONE {
                 self.prev[h as usize] = i;
@@ -194,34 +210,35 @@ impl CalendarQueue {
             self.head[s] = i;
             self.listed += 1;
         } else {
-            self.place[i as usize] = FAR;
-            push(&mut self.far, &mut self.pos, e);
+            self.prev[i as usize] = FAR;
+            let e = self.entry(i);
+            push(&mut self.far, &mut self.link, e);
         }
     }
 
     /// Takes i out of wherever it is.
     #[inline]
     fn unfile(&mut self, i: u32) {
-        let at = self.pos[i as usize] as usize;
-        match self.place[i as usize] {
-            NEAR => remove(&mut self.near, &mut self.pos, at),
-            FAR => remove(&mut self.far, &mut self.pos, at),
-            LISTED => {
-                let (p, n) = (self.prev[i as usize], self.next[i as usize]);
+        let at = self.link[i as usize];
+        match self.prev[i as usize] {
+            OFF => return,
+            NEAR => remove(&mut self.near, &mut self.link, at as usize),
+            FAR => remove(&mut self.far, &mut self.link, at as usize),
+            p => {
+                // Listed: `at` is the successor, `p` the predecessor or NONE.
                 if p == NONE {
-                    let s = (self.bucket(time_of(self.key[i as usize])) & self.mask) as usize;
-                    self.head[s] = n;
+                    let s = (self.bucket(self.time[i as usize]) & self.mask) as usize;
+                    self.head[s] = at;
                 } else {
-                    self.next[p as usize] = n;
+                    self.link[p as usize] = at;
                 }
-                if n != NONE {
-                    self.prev[n as usize] = p;
+                if at != NONE {
+                    self.prev[at as usize] = p;
                 }
                 self.listed -= 1;
             }
-            _ => {}
         }
-        self.place[i as usize] = OFF;
+        self.prev[i as usize] = OFF;
     }
 
     /// Advances the current bucket until `near` holds the earliest key (or nothing is left).
@@ -242,18 +259,19 @@ impl CalendarQueue {
                 if self.bucket(time_of(e)) - self.cur > self.mask {
                     break;
                 }
-                remove(&mut self.far, &mut self.pos, 0);
+                remove(&mut self.far, &mut self.link, 0);
                 let i = int_of(e);
-                self.place[i as usize] = OFF;
+                self.prev[i as usize] = OFF;
                 self.file(i);
             }
             let s = (self.cur & self.mask) as usize;
             let mut i = std::mem::replace(&mut self.head[s], NONE);
             while i != NONE {
-                let n = self.next[i as usize];
+                let n = self.link[i as usize];
                 self.listed -= 1;
-                self.place[i as usize] = NEAR;
-                push(&mut self.near, &mut self.pos, self.key[i as usize]);
+                self.prev[i as usize] = NEAR;
+                let e = self.entry(i);
+                push(&mut self.near, &mut self.link, e);
                 i = n;
             }
         }
@@ -262,27 +280,28 @@ impl CalendarQueue {
     /// Renames internal indices after the records were re-sorted: `new_of_old[i]` is the new
     /// internal index of the record that was at `i`. The order does not change.
     pub fn rename(&mut self, new_of_old: &[u32]) {
-        let n = self.key.len();
+        let n = self.time.len();
+        // Indices are renamed; NONE and the tags stay.
         let ren = |x: u32| {
-            if x == NONE {
-                NONE
-            } else {
-                new_of_old[x as usize]
-            }
+            if x >= OFF { x } else { new_of_old[x as usize] }
         };
         let rekey = |e: u128| (e & !(u32::MAX as u128)) | new_of_old[int_of(e) as usize] as u128;
-        let mut key = vec![0; n];
-        let mut place = vec![OFF; n];
-        let mut pos = vec![0; n];
-        let mut next = vec![NONE; n];
-        let mut prev = vec![NONE; n];
+        let mut time = vec![0.0; n];
+        let mut ext = vec![0; n];
+        let mut link = vec![0; n];
+        let mut prev = vec![OFF; n];
         for (old, &new) in new_of_old.iter().enumerate() {
             let new = new as usize;
-            key[new] = rekey(self.key[old]);
-            place[new] = self.place[old];
-            pos[new] = self.pos[old];
-            next[new] = ren(self.next[old]);
-            prev[new] = ren(self.prev[old]);
+            time[new] = self.time[old];
+            ext[new] = self.ext[old];
+            let p = self.prev[old];
+            // A heap position stays; a list successor is an index.
+            link[new] = if matches!(p, NEAR | FAR | OFF) {
+                self.link[old]
+            } else {
+                ren(self.link[old])
+            };
+            prev[new] = ren(p);
         }
         for h in self.head.iter_mut() {
             *h = ren(*h);
@@ -290,23 +309,34 @@ impl CalendarQueue {
         for e in self.near.iter_mut().chain(self.far.iter_mut()) {
             *e = rekey(*e);
         }
-        (self.key, self.place, self.pos, self.next, self.prev) = (
-            key.into(),
-            place.into(),
-            pos.into(),
-            next.into(),
-            prev.into(),
-        );
+        (self.time, self.ext, self.link, self.prev) =
+            (time.into(), ext.into(), link.into(), prev.into());
     }
 
     /// Bytes held by the queue.
     pub fn heap_bytes(&self) -> usize {
-        self.key.capacity() * 16
-            + self.place.capacity()
-            + (self.pos.capacity() + self.next.capacity() + self.prev.capacity()) * 4
+        self.time.capacity() * 8
+            + (self.ext.capacity() + self.link.capacity() + self.prev.capacity()) * 4
             + self.head.capacity() * 4
             + (self.near.capacity() + self.far.capacity()) * 16
     }
+}
+
+/// The earliest finite key and the first width: [`EVENTS_PER_BUCKET`] mean intervals between
+/// pops, estimated from the earlier half of the keys (the median's distance from the earliest
+/// over the number below it). The mean of all keys, used before, is thrown far off by a few
+/// particles whose next event lies ages away (a slow particle alone in the clustered gas): the
+/// width came out thousands of times too wide and the whole queue was filed in `near`.
+fn first_width(keys: &[f64]) -> (f64, f64) {
+    let mut finite: Vec<f64> = keys.iter().copied().filter(|t| t.is_finite()).collect();
+    if finite.is_empty() {
+        return (0.0, 1.0);
+    }
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let half = finite.len() / 2;
+    let (_, &mut median, _) = finite.select_nth_unstable_by(half, f64::total_cmp);
+    let w = EVENTS_PER_BUCKET * (median - lo) / half.max(1) as f64;
+    (lo, if w > 0.0 && w.is_finite() { w } else { 1.0 })
 }
 
 /// Binary min-heap operations on `h`, keeping `pos[int_of(e)]` the position of each entry.
@@ -368,4 +398,60 @@ fn down(h: &mut [u128], pos: &mut [u32], mut p: usize) {
     }
     h[p] = e;
     pos[int_of(e) as usize] = p as u32;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Keys as in the clustered gas: most within one unit, a few ages away. The first width
+    /// follows the many, so the current bucket holds a few entries and not the whole queue, and
+    /// the queue holds 20 bytes per entry and 4 per bucket, with no heap room left over.
+    #[test]
+    fn a_few_distant_keys_do_not_widen_the_first_buckets() {
+        let n: usize = 4096;
+        let keys: Vec<f64> = (0..n)
+            .map(|i| {
+                if i % 512 == 0 {
+                    1e9 * (1 + i) as f64
+                } else {
+                    (i * 7919 % n) as f64 / n as f64
+                }
+            })
+            .collect();
+        let ext: Vec<u32> = (0..n as u32).collect();
+        let q = CalendarQueue::new(&keys, &ext);
+        assert!(
+            (1..=4 * EVENTS_PER_BUCKET as usize).contains(&q.near.len()),
+            "{} entries in the current bucket",
+            q.near.len()
+        );
+        // The distant keys (8 of them) beyond the calendar's reach are in the far heap.
+        assert_eq!(q.far.len(), 8);
+        let room = q.near.capacity() + q.far.capacity();
+        assert!(
+            room <= 2 * (q.near.len() + q.far.len()),
+            "{room} entries of room"
+        );
+        assert_eq!(
+            q.heap_bytes(),
+            20 * n + 4 * n.next_power_of_two() + 16 * room
+        );
+        // A width far too wide files every finite key in `near`; the next rebuild gives the
+        // room back.
+        let mut wide = q.clone();
+        let w = 1.0 / wide.inv_w;
+        wide.rebuild(1e12);
+        assert!(wide.near.len() >= n - 8, "{} in near", wide.near.len());
+        wide.rebuild(w);
+        assert_eq!(wide.near.len(), q.near.len());
+        let room = wide.near.capacity() + wide.far.capacity();
+        assert!(
+            room <= 2 * (q.near.len() + q.far.len()),
+            "{room} entries of room"
+        );
+        // The earliest key is the first out.
+        let lo = keys.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(q.peek().0, lo);
+    }
 }

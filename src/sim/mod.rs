@@ -353,6 +353,8 @@ impl Sim {
         for i in 0..n as u32 {
             sim.repredict(i);
         }
+        // The queue was made before any event was known: its buckets follow the events now.
+        sim.queue.retune();
         sim.set_resort_interval(RESORT_EVENTS_PER_PARTICLE);
         sim.start_looks();
         sim

@@ -58,6 +58,14 @@ impl Queue {
             Self::heap(keys, ext)
         }
     }
+    /// Sets the calendar's bucket width from the keys it holds now (after they were all set
+    /// one by one on a queue made empty); the heap has nothing to set. The order is unchanged.
+    pub fn retune(&mut self) {
+        if let Queue::Calendar(q) = self {
+            q.retune();
+        }
+    }
+
     pub fn calendar(keys: &[f64], ext: &[u32]) -> Self {
         Queue::Calendar(super::calendar::CalendarQueue::new(keys, ext))
     }
