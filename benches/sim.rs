@@ -12,8 +12,9 @@
 //! warm-up of N = 32768 to 3 t0 takes about 10 minutes per film model here). The clustered state
 //! is measured twice in alternation, on cells of 0.4 spacings (the index before neighbour lists)
 //! and on neighbour lists (the default); SWEEP_BENCH_SKIN="0.5,1,2" adds a table of list skins.
-//! SWEEP_BENCH_ONLY=clustered measures only the clustered state at N = 32768 (for alternated
-//! runs of two builds); SWEEP_BENCH_ONLY=lists only its rows on lists (for profiles).
+//! SWEEP_BENCH_ONLY=hot measures only the hot rows; SWEEP_BENCH_ONLY=clustered only the
+//! clustered state at N = 32768 (both for alternated runs of two builds); SWEEP_BENCH_ONLY=lists
+//! only its rows on lists (for profiles).
 //! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
 //! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
 //! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
@@ -158,6 +159,8 @@ fn main() {
     // "lists": the clustered state on lists alone (for profiles of the default path).
     let lists_only = only == "lists";
     let clustered_only = only == "clustered" || lists_only;
+    // "hot": the hot rows alone (N = 4000, 32768, 262144), for alternated runs of the cell scans.
+    let hot_only = only == "hot";
     let mut sizes = if clustered_only {
         vec![32768]
     } else {
@@ -185,7 +188,9 @@ fn main() {
                 row(n, film, "hot (t = 0, T0 = 45)", &hot, bytes);
                 memory.push((n, film, "hot", sim.memory()));
             }
-            if n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1") {
+            if hot_only
+                || n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
+            {
                 continue;
             }
             let (warmed, warm_s) = warmed_up(&p, warm, sim);
@@ -222,7 +227,7 @@ fn main() {
     }
 
     memory_table(&memory);
-    if clustered_only {
+    if clustered_only || hot_only {
         return;
     }
 

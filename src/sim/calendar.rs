@@ -26,16 +26,26 @@ const NEAR: u32 = u32::MAX - 1;
 const FAR: u32 = u32::MAX - 2;
 const OFF: u32 = u32::MAX - 3;
 
+/// What the calendar keeps of one internal index, in 20 bytes read together: its key's time and
+/// external id (the entry is rebuilt from them and the index), its heap position (in `near` or
+/// `far`) or its successor (in a list), and its predecessor in a list or the tag of where else
+/// it is.
+#[repr(C, packed(4))]
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    time: f64,
+    ext: u32,
+    link: u32,
+    prev: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<Entry>() == 20);
+
 #[derive(Clone, Debug)]
 pub struct CalendarQueue {
-    /// Per internal index: its key's time and external id (the entry is rebuilt from them and
-    /// the index), its heap position (in `near` or `far`) or its successor (in a list), and its
-    /// predecessor in a list or the tag of where else it is. 20 bytes, where an entry, a place
-    /// byte, a position and two links took 29.
-    time: Big<f64>,
-    ext: Big<u32>,
-    link: Big<u32>,
-    prev: Big<u32>,
+    /// Per internal index (20 bytes, where an entry, a place byte, a position and two links in
+    /// five arrays took 29).
+    s: Big<Entry>,
     head: Big<u32>,
     listed: usize,
     near: Vec<u128>,
@@ -60,10 +70,16 @@ impl CalendarQueue {
         );
         let buckets = n.next_power_of_two().max(16);
         let mut q = CalendarQueue {
-            time: keys.iter().map(|&t| t + 0.0).collect(),
-            ext: ext.to_vec().into(),
-            link: vec![0; n].into(),
-            prev: vec![OFF; n].into(),
+            s: keys
+                .iter()
+                .zip(ext)
+                .map(|(&t, &ext)| Entry {
+                    time: t + 0.0,
+                    ext,
+                    link: 0,
+                    prev: OFF,
+                })
+                .collect(),
             head: vec![NONE; buckets].into(),
             listed: 0,
             near: Vec::new(),
@@ -82,14 +98,18 @@ impl CalendarQueue {
 
     /// The width set again from the keys alone, as [`CalendarQueue::new`] sets it.
     pub fn retune(&mut self) {
-        let (lo, w) = first_width(&self.time);
+        let (lo, w) = first_width(&self.times());
         (self.mark, self.pops) = (lo, 0);
         self.rebuild(w);
     }
 
+    fn times(&self) -> Vec<f64> {
+        self.s.iter().map(|e| e.time).collect()
+    }
+
     #[inline]
     fn entry(&self, i: u32) -> u128 {
-        entry(self.time[i as usize], self.ext[i as usize], i)
+        entry(self.s[i as usize].time, self.s[i as usize].ext, i)
     }
 
     /// Re-files every entry with buckets of width `w`, the current one holding the earliest.
@@ -99,14 +119,16 @@ impl CalendarQueue {
         self.far.clear();
         self.head.fill(NONE);
         self.listed = 0;
-        self.prev.fill(OFF);
-        let first = self.time.iter().copied().fold(f64::INFINITY, f64::min);
+        for e in self.s.iter_mut() {
+            e.prev = OFF;
+        }
+        let first = self.s.iter().map(|e| e.time).fold(f64::INFINITY, f64::min);
         self.cur = if first.is_finite() {
             self.bucket(first)
         } else {
             0
         };
-        for i in 0..self.time.len() as u32 {
+        for i in 0..self.s.len() as u32 {
             self.file(i);
         }
         self.settle();
@@ -124,11 +146,11 @@ impl CalendarQueue {
     }
 
     pub fn len(&self) -> usize {
-        self.time.len()
+        self.s.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
+        self.s.is_empty()
     }
 
     /// The internal index with the earliest key, and the key (+inf when no particle has one).
@@ -153,7 +175,7 @@ impl CalendarQueue {
 
     /// The key of internal index `i`.
     pub fn key(&self, i: u32) -> f64 {
-        self.time[i as usize]
+        self.s[i as usize].time
     }
 
     /// Sets the key of internal index `i`, whose external id is `ext`.
@@ -164,8 +186,8 @@ impl CalendarQueue {
         }
         self.unfile(i);
         // As the heap's entry holds it: a -0 as +0.
-        self.time[i as usize] = t + 0.0;
-        self.ext[i as usize] = ext;
+        self.s[i as usize].time = t + 0.0;
+        self.s[i as usize].ext = ext;
         self.file(i);
         self.settle();
     }
@@ -174,7 +196,7 @@ impl CalendarQueue {
     #[inline]
     fn count_pop(&mut self, now: f64) {
         self.pops += 1;
-        if self.pops < self.time.len().max(64) as u64 {
+        if self.pops < self.s.len().max(64) as u64 {
             return;
         }
         let w = EVENTS_PER_BUCKET * (now - self.mark) / self.pops as f64;
@@ -189,56 +211,56 @@ impl CalendarQueue {
     /// Puts i where its key belongs.
     #[inline]
     fn file(&mut self, i: u32) {
-        let t = self.time[i as usize];
+        let t = self.s[i as usize].time;
         if t == f64::INFINITY {
-            self.prev[i as usize] = OFF;
+            self.s[i as usize].prev = OFF;
             return;
         }
         let b = self.bucket(t);
         if b <= self.cur {
-            self.prev[i as usize] = NEAR;
+            self.s[i as usize].prev = NEAR;
             let e = self.entry(i);
-            push(&mut self.near, &mut self.link, e);
+            push(&mut self.near, &mut self.s, e);
         } else if b - self.cur <= self.mask {
             let s = (b & self.mask) as usize;
             let h = self.head[s];
-            self.link[i as usize] = h;
-            self.prev[i as usize] = NONE;
+            self.s[i as usize].link = h;
+            self.s[i as usize].prev = NONE;
             if h != NONE {
-                self.prev[h as usize] = i;
+                self.s[h as usize].prev = i;
             }
             self.head[s] = i;
             self.listed += 1;
         } else {
-            self.prev[i as usize] = FAR;
+            self.s[i as usize].prev = FAR;
             let e = self.entry(i);
-            push(&mut self.far, &mut self.link, e);
+            push(&mut self.far, &mut self.s, e);
         }
     }
 
     /// Takes i out of wherever it is.
     #[inline]
     fn unfile(&mut self, i: u32) {
-        let at = self.link[i as usize];
-        match self.prev[i as usize] {
+        let at = self.s[i as usize].link;
+        match self.s[i as usize].prev {
             OFF => return,
-            NEAR => remove(&mut self.near, &mut self.link, at as usize),
-            FAR => remove(&mut self.far, &mut self.link, at as usize),
+            NEAR => remove(&mut self.near, &mut self.s, at as usize),
+            FAR => remove(&mut self.far, &mut self.s, at as usize),
             p => {
                 // Listed: `at` is the successor, `p` the predecessor or NONE.
                 if p == NONE {
-                    let s = (self.bucket(self.time[i as usize]) & self.mask) as usize;
+                    let s = (self.bucket(self.s[i as usize].time) & self.mask) as usize;
                     self.head[s] = at;
                 } else {
-                    self.link[p as usize] = at;
+                    self.s[p as usize].link = at;
                 }
                 if at != NONE {
-                    self.prev[at as usize] = p;
+                    self.s[at as usize].prev = p;
                 }
                 self.listed -= 1;
             }
         }
-        self.prev[i as usize] = OFF;
+        self.s[i as usize].prev = OFF;
     }
 
     /// Advances the current bucket until `near` holds the earliest key (or nothing is left).
@@ -259,19 +281,19 @@ impl CalendarQueue {
                 if self.bucket(time_of(e)) - self.cur > self.mask {
                     break;
                 }
-                remove(&mut self.far, &mut self.link, 0);
+                remove(&mut self.far, &mut self.s, 0);
                 let i = int_of(e);
-                self.prev[i as usize] = OFF;
+                self.s[i as usize].prev = OFF;
                 self.file(i);
             }
             let s = (self.cur & self.mask) as usize;
             let mut i = std::mem::replace(&mut self.head[s], NONE);
             while i != NONE {
-                let n = self.link[i as usize];
+                let n = self.s[i as usize].link;
                 self.listed -= 1;
-                self.prev[i as usize] = NEAR;
+                self.s[i as usize].prev = NEAR;
                 let e = self.entry(i);
-                push(&mut self.near, &mut self.link, e);
+                push(&mut self.near, &mut self.s, e);
                 i = n;
             }
         }
@@ -280,28 +302,29 @@ impl CalendarQueue {
     /// Renames internal indices after the records were re-sorted: `new_of_old[i]` is the new
     /// internal index of the record that was at `i`. The order does not change.
     pub fn rename(&mut self, new_of_old: &[u32]) {
-        let n = self.time.len();
+        let n = self.s.len();
         // Indices are renamed; NONE and the tags stay.
         let ren = |x: u32| {
             if x >= OFF { x } else { new_of_old[x as usize] }
         };
         let rekey = |e: u128| (e & !(u32::MAX as u128)) | new_of_old[int_of(e) as usize] as u128;
-        let mut time = vec![0.0; n];
-        let mut ext = vec![0; n];
-        let mut link = vec![0; n];
-        let mut prev = vec![OFF; n];
-        for (old, &new) in new_of_old.iter().enumerate() {
-            let new = new as usize;
-            time[new] = self.time[old];
-            ext[new] = self.ext[old];
-            let p = self.prev[old];
-            // A heap position stays; a list successor is an index.
-            link[new] = if matches!(p, NEAR | FAR | OFF) {
-                self.link[old]
-            } else {
-                ren(self.link[old])
+        let mut s = vec![
+            Entry {
+                time: 0.0,
+                ext: 0,
+                link: 0,
+                prev: OFF,
             };
-            prev[new] = ren(p);
+            n
+        ];
+        for (old, &new) in new_of_old.iter().enumerate() {
+            let mut e = self.s[old];
+            // A heap position stays; a list successor is an index.
+            if !matches!(e.prev, NEAR | FAR | OFF) {
+                e.link = ren(e.link);
+            }
+            e.prev = ren(e.prev);
+            s[new as usize] = e;
         }
         for h in self.head.iter_mut() {
             *h = ren(*h);
@@ -309,14 +332,12 @@ impl CalendarQueue {
         for e in self.near.iter_mut().chain(self.far.iter_mut()) {
             *e = rekey(*e);
         }
-        (self.time, self.ext, self.link, self.prev) =
-            (time.into(), ext.into(), link.into(), prev.into());
+        self.s = s.into();
     }
 
     /// Bytes held by the queue.
     pub fn heap_bytes(&self) -> usize {
-        self.time.capacity() * 8
-            + (self.ext.capacity() + self.link.capacity() + self.prev.capacity()) * 4
+        self.s.capacity() * std::mem::size_of::<Entry>()
             + self.head.capacity() * 4
             + (self.near.capacity() + self.far.capacity()) * 16
     }
@@ -341,19 +362,19 @@ fn first_width(keys: &[f64]) -> (f64, f64) {
 
 /// Binary min-heap operations on `h`, keeping `pos[int_of(e)]` the position of each entry.
 #[inline]
-fn push(h: &mut Vec<u128>, pos: &mut [u32], e: u128) {
+fn push(h: &mut Vec<u128>, pos: &mut [Entry], e: u128) {
     h.push(e);
     let last = h.len() - 1;
     up(h, pos, last);
 }
 
 #[inline]
-fn remove(h: &mut Vec<u128>, pos: &mut [u32], p: usize) {
+fn remove(h: &mut Vec<u128>, pos: &mut [Entry], p: usize) {
     let last = h.pop().expect("an entry to remove");
     if p < h.len() {
         let old = h[p];
         h[p] = last;
-        pos[int_of(last) as usize] = p as u32;
+        pos[int_of(last) as usize].link = p as u32;
         if last < old {
             up(h, pos, p);
         } else {
@@ -363,7 +384,7 @@ fn remove(h: &mut Vec<u128>, pos: &mut [u32], p: usize) {
 }
 
 #[inline]
-fn up(h: &mut [u128], pos: &mut [u32], mut p: usize) {
+fn up(h: &mut [u128], pos: &mut [Entry], mut p: usize) {
     let e = h[p];
     while p > 0 {
         let parent = (p - 1) / 2;
@@ -371,15 +392,15 @@ fn up(h: &mut [u128], pos: &mut [u32], mut p: usize) {
             break;
         }
         h[p] = h[parent];
-        pos[int_of(h[p]) as usize] = p as u32;
+        pos[int_of(h[p]) as usize].link = p as u32;
         p = parent;
     }
     h[p] = e;
-    pos[int_of(e) as usize] = p as u32;
+    pos[int_of(e) as usize].link = p as u32;
 }
 
 #[inline]
-fn down(h: &mut [u128], pos: &mut [u32], mut p: usize) {
+fn down(h: &mut [u128], pos: &mut [Entry], mut p: usize) {
     let e = h[p];
     loop {
         let mut c = 2 * p + 1;
@@ -393,11 +414,11 @@ fn down(h: &mut [u128], pos: &mut [u32], mut p: usize) {
             break;
         }
         h[p] = h[c];
-        pos[int_of(h[p]) as usize] = p as u32;
+        pos[int_of(h[p]) as usize].link = p as u32;
         p = c;
     }
     h[p] = e;
-    pos[int_of(e) as usize] = p as u32;
+    pos[int_of(e) as usize].link = p as u32;
 }
 
 #[cfg(test)]
