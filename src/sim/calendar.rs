@@ -360,7 +360,7 @@ fn first_width(keys: &[f64]) -> (f64, f64) {
     (lo, if w > 0.0 && w.is_finite() { w } else { 1.0 })
 }
 
-/// Binary min-heap operations on `h`, keeping `pos[int_of(e)]` the position of each entry.
+/// Binary min-heap operations on `h`, keeping `pos[int_of(e)].link` the position of each entry.
 #[inline]
 fn push(h: &mut Vec<u128>, pos: &mut [Entry], e: u128) {
     h.push(e);
