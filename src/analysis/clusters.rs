@@ -273,6 +273,22 @@ mod tests {
         assert!((st.largest_fraction - 0.5).abs() < 1e-12);
         assert!((st.coordination_largest - 4.0 / 3.0).abs() < 1e-12);
     }
+
+    /// A bonded pair is a neighbour pair while its relative kinetic energy mu |dv|^2 / 2 (mu =
+    /// 1/2, so |dv|^2 / 4) is below dE = 1: |dv| = 1.9 gives 0.9025 (kept), 2 exactly 1 (not
+    /// below: dropped), 2.1 gives 1.1025 (dropped). Only the relative velocity counts: a pair
+    /// moving together at speed 5 is kept.
+    #[test]
+    fn a_bonded_pair_is_a_neighbour_pair_below_de_of_relative_kinetic_energy() {
+        let r = (0..8).map(|k| [10.0 + 4.0 * k as f64, 10.0, 10.0]).collect();
+        let mut s = snap(100.0, r, vec![(0, 1), (2, 3), (4, 5), (6, 7)]);
+        s.v[1] = [1.9, 0.0, 0.0];
+        s.v[3] = [0.0, 2.0, 0.0];
+        s.v[5] = [0.0, 0.0, -2.1];
+        s.v[6] = [5.0, 0.0, 0.0];
+        s.v[7] = [5.0, 0.0, 0.0];
+        assert_eq!(neighbour_pairs(&s), vec![(0, 1), (6, 7)]);
+    }
 }
 
 /// Radius of gyration sqrt(<|r - r_cm|^2>) of every cluster, from the unwrapped positions.
