@@ -201,6 +201,23 @@ mod tests {
         assert_eq!((p.f_trans, p.f_rot, p.f_int), (3, 3, 3));
     }
 
+    /// A straight rigid chain of three (collinear: its inertia tensor is singular, so the
+    /// rotation is taken about the axes perpendicular to the chain) spinning about z at omega and
+    /// drifting at u along z. Along x at -4, 0, 4 from its centre: I_perp = 2 * 16 = 32,
+    /// E_rot = I_perp omega^2 / 2 = 1 at omega = 1/4, over 2 degrees of freedom; E_trans =
+    /// 3 u^2 / 2 over 3; no internal energy, over the other 4.
+    #[test]
+    fn a_straight_chain_spins_about_its_two_perpendicular_axes() {
+        let (omega, u) = (0.25, 0.5);
+        let r = vec![[46.0, 50.0, 50.0], [50.0, 50.0, 50.0], [54.0, 50.0, 50.0]];
+        let v = [-4.0, 0.0, 4.0].map(|x| [0.0, omega * x, u]).to_vec();
+        let p = check(r, v, vec![(0, 1), (1, 2)]);
+        assert_eq!((p.f_trans, p.f_rot, p.f_int), (3, 2, 4));
+        close(p.t_trans, 2.0 * 1.5 * u * u / 3.0);
+        close(p.t_rot, 2.0 * 1.0 / 2.0);
+        assert!(p.t_int.abs() < 1e-12, "{}", p.t_int);
+    }
+
     /// A rigid bent chain (non-planar, so its inertia tensor has products of inertia) spinning
     /// about an axis along no coordinate axis: all its kinetic energy is rotation.
     #[test]
