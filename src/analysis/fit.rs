@@ -484,6 +484,18 @@ mod more_tests {
         assert!((integral_exp_inv(a, b) / trap - 1.0).abs() < 1e-7);
     }
 
+    /// A gas that warms after its first cold sample has no decay rate: the error reports the
+    /// fitted slope of the temperature, positive (gamma itself would be negative).
+    #[test]
+    fn a_warming_gas_has_no_gamma_and_its_slope_is_positive() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let temperature = [0.20, 0.21, 0.22, 0.23, 0.24];
+        match fit_gamma(&t, &temperature, 0.3) {
+            Err(FitError::NoDecay { slope }) => assert!(slope > 0.0, "{slope}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
     #[test]
     fn recovers_gamma_from_the_late_law() {
         // Integrate dT/dt = -gamma exp(-1/T) by small Euler steps, sample, fit.
