@@ -189,7 +189,8 @@ fn main() {
                 memory.push((n, film, "hot", sim.memory()));
             }
             if hot_only
-                || n != 32768 && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
+                || n != 32768
+                    && !std::env::var("SWEEP_BENCH_LARGE_CLUSTERED").is_ok_and(|v| v == "1")
             {
                 continue;
             }

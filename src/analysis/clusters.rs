@@ -280,7 +280,9 @@ mod tests {
     /// moving together at speed 5 is kept.
     #[test]
     fn a_bonded_pair_is_a_neighbour_pair_below_de_of_relative_kinetic_energy() {
-        let r = (0..8).map(|k| [10.0 + 4.0 * k as f64, 10.0, 10.0]).collect();
+        let r = (0..8)
+            .map(|k| [10.0 + 4.0 * k as f64, 10.0, 10.0])
+            .collect();
         let mut s = snap(100.0, r, vec![(0, 1), (2, 3), (4, 5), (6, 7)]);
         s.v[1] = [1.9, 0.0, 0.0];
         s.v[3] = [0.0, 2.0, 0.0];

@@ -69,6 +69,7 @@ impl CalendarQueue {
             "{n} particles: the calendar holds fewer than 2^32 - 3"
         );
         let buckets = n.next_power_of_two().max(16);
+        let (lo, w) = first_width(keys.iter().copied());
         let mut q = CalendarQueue {
             s: keys
                 .iter()
@@ -88,23 +89,17 @@ impl CalendarQueue {
             inv_w: 1.0,
             mask: buckets as u64 - 1,
             pops: 0,
-            mark: 0.0,
+            mark: lo,
         };
-        let (lo, w) = first_width(keys);
-        q.mark = lo;
         q.rebuild(w);
         q
     }
 
     /// The width set again from the keys alone, as [`CalendarQueue::new`] sets it.
     pub fn retune(&mut self) {
-        let (lo, w) = first_width(&self.times());
+        let (lo, w) = first_width(self.s.iter().map(|e| e.time));
         (self.mark, self.pops) = (lo, 0);
         self.rebuild(w);
-    }
-
-    fn times(&self) -> Vec<f64> {
-        self.s.iter().map(|e| e.time).collect()
     }
 
     #[inline]
@@ -348,8 +343,8 @@ impl CalendarQueue {
 /// over the number below it). The mean of all keys, used before, is thrown far off by a few
 /// particles whose next event lies ages away (a slow particle alone in the clustered gas): the
 /// width came out thousands of times too wide and the whole queue was filed in `near`.
-fn first_width(keys: &[f64]) -> (f64, f64) {
-    let mut finite: Vec<f64> = keys.iter().copied().filter(|t| t.is_finite()).collect();
+fn first_width(keys: impl Iterator<Item = f64>) -> (f64, f64) {
+    let mut finite: Vec<f64> = keys.filter(|t| t.is_finite()).collect();
     if finite.is_empty() {
         return (0.0, 1.0);
     }

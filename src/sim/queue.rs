@@ -58,6 +58,7 @@ impl Queue {
             Self::heap(keys, ext)
         }
     }
+
     /// Sets the calendar's bucket width from the keys it holds now (after they were all set
     /// one by one on a queue made empty); the heap has nothing to set. The order is unchanged.
     pub fn retune(&mut self) {
