@@ -1209,6 +1209,58 @@ mod tests {
         });
     }
 
+    /// `--repair` mends only what is still broken and records what it did: a dead claim goes
+    /// back to pending only while the claimer named in the finding still holds the job, and a
+    /// damaged end state is recorded with the action taken for an end state (the job stays
+    /// done), not the one for a frame.
+    #[test]
+    fn repair_mends_only_what_is_still_broken_and_records_its_action() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            let place = Place::default();
+            s.claim(Some("k"), "w1", &place, 10.0)
+                .await
+                .unwrap()
+                .unwrap();
+            let dead = |who: &str| Problem::DeadClaim {
+                job_id: "a".into(),
+                claimed_by: who.into(),
+                heartbeat_age: 100.0,
+            };
+            let state = || async {
+                sqlx::query_scalar::<_, String>("SELECT state FROM jobs WHERE job_id = 'a'")
+                    .fetch_one(s.pool())
+                    .await
+                    .unwrap()
+            };
+            let mended = s.repair(&[dead("w0")]).await.unwrap();
+            assert!(mended.is_empty(), "w1 holds the job, not w0: {mended:?}");
+            assert_eq!(state().await, "running");
+            let mended = s.repair(&[dead("w1")]).await.unwrap();
+            assert_eq!(mended, [dead("w1")]);
+            assert_eq!(state().await, "pending");
+            let damage = Damage {
+                job_id: "a".into(),
+                what: Blob::EndState,
+                idx: None,
+                kind: None,
+                detail: "checksum mismatch".into(),
+            };
+            let found = Problem::Damaged(damage);
+            assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
+            let (what, action): (String, String) =
+                sqlx::query_as("SELECT what, action FROM damage WHERE job_id = 'a'")
+                    .fetch_one(s.pool())
+                    .await
+                    .unwrap();
+            assert_eq!(what, "end state");
+            assert!(
+                action.starts_with("deleted; the job stays done"),
+                "the action recorded: {action}"
+            );
+        });
+    }
+
     /// A closed store is one file: closing folds the write-ahead log into the database and
     /// removes it, so a shard can be handed on (copied, moved, merged) as that file alone.
     #[test]
