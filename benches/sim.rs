@@ -16,7 +16,9 @@
 //! clustered state at N = 32768 (both for alternated runs of two builds); SWEEP_BENCH_ONLY=lists
 //! only its rows on lists (for profiles).
 //! SWEEP_BENCH_ONLY=tiled measures the clustered state at N = 1048576 as 64 copies of the
-//! N = 16384 warm-up (see `tiled_table`). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
+//! N = 16384 warm-up (see `tiled_table`), alternated with that warm-up itself untiled, each with
+//! its event mix. SWEEP_BENCH_FILM=thin or thick limits the main and tiled tables to one film
+//! (for profiles). SWEEP_BENCH_ONLY=integrity prints what a checkpoint
 //! costs at N = 32768, hot and (when cached) clustered: its bytes, taking it, its CRC-32C, and
 //! restoring it with the checks of a restored state.
 mod common;
@@ -172,7 +174,7 @@ fn main() {
 
     header();
     for &n in &sizes {
-        for film in [Film::Thin, Film::Thick] {
+        for film in films() {
             let p = Params {
                 film,
                 n,
@@ -387,7 +389,7 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
     const K: usize = 4;
     header();
     let mut memory = vec![];
-    for film in [Film::Thin, Film::Thick] {
+    for film in films() {
         let small = Params {
             film,
             n: 16384,
@@ -437,28 +439,62 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
         }
         let mut tiled = Sim::from_state(&big, r, v, &bonds).expect("the tiled state is valid");
         assert!(tiled.use_neighbour_lists());
+        // The gas it is tiled from, on lists, alternated with it: the same event mix in a
+        // memory that fits the cache, so that tiled / small is the cost of the size alone.
+        let mut listed = sim.clone();
+        assert!(listed.use_neighbour_lists());
+        // Both in cell order, as a run keeps them (re-sorted every 16 events per particle): the
+        // measured events are too few for the tiled gas to reach its first re-sort, and a state
+        // built or restored is in external-id order.
+        if std::env::var("SWEEP_BENCH_TILED_ORDER").as_deref() != Ok("ext") {
+            tiled.resort();
+            listed.resort();
+        }
         // The memory is taken before and after the measured events (the queue's heaps grow).
         let mut after = None;
-        let rates: Vec<Rate> = (0..repeats)
-            .map(|_| {
-                let mut run = tiled.clone();
-                let rate = measure(&mut run, events);
-                after = Some(run.memory());
-                rate
-            })
-            .collect();
-        let state = format!(
-            "clustered, tiled 4 x 4 x 4 from N = {n} at {warm} t0 (T = {:.3}, warm-up {warm_s:.0} s), lists",
+        let (mut small_rates, mut rates) = (vec![], vec![]);
+        for _ in 0..repeats {
+            small_rates.push(measure(&mut listed.clone(), events));
+            let mut run = tiled.clone();
+            rates.push(measure(&mut run, events));
+            after = Some(run.memory());
+        }
+        let from = format!(
+            "{warm} t0 (T = {:.3}, warm-up {warm_s:.0} s)",
             sim.temperature()
         );
+        let small_bytes = listed.memory_bytes() as f64 / n as f64;
+        row(
+            n as u32,
+            film,
+            &format!("clustered, {from}, lists, untiled"),
+            &small_rates,
+            small_bytes,
+        );
+        mix(film, &listed, events);
+        let state = format!("clustered, tiled 4 x 4 x 4 from N = {n} at {from}, lists");
         let bytes = tiled.memory_bytes() as f64 / big.n as f64;
         row(big.n, film, &state, &rates, bytes);
+        mix(film, &tiled, events);
+        let per_run: Vec<f64> = (rates.iter().zip(&small_rates))
+            .map(|(t, s)| t.pair_per_s / s.pair_per_s)
+            .collect();
+        println!("|  | {film} | tiled / untiled, per run: {per_run:.2?} |  |  |  |  |");
         memory.push((big.n, film, "clustered (tiled), lists", tiled.memory()));
         if let Some(m) = after {
             memory.push((big.n, film, "the same after the measured events", m));
         }
     }
     memory_table(&memory);
+}
+
+/// The films to measure: SWEEP_BENCH_FILM=thin or thick for one (profiles), both by default.
+fn films() -> Vec<Film> {
+    match std::env::var("SWEEP_BENCH_FILM").as_deref() {
+        Ok("thin") => vec![Film::Thin],
+        Ok("thick") => vec![Film::Thick],
+        _ => vec![Film::Thin, Film::Thick],
+    }
 }
 
 /// The head of the throughput tables, whose lines [`row`] prints.
