@@ -1261,6 +1261,65 @@ mod tests {
         });
     }
 
+    /// A submission is recorded with its tasks: `submissions` gives back its id, counts and
+    /// directory, and `shards` (what `sweep merge` folds in) every task's shard file, in
+    /// submission then task order, for that campaign only.
+    #[test]
+    fn a_submission_is_recorded_with_its_shards_in_order() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            let tasks = [
+                ("d1/shard-0.sqlite".to_string(), 3),
+                ("d1/shard-1.sqlite".to_string(), 2),
+            ];
+            let first = s
+                .record_submission("k", Some("4242"), "d1", "#!/bin/sh", &tasks)
+                .await
+                .unwrap();
+            let second = s
+                .record_submission(
+                    "k",
+                    None,
+                    "d2",
+                    "#!/bin/sh",
+                    &[("d2/shard-0.sqlite".into(), 1)],
+                )
+                .await
+                .unwrap();
+            assert!(second > first, "ids {first} then {second}");
+            let subs = s.submissions("k").await.unwrap();
+            let seen: Vec<(i64, Option<&str>, i64, i64, &str)> = subs
+                .iter()
+                .map(|x| {
+                    (
+                        x.submission_id,
+                        x.slurm_job_id.as_deref(),
+                        x.tasks,
+                        x.jobs,
+                        x.shard_dir.as_str(),
+                    )
+                })
+                .collect();
+            assert_eq!(
+                seen,
+                [
+                    (first, Some("4242"), 2, 5, "d1"),
+                    (second, None, 1, 1, "d2")
+                ]
+            );
+            assert_eq!(
+                s.shards("k").await.unwrap(),
+                [
+                    "d1/shard-0.sqlite",
+                    "d1/shard-1.sqlite",
+                    "d2/shard-0.sqlite"
+                ]
+            );
+            assert!(s.shards("other").await.unwrap().is_empty());
+            assert!(s.submissions("other").await.unwrap().is_empty());
+        });
+    }
+
     /// A closed store is one file: closing folds the write-ahead log into the database and
     /// removes it, so a shard can be handed on (copied, moved, merged) as that file alone.
     #[test]
