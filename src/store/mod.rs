@@ -1161,6 +1161,40 @@ mod tests {
         });
     }
 
+    /// A job's claim priority is its cost, n t_end_t0 (a product, not a sum: 100 particles for
+    /// 10 t0 go before 300 for 2 t0), and a campaign's jobs keep their planned order as
+    /// positions 0, 1, 2, ...
+    #[test]
+    fn claims_go_by_n_times_t_end_and_jobs_keep_their_planned_positions() {
+        on_a_new_store(|s, _| async move {
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            let long = JobRow {
+                t_end_t0: 10.0,
+                ..row("long", 100)
+            };
+            let jobs = [row("wide", 300), long, row("small", 50)];
+            s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
+                .await
+                .unwrap();
+            let positions: Vec<(String, i64)> = sqlx::query_as(
+                "SELECT job_id, position FROM campaign_jobs WHERE campaign = 'k' ORDER BY job_id",
+            )
+            .fetch_all(s.pool())
+            .await
+            .unwrap();
+            let expected = [("long", 1), ("small", 2), ("wide", 0)];
+            let expected: Vec<(String, i64)> =
+                expected.iter().map(|&(j, p)| (j.to_string(), p)).collect();
+            assert_eq!(positions, expected);
+            let place = Place::default();
+            let mut order = vec![];
+            while let Some(c) = s.claim(Some("k"), "w", &place, 1.0).await.unwrap() {
+                order.push(c.job.job_id);
+            }
+            assert_eq!(order, ["long", "wide", "small"], "1000, 600, 100");
+        });
+    }
+
     /// The doctor reads checksummed rows a page at a time: every row is checked (counted as
     /// checked, or as unchecked when it was written before checksums), across full pages too,
     /// and a damaged row is found wherever it sits.
