@@ -1359,6 +1359,8 @@ mod tests {
     #[test]
     fn a_closed_store_is_one_file() {
         on_a_new_store(|s, path| async move {
+            // The store names its file (`sweep gc` measures the file by that name).
+            assert_eq!(s.path(), path.display().to_string());
             plan_one(&s).await;
             s.close().await;
             let wal = path.with_extension("sqlite-wal");
