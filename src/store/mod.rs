@@ -1295,6 +1295,47 @@ mod tests {
         });
     }
 
+    /// Recording damage deletes the job's checkpoint when the checkpoint is what is damaged (it
+    /// is never continued), and keeps it when the damage is elsewhere (a frame).
+    #[test]
+    fn a_damaged_checkpoint_is_deleted_and_other_damage_keeps_it() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            sqlx::query(
+                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
+                 VALUES ('a', 3, x'00', 'then')",
+            )
+            .execute(s.pool())
+            .await
+            .unwrap();
+            let checkpoints = || async {
+                sqlx::query_scalar::<_, i64>("SELECT count(*) FROM checkpoints")
+                    .fetch_one(s.pool())
+                    .await
+                    .unwrap()
+            };
+            let damaged = |what: Blob, idx: Option<i64>| {
+                Problem::Damaged(Damage {
+                    job_id: "a".into(),
+                    what,
+                    idx,
+                    kind: None,
+                    detail: "checksum mismatch".into(),
+                })
+            };
+            s.repair(&[damaged(Blob::Frame, Some(0))]).await.unwrap();
+            assert_eq!(
+                checkpoints().await,
+                1,
+                "a damaged frame keeps the checkpoint"
+            );
+            s.repair(&[damaged(Blob::Checkpoint, Some(3))])
+                .await
+                .unwrap();
+            assert_eq!(checkpoints().await, 0, "a damaged checkpoint is deleted");
+        });
+    }
+
     /// A submission is recorded with its tasks: `submissions` gives back its id, counts and
     /// directory, and `shards` (what `sweep merge` folds in) every task's shard file, in
     /// submission then task order, for that campaign only.
