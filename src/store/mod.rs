@@ -1079,6 +1079,17 @@ mod tests {
         }
     }
 
+    /// A damaged row of job "a", as the doctor reports it.
+    fn damaged(what: Blob, idx: Option<i64>) -> Problem {
+        Problem::Damaged(Damage {
+            job_id: "a".into(),
+            what,
+            idx,
+            kind: None,
+            detail: "checksum mismatch".into(),
+        })
+    }
+
     /// Claims go longest first (priority n t_end_t0), each job to one claimer; a stale claim is
     /// released only while the same claimer holds it; heartbeats touch only the claimer's jobs;
     /// failed jobs come back with `retry_failed`.
@@ -1182,10 +1193,9 @@ mod tests {
             .fetch_all(s.pool())
             .await
             .unwrap();
-            let expected = [("long", 1), ("small", 2), ("wide", 0)];
-            let expected: Vec<(String, i64)> =
-                expected.iter().map(|&(j, p)| (j.to_string(), p)).collect();
-            assert_eq!(positions, expected);
+            let positions: Vec<(&str, i64)> =
+                positions.iter().map(|(j, p)| (j.as_str(), *p)).collect();
+            assert_eq!(positions, [("long", 1), ("small", 2), ("wide", 0)]);
             let place = Place::default();
             let mut order = vec![];
             while let Some(c) = s.claim(Some("k"), "w", &place, 1.0).await.unwrap() {
@@ -1273,14 +1283,7 @@ mod tests {
             let mended = s.repair(&[dead("w1")]).await.unwrap();
             assert_eq!(mended, [dead("w1")]);
             assert_eq!(state().await, "pending");
-            let damage = Damage {
-                job_id: "a".into(),
-                what: Blob::EndState,
-                idx: None,
-                kind: None,
-                detail: "checksum mismatch".into(),
-            };
-            let found = Problem::Damaged(damage);
+            let found = damaged(Blob::EndState, None);
             assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
             let (what, action): (String, String) =
                 sqlx::query_as("SELECT what, action FROM damage WHERE job_id = 'a'")
@@ -1313,15 +1316,6 @@ mod tests {
                     .fetch_one(s.pool())
                     .await
                     .unwrap()
-            };
-            let damaged = |what: Blob, idx: Option<i64>| {
-                Problem::Damaged(Damage {
-                    job_id: "a".into(),
-                    what,
-                    idx,
-                    kind: None,
-                    detail: "checksum mismatch".into(),
-                })
             };
             s.repair(&[damaged(Blob::Frame, Some(0))]).await.unwrap();
             assert_eq!(
