@@ -1415,4 +1415,21 @@ mod tests {
             drop(s);
         });
     }
+
+    /// A campaign is named exactly: none before it is planned, the planned one after, and no
+    /// other name (what `run`, `report`, `gc` and `merge` check before they read).
+    #[test]
+    fn a_campaign_is_found_by_its_exact_name_only() {
+        on_a_new_store(|s, _| async move {
+            let missing = |r: Result<()>| match r {
+                Err(StoreError::NoCampaign(name)) => name,
+                other => panic!("expected NoCampaign, got {other:?}"),
+            };
+            assert_eq!(missing(s.require_campaign("k").await), "k");
+            plan_one(&s).await;
+            s.require_campaign("k").await.unwrap();
+            assert_eq!(missing(s.require_campaign("K").await), "K");
+            assert_eq!(missing(s.require_campaign("").await), "");
+        });
+    }
 }
