@@ -4,14 +4,15 @@
 #   scripts/mutants.sh MODULE [fast|wide|both] [cargo-mutants options...]
 #
 # MODULE is analysis, campaign, store or report. The fast pass runs every mutant against the
-# tests that catch most of them cheaply; the wide pass (cargo-mutants --iterate) runs only what
-# the fast pass missed or timed out against the wider set of tests that can also catch it, and
-# adds its verdicts to the same results. `both` (the default) runs one pass after the other.
-# Further options go to cargo-mutants, e.g. `--shard 0/10 --sharding round-robin` for a sample,
+# tests that catch most of them cheaply; the wide pass runs only what the fast pass missed or
+# timed out (named one by one, so a sample stays the same sample) against the wider set of tests
+# that can also catch it. `both` (the default) runs one pass after the other. Further options go
+# to cargo-mutants, e.g. `--shard 0/10 --sharding round-robin` for a sample (the fast pass only),
 # or `--in-place` in a scratch clone to skip the copy of the tree.
 #
-# Results: target/mutants-MODULE/mutants.out (caught.txt and previously_caught.txt, missed.txt,
-# timeout.txt, unviable.txt), and the counts printed at the end.
+# Results: target/mutants-MODULE/mutants.out (the fast pass) and target/mutants-MODULE-wide/
+# mutants.out (the wide pass), each with caught.txt, missed.txt, timeout.txt and unviable.txt,
+# and the counts of both printed at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -57,42 +58,59 @@ if ! command -v cargo-mutants > /dev/null; then
     cargo install cargo-mutants --locked --version 27.1.0
 fi
 
-out="$PWD/target/mutants-$module"
-mkdir -p "$out"
+fast_out="$PWD/target/mutants-$module"
+wide_out="$PWD/target/mutants-$module-wide"
+mkdir -p "$fast_out" "$wide_out"
 common=(-f "src/$module/**/*.rs" --profile mutants --baseline skip --timeout 300
-    --build-timeout 1800 -o "$out")
+    --build-timeout 1800)
 
-r="$out/mutants.out"
 count() { cat "$@" 2> /dev/null | grep -c . || true; }
 summary() {
+    local r=$2/mutants.out
     echo "$1: caught $(count "$r/caught.txt"), missed $(count "$r/missed.txt"), timed out $(count "$r/timeout.txt"), unviable $(count "$r/unviable.txt")"
 }
 # cargo-mutants exits 2 when a mutant was missed and 3 when one timed out; anything else is a
 # failure of the run itself.
-check() {
-    case "$1" in
+run() {
+    local status=0
+    cargo mutants "$@" || status=$?
+    case "$status" in
         0 | 2 | 3) ;;
-        *) echo "error: cargo-mutants exited $1 (see $r/debug.log)" >&2; exit "$1" ;;
+        *) echo "error: cargo-mutants exited $status" >&2; exit "$status" ;;
     esac
 }
 
 if [ "$pass" != wide ]; then
     echo "== fast pass: cargo mutants ${common[*]} $* -- ${fast[*]}" >&2
-    status=0
-    cargo mutants "${common[@]}" "$@" -- "${fast[@]}" || status=$?
-    check "$status"
-    summary "$module, fast pass"
+    run "${common[@]}" -o "$fast_out" "$@" -- "${fast[@]}"
 fi
+summary "$module, fast pass" "$fast_out"
 if [ "$pass" != fast ]; then
-    # --iterate skips what caught.txt, previously_caught.txt and unviable.txt name, moves the
-    # earlier results to mutants.out.old and lists them all in previously_caught.txt.
-    echo "== wide pass over what is left: cargo mutants --iterate ${common[*]} $* -- ${wide[*]}" >&2
-    status=0
-    cargo mutants --iterate "${common[@]}" "$@" -- "${wide[@]}" || status=$?
-    check "$status"
-    summary "$module, wide pass (the fast pass's results are in mutants.out.old)"
-    echo "$module, both passes: caught or unviable before $(count "$r/previously_caught.txt"), left missed $(count "$r/missed.txt"), timed out $(count "$r/timeout.txt")"
+    # The fast pass's misses and timeouts, each as an exact regular expression of its name.
+    # The sample options are left out: the names already are the sample.
+    left=()
+    while IFS= read -r name || [ -n "$name" ]; do
+        [ -n "$name" ] && left+=(-F "^$(printf '%s' "$name" | sed 's/[][\\.*+?^$(){}|]/\\&/g')\$")
+    done < <(cat "$fast_out/mutants.out/missed.txt" "$fast_out/mutants.out/timeout.txt" 2> /dev/null)
+    rest=()
+    while [ $# -gt 0 ]; do
+        case "$1" in
+            --shard | --sharding) shift 2 ;;
+            --shard=* | --sharding=*) shift ;;
+            *) rest+=("$1"); shift ;;
+        esac
+    done
+    if [ ${#left[@]} -eq 0 ]; then
+        echo "$module: the fast pass left nothing for the wide pass"
+        pass=fast
+    else
+        echo "== wide pass over the fast pass's $((${#left[@]} / 2)) missed or timed out: -- ${wide[*]}" >&2
+        run "${common[@]}" -o "$wide_out" "${left[@]}" "${rest[@]}" -- "${wide[@]}"
+        summary "$module, wide pass" "$wide_out"
+    fi
 fi
+r="$wide_out/mutants.out"
+[ "$pass" = fast ] && r="$fast_out/mutants.out"
 if [ -s "$r/missed.txt" ]; then
     echo "missed:"
     sed 's/^/  /' "$r/missed.txt"

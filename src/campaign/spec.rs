@@ -763,6 +763,60 @@ t_end_t0 = 2
         assert_eq!(e.key.as_deref(), Some("run.schedule.per_decade"), "{e}");
     }
 
+    /// The schedule's and the frames' bounds at their edges: the first sample after t = 0, a
+    /// band from 0 or later (and not reversed), frames in (0, t_end_t0].
+    #[test]
+    fn schedules_and_frame_times_at_their_edges() {
+        let schedule = |start: &str, lo: &str, hi: &str| {
+            format!(
+                "{GOOD}[run.schedule]\nstart_t0 = {start}\nper_decade = 10\nband_lo_t0 = {lo}\n\
+                 band_hi_t0 = {hi}\nband_samples = 11\n"
+            )
+        };
+        for (start, lo, hi) in [
+            ("0.01", "0.5", "1.0"),
+            ("0.01", "0", "0"),
+            ("1e-9", "1", "1"),
+        ] {
+            let c = parse("t.toml", &schedule(start, lo, hi));
+            assert!(c.is_ok(), "start {start}, band {lo} to {hi}: {:?}", c.err());
+        }
+        for (start, lo, hi, key, value) in [
+            ("0", "0.5", "1.0", "run.schedule.start_t0", "0"),
+            ("-0.01", "0.5", "1.0", "run.schedule.start_t0", "-0.01"),
+            ("0.01", "-0.1", "1.0", "run.schedule.band_hi_t0", "1"),
+            ("0.01", "1.0", "0.5", "run.schedule.band_hi_t0", "0.5"),
+        ] {
+            let e = err(&schedule(start, lo, hi));
+            assert_eq!(
+                (e.key.as_deref(), e.value.as_deref()),
+                (Some(key), Some(value)),
+                "start {start}, band {lo} to {hi}: {e}"
+            );
+        }
+        let frames = |list: &str| {
+            GOOD.replace(
+                "t_end_t0 = 2\n",
+                &format!("t_end_t0 = 2\nsnapshots_t0 = {list}\n"),
+            )
+        };
+        let c = parse("t.toml", &frames("[0.5, 2]")).unwrap();
+        assert_eq!(c.run.snapshots_t0, [0.5, 2.0]);
+        for (list, key, value) in [
+            ("[0.5, -1]", "run.snapshots_t0[1]", "-1"),
+            ("[0]", "run.snapshots_t0[0]", "0"),
+            ("[2.5]", "run.snapshots_t0[0]", "2.5"),
+            ("[inf]", "run.snapshots_t0[0]", "inf"),
+        ] {
+            let e = err(&frames(list));
+            assert_eq!(
+                (e.key.as_deref(), e.value.as_deref()),
+                (Some(key), Some(value)),
+                "{list}: {e}"
+            );
+        }
+    }
+
     /// The whole message, by hand: file, line and column (1-based, of the value), key and value
     /// as written, and the three forms (key and value, key alone, neither).
     #[test]
