@@ -1256,7 +1256,8 @@ mod tests {
     /// `--repair` mends only what is still broken and records what it did: a dead claim goes
     /// back to pending only while the claimer named in the finding still holds the job, and a
     /// damaged end state is recorded with the action taken for an end state (the job stays
-    /// done), not the one for a frame.
+    /// done), not the one for a frame; so is a damaged checkpoint. A stale checkpoint is deleted
+    /// only beside a finished job.
     #[test]
     fn repair_mends_only_what_is_still_broken_and_records_its_action() {
         on_a_new_store(|s, _| async move {
@@ -1293,6 +1294,37 @@ mod tests {
             assert_eq!(what, "end state");
             assert!(
                 action.starts_with("deleted; the job stays done"),
+                "the action recorded: {action}"
+            );
+            // A checkpoint is stale only beside a finished job: of a pending job it is kept,
+            // and the finding is not reported as mended.
+            sqlx::query(
+                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
+                 VALUES ('a', 3, x'00', 'then')",
+            )
+            .execute(s.pool())
+            .await
+            .unwrap();
+            let stale = Problem::StaleCheckpoint { job_id: "a".into() };
+            let mended = s.repair(&[stale]).await.unwrap();
+            assert!(mended.is_empty(), "the job is pending: {mended:?}");
+            let kept: i64 = sqlx::query_scalar("SELECT count(*) FROM checkpoints")
+                .fetch_one(s.pool())
+                .await
+                .unwrap();
+            assert_eq!(kept, 1, "the checkpoint of a pending job is kept");
+            // A damaged checkpoint is recorded with the checkpoint's own action.
+            let found = damaged(Blob::Checkpoint, None);
+            assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
+            let (what, action): (String, String) = sqlx::query_as(
+                "SELECT what, action FROM damage WHERE job_id = 'a' ORDER BY rowid DESC LIMIT 1",
+            )
+            .fetch_one(s.pool())
+            .await
+            .unwrap();
+            assert_eq!(what, "checkpoint");
+            assert!(
+                action.starts_with("deleted; the job starts from the beginning"),
                 "the action recorded: {action}"
             );
         });
