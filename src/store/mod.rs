@@ -1079,6 +1079,24 @@ mod tests {
         }
     }
 
+    /// Gives job "a" a checkpoint (its bytes are not read here).
+    async fn put_checkpoint(s: &Store) {
+        sqlx::query(
+            "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
+             VALUES ('a', 3, x'00', 'then')",
+        )
+        .execute(s.pool())
+        .await
+        .unwrap();
+    }
+
+    async fn checkpoints(s: &Store) -> i64 {
+        sqlx::query_scalar("SELECT count(*) FROM checkpoints")
+            .fetch_one(s.pool())
+            .await
+            .unwrap()
+    }
+
     /// A damaged row of job "a", as the doctor reports it.
     fn damaged(what: Blob, idx: Option<i64>) -> Problem {
         Problem::Damaged(Damage {
@@ -1284,49 +1302,38 @@ mod tests {
             let mended = s.repair(&[dead("w1")]).await.unwrap();
             assert_eq!(mended, [dead("w1")]);
             assert_eq!(state().await, "pending");
-            let found = damaged(Blob::EndState, None);
-            assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
-            let (what, action): (String, String) =
-                sqlx::query_as("SELECT what, action FROM damage WHERE job_id = 'a'")
+            // Repairs a damaged row and checks the damage row it records.
+            let recorded = |found: Problem, what: &'static str, action: &'static str| {
+                let s = &s;
+                async move {
+                    assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
+                    let (w, a): (String, String) = sqlx::query_as(
+                        "SELECT what, action FROM damage WHERE job_id = 'a' \
+                         ORDER BY rowid DESC LIMIT 1",
+                    )
                     .fetch_one(s.pool())
                     .await
                     .unwrap();
-            assert_eq!(what, "end state");
-            assert!(
-                action.starts_with("deleted; the job stays done"),
-                "the action recorded: {action}"
-            );
+                    assert_eq!(w, what);
+                    assert!(a.starts_with(action), "the action recorded: {a}");
+                }
+            };
+            let stays_done = "deleted; the job stays done";
+            recorded(damaged(Blob::EndState, None), "end state", stays_done).await;
             // A checkpoint is stale only beside a finished job: of a pending job it is kept,
             // and the finding is not reported as mended.
-            sqlx::query(
-                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
-                 VALUES ('a', 3, x'00', 'then')",
-            )
-            .execute(s.pool())
-            .await
-            .unwrap();
+            put_checkpoint(&s).await;
             let stale = Problem::StaleCheckpoint { job_id: "a".into() };
             let mended = s.repair(&[stale]).await.unwrap();
             assert!(mended.is_empty(), "the job is pending: {mended:?}");
-            let kept: i64 = sqlx::query_scalar("SELECT count(*) FROM checkpoints")
-                .fetch_one(s.pool())
-                .await
-                .unwrap();
-            assert_eq!(kept, 1, "the checkpoint of a pending job is kept");
-            // A damaged checkpoint is recorded with the checkpoint's own action.
-            let found = damaged(Blob::Checkpoint, None);
-            assert_eq!(s.repair(&[found.clone()]).await.unwrap(), [found]);
-            let (what, action): (String, String) = sqlx::query_as(
-                "SELECT what, action FROM damage WHERE job_id = 'a' ORDER BY rowid DESC LIMIT 1",
-            )
-            .fetch_one(s.pool())
-            .await
-            .unwrap();
-            assert_eq!(what, "checkpoint");
-            assert!(
-                action.starts_with("deleted; the job starts from the beginning"),
-                "the action recorded: {action}"
+            assert_eq!(
+                checkpoints(&s).await,
+                1,
+                "the checkpoint of a pending job is kept"
             );
+            // A damaged checkpoint is recorded with the checkpoint's own action.
+            let from_start = "deleted; the job starts from the beginning";
+            recorded(damaged(Blob::Checkpoint, None), "checkpoint", from_start).await;
         });
     }
 
@@ -1336,29 +1343,17 @@ mod tests {
     fn a_damaged_checkpoint_is_deleted_and_other_damage_keeps_it() {
         on_a_new_store(|s, _| async move {
             plan_one(&s).await;
-            sqlx::query(
-                "INSERT INTO checkpoints (job_id, next_sample, state, saved_at)
-                 VALUES ('a', 3, x'00', 'then')",
-            )
-            .execute(s.pool())
-            .await
-            .unwrap();
-            let checkpoints = || async {
-                sqlx::query_scalar::<_, i64>("SELECT count(*) FROM checkpoints")
-                    .fetch_one(s.pool())
-                    .await
-                    .unwrap()
-            };
+            put_checkpoint(&s).await;
             s.repair(&[damaged(Blob::Frame, Some(0))]).await.unwrap();
             assert_eq!(
-                checkpoints().await,
+                checkpoints(&s).await,
                 1,
                 "a damaged frame keeps the checkpoint"
             );
             s.repair(&[damaged(Blob::Checkpoint, Some(3))])
                 .await
                 .unwrap();
-            assert_eq!(checkpoints().await, 0, "a damaged checkpoint is deleted");
+            assert_eq!(checkpoints(&s).await, 0, "a damaged checkpoint is deleted");
         });
     }
 
