@@ -92,6 +92,9 @@ if [ "$pass" != fast ]; then
     while IFS= read -r name || [ -n "$name" ]; do
         [ -n "$name" ] && left+=(-F "^$(printf '%s' "$name" | sed 's/[][\\.*+?^$(){}|]/\\&/g')\$")
     done < <(cat "$fast_out/mutants.out/missed.txt" "$fast_out/mutants.out/timeout.txt" 2> /dev/null)
+    named=${#left[@]}
+    # cargo-mutants 27.1 also runs every field-deletion mutant of the module whatever -F names
+    # (neither -F nor -E filters them), so the wide pass gives their verdicts too.
     rest=()
     while [ $# -gt 0 ]; do
         case "$1" in
@@ -100,11 +103,11 @@ if [ "$pass" != fast ]; then
             *) rest+=("$1"); shift ;;
         esac
     done
-    if [ ${#left[@]} -eq 0 ]; then
+    if [ "$named" -eq 0 ]; then
         echo "$module: the fast pass left nothing for the wide pass"
         pass=fast
     else
-        echo "== wide pass over the fast pass's $((${#left[@]} / 2)) missed or timed out: -- ${wide[*]}" >&2
+        echo "== wide pass over the fast pass's missed or timed out: -- ${wide[*]}" >&2
         run "${common[@]}" -o "$wide_out" "${left[@]}" "${rest[@]}" -- "${wide[@]}"
         summary "$module, wide pass" "$wide_out"
     fi
