@@ -93,8 +93,8 @@ if [ "$pass" != fast ]; then
         [ -n "$name" ] && left+=(-F "^$(printf '%s' "$name" | sed 's/[][\\.*+?^$(){}|]/\\&/g')\$")
     done < <(cat "$fast_out/mutants.out/missed.txt" "$fast_out/mutants.out/timeout.txt" 2> /dev/null)
     named=${#left[@]}
-    # cargo-mutants 27.1 also runs every field-deletion mutant of the module whatever -F names
-    # (neither -F nor -E filters them), so the wide pass gives their verdicts too.
+    # cargo-mutants 27.1 also runs some field-deletion mutants that no -F names
+    # (neither -F nor -E filters them out), so the wide pass gives their verdicts too.
     rest=()
     while [ $# -gt 0 ]; do
         case "$1" in
