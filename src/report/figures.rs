@@ -910,6 +910,52 @@ mod tests {
         assert_eq!(heat.cells.len(), 4);
     }
 
+    /// The energy partition's two figures, by hand: each part's temperature over T0, and its
+    /// share f / (3N) of the degrees of freedom, as means over the seeds.
+    #[test]
+    fn the_partition_is_each_parts_temperature_over_t0_and_its_share_of_3n() {
+        let mut b = job("b");
+        b.seed = 2;
+        let mut input = Input {
+            campaign: "c".into(),
+            jobs: vec![job("a"), b],
+            ..Input::default()
+        };
+        // N = 100, so 3N = 300 degrees of freedom; T0 = 45.
+        let part = |f: [i64; 3], t_trans: f64| {
+            let mut s = sample(0, 1.0);
+            (s.f_trans, s.f_rot, s.f_int) = (f[0], f[1], f[2]);
+            (s.t_trans, s.t_rot, s.t_int) = (t_trans, 2.0 * t_trans, 3.0 * t_trans);
+            s
+        };
+        input.samples = vec![
+            ("a".into(), part([30, 60, 210], 9.0)),
+            ("b".into(), part([90, 120, 90], 27.0)),
+        ];
+        let data = Data::new(&input);
+        let at = |f: &Figure, part: &str| {
+            let s = f
+                .series
+                .iter()
+                .find(|s| s.label.starts_with(part))
+                .unwrap_or_else(|| panic!("no series {part} in {}", f.name));
+            assert_eq!(s.points.len(), 1, "{}", s.label);
+            assert_eq!(s.points[0].0, 1.0);
+            s.points[0].1
+        };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let dof = partition(&data, true);
+        // ((30 + 90) / 2) / 300, ((60 + 120) / 2) / 300, ((210 + 90) / 2) / 300
+        for (part, share) in [("trans,", 0.2), ("rot,", 0.3), ("int,", 0.5)] {
+            assert!(close(at(&dof, part), share), "{part} {}", at(&dof, part));
+        }
+        let temp = partition(&data, false);
+        // ((9 + 27) / 2) / 45 = 0.4, and twice and three times that.
+        for (part, ratio) in [("trans,", 0.4), ("rot,", 0.8), ("int,", 1.2)] {
+            assert!(close(at(&temp, part), ratio), "{part} {}", at(&temp, part));
+        }
+    }
+
     /// Jobs that differ only in restitution, boundary or end are separate points, not pooled.
     #[test]
     fn points_keep_apart_what_differs_but_the_seed() {
