@@ -956,6 +956,51 @@ mod tests {
         }
     }
 
+    /// The gyration figure pools the clusters of the samples before t_c only: the sample at t_c
+    /// and those after it are left out.
+    #[test]
+    fn the_gyration_figure_takes_the_clusters_before_t_c() {
+        let mut input = Input {
+            campaign: "c".into(),
+            jobs: vec![job("a")],
+            ..Input::default()
+        };
+        // t0_theory is 100: samples at t = 100, 150 and 200, and t_c = 150.
+        input.samples = vec![
+            ("a".into(), sample(0, 1.0)),
+            ("a".into(), sample(1, 1.5)),
+            ("a".into(), sample(2, 2.0)),
+        ];
+        input.fits = vec![crate::store::StoredFit {
+            job_id: "a".into(),
+            name: "t_c".into(),
+            value: Some(150.0),
+            stderr: None,
+            window_lo: None,
+            reason: None,
+        }];
+        input.distributions.insert(
+            "gyration",
+            vec![
+                ("a".into(), 0, "[[2, 1.0], [2, 1.2], [2, 1.4]]".into()),
+                ("a".into(), 1, "[[2, 5.0], [2, 5.0], [2, 5.0]]".into()),
+                ("a".into(), 2, "[[2, 7.0], [2, 7.0], [2, 7.0]]".into()),
+            ],
+        );
+        let f = gyration(&Data::new(&input));
+        let means = f
+            .series
+            .iter()
+            .find(|s| !s.faint && s.style != Style::Reference)
+            .expect("the means");
+        assert_eq!(means.points.len(), 1, "{:?}", means.points);
+        assert!(
+            (means.points[0].1 - 1.2).abs() < 1e-12,
+            "the mean of the sample before t_c: {:?}",
+            means.points
+        );
+    }
+
     /// Jobs that differ only in restitution, boundary or end are separate points, not pooled.
     #[test]
     fn points_keep_apart_what_differs_but_the_seed() {
