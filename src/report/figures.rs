@@ -1001,6 +1001,39 @@ mod tests {
         );
     }
 
+    /// The cluster count's figure: N_c / N against (t - t*) / t0, from t0 on, with t* the mean
+    /// fit over the seeds.
+    #[test]
+    fn the_cluster_count_is_drawn_against_the_time_after_t_star() {
+        let mut input = Input {
+            campaign: "c".into(),
+            jobs: vec![job("a")],
+            ..Input::default()
+        };
+        // t0_theory is 100 and t* = 50, so (t - t*) / t0 = t / t0 - 0.5; the sample before t0
+        // is left out.
+        let count = |idx, t_over_t0, n_clusters| {
+            let mut s = sample(idx, t_over_t0);
+            s.n_clusters = n_clusters;
+            s
+        };
+        input.samples = vec![
+            ("a".into(), count(0, 0.8, 80)),
+            ("a".into(), count(1, 1.0, 50)),
+            ("a".into(), count(2, 2.0, 20)),
+        ];
+        input.fits = vec![crate::store::StoredFit {
+            job_id: "a".into(),
+            name: "t_star".into(),
+            value: Some(50.0),
+            stderr: None,
+            window_lo: None,
+            reason: None,
+        }];
+        let f = n_clusters(&Data::new(&input));
+        assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
+    }
+
     /// Jobs that differ only in restitution, boundary or end are separate points, not pooled.
     #[test]
     fn points_keep_apart_what_differs_but_the_seed() {
