@@ -849,6 +849,27 @@ mod tests {
         }
     }
 
+    /// The input of campaign "c" with these jobs and nothing stored yet.
+    fn input_of(jobs: Vec<JobInfo>) -> Input {
+        Input {
+            campaign: "c".into(),
+            jobs,
+            ..Input::default()
+        }
+    }
+
+    /// A stored fit of `job` with a value and nothing else.
+    fn stored_fit(job: &str, name: &str, value: f64) -> crate::store::StoredFit {
+        crate::store::StoredFit {
+            job_id: job.into(),
+            name: name.into(),
+            value: Some(value),
+            stderr: None,
+            window_lo: None,
+            reason: None,
+        }
+    }
+
     fn sample(idx: i64, t_over_t0: f64) -> SampleRow {
         SampleRow {
             idx,
@@ -916,11 +937,7 @@ mod tests {
     fn the_partition_is_each_parts_temperature_over_t0_and_its_share_of_3n() {
         let mut b = job("b");
         b.seed = 2;
-        let mut input = Input {
-            campaign: "c".into(),
-            jobs: vec![job("a"), b],
-            ..Input::default()
-        };
+        let mut input = input_of(vec![job("a"), b]);
         // N = 100, so 3N = 300 degrees of freedom; T0 = 45.
         let part = |f: [i64; 3], t_trans: f64| {
             let mut s = sample(0, 1.0);
@@ -960,25 +977,14 @@ mod tests {
     /// and those after it are left out.
     #[test]
     fn the_gyration_figure_takes_the_clusters_before_t_c() {
-        let mut input = Input {
-            campaign: "c".into(),
-            jobs: vec![job("a")],
-            ..Input::default()
-        };
+        let mut input = input_of(vec![job("a")]);
         // t0_theory is 100: samples at t = 100, 150 and 200, and t_c = 150.
         input.samples = vec![
             ("a".into(), sample(0, 1.0)),
             ("a".into(), sample(1, 1.5)),
             ("a".into(), sample(2, 2.0)),
         ];
-        input.fits = vec![crate::store::StoredFit {
-            job_id: "a".into(),
-            name: "t_c".into(),
-            value: Some(150.0),
-            stderr: None,
-            window_lo: None,
-            reason: None,
-        }];
+        input.fits = vec![stored_fit("a", "t_c", 150.0)];
         input.distributions.insert(
             "gyration",
             vec![
@@ -1005,11 +1011,7 @@ mod tests {
     /// fit over the seeds.
     #[test]
     fn the_cluster_count_is_drawn_against_the_time_after_t_star() {
-        let mut input = Input {
-            campaign: "c".into(),
-            jobs: vec![job("a")],
-            ..Input::default()
-        };
+        let mut input = input_of(vec![job("a")]);
         // t0_theory is 100 and t* = 50, so (t - t*) / t0 = t / t0 - 0.5; the sample before t0
         // is left out.
         let count = |idx, t_over_t0, n_clusters| {
@@ -1022,14 +1024,7 @@ mod tests {
             ("a".into(), count(1, 1.0, 50)),
             ("a".into(), count(2, 2.0, 20)),
         ];
-        input.fits = vec![crate::store::StoredFit {
-            job_id: "a".into(),
-            name: "t_star".into(),
-            value: Some(50.0),
-            stderr: None,
-            window_lo: None,
-            reason: None,
-        }];
+        input.fits = vec![stored_fit("a", "t_star", 50.0)];
         let f = n_clusters(&Data::new(&input));
         assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
     }
@@ -1057,11 +1052,7 @@ mod tests {
     /// (floored at 1e-6 for the log axis).
     #[test]
     fn the_cooling_figure_draws_the_closed_form_over_one_t0() {
-        let mut input = Input {
-            campaign: "c".into(),
-            jobs: vec![job("a")],
-            ..Input::default()
-        };
+        let mut input = input_of(vec![job("a")]);
         input.samples = vec![("a".into(), sample(0, 0.5)), ("a".into(), sample(1, 1.0))];
         let f = cooling_films(&Data::new(&input));
         let closed = f
@@ -1120,14 +1111,7 @@ mod tests {
                 jobs.push(j);
             }
         }
-        let fit = |job: &str, value: f64| crate::store::StoredFit {
-            job_id: job.into(),
-            name: "t0".into(),
-            value: Some(value),
-            stderr: None,
-            window_lo: None,
-            reason: None,
-        };
+        let fit = |job: &str, value: f64| stored_fit(job, "t0", value);
         let input = Input {
             campaign: "c".into(),
             jobs,
