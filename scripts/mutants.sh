@@ -29,28 +29,33 @@ case "${1:-}" in
     fast | wide | both) pass=$1; shift ;;
 esac
 
-# The test names go after a second `--`: before it `cargo test` takes one name only, and a
-# refused command would count as a caught mutant without any test having run.
+# Each module's fast and wide tests. The test names go after a second `--`: before it
+# `cargo test` takes one name only, and a refused command would count as a caught mutant
+# without any test having run.
 case "$module" in
-    analysis | campaign | report)
+    analysis)
         fast=(--lib)
+        wide=(--lib --test suite -- physics report cli)
+        ;;
+    campaign)
+        fast=(--lib)
+        wide=(--lib --test suite -- campaign engine grow cli store)
         ;;
     store)
         # The suite's store tests, without those that only re-check the simulator or the drawing
         # (the invariants, which match "restore"; the byte-identical report and the XYZ export,
         # which share a 20-second fixture).
         fast=(--lib --test suite -- store doctor --skip invariants --skip byte_identical --skip extended_xyz)
+        wide=(--lib --test suite -- store doctor report grow engine)
+        ;;
+    report)
+        fast=(--lib)
+        wide=(--lib --test suite -- report)
         ;;
     *)
         echo "error: unknown module '$module' (expected analysis, campaign, store or report)" >&2
         exit 64
         ;;
-esac
-case "$module" in
-    analysis) wide=(--lib --test suite -- physics report cli) ;;
-    campaign) wide=(--lib --test suite -- campaign engine grow cli store) ;;
-    store) wide=(--lib --test suite -- store doctor report grow engine) ;;
-    report) wide=(--lib --test suite -- report) ;;
 esac
 
 if ! command -v cargo-mutants > /dev/null; then
@@ -92,7 +97,6 @@ if [ "$pass" != fast ]; then
     while IFS= read -r name || [ -n "$name" ]; do
         [ -n "$name" ] && left+=(-F "^$(printf '%s' "$name" | sed 's/[][\\.*+?^$(){}|]/\\&/g')\$")
     done < <(cat "$fast_out/mutants.out/missed.txt" "$fast_out/mutants.out/timeout.txt" 2> /dev/null)
-    named=${#left[@]}
     # cargo-mutants 27.1 also runs some field-deletion mutants that no -F names
     # (neither -F nor -E filters them out), so the wide pass gives their verdicts too.
     rest=()
@@ -103,7 +107,7 @@ if [ "$pass" != fast ]; then
             *) rest+=("$1"); shift ;;
         esac
     done
-    if [ "$named" -eq 0 ]; then
+    if [ ${#left[@]} -eq 0 ]; then
         echo "$module: the fast pass left nothing for the wide pass"
         pass=fast
     else

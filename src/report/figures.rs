@@ -897,11 +897,7 @@ mod tests {
     /// time is the mean over the one seed that reached it, not half of it.
     #[test]
     fn the_mass_map_averages_each_time_over_the_seeds_that_reached_it() {
-        let mut input = Input {
-            campaign: "c".into(),
-            jobs: vec![job("a"), job("b")],
-            ..Input::default()
-        };
+        let mut input = input_of(vec![job("a"), job("b")]);
         input.samples = vec![
             ("a".into(), sample(0, 1.0)),
             ("a".into(), sample(1, 1.5)),
