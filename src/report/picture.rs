@@ -20,11 +20,23 @@ fn toward_white(c: RGBColor, f: f64) -> RGBColor {
     RGBColor(s(c.0), s(c.1), s(c.2))
 }
 
+/// The height of the title's strip above the picture, in pixels.
+const TITLE: u32 = 24;
+
 /// Draws `frame` into a PNG at `path`, with `title` above it.
 pub fn render(frame: &Frame, title: &str, path: &Path) -> Result<(), String> {
+    let root = BitMapBackend::new(path, (SIZE, SIZE + TITLE)).into_drawing_area();
+    draw(frame, title, &root)
+}
+
+/// Draws `frame` with `title` above it onto `root`, a SIZE wide and SIZE + TITLE high area.
+fn draw<DB: DrawingBackend>(
+    frame: &Frame,
+    title: &str,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), String> {
     super::figure::register_font();
-    let root = BitMapBackend::new(path, (SIZE, SIZE + 24)).into_drawing_area();
-    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
     root.draw(&Text::new(
         title.to_string(),
@@ -44,7 +56,7 @@ pub fn render(frame: &Frame, title: &str, path: &Path) -> Result<(), String> {
         let p = pos[i];
         let (x, y) = (
             (p[0] * scale) as i32,
-            24 + ((frame.l - p[1]) * scale) as i32,
+            TITLE as i32 + ((frame.l - p[1]) * scale) as i32,
         );
         let base = if Some(frame.cluster[i]) == largest && mass[i] > 1 {
             RGBColor(150, 150, 150)
@@ -73,4 +85,48 @@ pub fn render(frame: &Frame, title: &str, path: &Path) -> Result<(), String> {
     }
     root.present().map_err(e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The colour at pixel (x, y) of an RGB buffer SIZE pixels wide.
+    fn at(buf: &[u8], x: u32, y: u32) -> (u8, u8, u8) {
+        let k = 3 * (y * SIZE + x) as usize;
+        (buf[k], buf[k + 1], buf[k + 2])
+    }
+
+    /// The view is from above: x to the right, y up. A free particle at x = L/4, y = 3L/4 in
+    /// a box of side 10 is drawn around pixel (105, 24 + 105) of the 420 by 420 square under
+    /// the title strip; the places it would be with x or y mirrored, or at the left or top
+    /// edge, stay white.
+    #[test]
+    fn a_particle_is_drawn_where_it_is_seen_from_above() {
+        let frame = Frame {
+            t: 0.0,
+            l: 10.0,
+            pbc: [true; 3],
+            r: vec![[2.5, 7.5, 5.0]],
+            v: vec![[0.0; 3]],
+            cluster: vec![0],
+            coordination: vec![0],
+        };
+        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
+            draw(&frame, "", &root).unwrap();
+        }
+        const WHITE_PIXEL: (u8, u8, u8) = (255, 255, 255);
+        assert_ne!(at(&buf, 105, 24 + 105), WHITE_PIXEL, "the particle");
+        for (x, y, what) in [
+            (315, 24 + 105, "x mirrored"),
+            (105, 24 + 315, "y mirrored"),
+            (2, 24 + 105, "the left edge"),
+            (105, 26, "the top edge"),
+        ] {
+            assert_eq!(at(&buf, x, y), WHITE_PIXEL, "{what} is white");
+        }
+    }
 }
