@@ -1147,4 +1147,33 @@ mod tests {
             s.band
         );
     }
+    /// The expected value's line crosses the whole plot on a linear axis, even where one point
+    /// alone has a fit and the axis is drawn around that one value.
+    #[test]
+    fn the_expected_value_spans_the_whole_linear_axis() {
+        let mut b = job("b");
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = figures
+            .iter()
+            .find(|f| f.name == "trend_t0_d_c")
+            .expect("t0 against d_c");
+        let line = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Expected)
+            .expect("the expected value's line");
+        let (x, _) = f.scales();
+        assert!(!x.log);
+        let (first, last) = (line.points[0].0, line.points.last().unwrap().0);
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+        assert!(line.points.iter().all(|p| p.1 == 1.0), "{:?}", line.points);
+    }
 }
