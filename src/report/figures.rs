@@ -1176,4 +1176,32 @@ mod tests {
         );
         assert!(line.points.iter().all(|p| p.1 == 1.0), "{:?}", line.points);
     }
+    /// The box-counting guides go through the middle row of the first point's counts: the
+    /// slope -3 line starts there and the slope -2 line passes through it.
+    #[test]
+    fn the_box_counting_guides_are_anchored_at_the_middle_count() {
+        let mut input = input_of(vec![job("a")]);
+        input.distributions.insert(
+            "box_counts",
+            vec![(
+                "a".into(),
+                -1,
+                "[[1, 1000], [2, 250], [4, 60], [8, 15], [16, 4]]".into(),
+            )],
+        );
+        let f = boxes(&Data::new(&input), false);
+        let guide = |label: &str| {
+            f.series
+                .iter()
+                .find(|s| s.label == label)
+                .unwrap_or_else(|| panic!("the {label} line"))
+        };
+        assert_eq!(guide("slope -3").points[0], (4.0, 60.0));
+        for &(x, y) in &guide("slope -2").points {
+            assert!(
+                (y * (x / 4.0).powi(2) - 60.0).abs() < 1e-9,
+                "({x}, {y}) is off the slope -2 line through (4, 60)"
+            );
+        }
+    }
 }
