@@ -194,3 +194,135 @@ pub async fn open_read_only(path: &Path) -> Result<Store> {
         path: path.display().to_string(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn on_a_runtime<F: std::future::Future<Output = ()>>(body: F) {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap()
+            .block_on(body)
+    }
+
+    /// A plain connection to `path`, creating the file.
+    async fn plain(path: &Path) -> SqliteConnection {
+        SqliteConnectOptions::new()
+            .filename(path)
+            .create_if_missing(true)
+            .connect()
+            .await
+            .unwrap()
+    }
+
+    /// A new store is marked as ours and migrated, so that it opens again, for writing and
+    /// for reading; one marked as ours whose migrations were cut short is migrated.
+    #[test]
+    fn a_new_store_is_marked_as_a_sweep_database_and_opens_again() {
+        on_a_runtime(async {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("s.sqlite");
+            open(&path, true).await.unwrap().close().await;
+            let app: i64 = sqlx::query_scalar("PRAGMA application_id")
+                .fetch_one(&mut plain(&path).await)
+                .await
+                .unwrap();
+            assert_eq!(app, APPLICATION_ID);
+            open(&path, false).await.unwrap().close().await;
+            open_read_only(&path).await.unwrap();
+            // Marked as ours, but its first migration was cut short: migrated on this open.
+            let cut = dir.path().join("cut.sqlite");
+            let mut c = plain(&cut).await;
+            sqlx::query(sqlx::AssertSqlSafe(format!(
+                "PRAGMA application_id = {APPLICATION_ID}"
+            )))
+            .execute(&mut c)
+            .await
+            .unwrap();
+            c.close().await.unwrap();
+            let s = open(&cut, false).await.unwrap();
+            let version: i64 = sqlx::query_scalar(SCHEMA_VERSION)
+                .fetch_one(s.pool())
+                .await
+                .unwrap();
+            assert_eq!(version, known_version());
+            s.close().await;
+        });
+    }
+
+    /// Someone else's SQLite file (tables, no application id) is refused by name of its
+    /// tables and left as it was: no id written, no migration run. An empty file is new for
+    /// writing, and refused for reading.
+    #[test]
+    fn another_programs_database_is_refused_and_left_as_it_was() {
+        on_a_runtime(async {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("people.sqlite");
+            let mut c = plain(&path).await;
+            sqlx::query("CREATE TABLE people (name TEXT)")
+                .execute(&mut c)
+                .await
+                .unwrap();
+            c.close().await.unwrap();
+            for e in [
+                open(&path, true).await.err(),
+                open_read_only(&path).await.err(),
+            ] {
+                match e {
+                    Some(StoreError::Foreign { tables, .. }) => assert_eq!(tables, "people"),
+                    other => panic!("expected Foreign, got {other:?}"),
+                }
+            }
+            let mut c = plain(&path).await;
+            let app: i64 = sqlx::query_scalar("PRAGMA application_id")
+                .fetch_one(&mut c)
+                .await
+                .unwrap();
+            let tables: Vec<String> =
+                sqlx::query_scalar("SELECT name FROM sqlite_master WHERE type = 'table'")
+                    .fetch_all(&mut c)
+                    .await
+                    .unwrap();
+            assert_eq!((app, tables), (0, vec!["people".to_string()]));
+            let empty = dir.path().join("empty.sqlite");
+            plain(&empty).await.close().await.unwrap();
+            assert!(matches!(
+                open_read_only(&empty).await,
+                Err(StoreError::Foreign { .. })
+            ));
+        });
+    }
+
+    /// A sweep database whose schema is newer than this build's is refused, for writing and
+    /// for reading, with both versions named.
+    #[test]
+    fn a_store_of_a_newer_schema_is_refused() {
+        on_a_runtime(async {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("s.sqlite");
+            open(&path, true).await.unwrap().close().await;
+            let future = known_version() + 1;
+            sqlx::query(
+                "INSERT INTO _sqlx_migrations (version, description, success, checksum, \
+                 execution_time) VALUES (?1, 'future', 1, x'00', 0)",
+            )
+            .bind(future)
+            .execute(&mut plain(&path).await)
+            .await
+            .unwrap();
+            for e in [
+                open(&path, false).await.err(),
+                open_read_only(&path).await.err(),
+            ] {
+                match e {
+                    Some(StoreError::Newer { found, known, .. }) => {
+                        assert_eq!((found, known), (future, known_version()))
+                    }
+                    other => panic!("expected Newer, got {other:?}"),
+                }
+            }
+        });
+    }
+}
