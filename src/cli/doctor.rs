@@ -3,7 +3,7 @@
 
 use crate::exec::doctor::doctor;
 use crate::exec::open_store as open;
-use crate::store::open_read_only;
+use crate::store::{Problem, open_read_only};
 use anyhow::{Result, bail};
 use std::path::Path;
 use std::time::Duration;
@@ -58,7 +58,13 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         if d.problems.is_empty() {
             eprintln!("no problems found");
         } else if !left.is_empty() {
-            let hint = if a.repair { "" } else { " (`sweep doctor --repair` mends the repairable ones)" };
+            let hint = if !a.repair {
+                " (`sweep doctor --repair` mends the repairable ones)"
+            } else if left.iter().any(|p| matches!(p, Problem::Damaged(_))) {
+                " (a damaged frame or distribution of a running or failed job is left until the job is done or pending again)"
+            } else {
+                ""
+            };
             bail!("{} problems found, {} left{hint}", d.problems.len(), left.len());
         } else {
             eprintln!("{} problems found, all repaired; `sweep run` runs the requeued jobs", d.problems.len());

@@ -13,7 +13,9 @@ pub enum Problem {
     /// SQLite's `PRAGMA integrity_check` (or `foreign_key_check`) reported this line.
     Integrity(String),
     /// A row that failed its checksum. Repair: record it, delete the row (a checkpoint: the job
-    /// starts over; a frame or distribution: the job is run again, which writes it anew).
+    /// starts over; a frame or distribution: the job runs again from t = 0, which writes it
+    /// anew). A frame or distribution of a running or failed job is left until the job is done
+    /// or pending again: its next run would resume past the deleted row.
     Damaged(Damage),
     /// A done job without samples or without fits. Repair: run it again.
     Incomplete {
@@ -246,7 +248,9 @@ impl Store {
                         Blob::EndState => {
                             "deleted; the job stays done, and a later end runs it again from the start"
                         }
-                        _ => "deleted; the job is queued to run again, which writes it anew",
+                        _ => {
+                            "deleted; the job is queued to run again from the start, which writes it anew"
+                        }
                     };
                     super::record_damage(&mut tx, d, "doctor", action).await?;
                     let (key, table) = match d.what {
@@ -260,6 +264,7 @@ impl Store {
                             .bind(&d.job_id)
                             .execute(&mut *tx)
                             .await?;
+                        true
                     } else if d.what != Blob::Checkpoint {
                         sqlx::query(sqlx::AssertSqlSafe(format!(
                             "DELETE FROM {table} WHERE job_id = ?1{key}"
@@ -269,9 +274,10 @@ impl Store {
                         .bind(&d.kind)
                         .execute(&mut *tx)
                         .await?;
-                        requeue(&mut tx, &d.job_id).await?;
+                        requeue(&mut tx, &d.job_id).await?
+                    } else {
+                        true
                     }
-                    true
                 }
                 Problem::Incomplete { job_id, .. } => requeue(&mut tx, job_id).await?,
                 Problem::StaleCheckpoint { job_id } => {
@@ -301,36 +307,47 @@ impl Store {
                 }
                 Problem::Integrity(_) | Problem::Orphans { .. } => false,
             };
-            tx.commit().await?;
+            // What was not mended changed nothing that must stay: a job left as it is keeps
+            // its damaged row, found again once the job is done or pending.
             if done {
+                tx.commit().await?;
                 mended.push(p.clone());
+            } else {
+                tx.rollback().await?;
             }
         }
         Ok(mended)
     }
 }
 
-/// A done job back to `pending`: run again from t = 0 (its end state dropped, so that it is not
-/// merely extended), it writes what is missing and the same bits of what is there (samples,
-/// frames and distributions are kept once; fits are replaced by equal ones).
+/// Makes a job run again from t = 0, so that it writes anew whatever was deleted: a done job
+/// goes back to `pending`, and the job's end state and checkpoint are dropped (a job resumed
+/// from either would not reach the samples before it; a done job is not merely extended). It
+/// writes the same bits of what is there (samples, frames and distributions are kept once;
+/// fits are replaced by equal ones). A job that is running or failed is left as it is, since
+/// its next run resumes from what its worker holds: returns false, and the caller must not
+/// commit what it did to the job's rows.
 async fn requeue(tx: &mut sqlx::Transaction<'static, sqlx::Sqlite>, job_id: &str) -> Result<bool> {
-    let n = sqlx::query(
-        "UPDATE jobs SET state = 'pending', claimed_by = NULL WHERE job_id = ?1 AND state = 'done'",
-    )
-    .bind(job_id)
-    .execute(&mut **tx)
-    .await?
-    .rows_affected();
-    if n > 0 {
-        sqlx::query("DELETE FROM end_states WHERE job_id = ?1")
-            .bind(job_id)
-            .execute(&mut **tx)
-            .await?;
-    }
-    // Mended when it waits to run (also when an earlier repair of the same job queued it).
     let state: Option<String> = sqlx::query_scalar("SELECT state FROM jobs WHERE job_id = ?1")
         .bind(job_id)
         .fetch_optional(&mut **tx)
         .await?;
-    Ok(state.as_deref() == Some("pending"))
+    if !matches!(state.as_deref(), Some("done" | "pending")) {
+        return Ok(false);
+    }
+    sqlx::query(
+        "UPDATE jobs SET state = 'pending', claimed_by = NULL WHERE job_id = ?1 AND state = 'done'",
+    )
+    .bind(job_id)
+    .execute(&mut **tx)
+    .await?;
+    for table in ["end_states", "checkpoints"] {
+        sqlx::query(sqlx::AssertSqlSafe(format!(
+            "DELETE FROM {table} WHERE job_id = ?1"
+        )))
+        .bind(job_id)
+        .execute(&mut **tx)
+        .await?;
+    }
+    Ok(true)
 }

@@ -1337,18 +1337,71 @@ mod tests {
         });
     }
 
+    /// A damaged frame of a job that is not done is mended only where the job's next run
+    /// writes the frame anew: a pending job loses its end state and its checkpoint, so that it
+    /// runs from t = 0 instead of resuming past the frame; a running job is left as it is
+    /// (nothing deleted, nothing recorded) until it is done.
+    #[test]
+    fn a_damaged_frame_of_a_job_not_done_is_mended_only_by_a_run_from_the_start() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            let count = |table: &'static str| {
+                let s = &s;
+                async move {
+                    sqlx::query_scalar::<_, i64>(sqlx::AssertSqlSafe(format!(
+                        "SELECT count(*) FROM {table} WHERE job_id = 'a'"
+                    )))
+                    .fetch_one(s.pool())
+                    .await
+                    .unwrap()
+                }
+            };
+            // Pending, waiting to be extended from its end state, with a checkpoint too.
+            sqlx::query(
+                "INSERT INTO end_states (job_id, next_sample, t, state, crc32c, saved_at)
+                 VALUES ('a', 9, 1000.0, x'00', 0, 'then')",
+            )
+            .execute(s.pool())
+            .await
+            .unwrap();
+            put_checkpoint(&s).await;
+            let frame = damaged(Blob::Frame, Some(2));
+            assert_eq!(s.repair(&[frame.clone()]).await.unwrap(), [frame.clone()]);
+            assert_eq!(count("end_states").await, 0, "the end state is dropped");
+            assert_eq!(count("checkpoints").await, 0, "the checkpoint is dropped");
+            assert_eq!(count("damage").await, 1);
+            // Running: its worker resumes from what it holds, so nothing is touched now.
+            let place = Place::default();
+            s.claim(Some("k"), "w1", &place, 10.0)
+                .await
+                .unwrap()
+                .unwrap();
+            put_checkpoint(&s).await;
+            let mended = s.repair(&[frame]).await.unwrap();
+            assert!(mended.is_empty(), "the job is running: {mended:?}");
+            assert_eq!(
+                count("checkpoints").await,
+                1,
+                "the running job's checkpoint"
+            );
+            assert_eq!(count("damage").await, 1, "nothing recorded while it runs");
+        });
+    }
+
     /// Recording damage deletes the job's checkpoint when the checkpoint is what is damaged (it
-    /// is never continued), and keeps it when the damage is elsewhere (a frame).
+    /// is never continued), and keeps it when the damage is elsewhere: a job extended past its
+    /// end state and interrupted resumes from its checkpoint, whatever became of the end state.
+    /// (A damaged frame drops the checkpoint through the requeue instead, tested above.)
     #[test]
     fn a_damaged_checkpoint_is_deleted_and_other_damage_keeps_it() {
         on_a_new_store(|s, _| async move {
             plan_one(&s).await;
             put_checkpoint(&s).await;
-            s.repair(&[damaged(Blob::Frame, Some(0))]).await.unwrap();
+            s.repair(&[damaged(Blob::EndState, None)]).await.unwrap();
             assert_eq!(
                 checkpoints(&s).await,
                 1,
-                "a damaged frame keeps the checkpoint"
+                "a damaged end state keeps the checkpoint"
             );
             s.repair(&[damaged(Blob::Checkpoint, Some(3))])
                 .await
