@@ -146,6 +146,70 @@ fn a_longer_end_extends_the_stored_jobs_and_equals_a_direct_run() {
     });
 }
 
+/// A damaged frame of a job waiting to be extended: `doctor --repair` deletes it and drops the
+/// job's end state, so that the next run goes from t = 0 and writes the frame again (resumed from
+/// the end state, it would never reach it). The campaign then sees what a direct run stores,
+/// and the doctor finds nothing.
+#[test]
+fn a_damaged_frame_of_a_job_waiting_to_be_extended_is_written_again() {
+    let dir = tempfile::tempdir().unwrap();
+    rt().block_on(async {
+        let short = sweep_file(dir.path(), "g", "\"thin\"", 1.6, "");
+        let long = sweep_file(dir.path(), "g", "\"thin\"", 3.2, "");
+        let path = dir.path().join("grown.sqlite");
+        let grown = open(&path, true).await.unwrap();
+        plan(&grown, &short).await;
+        run(&grown, &RunOptions::new(None)).await;
+        planned(&grown, &long).await;
+        // One byte of the first frame of the first job.
+        use sqlx::{ConnectOptions, Connection};
+        let mut c = sqlx::sqlite::SqliteConnectOptions::new()
+            .filename(&path)
+            .connect()
+            .await
+            .unwrap();
+        let (job, idx, mut frame): (String, i64, Vec<u8>) = sqlx::query_as(
+            "select job_id, idx, frame from snapshots where idx >= 0 order by job_id, idx limit 1",
+        )
+        .fetch_one(&mut c)
+        .await
+        .unwrap();
+        frame[100] ^= 0x10;
+        sqlx::query("update snapshots set frame = ?3 where job_id = ?1 and idx = ?2")
+            .bind(&job)
+            .bind(idx)
+            .bind(&frame)
+            .execute(&mut c)
+            .await
+            .unwrap();
+        c.close().await.unwrap();
+        let hour = std::time::Duration::from_secs(3600);
+        let d = exec::doctor::doctor(&grown, hour, true).await.unwrap();
+        assert_eq!(d.problems.len(), 1, "{:?}", d.problems);
+        assert_eq!(d.mended, d.problems, "the frame of a pending job is mended");
+        let waiting = rows(
+            &grown,
+            &format!("select count(*) from end_states where job_id = '{job}'"),
+        )
+        .await;
+        assert_eq!(count(&waiting), 0, "the end state of {job} is dropped");
+        run(&grown, &RunOptions::new(None)).await;
+        let d = exec::doctor::doctor(&grown, hour, false).await.unwrap();
+        assert!(d.problems.is_empty(), "{:?}", d.problems);
+
+        let direct = open(&dir.path().join("direct.sqlite"), true).await.unwrap();
+        plan(&direct, &long).await;
+        run(&direct, &RunOptions::new(None)).await;
+        same(
+            &seen(&grown, "g").await,
+            &seen(&direct, "g").await,
+            "repaired",
+        );
+        grown.close().await;
+        direct.close().await;
+    });
+}
+
 /// Two campaigns share jobs with different ends: the shorter sees the samples up to its own
 /// end, with its own fits, also after the longer one extended the jobs past it; its results are
 /// those of a database that ran it alone.
