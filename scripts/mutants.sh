@@ -32,10 +32,15 @@ esac
 # Each module's fast and wide tests. The test names go after a second `--`: before it
 # `cargo test` takes one name only, and a refused command would count as a caught mutant
 # without any test having run.
+#
+# The runner's unit tests (`campaign::runner`) simulate small gases: 11 of the unit tests' 12
+# seconds. Of the other modules, only src/analysis is used by the runner, so its wide pass runs
+# them; src/campaign runs them in its fast pass. (The names after `--` also filter the unit
+# tests: a wide pass runs the unit tests its names match, not all of them.)
 case "$module" in
     analysis)
-        fast=(--lib)
-        wide=(--lib --test suite -- physics report cli)
+        fast=(--lib -- --skip campaign::runner)
+        wide=(--lib --test suite -- physics report cli campaign::runner)
         ;;
     campaign)
         fast=(--lib)
@@ -45,11 +50,12 @@ case "$module" in
         # The suite's store tests, without those that only re-check the simulator or the drawing
         # (the invariants, which match "restore"; the byte-identical report and the XYZ export,
         # which share a 20-second fixture).
-        fast=(--lib --test suite -- store doctor --skip invariants --skip byte_identical --skip extended_xyz)
+        fast=(--lib --test suite -- store doctor --skip invariants --skip byte_identical --skip extended_xyz
+            --skip campaign::runner)
         wide=(--lib --test suite -- store doctor report grow engine)
         ;;
     report)
-        fast=(--lib)
+        fast=(--lib -- --skip campaign::runner)
         wide=(--lib --test suite -- report)
         ;;
     *)
