@@ -1337,6 +1337,34 @@ mod tests {
         });
     }
 
+    /// A campaign's description is the one it was planned with (the report's page shows it,
+    /// and a Slurm submission copies it into every shard); none where it was planned without.
+    #[test]
+    fn a_campaign_keeps_the_description_it_was_planned_with() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            let described = Some("Both films at 3.9 %");
+            s.plan(
+                "d",
+                described,
+                &config,
+                &[row("a", 100)],
+                &run(),
+                &[],
+                &provenance(),
+            )
+            .await
+            .unwrap();
+            assert_eq!(
+                s.campaign_description("d").await.unwrap().as_deref(),
+                described
+            );
+            assert_eq!(s.campaign_description("k").await.unwrap(), None);
+            assert_eq!(s.campaign_description("nobody").await.unwrap(), None);
+        });
+    }
+
     /// A damaged frame of a job that is not done is mended only where the job's next run
     /// writes the frame anew: a pending job loses its end state and its checkpoint, so that it
     /// runs from t = 0 instead of resuming past the frame; a running job is left as it is
