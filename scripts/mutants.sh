@@ -29,40 +29,58 @@ case "${1:-}" in
     fast | wide | both) pass=$1; shift ;;
 esac
 
-# Each module's fast and wide tests. The test names go after a second `--`: before it
-# `cargo test` takes one name only, and a refused command would count as a caught mutant
-# without any test having run.
+# Each module's fast and wide tests: the test targets to build and run (cargo options, given to
+# cargo-mutants as --cargo-arg, so that the build of every mutant makes only those targets: the
+# suite is not rebuilt for a pass that runs only the unit tests), and the names the test
+# binaries filter by.
 #
 # The runner's unit tests (`campaign::runner`) simulate small gases: 11 of the unit tests' 12
 # seconds. Of the other modules, only src/analysis is used by the runner, so its wide pass runs
-# them; src/campaign runs them in its fast pass. (The names after `--` also filter the unit
-# tests: a wide pass runs the unit tests its names match, not all of them.)
+# them; src/campaign runs them in its fast pass. (The names also filter the unit tests: a wide
+# pass runs the unit tests its names match, not all of them.)
 case "$module" in
     analysis)
-        fast=(--lib -- --skip campaign::runner)
-        wide=(--lib --test suite -- physics report cli campaign::runner)
+        fast_targets=(--lib) fast=(--skip campaign::runner)
+        wide_targets=(--lib --test=suite) wide=(physics report cli campaign::runner)
         ;;
     campaign)
-        fast=(--lib)
-        wide=(--lib --test suite -- campaign engine grow cli store)
+        fast_targets=(--lib) fast=()
+        wide_targets=(--lib --test=suite) wide=(campaign engine grow cli store)
         ;;
     store)
         # The suite's store tests, without those that only re-check the simulator or the drawing
         # (the invariants, which match "restore"; the byte-identical report and the XYZ export,
         # which share a 20-second fixture).
-        fast=(--lib --test suite -- store doctor --skip invariants --skip byte_identical --skip extended_xyz
+        fast_targets=(--lib --test=suite)
+        fast=(store doctor --skip invariants --skip byte_identical --skip extended_xyz
             --skip campaign::runner)
-        wide=(--lib --test suite -- store doctor report grow engine)
+        wide_targets=(--lib --test=suite) wide=(store doctor report grow engine)
         ;;
     report)
-        fast=(--lib -- --skip campaign::runner)
-        wide=(--lib --test suite -- report)
+        fast_targets=(--lib) fast=(--skip campaign::runner)
+        wide_targets=(--lib --test=suite) wide=(report)
         ;;
     *)
         echo "error: unknown module '$module' (expected analysis, campaign, store or report)" >&2
         exit 64
         ;;
 esac
+
+# cargo-mutants options for a pass: its targets for every cargo command, and its names after
+# a second `--` (the first ends cargo-mutants' options, the second cargo test's). `cargo test`
+# itself takes one name only before that second `--`, and a refused command would count as a
+# caught mutant without any test having run.
+pass_args() {
+    local -n targets=$1 names=$2
+    local a
+    for a in "${targets[@]}"; do printf '%s\n' "--cargo-arg=$a"; done
+    if [ ${#names[@]} -gt 0 ]; then
+        printf '%s\n' -- --
+        printf '%s\n' "${names[@]}"
+    fi
+}
+mapfile -t fast_args < <(pass_args fast_targets fast)
+mapfile -t wide_args < <(pass_args wide_targets wide)
 
 if ! command -v cargo-mutants > /dev/null; then
     echo "cargo-mutants is not installed: installing 27.1.0 (about 3 minutes)" >&2
@@ -92,8 +110,8 @@ run() {
 }
 
 if [ "$pass" != wide ]; then
-    echo "== fast pass: cargo mutants ${common[*]} $* -- ${fast[*]}" >&2
-    run "${common[@]}" -o "$fast_out" "$@" -- "${fast[@]}"
+    echo "== fast pass: cargo mutants ${common[*]} $* ${fast_args[*]}" >&2
+    run "${common[@]}" -o "$fast_out" "$@" "${fast_args[@]}"
 fi
 summary "$module, fast pass" "$fast_out"
 if [ "$pass" != fast ]; then
@@ -117,8 +135,8 @@ if [ "$pass" != fast ]; then
         echo "$module: the fast pass left nothing for the wide pass"
         pass=fast
     else
-        echo "== wide pass over the fast pass's missed or timed out: -- ${wide[*]}" >&2
-        run "${common[@]}" -o "$wide_out" "${left[@]}" "${rest[@]}" -- "${wide[@]}"
+        echo "== wide pass over the fast pass's missed or timed out: ${wide_args[*]}" >&2
+        run "${common[@]}" -o "$wide_out" "${left[@]}" "${rest[@]}" "${wide_args[@]}"
         summary "$module, wide pass" "$wide_out"
     fi
 fi
