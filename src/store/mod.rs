@@ -1055,10 +1055,15 @@ mod tests {
 
     /// Plans the one job "a" of campaign "k".
     async fn plan_one(s: &Store) {
+        plan_a_as(s, "k", None).await
+    }
+
+    /// Plans the one job "a" as campaign `campaign` with `description`.
+    async fn plan_a_as(s: &Store, campaign: &str, description: Option<&str>) {
         let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
         s.plan(
-            "k",
-            None,
+            campaign,
+            description,
             &config,
             &[row("a", 100)],
             &run(),
@@ -1343,19 +1348,8 @@ mod tests {
     fn a_campaign_keeps_the_description_it_was_planned_with() {
         on_a_new_store(|s, _| async move {
             plan_one(&s).await;
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             let described = Some("Both films at 3.9 %");
-            s.plan(
-                "d",
-                described,
-                &config,
-                &[row("a", 100)],
-                &run(),
-                &[],
-                &provenance(),
-            )
-            .await
-            .unwrap();
+            plan_a_as(&s, "d", described).await;
             assert_eq!(
                 s.campaign_description("d").await.unwrap().as_deref(),
                 described
