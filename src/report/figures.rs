@@ -1204,4 +1204,68 @@ mod tests {
             );
         }
     }
+    /// A trend's caption says how many seeds each point has: one number where all agree, the
+    /// range where they differ, and that nothing is fitted yet where nothing is.
+    #[test]
+    fn a_trend_caption_gives_the_seeds_per_point() {
+        let mut jobs = vec![];
+        for (k, d_c) in [1.05, 1.07].into_iter().enumerate() {
+            for seed in 1..=2 {
+                let mut j = job(&format!("{k}{seed}"));
+                (j.d_c, j.seed) = (d_c, seed);
+                jobs.push(j);
+            }
+        }
+        let caption = |fitted: &[&str]| {
+            let mut input = input_of(jobs.clone());
+            input.fits = fitted.iter().map(|j| stored_fit(j, "t0", 100.0)).collect();
+            let figures = super::super::trends::trend_figures(&Data::new(&input));
+            let f = figures.iter().find(|f| f.name == "trend_t0_d_c").unwrap();
+            f.caption.clone()
+        };
+        assert!(caption(&["01", "02", "11", "12"]).contains("(2 seeds per point)"));
+        assert!(caption(&["01", "11", "12"]).contains("(1 to 2 seeds per point)"));
+        assert!(caption(&[]).contains("(no fitted job yet)"));
+    }
+
+    /// The late-cooling figure's reference line is the late law dT/dt = -gamma exp(-1/T) (T in
+    /// units of dE) with the mean fitted gamma, from the first sample of the fit's window to
+    /// the last sample. The slope is checked between neighbouring points of the line, not by
+    /// the closed form the code integrates.
+    #[test]
+    fn the_late_cooling_guide_follows_the_late_law_from_the_window() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = [(0, 1.0, 1.0), (1, 2.0, 0.5), (2, 4.0, 0.3)]
+            .into_iter()
+            .map(|(idx, t_over_t0, temperature)| {
+                let mut s = sample(idx, t_over_t0);
+                s.temperature = temperature;
+                ("a".to_string(), s)
+            })
+            .collect();
+        let mut gamma = stored_fit("a", "gamma", 0.01);
+        gamma.window_lo = Some(200.0);
+        input.fits = vec![gamma];
+        let f = late_cooling(&Data::new(&input));
+        let line = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the gamma fit's line");
+        assert_eq!(
+            line.points[0],
+            (200.0, 0.5),
+            "from the window's first sample"
+        );
+        assert_eq!(line.points.last().unwrap().0, 400.0, "to the last sample");
+        for w in line.points.windows(2).step_by(50) {
+            let ((t1, a), (t2, b)) = (w[0], w[1]);
+            let slope = (b - a) / (t2 - t1);
+            let law = -0.01 * (-2.0 / (a + b)).exp();
+            assert!(
+                (slope / law - 1.0).abs() < 1e-3,
+                "at t = {t1}: slope {slope}, the law {law}"
+            );
+        }
+    }
 }
