@@ -1040,6 +1040,28 @@ fn clip_polygon(pts: &[(f64, f64)], (x0, x1, y0, y1): Rect) -> Vec<(f64, f64)> {
 mod tests {
     use super::*;
 
+    /// Series colours cycle through the nine of the palette: seven colours, then two greys, all
+    /// different, none black (kept for references and expected values) or white.
+    #[test]
+    fn the_palette_is_nine_distinct_colours_in_a_cycle() {
+        let all: Vec<RGBColor> = (0..9).map(color).collect();
+        for (i, a) in all.iter().enumerate() {
+            assert!(*a != BLACK && *a != WHITE, "colour {i}: {a:?}");
+            for b in &all[i + 1..] {
+                assert!(a != b, "colour {i} repeats: {a:?}");
+            }
+        }
+        assert_eq!(color(9), color(0));
+        assert_eq!(
+            color(0),
+            RGBColor(0, 114, 178),
+            "Okabe and Ito's blue first"
+        );
+        let grey = |c: &RGBColor| c.0 == c.1 && c.1 == c.2;
+        assert_eq!(all.iter().filter(|c| grey(c)).count(), 2);
+        assert!(all[7..].iter().all(grey), "the greys last");
+    }
+
     fn fig() -> Figure {
         Figure {
             name: "t".into(),

@@ -63,9 +63,9 @@ fn draw<DB: DrawingBackend>(
         } else if mass[i] == 1 {
             RGBColor(215, 220, 235)
         } else {
-            // The palette without its grey, which marks the largest cluster.
-            const COLOURED: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 8, 9];
-            color(COLOURED[(frame.cluster[i] as usize * 7 + 3) % COLOURED.len()])
+            // The palette's seven colours without its greys (grey marks the largest cluster),
+            // stepped by three so that clusters of neighbouring labels differ.
+            color((frame.cluster[i] as usize * 3 + 3) % 7)
         };
         // Nearer (higher z) is brighter.
         let depth = 0.65 + 0.35 * (p[2] / frame.l).clamp(0.0, 1.0);
@@ -97,8 +97,8 @@ mod tests {
         (buf[k], buf[k + 1], buf[k + 2])
     }
 
-    /// The view is from above: x to the right, y up. A free particle at x = L/4, y = 3L/4 in
-    /// a box of side 10 is drawn around pixel (105, 24 + 105) of the 420 by 420 square under
+    /// The view is from above: x to the right, y up. A free particle (of radius 84 pixels) at
+    /// x = L/4, y = 3L/4 in a box of side 10 is drawn around pixel (105, 24 + 105) of the 420 by 420 square under
     /// the title strip; the places it would be with x or y mirrored, or at the left or top
     /// edge, stay white.
     #[test]
@@ -128,5 +128,72 @@ mod tests {
         ] {
             assert_eq!(at(&buf, x, y), WHITE_PIXEL, "{what} is white");
         }
+    }
+
+    /// The largest cluster is grey and every other cluster of two or more has a colour (no
+    /// grey), with seven neighbouring labels in seven different colours; free particles are
+    /// pale. Read at each disc's centre, which its highlight covers.
+    #[test]
+    fn the_largest_cluster_is_grey_and_the_others_coloured() {
+        // Clusters 0 to 6 of two particles, cluster 7 of three (the largest), one free particle
+        // (cluster 8), on a grid of spacing two diameters in a box of side 16 diameters.
+        let mut cluster: Vec<u32> = (0..7).flat_map(|c| [c, c]).collect();
+        cluster.extend([7, 7, 7, 8]);
+        let d = D as f32;
+        let at_grid = |k: usize| {
+            [
+                d + 2.0 * d * (k % 8) as f32,
+                d + 2.0 * d * (k / 8) as f32,
+                8.0 * d,
+            ]
+        };
+        let frame = Frame {
+            t: 0.0,
+            l: 16.0 * D,
+            pbc: [true; 3],
+            r: (0..cluster.len()).map(at_grid).collect(),
+            v: vec![[0.0; 3]; cluster.len()],
+            coordination: vec![1; cluster.len()],
+            cluster,
+        };
+        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
+            draw(&frame, "", &root).unwrap();
+        }
+        let scale = SIZE as f64 / frame.l;
+        let centre = |i: usize| {
+            let p = frame.r[i];
+            let x = (p[0] as f64 * scale) as u32;
+            let y = TITLE + ((frame.l - p[1] as f64) * scale) as u32;
+            at(&buf, x, y)
+        };
+        let grey = |c: (u8, u8, u8)| c.0 == c.1 && c.1 == c.2;
+        let mut colours = vec![];
+        for c in 0..7 {
+            let (a, b) = (centre(2 * c), centre(2 * c + 1));
+            assert_eq!(a, b, "both particles of cluster {c}");
+            assert!(!grey(a), "cluster {c} is coloured: {a:?}");
+            colours.push(a);
+        }
+        for (i, a) in colours.iter().enumerate() {
+            assert!(
+                !colours[i + 1..].contains(a),
+                "cluster {i}'s colour repeats"
+            );
+        }
+        for i in 14..17 {
+            assert!(
+                grey(centre(i)),
+                "the largest cluster is grey: {:?}",
+                centre(i)
+            );
+        }
+        assert_ne!(
+            centre(17),
+            centre(14),
+            "a free particle is not the largest's grey"
+        );
     }
 }
