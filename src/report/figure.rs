@@ -1349,16 +1349,28 @@ mod tests {
         assert!((pieces[1][0].0 - (0.5 + 0.2 * 2.0 / 3.0)).abs() < 1e-12);
         assert_eq!(pieces[1][1..], [(0.7, 0.5), (0.9, 0.5)]);
         assert!(clip_polyline(&[(2.0, 2.0), (3.0, 3.0)], r).is_empty());
+        let area = |p: &[(f64, f64)]| {
+            let twice: f64 = (0..p.len())
+                .map(|k| {
+                    let (a, b) = (p[k], p[(k + 1) % p.len()]);
+                    a.0 * b.1 - b.0 * a.1
+                })
+                .sum();
+            twice.abs() / 2.0
+        };
         let p = clip_polygon(&[(-1.0, -1.0), (2.0, -1.0), (2.0, 0.5), (-1.0, 0.5)], r);
-        let area: f64 = (0..p.len())
-            .map(|k| {
-                let (a, b) = (p[k], p[(k + 1) % p.len()]);
-                a.0 * b.1 - b.0 * a.1
-            })
-            .sum::<f64>()
-            / 2.0;
-        assert!((area.abs() - 0.5).abs() < 1e-12, "{p:?}");
+        assert!((area(&p) - 0.5).abs() < 1e-12, "{p:?}");
         assert!(clip_polygon(&[(2.0, 2.0), (3.0, 2.0), (3.0, 3.0)], r).is_empty());
+        // Slanted edges, cut by hand. The triangle (0, 1), (2, 3), (2, 1) right of x = 1: its
+        // long edge crosses at (1, 2), leaving a trapezoid of sides 1 and 2 and width 1.
+        let p = clip_polygon(&[(0.0, 1.0), (2.0, 3.0), (2.0, 1.0)], (1.0, 5.0, 0.0, 5.0));
+        assert!((area(&p) - 1.5).abs() < 1e-12, "{p:?}");
+        assert!(p.contains(&(1.0, 2.0)) && p.contains(&(1.0, 1.0)), "{p:?}");
+        // The triangle (1, 0), (3, 2), (3, 0) above y = 1: the crossing is (2, 1), leaving a
+        // right triangle of legs 1.
+        let p = clip_polygon(&[(1.0, 0.0), (3.0, 2.0), (3.0, 0.0)], (0.0, 5.0, 1.0, 5.0));
+        assert!((area(&p) - 0.5).abs() < 1e-12, "{p:?}");
+        assert!(p.contains(&(2.0, 1.0)) && p.contains(&(3.0, 1.0)), "{p:?}");
     }
 
     /// The text elements of an SVG: (x, y, text), in drawing order.
