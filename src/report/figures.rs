@@ -894,7 +894,8 @@ mod tests {
     }
 
     /// Two seeds of one point, one of them stopped after its first sample: the map's second
-    /// time is the mean over the one seed that reached it, not half of it.
+    /// time is the mean over the one seed that reached it, not half of it. Each time is a
+    /// column between the geometric midpoints to its neighbours.
     #[test]
     fn the_mass_map_averages_each_time_over_the_seeds_that_reached_it() {
         let mut input = input_of(vec![job("a"), job("b")]);
@@ -925,6 +926,12 @@ mod tests {
         assert_eq!(at(1.5, 1.0), 6.0, "one seed reached 1.5 t0");
         assert_eq!(at(1.5, 4.0), 3.0);
         assert_eq!(heat.cells.len(), 4);
+        // Each time's column reaches halfway (geometrically) to its neighbours, and 5 % past
+        // the first and the last time.
+        let mid = 1.5f64.sqrt();
+        let mut columns: Vec<(f64, f64)> = heat.cells.iter().map(|c| (c.0, c.1)).collect();
+        columns.dedup();
+        assert_eq!(columns, [(1.0 / 1.05, mid), (mid, 1.5 * 1.05)]);
     }
 
     /// The energy partition's two figures, by hand: each part's temperature over T0, and its
