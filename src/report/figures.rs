@@ -1275,4 +1275,61 @@ mod tests {
             );
         }
     }
+    /// The mass collapse takes the samples strictly inside (t0, 2 t0) and plots N_m m^2 / N
+    /// against m / m_bar, without the free particles.
+    #[test]
+    fn the_mass_collapse_rescales_the_samples_between_t0_and_2t0() {
+        let mut input = input_of(vec![job("a")]);
+        // N = 100; m_bar is 2 at every sample.
+        input.samples = [(0, 1.0), (1, 1.5), (2, 2.0)]
+            .into_iter()
+            .map(|(idx, t)| ("a".to_string(), sample(idx, t)))
+            .collect();
+        input.distributions.insert(
+            "mass",
+            vec![
+                ("a".into(), 0, "[[1, 50], [2, 9]]".into()),
+                ("a".into(), 1, "[[1, 40], [2, 10], [4, 5]]".into()),
+                ("a".into(), 2, "[[1, 30], [8, 1]]".into()),
+            ],
+        );
+        let f = mass_collapse(&Data::new(&input));
+        let raw = f.series.iter().find(|s| s.faint).expect("the raw values");
+        // m = 2: 10 * 4 / 100; m = 4: 5 * 16 / 100.
+        assert_eq!(raw.points, [(1.0, 0.4), (2.0, 0.8)]);
+    }
+
+    /// The partial-cluster guide (slope 1/2) starts at the first point's first layer, not at a
+    /// later point's.
+    #[test]
+    fn the_partial_cluster_guide_starts_at_the_first_points_first_layer() {
+        let mut b = job("b");
+        b.phi = 0.039;
+        let mut input = input_of(vec![job("a"), b]);
+        input.distributions.insert(
+            "partial_clusters",
+            vec![
+                (
+                    "a".into(),
+                    -1,
+                    "[[1, 3.0, 1.5, 9], [2, 12.0, 3.0, 9]]".into(),
+                ),
+                (
+                    "b".into(),
+                    -1,
+                    "[[1, 5.0, 2.0, 9], [2, 20.0, 4.0, 9]]".into(),
+                ),
+            ],
+        );
+        let f = partial(&Data::new(&input));
+        let guide = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the slope 1/2 line");
+        assert_eq!(guide.points[0], (3.0, 1.5));
+        let (x, y) = *guide.points.last().unwrap();
+        assert_eq!(x, 12.0, "to the first point's last layer");
+        assert!((y - 3.0).abs() < 1e-12, "y = 1.5 (x / 3)^(1/2): {y}");
+    }
 }
