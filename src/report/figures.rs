@@ -1332,4 +1332,37 @@ mod tests {
         assert_eq!(x, 12.0, "to the first point's last layer");
         assert!((y - 3.0).abs() < 1e-12, "y = 1.5 (x / 3)^(1/2): {y}");
     }
+    /// Every figure's footer: the command that draws it, the build, and the day of the newest
+    /// finished result (a job not done does not count), or that there is none yet.
+    #[test]
+    fn the_footer_names_the_command_the_build_and_the_newest_result() {
+        let finished = |id: &str, state: &str, at: &str| {
+            let mut j = job(id);
+            j.state = state.into();
+            j.finished_at = Some(at.into());
+            j
+        };
+        let input = input_of(vec![
+            finished("a", "done", "2026-12-20T10:00:00.000Z"),
+            finished("b", "done", "2026-12-19T23:00:00.000Z"),
+            finished("c", "running", "2026-12-21T08:00:00.000Z"),
+        ]);
+        let text = footer(&Data::new(&input));
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert_eq!(lines[0], "sweep report --campaign c");
+        let build = format!("sweep {}, commit ", env!("CARGO_PKG_VERSION"));
+        assert!(lines[1].starts_with(&build), "{text}");
+        assert_eq!(lines[2], "results to 2026-12-20");
+        let nothing = input_of(
+            vec![job("a")]
+                .into_iter()
+                .map(|mut j| {
+                    j.state = "pending".into();
+                    j
+                })
+                .collect(),
+        );
+        assert!(footer(&Data::new(&nothing)).ends_with("\nno result yet"));
+    }
 }

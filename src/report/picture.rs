@@ -196,4 +196,29 @@ mod tests {
             "a free particle is not the largest's grey"
         );
     }
+
+    /// Depth is drawn as brightness: a free particle's pale blue (215, 220, 235) is shaded to
+    /// 0.65 of itself at the bottom of the box (z = 0) and kept whole at the top, then lightened
+    /// 45 % toward white by the highlight that covers the disc's centre: (192, 193, 199) far,
+    /// (233, 236, 244) near.
+    #[test]
+    fn nearer_particles_are_drawn_brighter() {
+        let frame = Frame {
+            t: 0.0,
+            l: 10.0,
+            pbc: [true; 3],
+            r: vec![[2.5, 7.5, 0.0], [7.5, 2.5, 9.999]],
+            v: vec![[0.0; 3]; 2],
+            cluster: vec![0, 1],
+            coordination: vec![0; 2],
+        };
+        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
+            draw(&frame, "", &root).unwrap();
+        }
+        assert_eq!(at(&buf, 105, 24 + 105), (192, 193, 199), "far");
+        assert_eq!(at(&buf, 315, 24 + 315), (233, 236, 244), "near");
+    }
 }
