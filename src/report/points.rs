@@ -128,9 +128,3 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
     }
     out
 }
-
-impl PartialEq for Point {
-    fn eq(&self, o: &Point) -> bool {
-        self.label == o.label && self.done == o.done && self.planned == o.planned
-    }
-}

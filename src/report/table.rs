@@ -8,7 +8,7 @@ use super::points::Point;
 pub type Stat = (f64, Option<f64>, usize);
 
 /// One row of the exponent table: a fit's mean, standard error and seed count per point.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ExponentRow {
     pub point: Point,
     /// (column, (mean, se, seeds))
