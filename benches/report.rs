@@ -8,7 +8,9 @@ use common::median;
 use std::time::Instant;
 use sweep::campaign::parse;
 use sweep::report::{load, write};
-use sweep::store::{FitRow, JobRow, Provenance, SampleRow, Usage, Write, open};
+use sweep::store::{
+    CampaignRun, EndState, FitRow, JobRow, Provenance, SampleRow, Usage, Write, open,
+};
 
 const TEXT: &str = "name = \"bench\"\n[grid]\nfilm = [\"thin\", \"thick\"]\n\
     phi = [0.005, 0.01, 0.02, 0.04, 0.08]\nn = 2000\nseed = { first = 1, count = 100 }\n[run]\nt_end_t0 = 5\n";
@@ -52,6 +54,12 @@ fn main() {
                 None,
                 &[(config_id.clone(), c.run.canonical())],
                 &rows,
+                &CampaignRun {
+                    config_id: config_id.clone(),
+                    t_end_t0: c.run.t_end_t0,
+                    stop_temperature: c.run.stop_temperature,
+                },
+                &[],
                 &prov,
             )
             .await
@@ -119,6 +127,12 @@ fn main() {
             batch.push(Write::Done {
                 job_id: job.job.job_id.clone(),
                 worker: "w".into(),
+                config_id: config_id.clone(),
+                end_state: EndState {
+                    next_sample: times.len() as i64,
+                    t: *times.last().unwrap(),
+                    state: vec![0; 64],
+                },
                 fits: vec![
                     fit("t0", t0 * 1.01),
                     fit("gamma", 0.4),

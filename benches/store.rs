@@ -7,7 +7,7 @@ use common::median;
 
 use std::time::Instant;
 use sweep::campaign::parse;
-use sweep::store::{Provenance, SampleRow, Write, open, status};
+use sweep::store::{CampaignRun, Provenance, SampleRow, Write, open, status};
 
 fn text(seeds: u32) -> String {
     format!(
@@ -74,8 +74,13 @@ fn main() {
             let store = open(&db, true).await.unwrap();
             let t = Instant::now();
             let configs = vec![(c.run.id(), c.run.canonical())];
+            let run = CampaignRun {
+                config_id: c.run.id(),
+                t_end_t0: c.run.t_end_t0,
+                stop_temperature: c.run.stop_temperature,
+            };
             let counts = store
-                .plan("bench", None, &configs, &r, &prov)
+                .plan("bench", None, &configs, &r, &run, &[], &prov)
                 .await
                 .unwrap();
             t_plan.push(t.elapsed().as_secs_f64());
