@@ -1359,6 +1359,41 @@ mod tests {
         });
     }
 
+    /// Each plan of a campaign is kept with its provenance and counts, in the order made (the
+    /// report's page lists them); a job's t0_theory is the one it was planned with (the XYZ
+    /// export's t / t0), and a job not planned has none.
+    #[test]
+    fn plans_keep_their_provenance_and_jobs_their_t0() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            plan_one(&s).await;
+            let plans = s.campaign_plans("k").await.unwrap();
+            let got: Vec<_> = plans
+                .iter()
+                .map(|p| {
+                    (
+                        p.file.as_str(),
+                        p.file_text.as_str(),
+                        p.host.as_str(),
+                        p.jobs_total,
+                        p.jobs_new,
+                    )
+                })
+                .collect();
+            assert_eq!(
+                got,
+                [
+                    ("f.toml", "name = \"k\"", "h", 1, 1),
+                    ("f.toml", "name = \"k\"", "h", 1, 0)
+                ],
+                "the second plan found the job planned"
+            );
+            assert!(s.campaign_plans("nobody").await.unwrap().is_empty());
+            assert_eq!(s.job_t0_theory("a").await.unwrap(), Some(500.0));
+            assert_eq!(s.job_t0_theory("zz").await.unwrap(), None);
+        });
+    }
+
     /// A damaged frame of a job that is not done is mended only where the job's next run
     /// writes the frame anew: a pending job loses its end state and its checkpoint, so that it
     /// runs from t = 0 instead of resuming past the frame; a running job is left as it is
