@@ -1365,4 +1365,31 @@ mod tests {
         );
         assert!(footer(&Data::new(&nothing)).ends_with("\nno result yet"));
     }
+    /// Series of a trend that share an x are dodged side by side about it, centred: for two
+    /// series, 0.75 % of the axis to either side (1.5 % apart).
+    #[test]
+    fn trend_series_are_dodged_about_their_x() {
+        let mut jobs = vec![];
+        for (k, d_c) in [1.05, 1.07].into_iter().enumerate() {
+            for film in ["thin", "thick"] {
+                let mut j = job(&format!("{film}{k}"));
+                (j.d_c, j.film) = (d_c, film.into());
+                jobs.push(j);
+            }
+        }
+        let mut input = input_of(jobs);
+        input.fits = ["thin0", "thin1", "thick0", "thick1"]
+            .iter()
+            .map(|j| stored_fit(j, "t0", 100.0))
+            .collect();
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = figures.iter().find(|f| f.name == "trend_t0_d_c").unwrap();
+        let dodges: Vec<f64> = f
+            .series
+            .iter()
+            .filter(|s| s.style != Style::Expected)
+            .map(|s| s.dodge)
+            .collect();
+        assert_eq!(dodges, [-0.0075, 0.0075]);
+    }
 }
