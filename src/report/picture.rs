@@ -91,6 +91,31 @@ fn draw<DB: DrawingBackend>(
 mod tests {
     use super::*;
 
+    /// `frame` drawn without a title into an RGB buffer, SIZE by SIZE + TITLE pixels.
+    fn drawn(frame: &Frame) -> Vec<u8> {
+        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
+            draw(frame, "", &root).unwrap();
+        }
+        buf
+    }
+
+    /// Free particles (each its own cluster, at rest) at `r` in a periodic box of side 10.
+    fn free(r: Vec<[f32; 3]>) -> Frame {
+        let n = r.len();
+        Frame {
+            t: 0.0,
+            l: 10.0,
+            pbc: [true; 3],
+            r,
+            v: vec![[0.0; 3]; n],
+            cluster: (0..n as u32).collect(),
+            coordination: vec![0; n],
+        }
+    }
+
     /// The colour at pixel (x, y) of an RGB buffer SIZE pixels wide.
     fn at(buf: &[u8], x: u32, y: u32) -> (u8, u8, u8) {
         let k = 3 * (y * SIZE + x) as usize;
@@ -98,26 +123,13 @@ mod tests {
     }
 
     /// The view is from above: x to the right, y up. A free particle (of radius 84 pixels) at
-    /// x = L/4, y = 3L/4 in a box of side 10 is drawn around pixel (105, 24 + 105) of the 420 by 420 square under
-    /// the title strip; the places it would be with x or y mirrored, or at the left or top
-    /// edge, stay white.
+    /// x = L/4, y = 3L/4 in a box of side 10 is drawn around pixel (105, 24 + 105) of the 420
+    /// by 420 square under the title strip; the places it would be with x or y mirrored, or at
+    /// the left or top edge, stay white.
     #[test]
     fn a_particle_is_drawn_where_it_is_seen_from_above() {
-        let frame = Frame {
-            t: 0.0,
-            l: 10.0,
-            pbc: [true; 3],
-            r: vec![[2.5, 7.5, 5.0]],
-            v: vec![[0.0; 3]],
-            cluster: vec![0],
-            coordination: vec![0],
-        };
-        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
-        {
-            let root =
-                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
-            draw(&frame, "", &root).unwrap();
-        }
+        let frame = free(vec![[2.5, 7.5, 5.0]]);
+        let buf = drawn(&frame);
         const WHITE_PIXEL: (u8, u8, u8) = (255, 255, 255);
         assert_ne!(at(&buf, 105, 24 + 105), WHITE_PIXEL, "the particle");
         for (x, y, what) in [
@@ -156,12 +168,7 @@ mod tests {
             coordination: vec![1; cluster.len()],
             cluster,
         };
-        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
-        {
-            let root =
-                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
-            draw(&frame, "", &root).unwrap();
-        }
+        let buf = drawn(&frame);
         let scale = SIZE as f64 / frame.l;
         let centre = |i: usize| {
             let p = frame.r[i];
@@ -203,21 +210,8 @@ mod tests {
     /// (233, 236, 244) near.
     #[test]
     fn nearer_particles_are_drawn_brighter() {
-        let frame = Frame {
-            t: 0.0,
-            l: 10.0,
-            pbc: [true; 3],
-            r: vec![[2.5, 7.5, 0.0], [7.5, 2.5, 9.999]],
-            v: vec![[0.0; 3]; 2],
-            cluster: vec![0, 1],
-            coordination: vec![0; 2],
-        };
-        let mut buf = vec![0u8; (3 * SIZE * (SIZE + TITLE)) as usize];
-        {
-            let root =
-                BitMapBackend::with_buffer(&mut buf, (SIZE, SIZE + TITLE)).into_drawing_area();
-            draw(&frame, "", &root).unwrap();
-        }
+        let frame = free(vec![[2.5, 7.5, 0.0], [7.5, 2.5, 9.999]]);
+        let buf = drawn(&frame);
         assert_eq!(at(&buf, 105, 24 + 105), (192, 193, 199), "far");
         assert_eq!(at(&buf, 315, 24 + 315), (233, 236, 244), "near");
     }
