@@ -1062,6 +1062,36 @@ mod tests {
         assert!(all[7..].iter().all(grey), "the greys last");
     }
 
+    /// A figure is empty, and left out of the report, when it has no data to draw: references
+    /// and expected values alone do not count, a data point does, and so does a heat map with
+    /// a cell.
+    #[test]
+    fn a_figure_of_references_alone_is_empty() {
+        let mut f = fig();
+        assert!(!f.is_empty());
+        f.series
+            .retain(|s| matches!(s.style, Style::Reference | Style::Expected));
+        f.series.push(Series::new(
+            "guide",
+            vec![(1.0, 1.0), (2.0, 4.0)],
+            Style::Reference,
+            0,
+        ));
+        f.series.push(Series::new("empty", vec![], Style::Line, 1));
+        assert!(f.is_empty());
+        f.heat = Some(Heat {
+            cells: vec![],
+            value_label: "count".into(),
+        });
+        assert!(f.is_empty(), "a heat map without cells");
+        f.heat
+            .as_mut()
+            .unwrap()
+            .cells
+            .push((1.0, 2.0, 1.0, 2.0, 3.0));
+        assert!(!f.is_empty(), "a heat map with a cell");
+    }
+
     fn fig() -> Figure {
         Figure {
             name: "t".into(),
