@@ -259,24 +259,21 @@ impl Store {
                         Blob::Frame => (" AND idx = ?2", "snapshots"),
                         Blob::Distribution => (" AND idx = ?2 AND kind = ?3", "distributions"),
                     };
-                    if d.what == Blob::EndState {
-                        sqlx::query("DELETE FROM end_states WHERE job_id = ?1")
-                            .bind(&d.job_id)
-                            .execute(&mut *tx)
-                            .await?;
-                        true
-                    } else if d.what != Blob::Checkpoint {
-                        sqlx::query(sqlx::AssertSqlSafe(format!(
-                            "DELETE FROM {table} WHERE job_id = ?1{key}"
-                        )))
-                        .bind(&d.job_id)
-                        .bind(d.idx)
-                        .bind(&d.kind)
-                        .execute(&mut *tx)
-                        .await?;
-                        requeue(&mut tx, &d.job_id).await?
-                    } else {
-                        true
+                    // (A checkpoint is already deleted by `record_damage`: deleting it again
+                    // changes nothing.)
+                    sqlx::query(sqlx::AssertSqlSafe(format!(
+                        "DELETE FROM {table} WHERE job_id = ?1{key}"
+                    )))
+                    .bind(&d.job_id)
+                    .bind(d.idx)
+                    .bind(&d.kind)
+                    .execute(&mut *tx)
+                    .await?;
+                    match d.what {
+                        // Written anew only by a run from the start.
+                        Blob::Frame | Blob::Distribution => requeue(&mut tx, &d.job_id).await?,
+                        // The job starts over when next claimed; or it stays done.
+                        Blob::Checkpoint | Blob::EndState => true,
                     }
                 }
                 Problem::Incomplete { job_id, .. } => requeue(&mut tx, job_id).await?,
