@@ -2,7 +2,7 @@
 //! fit window refits the stored samples, and in both cases the results are those of a campaign
 //! planned that way from the start, bit for bit.
 
-use super::util::{DryRun, plan, rows, rt, run};
+use super::util::{DryRun, execute, plan, rows, rt, run};
 use std::path::{Path, PathBuf};
 use sweep::exec::{self, RunOptions, plan::Planned};
 use sweep::store::{Cell, Store, open};
@@ -162,27 +162,24 @@ fn a_damaged_frame_of_a_job_waiting_to_be_extended_is_written_again() {
         run(&grown, &RunOptions::new(None)).await;
         planned(&grown, &long).await;
         // One byte of the first frame of the first job.
-        use sqlx::{ConnectOptions, Connection};
-        let mut c = sqlx::sqlite::SqliteConnectOptions::new()
-            .filename(&path)
-            .connect()
-            .await
-            .unwrap();
-        let (job, idx, mut frame): (String, i64, Vec<u8>) = sqlx::query_as(
+        let first = rows(
+            &grown,
             "select job_id, idx, frame from snapshots where idx >= 0 order by job_id, idx limit 1",
         )
-        .fetch_one(&mut c)
-        .await
-        .unwrap();
+        .await;
+        let [Cell::Text(job), Cell::Integer(idx), Cell::Blob(frame)] = &first[0][..] else {
+            panic!("{first:?}")
+        };
+        let mut frame = frame.clone();
         frame[100] ^= 0x10;
-        sqlx::query("update snapshots set frame = ?3 where job_id = ?1 and idx = ?2")
-            .bind(&job)
-            .bind(idx)
-            .bind(&frame)
-            .execute(&mut c)
-            .await
-            .unwrap();
-        c.close().await.unwrap();
+        let hex: String = frame.iter().map(|x| format!("{x:02x}")).collect();
+        execute(
+            &path,
+            &format!(
+                "update snapshots set frame = x'{hex}' where job_id = '{job}' and idx = {idx}"
+            ),
+        )
+        .await;
         let hour = std::time::Duration::from_secs(3600);
         let d = exec::doctor::doctor(&grown, hour, true).await.unwrap();
         assert_eq!(d.problems.len(), 1, "{:?}", d.problems);
