@@ -37,15 +37,17 @@ esac
 # The runner's unit tests (`campaign::runner`) simulate small gases: 11 of the unit tests' 12
 # seconds. Of the other modules, only src/analysis is used by the runner, so its wide pass runs
 # them; src/campaign runs them in its fast pass. (The names also filter the unit tests: a wide
-# pass runs the unit tests its names match, not all of them.)
+# pass runs the unit tests its names match, not all of them.) Every wide pass builds the unit
+# tests and the suite.
+wide_targets=(--lib --test=suite)
 case "$module" in
     analysis)
         fast_targets=(--lib) fast=(--skip campaign::runner)
-        wide_targets=(--lib --test=suite) wide=(physics report cli campaign::runner)
+        wide=(physics report cli campaign::runner)
         ;;
     campaign)
         fast_targets=(--lib) fast=()
-        wide_targets=(--lib --test=suite) wide=(campaign engine grow cli store)
+        wide=(campaign engine grow cli store)
         ;;
     store)
         # The suite's store tests, without those that only re-check the simulator or the drawing
@@ -54,11 +56,11 @@ case "$module" in
         fast_targets=(--lib --test=suite)
         fast=(store doctor --skip invariants --skip byte_identical --skip extended_xyz
             --skip campaign::runner)
-        wide_targets=(--lib --test=suite) wide=(store doctor report grow engine)
+        wide=(store doctor report grow engine)
         ;;
     report)
         fast_targets=(--lib) fast=(--skip campaign::runner)
-        wide_targets=(--lib --test=suite) wide=(report)
+        wide=(report)
         ;;
     *)
         echo "error: unknown module '$module' (expected analysis, campaign, store or report)" >&2
