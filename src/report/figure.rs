@@ -1488,10 +1488,10 @@ mod tests {
     /// over a factor 2.
     #[test]
     fn a_heat_bar_is_ticked_in_decades_only_over_a_wide_range() {
-        let labels = |top: f64| {
+        let labels_from = |bottom: f64, top: f64| {
             let mut f = fig();
             f.heat = Some(Heat {
-                cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, top)],
+                cells: vec![(0.1, 0.5, 0.1, 0.5, bottom), (0.5, 1.0, 0.5, 0.8, top)],
                 value_label: "mass".into(),
             });
             // The colour bar's labels: to the right of the bar, in the panel.
@@ -1503,12 +1503,120 @@ mod tests {
                 .map(|t| t.2)
                 .collect::<Vec<_>>()
         };
+        let labels = |top: f64| labels_from(1.0, top);
         assert_eq!(labels(1000.0), ["1", "10", "100", "1000"]);
         let narrow = labels(2.0);
         assert!(narrow.len() >= 4, "{narrow:?}");
         let values: Vec<f64> = narrow.iter().map(|l| value_of(l)).collect();
         assert!(values.iter().all(|v| (1.0..=2.0).contains(v)), "{narrow:?}");
         assert!(values.windows(2).all(|w| w[1] > w[0]), "{narrow:?}");
+        // The choice follows the factor (the span of the logarithms), not where it sits.
+        let high = labels_from(1000.0, 2000.0);
+        assert!(high.len() >= 4, "{high:?}");
+        let values: Vec<f64> = high.iter().map(|l| value_of(l)).collect();
+        assert!(
+            values.iter().all(|v| (1000.0..=2000.0).contains(v)),
+            "{high:?}"
+        );
+    }
+
+    /// The figure drawn onto a pixel buffer (RGB, row by row).
+    fn pixels(f: &Figure) -> Vec<u8> {
+        let (w, h) = Figure::SIZE;
+        let mut buf = vec![0u8; (3 * w * h) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            f.draw(root).unwrap();
+        }
+        buf
+    }
+
+    fn pixel(buf: &[u8], x: i32, y: i32) -> RGBColor {
+        let k = 3 * (y as usize * Figure::SIZE.0 as usize + x as usize);
+        RGBColor(buf[k], buf[k + 1], buf[k + 2])
+    }
+
+    /// A heat map without series: two cells of mass 5 and 50, each a decade square, and two
+    /// of mass 0 the same size beside them. The empty cells stay blank, so the lowest colour
+    /// covers as many pixels of the plot as the highest; drawn, the empty cells would take the
+    /// lowest colour (log10 0 is below the scale) and triple its pixels.
+    #[test]
+    fn heat_map_cells_of_mass_zero_are_not_drawn() {
+        let mut f = fig();
+        f.series.clear();
+        f.heat = Some(Heat {
+            cells: vec![
+                (1.0, 10.0, 1.0, 10.0, 5.0),
+                (10.0, 100.0, 10.0, 100.0, 50.0),
+                (1.0, 10.0, 10.0, 100.0, 0.0),
+                (10.0, 100.0, 1.0, 10.0, 0.0),
+            ],
+            value_label: "mass".into(),
+        });
+        let buf = pixels(&f);
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let count = |c: RGBColor| {
+            (0..Figure::SIZE.1 as i32)
+                .flat_map(|y| (0..plot).map(move |x| (x, y)))
+                .filter(|&(x, y)| pixel(&buf, x, y) == c)
+                .count()
+        };
+        let (low, high) = (count(viridis(0.0)), count(viridis(1.0)));
+        assert!(high > 10_000, "the cell of mass 50 covers {high} pixels");
+        assert!(
+            (low as f64 / high as f64 - 1.0).abs() < 0.1,
+            "{low} pixels of the lowest colour, {high} of the highest"
+        );
+    }
+
+    /// The colour bar is filled from its foot to its top, each row in the colour of its
+    /// height: the lowest value's at the foot, the highest's at the top, no row blank.
+    #[test]
+    fn the_colour_bar_is_filled_from_the_lowest_colour_to_the_highest() {
+        let mut f = fig();
+        f.heat = Some(Heat {
+            cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, 100.0)],
+            value_label: "mass".into(),
+        });
+        let buf = pixels(&f);
+        // The bar: 20 pixels wide from 14 into the panel, 200 high from 58 down to 258.
+        let x = (Figure::SIZE.0 - Figure::PANEL) as i32 + 24;
+        let off = |a: RGBColor, b: RGBColor| {
+            (a.0 as i32 - b.0 as i32).abs()
+                + (a.1 as i32 - b.1 as i32).abs()
+                + (a.2 as i32 - b.2 as i32).abs()
+        };
+        for y in 59..258 {
+            let (c, want) = (pixel(&buf, x, y), viridis((258 - y) as f64 / 200.0));
+            // A row's colour changes by at most 5 (in the sum of its three parts) a pixel.
+            assert!(
+                off(c, want) <= 16,
+                "row {y} of the bar is {c:?}, not {want:?}"
+            );
+        }
+    }
+
+    /// With a colour bar, the legend starts below it (30 pixels below its foot at 258).
+    #[test]
+    fn the_legend_follows_the_colour_bar() {
+        let mut f = fig();
+        f.heat = Some(Heat {
+            cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, 100.0)],
+            value_label: "mass".into(),
+        });
+        let svg = f.svg().unwrap();
+        let label = f.legend()[0].label.clone();
+        let at: Vec<i32> = texts(&svg)
+            .into_iter()
+            .filter(|t| t.2 == label)
+            .map(|t| t.1)
+            .collect();
+        assert_eq!(at.len(), 1, "{label:?} drawn at {at:?}");
+        assert!(
+            (258 + 30..258 + 50).contains(&at[0]),
+            "{label:?} at y = {}",
+            at[0]
+        );
     }
 
     /// Legend entries of two lines each stop where the next would run into the footer, and the
