@@ -1596,6 +1596,29 @@ mod tests {
         }
     }
 
+    /// The legend lists the labelled series that are not faint: an unlabelled series (a
+    /// guide without a name) and a faint one (a single seed behind its mean) are left out,
+    /// even when the faint one has a label.
+    #[test]
+    fn the_legend_lists_labelled_series_that_are_not_faint() {
+        let mut f = fig();
+        let pts = vec![(0.1, 0.5), (1.0, 0.1)];
+        f.series = vec![
+            Series::new("mean", pts.clone(), Style::Line, 0),
+            Series::new("", pts.clone(), Style::Line, 1),
+            Series {
+                faint: true,
+                ..Series::new("seed 1", pts.clone(), Style::Line, 2)
+            },
+            Series {
+                faint: true,
+                ..Series::new("", pts, Style::Line, 3)
+            },
+        ];
+        let labels: Vec<&str> = f.legend().iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["mean"]);
+    }
+
     /// With a colour bar, the legend starts below it (30 pixels below its foot at 258).
     #[test]
     fn the_legend_follows_the_colour_bar() {
