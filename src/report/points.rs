@@ -128,3 +128,18 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A volume fraction as a percentage to at most three decimals, without trailing zeros.
+    #[test]
+    fn a_volume_fraction_is_written_in_percent() {
+        assert_eq!(percent(0.0195), "1.95 %");
+        assert_eq!(percent(0.039), "3.9 %");
+        assert_eq!(percent(0.1), "10 %");
+        assert_eq!(percent(0.123456), "12.346 %");
+        assert_eq!(percent(1.0), "100 %");
+    }
+}

@@ -1359,6 +1359,41 @@ mod tests {
         });
     }
 
+    /// A job given to a shard carries its checkpoint when the checksum holds, so the shard
+    /// resumes it; when the checksum fails it carries the damage and no checkpoint, so the
+    /// shard runs it from the start.
+    #[test]
+    fn a_shard_job_carries_its_checkpoint_unless_it_is_damaged() {
+        on_a_new_store(|s, _| async move {
+            plan_one(&s).await;
+            let job = || async { s.unfinished_jobs("k").await.unwrap() };
+            let jobs = job().await;
+            assert_eq!(jobs.len(), 1);
+            assert_eq!(jobs[0].checkpoint, None);
+            assert!(jobs[0].damaged.is_none());
+            s.apply(&[Write::Checkpoint {
+                job_id: "a".into(),
+                next_sample: 3,
+                state: vec![1, 2, 3],
+            }])
+            .await
+            .unwrap();
+            let jobs = job().await;
+            assert_eq!(jobs[0].checkpoint, Some((3, vec![1, 2, 3])));
+            assert!(jobs[0].damaged.is_none());
+            sqlx::query("UPDATE checkpoints SET state = x'010204'")
+                .execute(s.pool())
+                .await
+                .unwrap();
+            let jobs = job().await;
+            assert_eq!(jobs[0].checkpoint, None);
+            assert_eq!(
+                jobs[0].damaged.as_ref().map(|d| d.what),
+                Some(Blob::Checkpoint)
+            );
+        });
+    }
+
     /// Each plan of a campaign is kept with its provenance and counts, in the order made (the
     /// report's page lists them); a job's t0_theory is the one it was planned with (the XYZ
     /// export's t / t0), and a job not planned has none.
