@@ -825,12 +825,12 @@ fn paper_figures(d: &Data) -> Vec<Figure> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::report::load::Input;
     use crate::store::{JobInfo, SampleRow};
 
-    fn job(id: &str) -> JobInfo {
+    pub(in crate::report) fn job(id: &str) -> JobInfo {
         JobInfo {
             job_id: id.into(),
             film: "thin".into(),
@@ -850,7 +850,7 @@ mod tests {
     }
 
     /// The input of campaign "c" with these jobs and nothing stored yet.
-    fn input_of(jobs: Vec<JobInfo>) -> Input {
+    pub(in crate::report) fn input_of(jobs: Vec<JobInfo>) -> Input {
         Input {
             campaign: "c".into(),
             jobs,
@@ -859,7 +859,11 @@ mod tests {
     }
 
     /// A stored fit of `job` with a value and nothing else.
-    fn stored_fit(job: &str, name: &str, value: f64) -> crate::store::StoredFit {
+    pub(in crate::report) fn stored_fit(
+        job: &str,
+        name: &str,
+        value: f64,
+    ) -> crate::store::StoredFit {
         crate::store::StoredFit {
             job_id: job.into(),
             name: name.into(),
