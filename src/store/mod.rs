@@ -1359,6 +1359,89 @@ mod tests {
         });
     }
 
+    /// A shard is filled with its jobs and the checkpoints they carry, so that killed work
+    /// resumes there; a job without a checkpoint gets none.
+    #[test]
+    fn a_shard_is_filled_with_its_jobs_and_their_checkpoints() {
+        on_a_new_store(|s, path| async move {
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            let jobs = [row("a", 100), row("b", 200)];
+            s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
+                .await
+                .unwrap();
+            s.apply(&[Write::Checkpoint {
+                job_id: "a".into(),
+                next_sample: 3,
+                state: vec![1, 2, 3],
+            }])
+            .await
+            .unwrap();
+            let jobs = s.unfinished_jobs("k").await.unwrap();
+            let shard = open(&path.with_file_name("shard.sqlite"), true)
+                .await
+                .unwrap();
+            shard
+                .fill_shard("k", Some("a shard"), &jobs, &provenance())
+                .await
+                .unwrap();
+            let planned: Vec<String> = sqlx::query_scalar(
+                "SELECT job_id FROM campaign_jobs WHERE campaign = 'k' ORDER BY position",
+            )
+            .fetch_all(shard.pool())
+            .await
+            .unwrap();
+            assert_eq!(planned, ["a", "b"]);
+            let kept: Vec<(String, i64, Vec<u8>)> =
+                sqlx::query_as("SELECT job_id, next_sample, state FROM checkpoints")
+                    .fetch_all(shard.pool())
+                    .await
+                    .unwrap();
+            assert_eq!(kept, [("a".to_string(), 3, vec![1u8, 2, 3])]);
+            assert_eq!(
+                shard.unfinished_jobs("k").await.unwrap()[0].checkpoint,
+                jobs[0].checkpoint
+            );
+        });
+    }
+
+    /// What the cost model is fitted to: the finished jobs that took CPU time, by (film, phi,
+    /// n), each counting n x its simulated time in t0 (here t_end_t0 = 2: no sample stored).
+    /// A pending job and a finished one of no CPU time (merged without it) are left out.
+    #[test]
+    fn done_work_sums_the_finished_jobs_of_each_point() {
+        on_a_new_store(|s, _| async move {
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            let jobs = [
+                row("a", 100),
+                row("b", 100),
+                row("c", 200),
+                row("d", 100),
+                row("e", 100),
+            ];
+            s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
+                .await
+                .unwrap();
+            for (id, cpu) in [("a", 2.0), ("b", 3.0), ("c", 4.0), ("d", 0.0)] {
+                sqlx::query("UPDATE jobs SET state = 'done', cpu_seconds = ?2, events = 10 WHERE job_id = ?1")
+                    .bind(id)
+                    .bind(cpu)
+                    .execute(s.pool())
+                    .await
+                    .unwrap();
+            }
+            let done = done_work(&s).await.unwrap();
+            let got: Vec<(i64, i64, i64, f64, f64)> = done
+                .iter()
+                .map(|p| (p.n, p.jobs, p.events, p.cpu_seconds, p.work))
+                .collect();
+            assert_eq!(got, [(100, 2, 20, 5.0, 400.0), (200, 1, 10, 4.0, 400.0)]);
+            assert!(
+                done.iter()
+                    .all(|p| p.film == "thin" && p.phi == 0.02 && p.state == "done")
+            );
+        });
+    }
+
     /// A job given to a shard carries its checkpoint when the checksum holds, so the shard
     /// resumes it; when the checksum fails it carries the damage and no checkpoint, so the
     /// shard runs it from the start.
