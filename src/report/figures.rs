@@ -1014,6 +1014,42 @@ pub(super) mod tests {
         );
     }
 
+    /// The gyration figure's guide of slope 1/2 goes through the first mean and spans the
+    /// means, or a factor 2 in mass when they sit in one bin.
+    #[test]
+    fn the_gyration_guide_spans_at_least_a_factor_two() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = vec![("a".into(), sample(0, 1.0))];
+        input.distributions.insert(
+            "gyration",
+            vec![("a".into(), 0, "[[8, 2.0], [8, 2.0], [8, 2.0]]".into())],
+        );
+        let f = gyration(&Data::new(&input));
+        let means = f
+            .series
+            .iter()
+            .find(|s| !s.faint && s.style != Style::Reference)
+            .expect("the means");
+        assert_eq!(means.points.len(), 1, "{:?}", means.points);
+        let (m, r) = means.points[0];
+        let guide = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the guide");
+        let (first, last) = (guide.points[0], *guide.points.last().unwrap());
+        assert!(
+            (first.0 - m).abs() < 1e-12 && (first.1 - r).abs() < 1e-12,
+            "{first:?}"
+        );
+        assert!(
+            (last.0 / m - 2.0).abs() < 1e-12,
+            "the guide ends at m = {}",
+            last.0
+        );
+        assert!((last.1 / r - 2f64.sqrt()).abs() < 1e-12, "{last:?}");
+    }
+
     /// The cluster count's figure: N_c / N against (t - t*) / t0, from t0 on, with t* the mean
     /// fit over the seeds.
     #[test]
