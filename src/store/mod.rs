@@ -1404,6 +1404,55 @@ mod tests {
         });
     }
 
+    /// `sweep gc --end-states` drops the end states of finished jobs only (of the campaign
+    /// named, or of all), says how many and how many bytes, and keeps those of the jobs still
+    /// to be extended.
+    #[test]
+    fn dropping_end_states_takes_only_those_of_finished_jobs() {
+        on_a_new_store(|s, _| async move {
+            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+            s.plan(
+                "k",
+                None,
+                &config,
+                &[row("a", 100), row("b", 100)],
+                &run(),
+                &[],
+                &provenance(),
+            )
+            .await
+            .unwrap();
+            sqlx::query("UPDATE jobs SET state = 'done' WHERE job_id = 'a'")
+                .execute(s.pool())
+                .await
+                .unwrap();
+            for (id, bytes) in [("a", 100), ("b", 30)] {
+                sqlx::query(
+                    "INSERT INTO end_states (job_id, next_sample, t, state, crc32c, saved_at)
+                     VALUES (?1, 5, 1000.0, zeroblob(?2), 0, 'then')",
+                )
+                .bind(id)
+                .bind(bytes)
+                .execute(s.pool())
+                .await
+                .unwrap();
+            }
+            let kept = || async {
+                sqlx::query_scalar::<_, String>("SELECT job_id FROM end_states ORDER BY job_id")
+                    .fetch_all(s.pool())
+                    .await
+                    .unwrap()
+            };
+            let none = drop_end_states(&s, Some("other")).await.unwrap();
+            assert_eq!((none.end_states, none.bytes), (0, 0));
+            assert_eq!(kept().await, ["a", "b"]);
+            let d = drop_end_states(&s, None).await.unwrap();
+            assert_eq!((d.end_states, d.bytes), (1, 100));
+            assert!(d.file_before > 0 && d.file_after > 0, "{d:?}");
+            assert_eq!(kept().await, ["b"]);
+        });
+    }
+
     /// What the cost model is fitted to: the finished jobs that took CPU time, by (film, phi,
     /// n), each counting n x its simulated time in t0 (here t_end_t0 = 2: no sample stored).
     /// A pending job and a finished one of no CPU time (merged without it) are left out.
