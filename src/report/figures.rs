@@ -827,6 +827,7 @@ fn paper_figures(d: &Data) -> Vec<Figure> {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+    use crate::report::figure::Marker;
     use crate::report::load::Input;
     use crate::store::{JobInfo, SampleRow};
 
@@ -1223,6 +1224,79 @@ pub(super) mod tests {
         );
         assert!(line.points.iter().all(|p| p.1 == 1.0), "{:?}", line.points);
     }
+    /// The trend figures of t0 for two points that differ in film and phi.
+    fn thin_and_thick_trends() -> Vec<Figure> {
+        let mut b = job("b");
+        b.film = "thick".into();
+        b.phi = 0.039;
+        b.n = 1000;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        super::super::trends::trend_figures(&Data::new(&input))
+    }
+
+    fn trend<'a>(figures: &'a [Figure], name: &str) -> &'a Figure {
+        figures
+            .iter()
+            .find(|f| f.name == name)
+            .unwrap_or_else(|| panic!("no figure {name}"))
+    }
+
+    /// A trend marks the thick film's points with triangles and the thin film's with circles,
+    /// except against the film itself, where the axis says which is which.
+    #[test]
+    fn trend_markers_tell_the_films_apart() {
+        let figures = thin_and_thick_trends();
+        let markers = |name: &str| -> Vec<Marker> {
+            trend(&figures, name)
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Points)
+                .map(|s| s.marker)
+                .collect()
+        };
+        assert_eq!(markers("trend_t0_phi"), [Marker::Circle, Marker::Triangle]);
+        assert_eq!(markers("trend_t0_film"), [Marker::Circle, Marker::Circle]);
+    }
+
+    /// On a log axis (N from 100 to 1000) the expected value's line spans the whole plot too.
+    #[test]
+    fn the_expected_value_spans_the_whole_log_axis() {
+        let figures = thin_and_thick_trends();
+        let f = trend(&figures, "trend_t0_n");
+        let line = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Expected)
+            .expect("the expected value's line");
+        let (x, _) = f.scales();
+        assert!(x.log);
+        let (first, last) = (line.points[0].0, line.points.last().unwrap().0);
+        assert!(
+            first.log10() <= x.lo && last.log10() >= x.hi,
+            "the line from {first} to {last}, the axis from 10^{} to 10^{}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// Only the trend against N says what finite-size convergence looks like.
+    #[test]
+    fn only_the_trend_against_n_speaks_of_finite_size_convergence() {
+        let figures = thin_and_thick_trends();
+        for f in figures.iter().filter(|f| f.name.starts_with("trend_t0_")) {
+            assert_eq!(
+                f.caption.contains("Finite-size convergence"),
+                f.name == "trend_t0_n",
+                "{}: {}",
+                f.name,
+                f.caption
+            );
+        }
+        // And the figure against N is among them.
+        trend(&figures, "trend_t0_n");
+    }
+
     /// The box-counting guides go through the middle row of the first point's counts: the
     /// slope -3 line starts there and the slope -2 line passes through it.
     #[test]
