@@ -40,8 +40,12 @@ esac
 # pass runs the unit tests its names match, not all of them.) Every wide pass builds the unit
 # tests and the suite.
 wide_targets=(--lib --test=suite)
+# The fast passes of the unit tests alone build with the crate unoptimised (`mutants-o0` in
+# Cargo.toml); the passes that simulate keep `mutants`.
+fast_profile=mutants
 case "$module" in
     analysis)
+        fast_profile=mutants-o0
         fast_targets=(--lib) fast=(--skip campaign::runner)
         wide=(physics report cli campaign::runner)
         ;;
@@ -59,6 +63,7 @@ case "$module" in
         wide=(store doctor report grow engine)
         ;;
     report)
+        fast_profile=mutants-o0
         fast_targets=(--lib) fast=(--skip campaign::runner)
         wide=(report)
         ;;
@@ -92,8 +97,7 @@ fi
 fast_out="$PWD/target/mutants-$module"
 wide_out="$PWD/target/mutants-$module-wide"
 mkdir -p "$fast_out" "$wide_out"
-common=(-f "src/$module/**/*.rs" --profile mutants --baseline skip --timeout 300
-    --build-timeout 1800)
+common=(-f "src/$module/**/*.rs" --baseline skip --timeout 300 --build-timeout 1800)
 
 count() { cat "$@" 2> /dev/null | grep -c . || true; }
 summary() {
@@ -112,8 +116,8 @@ run() {
 }
 
 if [ "$pass" != wide ]; then
-    echo "== fast pass: cargo mutants ${common[*]} $* ${fast_args[*]}" >&2
-    run "${common[@]}" -o "$fast_out" "$@" "${fast_args[@]}"
+    echo "== fast pass: cargo mutants ${common[*]} --profile $fast_profile $* ${fast_args[*]}" >&2
+    run "${common[@]}" --profile "$fast_profile" -o "$fast_out" "$@" "${fast_args[@]}"
 fi
 summary "$module, fast pass" "$fast_out"
 if [ "$pass" != fast ]; then
@@ -138,7 +142,7 @@ if [ "$pass" != fast ]; then
         pass=fast
     else
         echo "== wide pass over the fast pass's missed or timed out: ${wide_args[*]}" >&2
-        run "${common[@]}" -o "$wide_out" "${left[@]}" "${rest[@]}" "${wide_args[@]}"
+        run "${common[@]}" --profile mutants -o "$wide_out" "${left[@]}" "${rest[@]}" "${wide_args[@]}"
         summary "$module, wide pass" "$wide_out"
     fi
 fi
