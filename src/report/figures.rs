@@ -981,6 +981,14 @@ pub(super) mod tests {
         }
     }
 
+    /// The series of means of a figure (neither faint nor a guide).
+    fn means_of(f: &Figure) -> &Series {
+        f.series
+            .iter()
+            .find(|s| !s.faint && s.style != Style::Reference)
+            .expect("the means")
+    }
+
     /// The gyration figure pools the clusters of the samples before t_c only: the sample at t_c
     /// and those after it are left out.
     #[test]
@@ -1002,11 +1010,7 @@ pub(super) mod tests {
             ],
         );
         let f = gyration(&Data::new(&input));
-        let means = f
-            .series
-            .iter()
-            .find(|s| !s.faint && s.style != Style::Reference)
-            .expect("the means");
+        let means = means_of(&f);
         assert_eq!(means.points.len(), 1, "{:?}", means.points);
         assert!(
             (means.points[0].1 - 1.2).abs() < 1e-12,
@@ -1026,11 +1030,7 @@ pub(super) mod tests {
             vec![("a".into(), 0, "[[8, 2.0], [8, 2.0], [8, 2.0]]".into())],
         );
         let f = gyration(&Data::new(&input));
-        let means = f
-            .series
-            .iter()
-            .find(|s| !s.faint && s.style != Style::Reference)
-            .expect("the means");
+        let means = means_of(&f);
         assert_eq!(means.points.len(), 1, "{:?}", means.points);
         let (m, r) = means.points[0];
         let guide = f

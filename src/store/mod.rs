@@ -1095,6 +1095,18 @@ mod tests {
         .unwrap();
     }
 
+    /// Saves job "a"'s checkpoint as the runner does (with its checksum): next sample 3, the
+    /// state [1, 2, 3].
+    async fn save_checkpoint(s: &Store) {
+        s.apply(&[Write::Checkpoint {
+            job_id: "a".into(),
+            next_sample: 3,
+            state: vec![1, 2, 3],
+        }])
+        .await
+        .unwrap();
+    }
+
     async fn checkpoints(s: &Store) -> i64 {
         sqlx::query_scalar("SELECT count(*) FROM checkpoints")
             .fetch_one(s.pool())
@@ -1369,13 +1381,7 @@ mod tests {
             s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
                 .await
                 .unwrap();
-            s.apply(&[Write::Checkpoint {
-                job_id: "a".into(),
-                next_sample: 3,
-                state: vec![1, 2, 3],
-            }])
-            .await
-            .unwrap();
+            save_checkpoint(&s).await;
             let jobs = s.unfinished_jobs("k").await.unwrap();
             let shard = open(&path.with_file_name("shard.sqlite"), true)
                 .await
@@ -1503,13 +1509,7 @@ mod tests {
             assert_eq!(jobs.len(), 1);
             assert_eq!(jobs[0].checkpoint, None);
             assert!(jobs[0].damaged.is_none());
-            s.apply(&[Write::Checkpoint {
-                job_id: "a".into(),
-                next_sample: 3,
-                state: vec![1, 2, 3],
-            }])
-            .await
-            .unwrap();
+            save_checkpoint(&s).await;
             let jobs = job().await;
             assert_eq!(jobs[0].checkpoint, Some((3, vec![1, 2, 3])));
             assert!(jobs[0].damaged.is_none());
