@@ -1204,18 +1204,10 @@ pub(super) mod tests {
         let mut input = input_of(vec![job("a"), b]);
         input.fits = vec![stored_fit("a", "t0", 100.0)];
         let figures = super::super::trends::trend_figures(&Data::new(&input));
-        let f = figures
-            .iter()
-            .find(|f| f.name == "trend_t0_d_c")
-            .expect("t0 against d_c");
-        let line = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Expected)
-            .expect("the expected value's line");
+        let f = trend(&figures, "trend_t0_d_c");
+        let (line, (first, last)) = expected_line(f);
         let (x, _) = f.scales();
         assert!(!x.log);
-        let (first, last) = (line.points[0].0, line.points.last().unwrap().0);
         assert!(
             first <= x.lo && last >= x.hi,
             "the line from {first} to {last}, the axis from {} to {}",
@@ -1233,6 +1225,17 @@ pub(super) mod tests {
         let mut input = input_of(vec![job("a"), b]);
         input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
         super::super::trends::trend_figures(&Data::new(&input))
+    }
+
+    /// The expected value's line of a figure, and the x where it starts and ends.
+    fn expected_line(f: &Figure) -> (&Series, (f64, f64)) {
+        let line = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Expected)
+            .expect("the expected value's line");
+        let ends = (line.points[0].0, line.points.last().unwrap().0);
+        (line, ends)
     }
 
     fn trend<'a>(figures: &'a [Figure], name: &str) -> &'a Figure {
@@ -1264,14 +1267,9 @@ pub(super) mod tests {
     fn the_expected_value_spans_the_whole_log_axis() {
         let figures = thin_and_thick_trends();
         let f = trend(&figures, "trend_t0_n");
-        let line = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Expected)
-            .expect("the expected value's line");
+        let (_, (first, last)) = expected_line(f);
         let (x, _) = f.scales();
         assert!(x.log);
-        let (first, last) = (line.points[0].0, line.points.last().unwrap().0);
         assert!(
             first.log10() <= x.lo && last.log10() >= x.hi,
             "the line from {first} to {last}, the axis from 10^{} to 10^{}",
