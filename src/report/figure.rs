@@ -1493,16 +1493,22 @@ mod tests {
         assert_eq!(lines(vec![(1.0, 1.0, 1.0)]), none);
     }
 
+    /// The test figure with a heat map of two cells, of mass `bottom` and `top`.
+    fn with_heat(bottom: f64, top: f64) -> Figure {
+        let mut f = fig();
+        f.heat = Some(Heat {
+            cells: vec![(0.1, 0.5, 0.1, 0.5, bottom), (0.5, 1.0, 0.5, 0.8, top)],
+            value_label: "mass".into(),
+        });
+        f
+    }
+
     /// The heat map's colour bar is ticked in decades over a factor 1000 and in plain steps
     /// over a factor 2.
     #[test]
     fn a_heat_bar_is_ticked_in_decades_only_over_a_wide_range() {
         let labels_from = |bottom: f64, top: f64| {
-            let mut f = fig();
-            f.heat = Some(Heat {
-                cells: vec![(0.1, 0.5, 0.1, 0.5, bottom), (0.5, 1.0, 0.5, 0.8, top)],
-                value_label: "mass".into(),
-            });
+            let f = with_heat(bottom, top);
             // The colour bar's labels: to the right of the bar, in the panel.
             let svg = f.svg().unwrap();
             let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
@@ -1582,11 +1588,7 @@ mod tests {
     /// height: the lowest value's at the foot, the highest's at the top, no row blank.
     #[test]
     fn the_colour_bar_is_filled_from_the_lowest_colour_to_the_highest() {
-        let mut f = fig();
-        f.heat = Some(Heat {
-            cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, 100.0)],
-            value_label: "mass".into(),
-        });
+        let f = with_heat(1.0, 100.0);
         let buf = pixels(&f);
         // The bar: 20 pixels wide from 14 into the panel, 200 high from 58 down to 258.
         let x = (Figure::SIZE.0 - Figure::PANEL) as i32 + 24;
@@ -1631,11 +1633,7 @@ mod tests {
     /// With a colour bar, the legend starts below it (30 pixels below its foot at 258).
     #[test]
     fn the_legend_follows_the_colour_bar() {
-        let mut f = fig();
-        f.heat = Some(Heat {
-            cells: vec![(0.1, 0.5, 0.1, 0.5, 1.0), (0.5, 1.0, 0.5, 0.8, 100.0)],
-            value_label: "mass".into(),
-        });
+        let f = with_heat(1.0, 100.0);
         let svg = f.svg().unwrap();
         let label = f.legend()[0].label.clone();
         let at: Vec<i32> = texts(&svg)

@@ -1095,6 +1095,14 @@ mod tests {
         .unwrap();
     }
 
+    /// Plans `jobs` as campaign "k", to the one run config "c" (t_end_t0 2).
+    async fn plan_jobs(s: &Store, jobs: &[JobRow]) {
+        let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
+        s.plan("k", None, &config, jobs, &run(), &[], &provenance())
+            .await
+            .unwrap();
+    }
+
     /// Saves job "a"'s checkpoint as the runner does (with its checksum): next sample 3, the
     /// state [1, 2, 3].
     async fn save_checkpoint(s: &Store) {
@@ -1376,11 +1384,7 @@ mod tests {
     #[test]
     fn a_shard_is_filled_with_its_jobs_and_their_checkpoints() {
         on_a_new_store(|s, path| async move {
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
-            let jobs = [row("a", 100), row("b", 200)];
-            s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
-                .await
-                .unwrap();
+            plan_jobs(&s, &[row("a", 100), row("b", 200)]).await;
             save_checkpoint(&s).await;
             let jobs = s.unfinished_jobs("k").await.unwrap();
             let shard = open(&path.with_file_name("shard.sqlite"), true)
@@ -1416,18 +1420,7 @@ mod tests {
     #[test]
     fn dropping_end_states_takes_only_those_of_finished_jobs() {
         on_a_new_store(|s, _| async move {
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
-            s.plan(
-                "k",
-                None,
-                &config,
-                &[row("a", 100), row("b", 100)],
-                &run(),
-                &[],
-                &provenance(),
-            )
-            .await
-            .unwrap();
+            plan_jobs(&s, &[row("a", 100), row("b", 100)]).await;
             sqlx::query("UPDATE jobs SET state = 'done' WHERE job_id = 'a'")
                 .execute(s.pool())
                 .await
@@ -1465,7 +1458,6 @@ mod tests {
     #[test]
     fn done_work_sums_the_finished_jobs_of_each_point() {
         on_a_new_store(|s, _| async move {
-            let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
             let jobs = [
                 row("a", 100),
                 row("b", 100),
@@ -1473,9 +1465,7 @@ mod tests {
                 row("d", 100),
                 row("e", 100),
             ];
-            s.plan("k", None, &config, &jobs, &run(), &[], &provenance())
-                .await
-                .unwrap();
+            plan_jobs(&s, &jobs).await;
             for (id, cpu) in [("a", 2.0), ("b", 3.0), ("c", 4.0), ("d", 0.0)] {
                 sqlx::query("UPDATE jobs SET state = 'done', cpu_seconds = ?2, events = 10 WHERE job_id = ?1")
                     .bind(id)
