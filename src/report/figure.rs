@@ -1605,6 +1605,8 @@ mod tests {
                 "row {y} of the bar is {c:?}, not {want:?}"
             );
         }
+        // Above the bar's frame, at 58, the panel stays white.
+        assert_eq!(pixel(&buf, x, 57), WHITE, "the row above the bar");
     }
 
     /// The legend lists the labelled series that are not faint: an unlabelled series (a
@@ -1684,5 +1686,132 @@ mod tests {
             more.1 + 19 <= foot_top - 6,
             "{more:?} runs into the footer at {foot_top}"
         );
+    }
+
+    /// Exponents of ten are written with superscript digits, a minus only below zero.
+    #[test]
+    fn powers_of_ten_are_written_in_superscript() {
+        assert_eq!(superscript(0), "⁰");
+        assert_eq!(superscript(12), "¹²");
+        assert_eq!(superscript(-3), "⁻³");
+    }
+
+    /// A line of exactly the width is kept whole; one character more is cut with an ellipsis.
+    #[test]
+    fn a_legend_line_of_exactly_the_width_is_not_cut() {
+        assert_eq!(wrap("abcdefgh", 8, 2), ["abcdefgh"]);
+        assert_eq!(wrap("abcdefghi", 8, 2), ["abcdefg…"]);
+    }
+
+    /// Each cell takes the colour of where its log value sits in the log range: over 1 to 100,
+    /// a cell of mass 10 takes the middle colour, over as many pixels as its decade square.
+    #[test]
+    fn a_heat_cell_is_coloured_by_its_log_value_in_the_log_range() {
+        let mut f = fig();
+        f.series.clear();
+        f.heat = Some(Heat {
+            cells: vec![
+                (1.0, 10.0, 1.0, 10.0, 1.0),
+                (10.0, 100.0, 10.0, 100.0, 100.0),
+                (1.0, 10.0, 10.0, 100.0, 10.0),
+            ],
+            value_label: "mass".into(),
+        });
+        let buf = pixels(&f);
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let count = |c: RGBColor| {
+            (0..Figure::SIZE.1 as i32)
+                .flat_map(|y| (0..plot).map(move |x| (x, y)))
+                .filter(|&(x, y)| pixel(&buf, x, y) == c)
+                .count()
+        };
+        let (low, mid, high) = (
+            count(viridis(0.0)),
+            count(viridis(0.5)),
+            count(viridis(1.0)),
+        );
+        assert!(high > 10_000, "the cell of mass 100 covers {high} pixels");
+        for (name, n) in [("lowest", low), ("middle", mid)] {
+            assert!(
+                (n as f64 / high as f64 - 1.0).abs() < 0.1,
+                "{n} pixels of the {name} colour, {high} of the highest"
+            );
+        }
+    }
+
+    /// Points are drawn as markers of about one size: a triangle (whose area is smaller for
+    /// the same radius) is drawn one pixel larger than a circle, so that it covers at least
+    /// three quarters of a circle's pixels (44 of 49; at the circle's radius it would cover
+    /// 28), and no marker more than twice a circle's.
+    #[test]
+    fn the_three_markers_cover_alike_areas() {
+        let mut f = fig();
+        f.series = [Marker::Circle, Marker::Triangle, Marker::Square]
+            .into_iter()
+            .enumerate()
+            .map(|(k, marker)| Series {
+                marker,
+                ..Series::new(
+                    format!("{k}"),
+                    vec![(0.1 * 3f64.powi(k as i32), 0.5)],
+                    Style::Points,
+                    k + 1,
+                )
+            })
+            .collect();
+        // Two points span the axes; the markers lie between them.
+        f.series.push(Series::new(
+            "",
+            vec![(0.05, 0.1), (2.0, 2.0)],
+            Style::Reference,
+            0,
+        ));
+        let buf = pixels(&f);
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let count = |k: usize| {
+            (0..Figure::SIZE.1 as i32)
+                .flat_map(|y| (0..plot).map(move |x| (x, y)))
+                .filter(|&(x, y)| pixel(&buf, x, y) == color(k))
+                .count()
+        };
+        let (circle, triangle, square) = (count(1), count(2), count(3));
+        assert!(circle >= 30, "a circle of radius 4 covers {circle} pixels");
+        assert!(
+            triangle as f64 >= 0.75 * circle as f64 && triangle <= 2 * circle,
+            "a triangle covers {triangle} pixels, a circle {circle}"
+        );
+        assert!(square <= 2 * circle, "a square {square}, a circle {circle}");
+    }
+
+    /// One-line entries each need the room of the line that would count them, so that line
+    /// never stands in for a single entry: with any number of entries, each is drawn or
+    /// counted, and "and 1 more" is never written.
+    #[test]
+    fn the_legend_never_counts_a_single_entry_it_had_room_for() {
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let mut counted = 0;
+        for n in 1..=30 {
+            let mut f = fig();
+            f.series = (0..n)
+                .map(|k| Series::new(format!("{k}"), vec![(0.1, 0.5), (1.0, 0.1)], Style::Line, k))
+                .collect();
+            let t = texts(&f.svg().unwrap());
+            let shown = t.iter().filter(|t| t.0 == plot + 40).count();
+            let more = t
+                .iter()
+                .find_map(|t| {
+                    t.2.strip_prefix("and ")?
+                        .strip_suffix(" more (see the CSV)")
+                })
+                .map_or(0, |m| m.parse::<usize>().unwrap());
+            assert_eq!(
+                shown + more,
+                n,
+                "{n} entries: {shown} shown, {more} counted"
+            );
+            assert_ne!(more, 1, "{n} entries: the last is counted, not drawn");
+            counted += (more > 0) as usize;
+        }
+        assert!(counted > 0, "30 entries overflow the legend");
     }
 }

@@ -1504,4 +1504,82 @@ pub(super) mod tests {
             .collect();
         assert_eq!(dodges, [-0.0075, 0.0075]);
     }
+
+    /// Late cooling plots the samples below T = 2 dE only: one at exactly 2 is left out.
+    #[test]
+    fn late_cooling_plots_only_the_samples_below_two_de() {
+        let mut input = input_of(vec![job("a")]);
+        let at = |idx, t_over_t0, temperature| {
+            let mut s = sample(idx, t_over_t0);
+            s.temperature = temperature;
+            ("a".to_string(), s)
+        };
+        input.samples = vec![
+            at(0, 1.0, 3.0),
+            at(1, 2.0, 2.0),
+            at(2, 3.0, 1.0),
+            at(3, 4.0, 0.5),
+        ];
+        let f = late_cooling(&Data::new(&input));
+        let means = means_of(&f);
+        assert_eq!(means.points, [(300.0, 1.0), (400.0, 0.5)]);
+    }
+
+    /// The partial clusters' guide of slope 1/2 starts at the first mean and spans the means,
+    /// or a factor 2 in mass when they span less.
+    #[test]
+    fn the_partial_clusters_guide_spans_at_least_a_factor_two() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = vec![("a".into(), sample(0, 1.0))];
+        // (layer, mean mass, radius of gyration, members): masses 3 and 4.
+        input.distributions.insert(
+            "partial_clusters",
+            vec![(
+                "a".into(),
+                -1,
+                "[[0, 3.0, 1.0, 100], [1, 4.0, 1.5, 100]]".into(),
+            )],
+        );
+        let f = partial(&Data::new(&input));
+        let guide = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the guide");
+        let (first, last) = (guide.points[0], *guide.points.last().unwrap());
+        assert_eq!(first, (3.0, 1.0));
+        assert!(
+            (last.0 - 6.0).abs() < 1e-12,
+            "the guide ends at m = {}",
+            last.0
+        );
+        assert!((last.1 - 2f64.sqrt()).abs() < 1e-12, "{last:?}");
+    }
+
+    /// The box counts' guide of slope -2 goes through the middle size's mean and spans the
+    /// sizes, but at most a factor 8 either side of the middle.
+    #[test]
+    fn the_box_count_guide_spans_the_sizes_up_to_a_factor_eight_from_the_middle() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = vec![("a".into(), sample(0, 1.0))];
+        // Box sizes 1, 2, 4, ..., 256: the middle (the fifth) is 16, with 1000 boxes.
+        let counts: Vec<String> = (0..9)
+            .map(|k| format!("[{}, {}]", 1 << k, 256_000 >> (2 * k).min(16)))
+            .collect();
+        input.distributions.insert(
+            "box_counts",
+            vec![("a".into(), -1, format!("[{}]", counts.join(", ")))],
+        );
+        let f = boxes(&Data::new(&input), false);
+        let guide = f
+            .series
+            .iter()
+            .find(|s| s.label == "slope -2")
+            .expect("the guide of slope -2");
+        let (first, last) = (guide.points[0], *guide.points.last().unwrap());
+        assert!((first.0 - 2.0).abs() < 1e-12, "from L = {}", first.0);
+        assert!((last.0 - 128.0).abs() < 1e-12, "to L = {}", last.0);
+        // Through (16, 1000): 1000 * 8^2 at L = 2.
+        assert!((first.1 / 64_000.0 - 1.0).abs() < 1e-12, "{first:?}");
+    }
 }

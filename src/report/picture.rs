@@ -207,12 +207,15 @@ mod tests {
     /// Depth is drawn as brightness: a free particle's pale blue (215, 220, 235) is shaded to
     /// 0.65 of itself at the bottom of the box (z = 0) and kept whole at the top, then lightened
     /// 45 % toward white by the highlight that covers the disc's centre: (192, 193, 199) far,
-    /// (233, 236, 244) near.
+    /// (233, 236, 244) near. Halfway up the box, the shade is halfway between: 0.825.
     #[test]
     fn nearer_particles_are_drawn_brighter() {
-        let frame = free(vec![[2.5, 7.5, 0.0], [7.5, 2.5, 9.999]]);
+        let frame = free(vec![[2.5, 7.5, 0.0], [7.5, 2.5, 9.999], [7.5, 7.5, 5.0]]);
         let buf = drawn(&frame);
         assert_eq!(at(&buf, 105, 24 + 105), (192, 193, 199), "far");
         assert_eq!(at(&buf, 315, 24 + 315), (233, 236, 244), "near");
+        // (215, 220, 235) * 0.825 = (177.375, 181.5, 193.875), rounded (177, 182, 194); then 45 %
+        // of the way to 255: (212.10, 214.85, 221.45), rounded (212, 215, 221).
+        assert_eq!(at(&buf, 315, 24 + 105), (212, 215, 221), "halfway");
     }
 }

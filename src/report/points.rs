@@ -142,4 +142,23 @@ mod tests {
         assert_eq!(percent(0.123456), "12.346 %");
         assert_eq!(percent(1.0), "100 %");
     }
+
+    /// Each point counts the jobs planned for it and lists the finished ones.
+    #[test]
+    fn a_point_counts_its_planned_jobs_and_lists_the_finished() {
+        use crate::report::figures::tests::job;
+        let mut jobs: Vec<JobInfo> = ["a", "b", "c", "d"].into_iter().map(job).collect();
+        jobs[1].state = "failed".into();
+        jobs[2].state = "planned".into();
+        jobs[3].phi = 0.039;
+        let points = points(&jobs);
+        let counts: Vec<(usize, &[String])> = points
+            .iter()
+            .map(|p| (p.planned, p.done.as_slice()))
+            .collect();
+        assert_eq!(
+            counts,
+            [(3, &["a".to_string()][..]), (1, &["d".to_string()][..])]
+        );
+    }
 }

@@ -26,6 +26,7 @@ pub(crate) fn quick() -> &'static (tempfile::TempDir, PathBuf) {
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{e}");
         assert!(e.contains("12 jobs done, 0 failed"), "{e}");
+        assert!(e.contains("report of campaign quick (12 jobs done)"), "{e}");
         assert!(e.contains("open ") && e.contains("index.html"), "{e}");
         (dir, out)
     })
