@@ -1379,6 +1379,9 @@ mod tests {
         assert!((pieces[1][0].0 - (0.5 + 0.2 * 2.0 / 3.0)).abs() < 1e-12);
         assert_eq!(pieces[1][1..], [(0.7, 0.5), (0.9, 0.5)]);
         assert!(clip_polyline(&[(2.0, 2.0), (3.0, 3.0)], r).is_empty());
+        // A single point is kept where it is inside, and only there.
+        assert_eq!(clip_polyline(&[(0.5, 0.5)], r), [vec![(0.5, 0.5)]]);
+        assert!(clip_polyline(&[(2.0, 2.0)], r).is_empty());
         // A rectangle away from the origin: each edge's distance is measured from that edge.
         assert_eq!(
             clip_polyline(&[(1.0, 2.0), (5.0, 2.0)], (2.0, 4.0, 1.0, 3.0)),

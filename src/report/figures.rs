@@ -1582,4 +1582,100 @@ pub(super) mod tests {
         // Through (16, 1000): 1000 * 8^2 at L = 2.
         assert!((first.1 / 64_000.0 - 1.0).abs() < 1e-12, "{first:?}");
     }
+
+    /// Every campaign gets the sixteen figures of the paper, in the paper's order, then its
+    /// trends.
+    #[test]
+    fn the_report_draws_the_papers_sixteen_figures_then_the_trends() {
+        let figures = figures_of(&Data::new(&input_of(vec![job("a")])));
+        let names: Vec<&str> = figures.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(
+            names[..16],
+            [
+                "cooling",
+                "cooling_films",
+                "late_cooling",
+                "energy_partition",
+                "degrees_of_freedom",
+                "mass_map",
+                "gyration",
+                "d_f_time",
+                "mass_collapse",
+                "n_clusters",
+                "partial_clusters",
+                "box_counting",
+                "box_collapse",
+                "coordination",
+                "coordination_histogram",
+                "asymptotic_coordination",
+            ]
+        );
+        assert!(
+            names[16..].iter().all(|n| n.starts_with("trend_")),
+            "{names:?}"
+        );
+    }
+
+    /// D_f(t) keeps the rows up to the campaign's end (t_end_t0 = 2): rows past it belong to a
+    /// campaign that ran the job further.
+    #[test]
+    fn d_f_over_time_stops_at_the_campaigns_end() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = vec![("a".into(), sample(0, 1.0))];
+        // t0_theory is 100: rows at t / t0 = 1, 2 and 3.
+        input.distributions.insert(
+            "d_f_by_sample",
+            vec![(
+                "a".into(),
+                -1,
+                "[[100.0, 1.9, 0.1], [200.0, 2.0, 0.1], [300.0, 2.1, 0.1]]".into(),
+            )],
+        );
+        let f = d_f_time(&Data::new(&input));
+        assert_eq!(means_of(&f).points, [(1.0, 1.9), (2.0, 2.0)]);
+    }
+
+    /// The expected value's line crosses a linear axis wider than 1 too (d_c from 1.05 to
+    /// 2.5, both fitted).
+    #[test]
+    fn the_expected_value_spans_a_wide_linear_axis() {
+        let mut b = job("b");
+        b.d_c = 2.5;
+        let mut a = job("a");
+        a.d_c = 1.05;
+        let mut input = input_of(vec![a, b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = trend(&figures, "trend_t0_d_c");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(!x.log);
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// Trends against the film or the boundary are drawn on a categorical axis named by
+    /// the values, in plan order; the others on a numeric one.
+    #[test]
+    fn trends_against_the_film_or_the_boundary_name_their_categories() {
+        let figures = thin_and_thick_trends();
+        assert_eq!(
+            trend(&figures, "trend_t0_film").x.categories,
+            ["thin", "thick"]
+        );
+        assert!(trend(&figures, "trend_t0_phi").x.categories.is_empty());
+        let mut b = job("b");
+        b.boundary = "periodic".into();
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        assert_eq!(
+            trend(&figures, "trend_t0_boundary").x.categories,
+            ["walls", "periodic"]
+        );
+    }
 }

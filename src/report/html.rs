@@ -204,3 +204,18 @@ pub fn page(
     );
     h
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Text goes into the page with its markup characters escaped, and nothing else changed.
+    #[test]
+    fn text_is_escaped_for_html() {
+        assert_eq!(
+            esc("T < 2 dE & \"xi\" > 0"),
+            "T &lt; 2 dE &amp; &quot;xi&quot; &gt; 0"
+        );
+        assert_eq!(esc("phi 1.95 %"), "phi 1.95 %");
+    }
+}
