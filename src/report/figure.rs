@@ -1294,6 +1294,10 @@ mod tests {
         let (sx, sy) = f.scales();
         assert!(sx.log, "a factor 10 in x");
         assert!(!sy.log, "a factor 1.6 in y");
+        // A 0 (which a log axis cannot show) does not make the factor: still linear.
+        let mut z = f.clone();
+        z.series[0].points.push((0.5, 0.0));
+        assert!(!z.scales().1.log, "0.5 to 0.8 and a 0 in y");
         assert_eq!(
             sy.ticks.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(),
             ["0.50", "0.55", "0.60", "0.65", "0.70", "0.75", "0.80"]
@@ -1816,5 +1820,43 @@ mod tests {
             counted += (more > 0) as usize;
         }
         assert!(counted > 0, "30 entries overflow the legend");
+    }
+
+    /// Each axis is labelled at its scale's ticks: every tick label is drawn in the SVG.
+    #[test]
+    fn the_axes_are_labelled_at_their_ticks() {
+        let f = fig();
+        let svg = f.svg().unwrap();
+        let drawn: Vec<String> = texts(&svg).into_iter().map(|t| t.2).collect();
+        let (sx, sy) = f.scales();
+        assert!(sx.ticks.len() >= 2 && sy.ticks.len() >= 2);
+        for (_, label) in sx.ticks.iter().chain(&sy.ticks) {
+            assert!(
+                drawn.contains(label),
+                "no tick label {label:?} in {drawn:?}"
+            );
+        }
+    }
+
+    /// The colour bar's tick labels sit at their heights: over 10 to 10^4, "10" beside the
+    /// bar's foot (258) and "10000" beside its top (58), each label 6 pixels above its tick.
+    #[test]
+    fn the_colour_bar_labels_sit_at_their_values() {
+        let svg = with_heat(10.0, 10_000.0).svg().unwrap();
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let at: Vec<(i32, String)> = texts(&svg)
+            .into_iter()
+            .filter(|t| t.0 == plot + 34 + 8)
+            .map(|t| (t.1, t.2))
+            .collect();
+        let y = |label: &str| {
+            at.iter()
+                .find(|t| t.1 == label)
+                .unwrap_or_else(|| panic!("no label {label:?} in {at:?}"))
+                .0
+        };
+        let (foot, top) = (y("10"), y("10000"));
+        assert!((foot - (258 - 6)).abs() <= 1, "10 at {foot}");
+        assert!((top - (58 - 6)).abs() <= 1, "10000 at {top}");
     }
 }

@@ -905,9 +905,9 @@ pub(super) mod tests {
     fn the_mass_map_averages_each_time_over_the_seeds_that_reached_it() {
         let mut input = input_of(vec![job("a"), job("b")]);
         input.samples = vec![
-            ("a".into(), sample(0, 1.0)),
-            ("a".into(), sample(1, 1.5)),
-            ("b".into(), sample(0, 1.0)),
+            ("a".into(), sample(0, 2.0)),
+            ("a".into(), sample(1, 3.0)),
+            ("b".into(), sample(0, 2.0)),
         ];
         input.distributions.insert(
             "mass",
@@ -926,17 +926,17 @@ pub(super) mod tests {
                 .map(|c| c.4)
                 .unwrap_or_else(|| panic!("no cell at t {t}, m {m}: {:?}", heat.cells))
         };
-        assert_eq!(at(1.0, 1.0), 15.0, "(10 + 20) / 2 seeds");
-        assert_eq!(at(1.0, 4.0), 3.0, "(2 + 4) / 2 seeds");
-        assert_eq!(at(1.5, 1.0), 6.0, "one seed reached 1.5 t0");
-        assert_eq!(at(1.5, 4.0), 3.0);
+        assert_eq!(at(2.0, 1.0), 15.0, "(10 + 20) / 2 seeds");
+        assert_eq!(at(2.0, 4.0), 3.0, "(2 + 4) / 2 seeds");
+        assert_eq!(at(3.0, 1.0), 6.0, "one seed reached 3 t0");
+        assert_eq!(at(3.0, 4.0), 3.0);
         assert_eq!(heat.cells.len(), 4);
         // Each time's column reaches halfway (geometrically) to its neighbours, and 5 % past
         // the first and the last time.
-        let mid = 1.5f64.sqrt();
+        let mid = 6f64.sqrt();
         let mut columns: Vec<(f64, f64)> = heat.cells.iter().map(|c| (c.0, c.1)).collect();
         columns.dedup();
-        assert_eq!(columns, [(1.0 / 1.05, mid), (mid, 1.5 * 1.05)]);
+        assert_eq!(columns, [(2.0 / 1.05, mid), (mid, 3.0 * 1.05)]);
     }
 
     /// The energy partition's two figures, by hand: each part's temperature over T0, and its
@@ -1071,6 +1071,11 @@ pub(super) mod tests {
         input.fits = vec![stored_fit("a", "t_star", 50.0)];
         let f = n_clusters(&Data::new(&input));
         assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
+        // With t* = 2 t0, the sample at t* itself is left out too: t - t* = 0 has no place on
+        // the log axis.
+        input.fits = vec![stored_fit("a", "t_star", 200.0)];
+        let f = n_clusters(&Data::new(&input));
+        assert!(f.series[0].points.is_empty(), "{:?}", f.series[0].points);
     }
 
     /// Jobs that differ only in restitution, boundary or end are separate points, not pooled.
@@ -1208,6 +1213,7 @@ pub(super) mod tests {
         let (line, (first, last)) = expected_line(f);
         let (x, _) = f.scales();
         assert!(!x.log);
+        assert!(first.is_finite() && last.is_finite(), "{first} to {last}");
         assert!(
             first <= x.lo && last >= x.hi,
             "the line from {first} to {last}, the axis from {} to {}",
@@ -1581,6 +1587,14 @@ pub(super) mod tests {
         assert!((last.0 - 128.0).abs() < 1e-12, "to L = {}", last.0);
         // Through (16, 1000): 1000 * 8^2 at L = 2.
         assert!((first.1 / 64_000.0 - 1.0).abs() < 1e-12, "{first:?}");
+        // The collapse: L phi against N_box phi^-2 (phi = 0.0195).
+        let f = boxes(&Data::new(&input), true);
+        let (l, n) = means_of(&f).points[0];
+        assert!((l / 0.0195 - 1.0).abs() < 1e-12, "L phi = {l}");
+        assert!(
+            (n * 0.0195 * 0.0195 / 256_000.0 - 1.0).abs() < 1e-12,
+            "N phi^-2 = {n}"
+        );
     }
 
     /// Every campaign gets the sixteen figures of the paper, in the paper's order, then its
@@ -1677,5 +1691,27 @@ pub(super) mod tests {
             trend(&figures, "trend_t0_boundary").x.categories,
             ["walls", "periodic"]
         );
+    }
+
+    /// A trend's series are labelled by the other swept parameters: phi in percent, the
+    /// others as numbers.
+    #[test]
+    fn trend_series_are_labelled_by_the_other_parameters() {
+        let mut b = job("b");
+        b.phi = 0.039;
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let labels = |name: &str| -> Vec<String> {
+            trend(&figures, name)
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Points)
+                .map(|s| s.label.clone())
+                .collect()
+        };
+        assert_eq!(labels("trend_t0_phi"), ["d_c 1.07", "d_c 1.05"]);
+        assert_eq!(labels("trend_t0_d_c"), ["phi 1.95 %", "phi 3.9 %"]);
     }
 }
