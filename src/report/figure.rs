@@ -1250,6 +1250,9 @@ mod tests {
         );
         assert_eq!(labels(0.0, 24.0), ["0", "5", "10", "15", "20"]);
         assert!(labels(1.0, 1.0).is_empty());
+        // Steps of 10^-4 are written out in decimals; below them, as a mantissa and a power.
+        assert_eq!(labels(0.0, 1.2e-3)[1], "0.0002");
+        assert_eq!(labels(0.0, 1.2e-4)[1], "2×10⁻⁵");
     }
 
     /// A band whose mean minus its error is below zero (the energy partition's rotational
@@ -1787,7 +1790,10 @@ mod tests {
             triangle as f64 >= 0.75 * circle as f64 && triangle <= 2 * circle,
             "a triangle covers {triangle} pixels, a circle {circle}"
         );
-        assert!(square <= 2 * circle, "a square {square}, a circle {circle}");
+        assert!(
+            square >= circle && square <= 2 * circle,
+            "a square {square}, a circle {circle}"
+        );
     }
 
     /// One-line entries each need the room of the line that would count them, so that line
@@ -1858,5 +1864,29 @@ mod tests {
         let (foot, top) = (y("10"), y("10000"));
         assert!((foot - (258 - 6)).abs() <= 1, "10 at {foot}");
         assert!((top - (58 - 6)).abs() <= 1, "10000 at {top}");
+    }
+
+    /// On a linear axis a band is drawn as it is, and not at all with an end that is not
+    /// finite; the data's share of the axis is 1 with a single value (drawn in the middle)
+    /// and 1 / 1.1 for a spread (5 % margins either side).
+    #[test]
+    fn linear_bands_need_both_ends_and_the_data_share_follows_the_margins() {
+        let mut f = fig();
+        f.series.truncate(1);
+        f.series[0].points = vec![(0.1, 0.8), (1.0, 0.5)];
+        let (sx, sy) = f.scales();
+        assert!(!sy.log);
+        assert_eq!(sy.band(0.5, 0.6), Some((0.5, 0.6)));
+        assert_eq!(sy.band(0.5, f64::INFINITY), None);
+        assert_eq!(sy.band(f64::NAN, 0.6), None);
+        assert!(
+            (sy.data_share() - 1.0 / 1.1).abs() < 1e-12,
+            "{}",
+            sy.data_share()
+        );
+        assert!(sx.log && (sx.data_share() - 1.0 / 1.1).abs() < 1e-12);
+        f.series[0].points = vec![(0.5, 0.5)];
+        let (sx, sy) = f.scales();
+        assert_eq!((sx.data_share(), sy.data_share()), (1.0, 1.0));
     }
 }

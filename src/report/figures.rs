@@ -1115,6 +1115,11 @@ pub(super) mod tests {
             assert_eq!(y, ((1.0 - x) * (1.0 - x)).max(1e-6), "at t/t0 = {x}");
         }
         assert_eq!(closed.points[40], (1.0, 1e-6));
+        // The cooling figure's means: T / T0, here 9 / 45.
+        input.samples[0].1.temperature = 9.0;
+        input.samples[1].1.temperature = 9.0;
+        let f = cooling(&Data::new(&input));
+        assert_eq!(means_of(&f).points, [(0.5, 0.2), (1.0, 0.2)]);
     }
 
     /// Raw points are thinned to every k-th, the first kept, at most RAW_CAP left.
@@ -1587,6 +1592,15 @@ pub(super) mod tests {
         assert!((last.0 - 128.0).abs() < 1e-12, "to L = {}", last.0);
         // Through (16, 1000): 1000 * 8^2 at L = 2.
         assert!((first.1 / 64_000.0 - 1.0).abs() < 1e-12, "{first:?}");
+        // The guide of slope -3 from the middle size to 8 times it: 1000 / 8^3 at L = 128.
+        let steep = f
+            .series
+            .iter()
+            .find(|s| s.label == "slope -3")
+            .expect("the guide of slope -3");
+        let (first, last) = (steep.points[0], *steep.points.last().unwrap());
+        assert_eq!(first, (16.0, 1000.0));
+        assert!((last.0 - 128.0).abs() < 1e-12 && (last.1 - 1000.0 / 512.0).abs() < 1e-9);
         // The collapse: L phi against N_box phi^-2 (phi = 0.0195).
         let f = boxes(&Data::new(&input), true);
         let (l, n) = means_of(&f).points[0];

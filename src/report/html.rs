@@ -218,4 +218,16 @@ mod tests {
         );
         assert_eq!(esc("phi 1.95 %"), "phi 1.95 %");
     }
+
+    /// Numbers in the tables carry four significant digits, in decimals from 10^-3 up to
+    /// 10^6 and in exponent form outside; 0 is written 0.
+    #[test]
+    fn table_numbers_carry_four_significant_digits() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(1234.56), "1235");
+        assert_eq!(num(1.5), "1.500");
+        assert_eq!(num(-0.0123456), "-0.01235");
+        assert_eq!(num(1.5e7), "1.500e7");
+        assert_eq!(num(2e-4), "2.000e-4");
+    }
 }

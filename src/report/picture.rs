@@ -87,6 +87,17 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A picture's title: its time in units of t0 and the largest cluster's share of the gas.
+pub(super) fn title(frame: &Frame, t_over_t0: f64) -> String {
+    let largest = frame
+        .largest()
+        .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count());
+    format!(
+        "t = {t_over_t0:.2} t0, largest cluster {:.1} %",
+        100.0 * largest as f64 / frame.len().max(1) as f64
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,5 +228,34 @@ mod tests {
         // (215, 220, 235) * 0.825 = (177.375, 181.5, 193.875), rounded (177, 182, 194); then 45 %
         // of the way to 255: (212.10, 214.85, 221.45), rounded (212, 215, 221).
         assert_eq!(at(&buf, 315, 24 + 105), (212, 215, 221), "halfway");
+    }
+
+    /// The title gives the time in t0 and the largest cluster's share: three of four
+    /// particles in cluster 0 is 75 %.
+    #[test]
+    fn a_pictures_title_gives_the_time_and_the_largest_clusters_share() {
+        let mut frame = free(vec![
+            [1.0, 1.0, 1.0],
+            [2.0, 1.0, 1.0],
+            [3.0, 1.0, 1.0],
+            [8.0; 3],
+        ]);
+        frame.cluster = vec![0, 0, 0, 3];
+        assert_eq!(title(&frame, 1.5), "t = 1.50 t0, largest cluster 75.0 %");
+    }
+
+    /// The highlight sits up and to the left of the disc's centre, a third of the radius
+    /// away (28 pixels for a radius of 84): a pixel 60 left of the centre and 28 up is in
+    /// it, one 30 right and 10 down is not.
+    #[test]
+    fn the_highlight_sits_up_and_left_of_the_centre() {
+        let buf = drawn(&free(vec![[2.5, 7.5, 0.0]]));
+        let (x, y) = (105, 24 + 105);
+        assert_eq!(
+            at(&buf, x - 60, y - 28),
+            (192, 193, 199),
+            "in the highlight"
+        );
+        assert_eq!(at(&buf, x + 30, y + 10), (140, 143, 153), "on the disc");
     }
 }

@@ -85,14 +85,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
                     message: e.to_string(),
                 })?;
             let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
-            let largest = frame
-                .largest()
-                .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count());
-            let title = format!(
-                "t = {:.2} t0, largest cluster {:.1} %",
-                t / t0,
-                100.0 * largest as f64 / frame.len().max(1) as f64
-            );
+            let title = picture::title(&frame, t / t0);
             let name = format!("gas_{}_{k}.png", &job[..job.len().min(8)]);
             let path = out.join(&name);
             picture::render(&frame, &title, &path).map_err(|message| ReportError::Draw {
