@@ -1889,4 +1889,18 @@ mod tests {
         let (sx, sy) = f.scales();
         assert_eq!((sx.data_share(), sy.data_share()), (1.0, 1.0));
     }
+
+    /// The footer's lines are drawn in order, 12 pixels apart, the last 20 pixels above the
+    /// figure's foot.
+    #[test]
+    fn the_footer_reads_top_to_bottom_at_the_foot_of_the_panel() {
+        let f = fig();
+        let t = texts(&f.svg().unwrap());
+        let y = |line: &str| t.iter().find(|t| t.2 == line).expect(line).1;
+        let ys: Vec<i32> = f.footer.lines().map(y).collect();
+        assert_eq!(ys.len(), 3);
+        assert_eq!(ys[1] - ys[0], 12, "{ys:?}");
+        assert_eq!(ys[2] - ys[1], 12, "{ys:?}");
+        assert_eq!(ys[2], Figure::SIZE.1 as i32 - 8 - 12, "{ys:?}");
+    }
 }

@@ -161,4 +161,33 @@ mod tests {
             [(3, &["a".to_string()][..]), (1, &["d".to_string()][..])]
         );
     }
+
+    /// A point's label names the film, phi and d_c, and what else differs between the
+    /// campaign's points, and nothing that is the same for all of them.
+    #[test]
+    fn a_points_label_names_only_what_varies_beyond_film_phi_and_d_c() {
+        use crate::report::figures::tests::job;
+        let labels = |jobs: &[JobInfo]| -> Vec<String> {
+            points(jobs).into_iter().map(|p| p.label).collect()
+        };
+        assert_eq!(labels(&[job("a")]), ["thin, phi 1.95 %, d_c 1.07"]);
+        let mut b = job("b");
+        b.n = 200;
+        assert_eq!(
+            labels(&[job("a"), b]),
+            [
+                "thin, phi 1.95 %, d_c 1.07, N 100",
+                "thin, phi 1.95 %, d_c 1.07, N 200"
+            ]
+        );
+        let mut c = job("c");
+        (c.temperature0, c.restitution, c.t_end_t0) = (20.0, 0.9, 3.0);
+        assert_eq!(
+            labels(&[job("a"), c]),
+            [
+                "thin, phi 1.95 %, d_c 1.07, T0 45, e 1, to 2 t0",
+                "thin, phi 1.95 %, d_c 1.07, T0 20, e 0.9, to 3 t0"
+            ]
+        );
+    }
 }
