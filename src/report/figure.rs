@@ -1803,27 +1803,36 @@ mod tests {
     fn the_legend_never_counts_a_single_entry_it_had_room_for() {
         let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
         let mut counted = 0;
-        for n in 1..=30 {
-            let mut f = fig();
-            f.series = (0..n)
-                .map(|k| Series::new(format!("{k}"), vec![(0.1, 0.5), (1.0, 0.1)], Style::Line, k))
-                .collect();
-            let t = texts(&f.svg().unwrap());
-            let shown = t.iter().filter(|t| t.0 == plot + 40).count();
-            let more = t
-                .iter()
-                .find_map(|t| {
-                    t.2.strip_prefix("and ")?
-                        .strip_suffix(" more (see the CSV)")
-                })
-                .map_or(0, |m| m.parse::<usize>().unwrap());
-            assert_eq!(
-                shown + more,
-                n,
-                "{n} entries: {shown} shown, {more} counted"
-            );
-            assert_ne!(more, 1, "{n} entries: the last is counted, not drawn");
-            counted += (more > 0) as usize;
+        // Footers of three to six lines move the room's end over 12-pixel steps; with four,
+        // the 22nd entry fills it to the last pixel.
+        for extra in 0..4 {
+            for n in 1..=30 {
+                let mut f = fig();
+                f.footer.push_str(&"\nmore".repeat(extra));
+                f.series = (0..n)
+                    .map(|k| {
+                        Series::new(format!("{k}"), vec![(0.1, 0.5), (1.0, 0.1)], Style::Line, k)
+                    })
+                    .collect();
+                let t = texts(&f.svg().unwrap());
+                let shown = t.iter().filter(|t| t.0 == plot + 40).count();
+                let more = t
+                    .iter()
+                    .find_map(|t| {
+                        t.2.strip_prefix("and ")?
+                            .strip_suffix(" more (see the CSV)")
+                    })
+                    .map_or(0, |m| m.parse::<usize>().unwrap());
+                let what = format!("{n} entries, {extra} more footer lines");
+                assert_eq!(shown + more, n, "{what}: {shown} shown, {more} counted");
+                assert_ne!(more, 1, "{what}: the last is counted, not drawn");
+                // Four footer lines end the room at 520 - 8 - 4 x 12 - 6 = 458 = 40 + 22 x 19:
+                // 22 entries of 19 pixels from 40 fill it to the last pixel, all drawn.
+                if extra == 1 && n == 22 {
+                    assert_eq!((shown, more), (22, 0), "{what}: room for all of them");
+                }
+                counted += (more > 0) as usize;
+            }
         }
         assert!(counted > 0, "30 entries overflow the legend");
     }
@@ -1902,5 +1911,48 @@ mod tests {
         assert_eq!(ys[1] - ys[0], 12, "{ys:?}");
         assert_eq!(ys[2] - ys[1], 12, "{ys:?}");
         assert_eq!(ys[2], Figure::SIZE.1 as i32 - 8 - 12, "{ys:?}");
+    }
+
+    /// A line's standard-error band is drawn as a pale polygon (opacity 0.18) behind it, and
+    /// only where the series has a band.
+    #[test]
+    fn a_band_is_drawn_as_a_pale_polygon() {
+        let pale = |f: &Figure| f.svg().unwrap().matches("opacity=\"0.18\"").count();
+        let mut f = fig();
+        assert_eq!(pale(&f), 1);
+        f.series[0].band.clear();
+        assert_eq!(pale(&f), 0);
+    }
+
+    /// A dodged series is drawn shifted by its share of the x axis: 0.1 of an axis from 0.95
+    /// to 2.05 (the data 1 to 2 with 5 % margins) is 0.11 in x.
+    #[test]
+    fn a_dodged_series_is_drawn_shifted_by_its_share_of_the_axis() {
+        let mut f = fig();
+        f.x = Axis::lin("x");
+        f.y = Axis::lin("y");
+        let at = |x: f64, dodge: f64, color: usize| Series {
+            dodge,
+            ..Series::new(format!("{color}"), vec![(x, 0.5)], Style::Points, color)
+        };
+        f.series = vec![at(1.0, 0.0, 1), at(1.0, 0.1, 2), at(2.0, 0.0, 3)];
+        let buf = pixels(&f);
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let centre = |k: usize| {
+            let xs: Vec<i32> = (0..Figure::SIZE.1 as i32)
+                .flat_map(|y| (0..plot).map(move |x| (x, y)))
+                .filter(|&(x, y)| pixel(&buf, x, y) == color(k))
+                .map(|(x, _)| x)
+                .collect();
+            assert!(!xs.is_empty(), "no marker of colour {k}");
+            xs.iter().sum::<i32>() as f64 / xs.len() as f64
+        };
+        let (a, b, c) = (centre(1), centre(2), centre(3));
+        let per_unit = c - a;
+        assert!(
+            ((b - a) / per_unit - 0.11).abs() < 0.01,
+            "shifted {} px for {per_unit} px a unit",
+            b - a
+        );
     }
 }

@@ -1115,11 +1115,23 @@ pub(super) mod tests {
             assert_eq!(y, ((1.0 - x) * (1.0 - x)).max(1e-6), "at t/t0 = {x}");
         }
         assert_eq!(closed.points[40], (1.0, 1e-6));
-        // The cooling figure's means: T / T0, here 9 / 45.
+        // The cooling figure's means: T / T0, here 9 / 45; its closed form (1 - t/t0)^2 over
+        // 61 times spaced evenly in log from 0.01 to 0.99 t0.
         input.samples[0].1.temperature = 9.0;
         input.samples[1].1.temperature = 9.0;
         let f = cooling(&Data::new(&input));
         assert_eq!(means_of(&f).points, [(0.5, 0.2), (1.0, 0.2)]);
+        let closed = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the closed form");
+        assert_eq!(closed.points.len(), 61);
+        for (k, &(x, y)) in closed.points.iter().enumerate() {
+            let want = 0.01 * 99f64.powf(k as f64 / 60.0);
+            assert!((x / want - 1.0).abs() < 1e-12, "time {k}: {x}, not {want}");
+            assert!((y - (1.0 - x).powi(2)).abs() < 1e-12, "at {x}: {y}");
+        }
     }
 
     /// Raw points are thinned to every k-th, the first kept, at most RAW_CAP left.

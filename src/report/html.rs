@@ -230,4 +230,28 @@ mod tests {
         assert_eq!(num(1.5e7), "1.500e7");
         assert_eq!(num(2e-4), "2.000e-4");
     }
+
+    /// The page says whether every job is done, or how many of how many are and how many
+    /// failed.
+    #[test]
+    fn the_page_says_how_much_of_the_campaign_is_done() {
+        use crate::report::figures::tests::{input_of, job};
+        let state = |states: &[&str]| {
+            let jobs = states
+                .iter()
+                .enumerate()
+                .map(|(k, s)| crate::store::JobInfo {
+                    state: s.to_string(),
+                    ..job(&format!("j{k}"))
+                })
+                .collect();
+            let input = input_of(jobs);
+            let points = crate::report::points(&input.jobs);
+            page(&input, &points, &[], &[], &[], &[])
+        };
+        assert!(state(&["done", "done"]).contains("All 2 jobs are done."));
+        let part = state(&["done", "failed", "planned"]);
+        assert!(part.contains("1 of 3 jobs are done (1 failed)"), "{part}");
+        assert!(!part.contains("All 3 jobs"));
+    }
 }
