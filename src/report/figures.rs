@@ -1071,6 +1071,18 @@ pub(super) mod tests {
         input.fits = vec![stored_fit("a", "t_star", 50.0)];
         let f = n_clusters(&Data::new(&input));
         assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
+        // The guide of slope -2 from the first point to the last: 0.5 / 3^2 at 1.5.
+        let guide = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the guide");
+        let last = *guide.points.last().unwrap();
+        assert_eq!(guide.points[0], (0.5, 0.5));
+        assert!(
+            (last.0 - 1.5).abs() < 1e-12 && (last.1 - 0.5 / 9.0).abs() < 1e-12,
+            "{last:?}"
+        );
         // With t* = 2 t0, the sample at t* itself is left out too: t - t* = 0 has no place on
         // the log axis.
         input.fits = vec![stored_fit("a", "t_star", 200.0)];
@@ -1400,6 +1412,16 @@ pub(super) mod tests {
             "from the window's first sample"
         );
         assert_eq!(line.points.last().unwrap().0, 400.0, "to the last sample");
+        // Without a window, from the first sample with T <= 0.5.
+        input.fits[0].window_lo = None;
+        let f = late_cooling(&Data::new(&input));
+        let from = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("the gamma fit's line")
+            .points[0];
+        assert_eq!(from, (200.0, 0.5), "from the first sample at T <= 0.5");
         for w in line.points.windows(2).step_by(50) {
             let ((t1, a), (t2, b)) = (w[0], w[1]);
             let slope = (b - a) / (t2 - t1);

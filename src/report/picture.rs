@@ -258,4 +258,17 @@ mod tests {
         );
         assert_eq!(at(&buf, x + 30, y + 10), (140, 143, 153), "on the disc");
     }
+
+    /// A picture is written as a PNG of SIZE by SIZE + TITLE pixels.
+    #[test]
+    fn a_picture_is_written_as_a_png_of_its_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("gas.png");
+        render(&free(vec![[5.0; 3]]), "t = 1 t0", &path).unwrap();
+        let png = std::fs::read(&path).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "a PNG");
+        // The header's width and height, big-endian, after the signature and "IHDR".
+        let be = |k: usize| u32::from_be_bytes(png[k..k + 4].try_into().unwrap());
+        assert_eq!((be(16), be(20)), (SIZE, SIZE + TITLE));
+    }
 }

@@ -118,3 +118,41 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
         files,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::frame::Frame;
+    use crate::report::figures::tests::{input_of, job};
+
+    /// A stored frame of a finished job becomes a picture on the page, its caption naming the
+    /// point and the time in units of the point's t0 (t = 150 with t0 = 100 is 1.50 t0).
+    #[test]
+    fn each_frame_becomes_a_picture_captioned_with_its_time_in_t0() {
+        let frame = Frame {
+            t: 150.0,
+            l: 10.0,
+            pbc: [true; 3],
+            r: vec![[2.0, 2.0, 2.0], [3.0, 2.0, 2.0]],
+            v: vec![[0.0; 3]; 2],
+            cluster: vec![0, 0],
+            coordination: vec![1, 1],
+        };
+        let mut input = input_of(vec![job("abcdefghij")]);
+        input.frames = vec![("abcdefghij".into(), 150.0, frame.encode())];
+        let dir = tempfile::tempdir().unwrap();
+        let written = write(&input, dir.path()).unwrap();
+        let picture = dir.path().join("gas_abcdefgh_0.png");
+        assert!(written.files.contains(&picture), "{:?}", written.files);
+        let png = std::fs::read(&picture).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "a PNG");
+        let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+        assert!(
+            page.contains("t = 1.50 t0, largest cluster 100.0 %"),
+            "the caption: {}",
+            page.lines()
+                .filter(|l| l.contains("t0, largest"))
+                .collect::<String>()
+        );
+    }
+}
