@@ -1372,6 +1372,8 @@ mod tests {
         let w = wrap("a b c d e f g h i j k l m n o p q r s t u v w x y z", 6, 2);
         assert_eq!(w, ["a b c", "d e f…"]);
         assert_eq!(wrap("averyveryverylongword", 8, 2), ["averyve…"]);
+        // Words that fill a line exactly stay on it.
+        assert_eq!(wrap("abc defg hi", 8, 2), ["abc defg", "hi"]);
     }
 
     #[test]
@@ -1420,6 +1422,14 @@ mod tests {
         let p = clip_polygon(&[(1.0, 0.0), (3.0, 2.0), (3.0, 0.0)], (0.0, 5.0, 1.0, 5.0));
         assert!((area(&p) - 0.5).abs() < 1e-12, "{p:?}");
         assert!(p.contains(&(2.0, 1.0)) && p.contains(&(3.0, 1.0)), "{p:?}");
+        // The same triangle moved up by 1, above y = 2: the crossing (2, 2).
+        let p = clip_polygon(&[(1.0, 1.0), (3.0, 3.0), (3.0, 1.0)], (0.0, 5.0, 2.0, 5.0));
+        assert!((area(&p) - 0.5).abs() < 1e-12, "{p:?}");
+        assert!(p.contains(&(2.0, 2.0)) && p.contains(&(3.0, 2.0)), "{p:?}");
+        // And moved right by 1, right of x = 2: the crossing (2, 2) of the long edge.
+        let p = clip_polygon(&[(1.0, 1.0), (3.0, 3.0), (3.0, 1.0)], (2.0, 5.0, 0.0, 5.0));
+        assert!((area(&p) - 1.5).abs() < 1e-12, "{p:?}");
+        assert!(p.contains(&(2.0, 2.0)) && p.contains(&(2.0, 1.0)), "{p:?}");
     }
 
     /// The text elements of an SVG: (x, y, text), in drawing order.
@@ -1954,5 +1964,30 @@ mod tests {
             "shifted {} px for {per_unit} px a unit",
             b - a
         );
+    }
+
+    /// A value in plot coordinates: log10 on a log axis, where only positive finite values
+    /// have a place; itself on a linear axis, where any finite value has.
+    #[test]
+    fn plot_coordinates_exist_for_positive_values_on_log_axes_and_finite_ones_on_linear() {
+        assert_eq!(plot_coordinate(true, 100.0), Some(2.0));
+        assert_eq!(plot_coordinate(true, 0.0), None);
+        assert_eq!(plot_coordinate(true, -1.0), None);
+        assert_eq!(plot_coordinate(true, f64::INFINITY), None);
+        assert_eq!(plot_coordinate(false, -1.5), Some(-1.5));
+        assert_eq!(plot_coordinate(false, 0.0), Some(0.0));
+        assert_eq!(plot_coordinate(false, f64::NAN), None);
+    }
+
+    /// A solid line is one polyline; a dashed one is drawn as many short ones.
+    #[test]
+    fn solid_lines_are_one_polyline_and_dashed_ones_many() {
+        let polylines = |style: Style| {
+            let mut f = fig();
+            f.series = vec![Series::new("a", vec![(0.1, 0.5), (1.0, 0.1)], style, 0)];
+            f.svg().unwrap().matches("<polyline").count()
+        };
+        let (solid, dashed) = (polylines(Style::Line), polylines(Style::Dashed));
+        assert!(dashed > solid + 5, "{solid} solid, {dashed} dashed");
     }
 }

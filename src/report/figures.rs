@@ -931,6 +931,19 @@ pub(super) mod tests {
         assert_eq!(at(3.0, 1.0), 6.0, "one seed reached 3 t0");
         assert_eq!(at(3.0, 4.0), 3.0);
         assert_eq!(heat.cells.len(), 4);
+        // Mass bins a factor sqrt 2 wide: mass 4 is in [4, 4 sqrt 2).
+        let bins: std::collections::BTreeSet<(u64, u64)> = heat
+            .cells
+            .iter()
+            .map(|c| (c.2.to_bits(), c.3.to_bits()))
+            .collect();
+        let bin = |a: f64, b: f64| (a.to_bits(), b.to_bits());
+        assert_eq!(
+            bins,
+            [bin(1.0, 2f64.sqrt()), bin(4.0, 2f64.powf(2.5))].into(),
+            "{:?}",
+            heat.cells
+        );
         // Each time's column reaches halfway (geometrically) to its neighbours, and 5 % past
         // the first and the last time.
         let mid = 6f64.sqrt();
@@ -1761,5 +1774,22 @@ pub(super) mod tests {
         };
         assert_eq!(labels("trend_t0_phi"), ["d_c 1.07", "d_c 1.05"]);
         assert_eq!(labels("trend_t0_d_c"), ["phi 1.95 %", "phi 3.9 %"]);
+    }
+
+    /// Raw values are binned in x by factors sqrt 2, each bin of three values or more drawn
+    /// as its mean; values at x <= 0 (off a log axis) are left out of the bins.
+    #[test]
+    fn raw_values_are_binned_in_log_x_from_three_values_up() {
+        let p = &crate::report::points(&[job("a")])[0];
+        // 1, 1.1 and 1.2 share the bin [1, sqrt 2); 3 is alone in its bin; 0 is left out.
+        let pts = vec![(1.0, 2.0), (1.1, 4.0), (1.2, 6.0), (3.0, 1.0), (0.0, 100.0)];
+        let [raw, line] = binned_with_raw("a", pts, p);
+        assert!(raw.faint);
+        assert_eq!(line.points.len(), 1, "{:?}", line.points);
+        let (x, y) = line.points[0];
+        assert!(
+            (x - 1.1).abs() < 1e-12 && (y - 4.0).abs() < 1e-12,
+            "{x}, {y}"
+        );
     }
 }
