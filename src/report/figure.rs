@@ -1388,6 +1388,12 @@ mod tests {
         assert!((pieces[1][0].0 - (0.5 + 0.2 * 2.0 / 3.0)).abs() < 1e-12);
         assert_eq!(pieces[1][1..], [(0.7, 0.5), (0.9, 0.5)]);
         assert!(clip_polyline(&[(2.0, 2.0), (3.0, 3.0)], r).is_empty());
+        // A segment parallel to an edge: dropped outside it, kept lying on it.
+        assert!(clip_polyline(&[(0.2, 2.0), (0.8, 2.0)], r).is_empty());
+        assert_eq!(
+            clip_polyline(&[(0.2, 1.0), (0.8, 1.0)], r),
+            [vec![(0.2, 1.0), (0.8, 1.0)]]
+        );
         // A single point is kept where it is inside, and only there.
         assert_eq!(clip_polyline(&[(0.5, 0.5)], r), [vec![(0.5, 0.5)]]);
         assert!(clip_polyline(&[(2.0, 2.0)], r).is_empty());

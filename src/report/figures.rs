@@ -1708,6 +1708,17 @@ pub(super) mod tests {
         );
         let f = d_f_time(&Data::new(&input));
         assert_eq!(means_of(&f).points, [(1.0, 1.9), (2.0, 2.0)]);
+        // Times are told apart to 10^-6 t0: 1 and 1.2 are two points.
+        input.distributions.insert(
+            "d_f_by_sample",
+            vec![(
+                "a".into(),
+                -1,
+                "[[100.0, 1.9, 0.1], [120.0, 2.0, 0.1]]".into(),
+            )],
+        );
+        let f = d_f_time(&Data::new(&input));
+        assert_eq!(means_of(&f).points, [(1.0, 1.9), (1.2, 2.0)]);
     }
 
     /// The expected value's line crosses a linear axis wider than 1 too (d_c from 1.05 to
@@ -1791,5 +1802,60 @@ pub(super) mod tests {
             (x - 1.1).abs() < 1e-12 && (y - 4.0).abs() < 1e-12,
             "{x}, {y}"
         );
+    }
+
+    /// A series' band is its mean plus and minus its standard error, where it has one.
+    #[test]
+    fn a_band_is_the_mean_plus_and_minus_its_standard_error() {
+        let rows = [(1.0, 2.0, Some(0.5)), (2.0, 3.0, None)];
+        let s = series_with_band("a", &rows, Style::Line, 0);
+        assert_eq!(s.points, [(1.0, 2.0), (2.0, 3.0)]);
+        assert_eq!(s.band, [(1.0, 1.5, 2.5)]);
+    }
+
+    /// The box collapse divides the standard errors by phi^2 too: its band is the box
+    /// counts' band rescaled.
+    #[test]
+    fn the_box_collapse_rescales_the_standard_errors() {
+        let mut b = job("b");
+        b.seed = 2;
+        let mut input = input_of(vec![job("a"), b]);
+        input.samples = vec![("a".into(), sample(0, 1.0)), ("b".into(), sample(0, 1.0))];
+        input.distributions.insert(
+            "box_counts",
+            vec![
+                ("a".into(), -1, "[[1, 1000], [2, 250], [4, 60]]".into()),
+                ("b".into(), -1, "[[1, 1400], [2, 350], [4, 90]]".into()),
+            ],
+        );
+        let data = Data::new(&input);
+        let (raw, collapsed) = (boxes(&data, false), boxes(&data, true));
+        let (raw, collapsed) = (means_of(&raw), means_of(&collapsed));
+        assert_eq!(raw.band.len(), 3);
+        assert_eq!(collapsed.band.len(), 3);
+        let phi2 = 0.0195 * 0.0195;
+        for (r, c) in raw.band.iter().zip(&collapsed.band) {
+            let (wr, wc) = (r.2 - r.1, c.2 - c.1);
+            assert!(
+                wr > 0.0 && (wc * phi2 / wr - 1.0).abs() < 1e-9,
+                "{r:?} {c:?}"
+            );
+        }
+    }
+
+    /// The coordination histogram is each job's last sample's.
+    #[test]
+    fn the_coordination_histogram_is_the_last_samples() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = vec![("a".into(), sample(0, 1.0)), ("a".into(), sample(1, 2.0))];
+        input.distributions.insert(
+            "coordination",
+            vec![
+                ("a".into(), 1, "[1, 3]".into()),
+                ("a".into(), 0, "[4, 0]".into()),
+            ],
+        );
+        let f = coordination_histogram(&Data::new(&input));
+        assert_eq!(means_of(&f).points, [(0.0, 0.25), (1.0, 0.75)]);
     }
 }
