@@ -1435,6 +1435,14 @@ pub(super) mod tests {
             .expect("the gamma fit's line")
             .points[0];
         assert_eq!(from, (200.0, 0.5), "from the first sample at T <= 0.5");
+        // A window that starts at the last sample leaves nothing to draw: no line, no legend.
+        input.fits[0].window_lo = Some(400.0);
+        let f = late_cooling(&Data::new(&input));
+        assert!(
+            f.series.iter().all(|s| s.style != Style::Reference),
+            "{:?}",
+            f.series.iter().map(|s| &s.label).collect::<Vec<_>>()
+        );
         for w in line.points.windows(2).step_by(50) {
             let ((t1, a), (t2, b)) = (w[0], w[1]);
             let slope = (b - a) / (t2 - t1);
@@ -1765,6 +1773,17 @@ pub(super) mod tests {
         );
     }
 
+    /// On the film's categorical axis (0 and 1) the expected value's line has finite ends too.
+    #[test]
+    fn the_expected_value_spans_a_categorical_axis() {
+        let figures = thin_and_thick_trends();
+        let f = trend(&figures, "trend_t0_film");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(first.is_finite() && last.is_finite(), "{first} to {last}");
+        assert!(first <= x.lo && last >= x.hi, "{first} to {last}");
+    }
+
     /// A trend's series are labelled by the other swept parameters: phi in percent, the
     /// others as numbers.
     #[test]
@@ -1792,8 +1811,17 @@ pub(super) mod tests {
     #[test]
     fn raw_values_are_binned_in_log_x_from_three_values_up() {
         let p = &crate::report::points(&[job("a")])[0];
-        // 1, 1.1 and 1.2 share the bin [1, sqrt 2); 3 is alone in its bin; 0 is left out.
-        let pts = vec![(1.0, 2.0), (1.1, 4.0), (1.2, 6.0), (3.0, 1.0), (0.0, 100.0)];
+        // 1, 1.1 and 1.2 share the bin [1, sqrt 2); 3 is alone in its bin; the three at 0 are
+        // left out.
+        let pts = vec![
+            (1.0, 2.0),
+            (1.1, 4.0),
+            (1.2, 6.0),
+            (3.0, 1.0),
+            (0.0, 100.0),
+            (0.0, 100.0),
+            (0.0, 100.0),
+        ];
         let [raw, line] = binned_with_raw("a", pts, p);
         assert!(raw.faint);
         assert_eq!(line.points.len(), 1, "{:?}", line.points);

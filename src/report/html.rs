@@ -231,6 +231,21 @@ mod tests {
         assert_eq!(num(2e-4), "2.000e-4");
     }
 
+    /// A table cell: the mean over seeds with its standard error and the number of seeds, the
+    /// mean alone for one seed, a dash without a value.
+    #[test]
+    fn a_table_cell_holds_the_mean_its_error_and_the_seeds() {
+        assert_eq!(cell(&None), "<td class=\"none\">-</td>");
+        assert_eq!(
+            cell(&Some((1.5, Some(0.25), 4))),
+            "<td>1.500 &plusmn; 0.2500 <small>(4)</small></td>"
+        );
+        assert_eq!(
+            cell(&Some((2.0, None, 1))),
+            "<td>2.000 <small>(1)</small></td>"
+        );
+    }
+
     /// The page says whether every job is done, or how many of how many are and how many
     /// failed.
     #[test]
