@@ -1964,6 +1964,25 @@ mod tests {
             xs.iter().sum::<i32>() as f64 / xs.len() as f64
         };
         let (a, b, c) = (centre(1), centre(2), centre(3));
+        // The dodged series' error bar is drawn through its marker: the pixels of its colour
+        // well above and below the marker sit at the marker's x.
+        let mut g = f.clone();
+        g.series[1].band = vec![(1.0, 0.2, 0.8)];
+        let buf = pixels(&g);
+        let rows: Vec<i32> = (0..Figure::SIZE.1 as i32)
+            .filter(|&y| (0..plot).any(|x| pixel(&buf, x, y) == color(2)))
+            .collect();
+        let (top, foot) = (rows[0], *rows.last().unwrap());
+        assert!(foot - top > 40, "the bar spans {top} to {foot}");
+        let bar: Vec<i32> = (0..plot)
+            .filter(|&x| pixel(&buf, x, top + 2) == color(2))
+            .collect();
+        assert!(!bar.is_empty());
+        let bar_x = bar.iter().sum::<i32>() as f64 / bar.len() as f64;
+        assert!(
+            (bar_x - b).abs() <= 1.5,
+            "the bar at x = {bar_x}, the marker at {b}"
+        );
         let per_unit = c - a;
         assert!(
             ((b - a) / per_unit - 0.11).abs() < 0.01,
@@ -1995,5 +2014,37 @@ mod tests {
         };
         let (solid, dashed) = (polylines(Style::Line), polylines(Style::Dashed));
         assert!(dashed > solid + 5, "{solid} solid, {dashed} dashed");
+    }
+
+    /// A log axis holding one drawable value (the other point's y is not a number, so only
+    /// x = 1 is drawn) spans half a decade either side of it.
+    #[test]
+    fn a_single_value_on_a_log_axis_gets_half_a_decade_either_side() {
+        let mut f = fig();
+        f.series.truncate(1);
+        f.series[0].band.clear();
+        f.series[0].points = vec![(1.0, 0.5), (10.0, f64::NAN)];
+        let (sx, _) = f.scales();
+        assert!(sx.log);
+        assert_eq!((sx.lo, sx.hi), (-0.5, 0.5));
+    }
+
+    /// Each legend entry's sample line is drawn level with the middle of its first line of
+    /// text (7 pixels below the text's top), from 8 to 34 pixels into the panel; the text
+    /// wraps at 34 characters.
+    #[test]
+    fn a_legend_entry_is_its_sample_line_beside_its_wrapped_label() {
+        let mut f = fig();
+        let long = "a label of more than thirty-four characters, to wrap";
+        f.series[0].label = long.into();
+        let svg = f.svg().unwrap();
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let t = texts(&svg);
+        let lines: Vec<&(i32, i32, String)> = t.iter().filter(|t| t.0 == plot + 40).collect();
+        assert_eq!(lines[0].2, "a label of more than thirty-four");
+        assert_eq!(lines[1].2, "characters, to wrap");
+        let y = lines[0].1 + 7;
+        let sample = format!("points=\"{},{y} {},{y} \"", plot + 8, plot + 34);
+        assert!(svg.contains(&sample), "no {sample} in the legend");
     }
 }
