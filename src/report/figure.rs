@@ -1856,17 +1856,35 @@ mod tests {
     /// Each axis is labelled at its scale's ticks: every tick label is drawn in the SVG.
     #[test]
     fn the_axes_are_labelled_at_their_ticks() {
-        let f = fig();
-        let svg = f.svg().unwrap();
-        let drawn: Vec<String> = texts(&svg).into_iter().map(|t| t.2).collect();
-        let (sx, sy) = f.scales();
-        assert!(sx.ticks.len() >= 2 && sy.ticks.len() >= 2);
-        for (_, label) in sx.ticks.iter().chain(&sy.ticks) {
-            assert!(
-                drawn.contains(label),
-                "no tick label {label:?} in {drawn:?}"
-            );
+        // The test figure (log axes), and one with a linear x up to 3e7.
+        let mut wide = fig();
+        wide.x = Axis::lin("x");
+        wide.series[0].points = vec![(1.0e7, 0.8), (3.0e7, 0.06)];
+        wide.series[0].band.clear();
+        wide.series[1].points = vec![(1.0e7, 0.81), (2.0e7, 0.25)];
+        for f in [fig(), wide] {
+            let svg = f.svg().unwrap();
+            let drawn: Vec<String> = texts(&svg).into_iter().map(|t| t.2).collect();
+            let (sx, sy) = f.scales();
+            assert!(sx.ticks.len() >= 2 && sy.ticks.len() >= 2);
+            for (_, label) in sx.ticks.iter().chain(&sy.ticks) {
+                assert!(
+                    drawn.contains(label),
+                    "no tick label {label:?} in {drawn:?}"
+                );
+            }
         }
+    }
+
+    /// A heat map whose cells are all of mass 0 has no colour bar: the legend starts at the
+    /// top of the panel.
+    #[test]
+    fn a_heat_map_without_mass_has_no_colour_bar() {
+        let svg = with_heat(0.0, 0.0).svg().unwrap();
+        assert!(!svg.contains("mass (log scale)"));
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let first = texts(&svg).into_iter().find(|t| t.0 == plot + 40).unwrap();
+        assert_eq!(first.1, 40, "{first:?}");
     }
 
     /// The colour bar's tick labels sit at their heights: over 10 to 10^4, "10" beside the

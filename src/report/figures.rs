@@ -1886,4 +1886,25 @@ pub(super) mod tests {
         let f = coordination_histogram(&Data::new(&input));
         assert_eq!(means_of(&f).points, [(0.0, 0.25), (1.0, 0.75)]);
     }
+
+    /// The energy partition shows one point per film, the first with a finished job: a
+    /// thin point not yet run is passed over for the next thin one, and a second finished thin
+    /// point is left out.
+    #[test]
+    fn the_partition_shows_the_first_finished_point_of_each_film() {
+        let mut pending = job("p");
+        pending.state = "planned".into();
+        pending.phi = 0.01;
+        let mut b = job("b");
+        b.phi = 0.039;
+        let mut input = input_of(vec![pending, job("a"), b]);
+        input.samples = vec![("a".into(), sample(0, 1.0)), ("b".into(), sample(0, 1.0))];
+        let f = partition(&Data::new(&input), true);
+        let labels: Vec<&str> = f.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels.len(), 3, "{labels:?}");
+        assert!(
+            labels.iter().all(|l| l.contains("phi 1.95 %")),
+            "{labels:?}"
+        );
+    }
 }
