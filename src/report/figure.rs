@@ -1250,6 +1250,15 @@ mod tests {
         );
         assert_eq!(labels(0.0, 24.0), ["0", "5", "10", "15", "20"]);
         assert!(labels(1.0, 1.0).is_empty());
+        // A span of exactly 8 steps of 1 (or 2) is ticked at each step.
+        assert_eq!(
+            labels(0.0, 8.0),
+            ["0", "1", "2", "3", "4", "5", "6", "7", "8"]
+        );
+        assert_eq!(
+            labels(0.0, 16.0),
+            ["0", "2", "4", "6", "8", "10", "12", "14", "16"]
+        );
         // Steps of 10^-4 are written out in decimals; below them, as a mantissa and a power.
         assert_eq!(labels(0.0, 1.2e-3)[1], "0.0002");
         assert_eq!(labels(0.0, 1.2e-4)[1], "2×10⁻⁵");
@@ -2064,5 +2073,46 @@ mod tests {
         let y = lines[0].1 + 7;
         let sample = format!("points=\"{},{y} {},{y} \"", plot + 8, plot + 34);
         assert!(svg.contains(&sample), "no {sample} in the legend");
+    }
+
+    /// Data lines are drawn 2 pixels wide, references 1.
+    #[test]
+    fn data_lines_are_two_pixels_wide_and_references_one() {
+        let svg = fig().svg().unwrap();
+        let data = format!("stroke=\"{}\" stroke-width=\"2\"", hex(color(0)));
+        assert!(svg.contains(&data), "no {data}");
+        assert!(svg.contains("stroke=\"#000000\" stroke-width=\"1\""));
+        assert!(!svg.contains("stroke-width=\"0\""));
+    }
+
+    fn hex(c: RGBColor) -> String {
+        format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+    }
+
+    /// The legend draws each marker at its size: a square of 8 by 8 pixels, a circle of
+    /// radius 4, a triangle of size 5.
+    #[test]
+    fn the_legend_draws_each_marker_at_its_size() {
+        let mut f = fig();
+        f.series = [Marker::Circle, Marker::Triangle, Marker::Square]
+            .into_iter()
+            .enumerate()
+            .map(|(k, marker)| Series {
+                marker,
+                ..Series::new(format!("{k}"), vec![(0.5, 0.5)], Style::Points, k + 1)
+            })
+            .collect();
+        let buf = pixels(&f);
+        let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
+        let count = |k: usize| {
+            (0..Figure::SIZE.1 as i32)
+                .flat_map(|y| (plot..Figure::SIZE.0 as i32).map(move |x| (x, y)))
+                .filter(|&(x, y)| pixel(&buf, x, y) == color(k))
+                .count()
+        };
+        let (circle, triangle, square) = (count(1), count(2), count(3));
+        assert_eq!(square, 64, "the square");
+        assert!((40..=60).contains(&circle), "the circle: {circle}");
+        assert!((25..=60).contains(&triangle), "the triangle: {triangle}");
     }
 }

@@ -1907,4 +1907,33 @@ pub(super) mod tests {
             "{labels:?}"
         );
     }
+
+    /// The asymptotic coordination against d_c per film, with the isostatic limit 6 drawn
+    /// once there is a value, and not before.
+    #[test]
+    fn the_asymptotic_coordination_draws_the_isostatic_limit_beside_values() {
+        let mut input = input_of(vec![job("a")]);
+        let limit = |f: &Figure| f.series.iter().any(|s| s.style == Style::Reference);
+        assert!(!limit(&asymptotic(&Data::new(&input))));
+        input.fits = vec![stored_fit("a", "coordination_asymptotic", 5.5)];
+        let f = asymptotic(&Data::new(&input));
+        assert!(limit(&f));
+        assert_eq!(means_of(&f).points, [(1.07, 5.5)]);
+    }
+
+    /// The cooling figure of the films: T / T0 up to 2 t0.
+    #[test]
+    fn the_films_cooling_figure_plots_t_over_t0_up_to_two_t0() {
+        let mut input = input_of(vec![job("a")]);
+        input.samples = [(0, 1.0), (1, 2.0), (2, 3.0)]
+            .into_iter()
+            .map(|(idx, t)| {
+                let mut s = sample(idx, t);
+                s.temperature = 9.0;
+                ("a".to_string(), s)
+            })
+            .collect();
+        let f = cooling_films(&Data::new(&input));
+        assert_eq!(means_of(&f).points, [(1.0, 0.2), (2.0, 0.2)]);
+    }
 }
