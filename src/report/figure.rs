@@ -1570,6 +1570,17 @@ mod tests {
         );
     }
 
+    /// A figure of a heat map of mass alone, without series.
+    fn heat_only(cells: Vec<(f64, f64, f64, f64, f64)>) -> Figure {
+        let mut f = fig();
+        f.series.clear();
+        f.heat = Some(Heat {
+            cells,
+            value_label: "mass".into(),
+        });
+        f
+    }
+
     /// The figure drawn onto a pixel buffer (RGB, row by row).
     fn pixels(f: &Figure) -> Vec<u8> {
         let (w, h) = Figure::SIZE;
@@ -1579,6 +1590,14 @@ mod tests {
             f.draw(root).unwrap();
         }
         buf
+    }
+
+    /// How many pixels of colour `c` a drawn figure has in the columns `xs`.
+    fn count_in(buf: &[u8], xs: std::ops::Range<i32>, c: RGBColor) -> usize {
+        (0..Figure::SIZE.1 as i32)
+            .flat_map(|y| xs.clone().map(move |x| (x, y)))
+            .filter(|&(x, y)| pixel(buf, x, y) == c)
+            .count()
     }
 
     fn pixel(buf: &[u8], x: i32, y: i32) -> RGBColor {
@@ -1592,25 +1611,14 @@ mod tests {
     /// lowest colour (log10 0 is below the scale) and triple its pixels.
     #[test]
     fn heat_map_cells_of_mass_zero_are_not_drawn() {
-        let mut f = fig();
-        f.series.clear();
-        f.heat = Some(Heat {
-            cells: vec![
-                (1.0, 10.0, 1.0, 10.0, 5.0),
-                (10.0, 100.0, 10.0, 100.0, 50.0),
-                (1.0, 10.0, 10.0, 100.0, 0.0),
-                (10.0, 100.0, 1.0, 10.0, 0.0),
-            ],
-            value_label: "mass".into(),
-        });
-        let buf = pixels(&f);
+        let buf = pixels(&heat_only(vec![
+            (1.0, 10.0, 1.0, 10.0, 5.0),
+            (10.0, 100.0, 10.0, 100.0, 50.0),
+            (1.0, 10.0, 10.0, 100.0, 0.0),
+            (10.0, 100.0, 1.0, 10.0, 0.0),
+        ]));
         let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
-        let count = |c: RGBColor| {
-            (0..Figure::SIZE.1 as i32)
-                .flat_map(|y| (0..plot).map(move |x| (x, y)))
-                .filter(|&(x, y)| pixel(&buf, x, y) == c)
-                .count()
-        };
+        let count = |c: RGBColor| count_in(&buf, 0..plot, c);
         let (low, high) = (count(viridis(0.0)), count(viridis(1.0)));
         assert!(high > 10_000, "the cell of mass 50 covers {high} pixels");
         assert!(
@@ -1742,24 +1750,13 @@ mod tests {
     /// a cell of mass 10 takes the middle colour, over as many pixels as its decade square.
     #[test]
     fn a_heat_cell_is_coloured_by_its_log_value_in_the_log_range() {
-        let mut f = fig();
-        f.series.clear();
-        f.heat = Some(Heat {
-            cells: vec![
-                (1.0, 10.0, 1.0, 10.0, 1.0),
-                (10.0, 100.0, 10.0, 100.0, 100.0),
-                (1.0, 10.0, 10.0, 100.0, 10.0),
-            ],
-            value_label: "mass".into(),
-        });
-        let buf = pixels(&f);
+        let buf = pixels(&heat_only(vec![
+            (1.0, 10.0, 1.0, 10.0, 1.0),
+            (10.0, 100.0, 10.0, 100.0, 100.0),
+            (1.0, 10.0, 10.0, 100.0, 10.0),
+        ]));
         let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
-        let count = |c: RGBColor| {
-            (0..Figure::SIZE.1 as i32)
-                .flat_map(|y| (0..plot).map(move |x| (x, y)))
-                .filter(|&(x, y)| pixel(&buf, x, y) == c)
-                .count()
-        };
+        let count = |c: RGBColor| count_in(&buf, 0..plot, c);
         let (low, mid, high) = (
             count(viridis(0.0)),
             count(viridis(0.5)),
@@ -1774,14 +1771,10 @@ mod tests {
         }
     }
 
-    /// Points are drawn as markers of about one size: a triangle (whose area is smaller for
-    /// the same radius) is drawn one pixel larger than a circle, so that it covers at least
-    /// three quarters of a circle's pixels (44 of 49; at the circle's radius it would cover
-    /// 28), and no marker more than twice a circle's.
-    #[test]
-    fn the_three_markers_cover_alike_areas() {
-        let mut f = fig();
-        f.series = [Marker::Circle, Marker::Triangle, Marker::Square]
+    /// A circle, a triangle and a square, one point each at x = 0.1, 0.3 and 0.9 (colours 1,
+    /// 2 and 3).
+    fn three_markers() -> Vec<Series> {
+        [Marker::Circle, Marker::Triangle, Marker::Square]
             .into_iter()
             .enumerate()
             .map(|(k, marker)| Series {
@@ -1793,7 +1786,17 @@ mod tests {
                     k + 1,
                 )
             })
-            .collect();
+            .collect()
+    }
+
+    /// Points are drawn as markers of about one size: a triangle (whose area is smaller for
+    /// the same radius) is drawn one pixel larger than a circle, so that it covers at least
+    /// three quarters of a circle's pixels (44 of 49; at the circle's radius it would cover
+    /// 28), and no marker more than twice a circle's.
+    #[test]
+    fn the_three_markers_cover_alike_areas() {
+        let mut f = fig();
+        f.series = three_markers();
         // Two points span the axes; the markers lie between them.
         f.series.push(Series::new(
             "",
@@ -1803,12 +1806,7 @@ mod tests {
         ));
         let buf = pixels(&f);
         let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
-        let count = |k: usize| {
-            (0..Figure::SIZE.1 as i32)
-                .flat_map(|y| (0..plot).map(move |x| (x, y)))
-                .filter(|&(x, y)| pixel(&buf, x, y) == color(k))
-                .count()
-        };
+        let count = |k: usize| count_in(&buf, 0..plot, color(k));
         let (circle, triangle, square) = (count(1), count(2), count(3));
         assert!(circle >= 30, "a circle of radius 4 covers {circle} pixels");
         assert!(
@@ -2094,22 +2092,10 @@ mod tests {
     #[test]
     fn the_legend_draws_each_marker_at_its_size() {
         let mut f = fig();
-        f.series = [Marker::Circle, Marker::Triangle, Marker::Square]
-            .into_iter()
-            .enumerate()
-            .map(|(k, marker)| Series {
-                marker,
-                ..Series::new(format!("{k}"), vec![(0.5, 0.5)], Style::Points, k + 1)
-            })
-            .collect();
+        f.series = three_markers();
         let buf = pixels(&f);
         let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
-        let count = |k: usize| {
-            (0..Figure::SIZE.1 as i32)
-                .flat_map(|y| (plot..Figure::SIZE.0 as i32).map(move |x| (x, y)))
-                .filter(|&(x, y)| pixel(&buf, x, y) == color(k))
-                .count()
-        };
+        let count = |k: usize| count_in(&buf, plot..Figure::SIZE.0 as i32, color(k));
         let (circle, triangle, square) = (count(1), count(2), count(3));
         assert_eq!(square, 64, "the square");
         assert!((40..=60).contains(&circle), "the circle: {circle}");

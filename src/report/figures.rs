@@ -995,6 +995,14 @@ pub(super) mod tests {
     }
 
     /// The series of means of a figure (neither faint nor a guide).
+    /// The first reference (guide or closed form) of a figure.
+    fn reference(f: &Figure) -> &Series {
+        f.series
+            .iter()
+            .find(|s| s.style == Style::Reference)
+            .expect("a reference series")
+    }
+
     fn means_of(f: &Figure) -> &Series {
         f.series
             .iter()
@@ -1046,11 +1054,7 @@ pub(super) mod tests {
         let means = means_of(&f);
         assert_eq!(means.points.len(), 1, "{:?}", means.points);
         let (m, r) = means.points[0];
-        let guide = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the guide");
+        let guide = reference(&f);
         let (first, last) = (guide.points[0], *guide.points.last().unwrap());
         assert!(
             (first.0 - m).abs() < 1e-12 && (first.1 - r).abs() < 1e-12,
@@ -1085,11 +1089,7 @@ pub(super) mod tests {
         let f = n_clusters(&Data::new(&input));
         assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
         // The guide of slope -2 from the first point to the last: 0.5 / 3^2 at 1.5.
-        let guide = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the guide");
+        let guide = reference(&f);
         let last = *guide.points.last().unwrap();
         assert_eq!(guide.points[0], (0.5, 0.5));
         assert!(
@@ -1129,11 +1129,7 @@ pub(super) mod tests {
         let mut input = input_of(vec![job("a")]);
         input.samples = vec![("a".into(), sample(0, 0.5)), ("a".into(), sample(1, 1.0))];
         let f = cooling_films(&Data::new(&input));
-        let closed = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the closed form");
+        let closed = reference(&f);
         assert_eq!(closed.points.len(), 41);
         for (k, &(x, y)) in closed.points.iter().enumerate() {
             assert_eq!(x, k as f64 / 40.0);
@@ -1146,11 +1142,7 @@ pub(super) mod tests {
         input.samples[1].1.temperature = 9.0;
         let f = cooling(&Data::new(&input));
         assert_eq!(means_of(&f).points, [(0.5, 0.2), (1.0, 0.2)]);
-        let closed = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the closed form");
+        let closed = reference(&f);
         assert_eq!(closed.points.len(), 61);
         for (k, &(x, y)) in closed.points.iter().enumerate() {
             let want = 0.01 * 99f64.powf(k as f64 / 60.0);
@@ -1414,11 +1406,7 @@ pub(super) mod tests {
         gamma.window_lo = Some(200.0);
         input.fits = vec![gamma];
         let f = late_cooling(&Data::new(&input));
-        let line = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the gamma fit's line");
+        let line = reference(&f);
         assert_eq!(
             line.points[0],
             (200.0, 0.5),
@@ -1428,12 +1416,7 @@ pub(super) mod tests {
         // Without a window, from the first sample with T <= 0.5.
         input.fits[0].window_lo = None;
         let f = late_cooling(&Data::new(&input));
-        let from = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the gamma fit's line")
-            .points[0];
+        let from = reference(&f).points[0];
         assert_eq!(from, (200.0, 0.5), "from the first sample at T <= 0.5");
         // A window that starts at the last sample leaves nothing to draw: no line, no legend.
         input.fits[0].window_lo = Some(400.0);
@@ -1500,11 +1483,7 @@ pub(super) mod tests {
             ],
         );
         let f = partial(&Data::new(&input));
-        let guide = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the slope 1/2 line");
+        let guide = reference(&f);
         assert_eq!(guide.points[0], (3.0, 1.5));
         let (x, y) = *guide.points.last().unwrap();
         assert_eq!(x, 12.0, "to the first point's last layer");
@@ -1607,11 +1586,7 @@ pub(super) mod tests {
             )],
         );
         let f = partial(&Data::new(&input));
-        let guide = f
-            .series
-            .iter()
-            .find(|s| s.style == Style::Reference)
-            .expect("the guide");
+        let guide = reference(&f);
         let (first, last) = (guide.points[0], *guide.points.last().unwrap());
         assert_eq!(first, (3.0, 1.0));
         assert!(
