@@ -201,6 +201,13 @@ mod tests {
                 "cluster {i}'s colour repeats"
             );
         }
+        // Label c takes palette colour (3c + 3) mod 7, so that pictures of one frame are the
+        // same on every build: clusters 0, 1 and 2 are colours 3, 6 and 2, shaded for
+        // halfway up the box (0.825) and lightened by the highlight.
+        for (c, k) in [(0, 3), (1, 6), (2, 2)] {
+            let want = toward_white(shade(color(k), 0.825), 0.45);
+            assert_eq!(colours[c], (want.0, want.1, want.2), "cluster {c}");
+        }
         for i in 14..17 {
             assert!(
                 grey(centre(i)),
