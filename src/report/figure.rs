@@ -2101,4 +2101,24 @@ mod tests {
         assert!((40..=60).contains(&circle), "the circle: {circle}");
         assert!((25..=60).contains(&triangle), "the triangle: {triangle}");
     }
+
+    /// A marker dodged past the plot's edge is left out, and its error bar with it.
+    #[test]
+    fn a_marker_dodged_past_the_edge_is_left_out_with_its_error_bar() {
+        let mut f = fig();
+        f.x = Axis::lin("x");
+        f.y = Axis::lin("y");
+        f.series = vec![
+            Series::new("a", vec![(1.0, 0.5), (2.0, 0.5)], Style::Points, 1),
+            Series {
+                dodge: 0.2,
+                band: vec![(2.0, 0.2, 0.8)],
+                ..Series::new("b", vec![(2.0, 0.5)], Style::Points, 2)
+            },
+        ];
+        let svg = f.svg().unwrap();
+        let b = hex(color(2));
+        // Only the legend's marker has the colour.
+        assert_eq!(svg.matches(&b).count(), 1, "{b} in {svg}");
+    }
 }
