@@ -1847,6 +1847,14 @@ mod tests {
                     })
                     .map_or(0, |m| m.parse::<usize>().unwrap());
                 let what = format!("{n} entries, {extra} more footer lines");
+                // Every legend line, with its 4 pixels of space, ends above the footer's room.
+                let room = Figure::SIZE.1 as i32 - 8 - 12 * (3 + extra as i32) - 6;
+                for l in t
+                    .iter()
+                    .filter(|t| t.0 == plot + 40 || t.2.starts_with("and "))
+                {
+                    assert!(l.1 + 19 <= room, "{what}: {l:?} past {room}");
+                }
                 assert_eq!(shown + more, n, "{what}: {shown} shown, {more} counted");
                 assert_ne!(more, 1, "{what}: the last is counted, not drawn");
                 // Four footer lines end the room at 520 - 8 - 4 x 12 - 6 = 458 = 40 + 22 x 19:
@@ -2120,5 +2128,16 @@ mod tests {
         let b = hex(color(2));
         // Only the legend's marker has the colour.
         assert_eq!(svg.matches(&b).count(), 1, "{b} in {svg}");
+    }
+
+    /// Heat cells of mass 0 do not widen the axes: the plot spans the cells with mass.
+    #[test]
+    fn heat_cells_of_mass_zero_do_not_set_the_ranges() {
+        let f = heat_only(vec![
+            (1.0, 10.0, 1.0, 10.0, 5.0),
+            (100.0, 1000.0, 100.0, 1000.0, 0.0),
+        ]);
+        let (sx, sy) = f.scales();
+        assert!(sx.hi < 1.5 && sy.hi < 1.5, "x to {}, y to {}", sx.hi, sy.hi);
     }
 }

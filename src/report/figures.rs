@@ -1579,11 +1579,15 @@ pub(super) mod tests {
         // (layer, mean mass, radius of gyration, members): masses 3 and 4.
         input.distributions.insert(
             "partial_clusters",
-            vec![(
-                "a".into(),
-                -1,
-                "[[0, 3.0, 1.0, 100], [1, 4.0, 1.5, 100]]".into(),
-            )],
+            vec![
+                (
+                    "a".into(),
+                    -1,
+                    "[[0, 3.0, 1.0, 100], [1, 4.0, 1.5, 100]]".into(),
+                ),
+                // A row of a sample (index 0 and up) is not the job's: left out.
+                ("a".into(), 0, "[[0, 30.0, 10.0, 100]]".into()),
+            ],
         );
         let f = partial(&Data::new(&input));
         let guide = reference(&f);
