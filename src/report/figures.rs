@@ -994,7 +994,6 @@ pub(super) mod tests {
         }
     }
 
-    /// The series of means of a figure (neither faint nor a guide).
     /// The first reference (guide or closed form) of a figure.
     fn reference(f: &Figure) -> &Series {
         f.series
@@ -1003,6 +1002,7 @@ pub(super) mod tests {
             .expect("a reference series")
     }
 
+    /// The series of means of a figure (neither faint nor a guide).
     fn means_of(f: &Figure) -> &Series {
         f.series
             .iter()
@@ -1413,6 +1413,15 @@ pub(super) mod tests {
             "from the window's first sample"
         );
         assert_eq!(line.points.last().unwrap().0, 400.0, "to the last sample");
+        for w in line.points.windows(2).step_by(50) {
+            let ((t1, a), (t2, b)) = (w[0], w[1]);
+            let slope = (b - a) / (t2 - t1);
+            let law = -0.01 * (-2.0 / (a + b)).exp();
+            assert!(
+                (slope / law - 1.0).abs() < 1e-3,
+                "at t = {t1}: slope {slope}, the law {law}"
+            );
+        }
         // Without a window, from the first sample with T <= 0.5.
         input.fits[0].window_lo = None;
         let f = late_cooling(&Data::new(&input));
@@ -1426,15 +1435,6 @@ pub(super) mod tests {
             "{:?}",
             f.series.iter().map(|s| &s.label).collect::<Vec<_>>()
         );
-        for w in line.points.windows(2).step_by(50) {
-            let ((t1, a), (t2, b)) = (w[0], w[1]);
-            let slope = (b - a) / (t2 - t1);
-            let law = -0.01 * (-2.0 / (a + b)).exp();
-            assert!(
-                (slope / law - 1.0).abs() < 1e-3,
-                "at t = {t1}: slope {slope}, the law {law}"
-            );
-        }
     }
     /// The mass collapse takes the samples strictly inside (t0, 2 t0) and plots N_m m^2 / N
     /// against m / m_bar, without the free particles.

@@ -89,9 +89,7 @@ fn draw<DB: DrawingBackend>(
 
 /// A picture's title: its time in units of t0 and the largest cluster's share of the gas.
 pub(super) fn title(frame: &Frame, t_over_t0: f64) -> String {
-    let largest = frame
-        .largest()
-        .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count());
+    let largest = frame.cluster_mass().into_iter().max().unwrap_or(0);
     format!(
         "t = {t_over_t0:.2} t0, largest cluster {:.1} %",
         100.0 * largest as f64 / frame.len().max(1) as f64
