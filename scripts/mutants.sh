@@ -3,7 +3,8 @@
 #
 #   scripts/mutants.sh MODULE [fast|wide|both] [cargo-mutants options...]
 #
-# MODULE is analysis, campaign, store or report. The fast pass runs every mutant against the
+# MODULE is analysis, campaign, runner, store or report (`runner` is src/campaign/runner.rs,
+# whose tests simulate, and `campaign` the rest of src/campaign). The fast pass runs every mutant against the
 # tests that catch most of them cheaply; the wide pass runs only what the fast pass missed or
 # timed out (named one by one, so a sample stays the same sample) against the wider set of tests
 # that can also catch it. `both` (the default) runs one pass after the other. Further options go
@@ -17,7 +18,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 usage() {
-    echo "usage: scripts/mutants.sh analysis|campaign|store|report [fast|wide|both] [cargo-mutants options]" >&2
+    echo "usage: scripts/mutants.sh analysis|campaign|runner|store|report [fast|wide|both] [cargo-mutants options]" >&2
     exit 64
 }
 
@@ -35,14 +36,16 @@ esac
 # binaries filter by.
 #
 # The runner's unit tests (`campaign::runner`) simulate small gases: 11 of the unit tests' 12
-# seconds. Of the other modules, only src/analysis is used by the runner, so its wide pass runs
-# them; src/campaign runs them in its fast pass. (The names also filter the unit tests: a wide
+# seconds, and 105 s unoptimised. So src/campaign/runner.rs is a module of its own here, whose
+# fast pass runs them optimised; the rest of src/campaign and src/analysis, which the runner
+# uses, run them in their wide passes. (The names also filter the unit tests: a wide
 # pass runs the unit tests its names match, not all of them.) Every wide pass builds the unit
 # tests and the suite.
 wide_targets=(--lib --test=suite)
 # The fast passes of the unit tests alone build with the crate unoptimised (`mutants-o0` in
 # Cargo.toml); the passes that simulate keep `mutants`.
 fast_profile=mutants
+files=(-f "src/$module/**/*.rs")
 case "$module" in
     analysis)
         fast_profile=mutants-o0
@@ -50,6 +53,13 @@ case "$module" in
         wide=(physics report cli campaign::runner)
         ;;
     campaign)
+        files=(-f "src/campaign/**/*.rs" -e src/campaign/runner.rs)
+        fast_profile=mutants-o0
+        fast_targets=(--lib) fast=(--skip campaign::runner)
+        wide=(campaign engine grow cli store)
+        ;;
+    runner)
+        files=(-f src/campaign/runner.rs)
         fast_targets=(--lib) fast=()
         wide=(campaign engine grow cli store)
         ;;
@@ -68,7 +78,7 @@ case "$module" in
         wide=(report)
         ;;
     *)
-        echo "error: unknown module '$module' (expected analysis, campaign, store or report)" >&2
+        echo "error: unknown module '$module' (expected analysis, campaign, runner, store or report)" >&2
         exit 64
         ;;
 esac
@@ -97,7 +107,7 @@ fi
 fast_out="$PWD/target/mutants-$module"
 wide_out="$PWD/target/mutants-$module-wide"
 mkdir -p "$fast_out" "$wide_out"
-common=(-f "src/$module/**/*.rs" --baseline skip --timeout 300 --build-timeout 1800)
+common=("${files[@]}" --baseline skip --timeout 300 --build-timeout 1800)
 
 count() { cat "$@" 2> /dev/null | grep -c . || true; }
 summary() {
