@@ -875,7 +875,8 @@ pub(super) mod tests {
         }
     }
 
-    fn sample(idx: i64, t_over_t0: f64) -> SampleRow {
+    /// Sample `idx` at `t_over_t0` (t0 = 100), with a cool gas of clusters.
+    pub(in crate::report) fn sample(idx: i64, t_over_t0: f64) -> SampleRow {
         SampleRow {
             idx,
             t: 100.0 * t_over_t0,

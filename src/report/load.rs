@@ -85,3 +85,62 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         distributions,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::figures::tests::sample;
+    use crate::store::Write;
+    use crate::store::tests::{on_a_new_store, plan_jobs, row};
+
+    /// The pictures of a point are of its first, middle and last stored frame: all of them when
+    /// it has three or fewer.
+    #[test]
+    fn a_point_draws_its_first_middle_and_last_frame() {
+        for (stored, drawn) in [
+            (1, vec![100.0]),
+            (2, vec![100.0, 200.0]),
+            (3, vec![100.0, 200.0, 300.0]),
+            (4, vec![100.0, 300.0, 400.0]),
+            (7, vec![100.0, 400.0, 700.0]),
+        ] {
+            on_a_new_store(|s, _| async move {
+                plan_jobs(&s, &[row("a", 100)]).await;
+                // A frame at each sample, at t = 100, 200, ... (the campaign ends at 1000).
+                let writes: Vec<Write> = (0..stored)
+                    .flat_map(|i| {
+                        let at = sample(i, (i + 1) as f64);
+                        let frame = Write::Frame {
+                            job_id: "a".into(),
+                            idx: i,
+                            t: at.t,
+                            particles: 100,
+                            frame: vec![i as u8; 4],
+                        };
+                        let sample = Write::Sample {
+                            job_id: "a".into(),
+                            row: at,
+                            distributions: vec![],
+                        };
+                        [sample, frame]
+                    })
+                    .collect();
+                s.apply(&writes).await.unwrap();
+                sqlx::query("UPDATE jobs SET state = 'done'")
+                    .execute(s.pool())
+                    .await
+                    .unwrap();
+                let input = load(&s, "k").await.unwrap();
+                let times: Vec<f64> = input.frames.iter().map(|f| f.1).collect();
+                assert_eq!(times, drawn, "{stored} frames stored");
+                for (job, t, bytes) in &input.frames {
+                    assert_eq!(
+                        (job.as_str(), bytes),
+                        ("a", &vec![(*t / 100.0 - 1.0) as u8; 4])
+                    );
+                }
+                assert!(input.damaged.is_empty());
+            });
+        }
+    }
+}

@@ -1008,10 +1008,11 @@ async fn upsert_fits(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn row(id: &str, n: u32) -> JobRow {
+    /// Job `id` of `n` grains, thin film, phi 0.02, to run config "c".
+    pub(crate) fn row(id: &str, n: u32) -> JobRow {
         JobRow {
             job_id: id.into(),
             config_id: "c".into(),
@@ -1028,7 +1029,7 @@ mod tests {
         }
     }
 
-    fn run() -> CampaignRun {
+    pub(crate) fn run() -> CampaignRun {
         CampaignRun {
             config_id: "c".into(),
             t_end_t0: 2.0,
@@ -1038,7 +1039,7 @@ mod tests {
 
     /// Runs `body` on a new store (and its path) in a temporary directory, on a runtime of one
     /// thread.
-    fn on_a_new_store<F: std::future::Future<Output = ()>>(
+    pub(crate) fn on_a_new_store<F: std::future::Future<Output = ()>>(
         body: impl FnOnce(Store, std::path::PathBuf) -> F,
     ) {
         let rt = tokio::runtime::Builder::new_current_thread()
@@ -1074,7 +1075,7 @@ mod tests {
         .unwrap();
     }
 
-    fn provenance() -> Provenance {
+    pub(crate) fn provenance() -> Provenance {
         Provenance {
             file: "f.toml".into(),
             file_text: "name = \"k\"".into(),
@@ -1096,7 +1097,7 @@ mod tests {
     }
 
     /// Plans `jobs` as campaign "k", to the one run config "c" (t_end_t0 2).
-    async fn plan_jobs(s: &Store, jobs: &[JobRow]) {
+    pub(crate) async fn plan_jobs(s: &Store, jobs: &[JobRow]) {
         let config = [("c".to_string(), "{\"t_end_t0\":2.0}".to_string())];
         s.plan("k", None, &config, jobs, &run(), &[], &provenance())
             .await
