@@ -1336,18 +1336,24 @@ pub(super) mod tests {
         trend(&figures, "trend_t0_n");
     }
 
-    /// The box-counting guides go through the middle row of the first point's counts: the
-    /// slope -3 line starts there and the slope -2 line passes through it.
+    /// The box-counting guides go through the middle row of the first point's counts that
+    /// has more than two (here the second point's: the first has two): the slope -3 line
+    /// starts there and the slope -2 line passes through it.
     #[test]
     fn the_box_counting_guides_are_anchored_at_the_middle_count() {
-        let mut input = input_of(vec![job("a")]);
+        let mut z = job("z");
+        z.phi = 0.039;
+        let mut input = input_of(vec![z, job("a")]);
         input.distributions.insert(
             "box_counts",
-            vec![(
-                "a".into(),
-                -1,
-                "[[1, 1000], [2, 250], [4, 60], [8, 15], [16, 4]]".into(),
-            )],
+            vec![
+                ("z".into(), -1, "[[1, 500], [2, 120]]".into()),
+                (
+                    "a".into(),
+                    -1,
+                    "[[1, 1000], [2, 250], [4, 60], [8, 15], [16, 4]]".into(),
+                ),
+            ],
         );
         let f = boxes(&Data::new(&input), false);
         let guide = |label: &str| {
@@ -1364,6 +1370,35 @@ pub(super) mod tests {
             );
         }
     }
+    /// Each caption ends with the figure of the paper it reproduces, or says that it is not
+    /// in the paper.
+    #[test]
+    fn each_caption_names_the_papers_figure() {
+        let mut b = job("b");
+        b.phi = 0.039;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = figures_of(&Data::new(&input));
+        let caption = |name: &str| {
+            let f = figures.iter().find(|f| f.name == name).unwrap();
+            f.caption.clone()
+        };
+        for (name, end) in [
+            ("cooling", " The paper's Fig. 3 (its inset)."),
+            ("cooling_films", " The paper's Fig. 4."),
+            ("mass_map", " The paper's Fig. 9."),
+            ("trend_t0_phi", " Not in the paper: the sweep's own figure."),
+        ] {
+            let c = caption(name);
+            assert!(c.ends_with(end), "{name}: {c}");
+            assert_eq!(
+                c.matches("paper's Fig").count(),
+                end.matches("Fig").count(),
+                "{c}"
+            );
+        }
+    }
+
     /// A trend's caption says how many seeds each point has: one number where all agree, the
     /// range where they differ, and that nothing is fitted yet where nothing is.
     #[test]
@@ -1732,15 +1767,70 @@ pub(super) mod tests {
         );
     }
 
+    /// The expected value's line reaches the edges of a linear axis whose values span more
+    /// than a factor 19: restitution 0.04 to 1, an axis from 0.04 - 0.05 x 0.96 = -0.008 to
+    /// 1.048. (A tenth of the smallest value, as on a log axis, would start at 0.004.)
+    #[test]
+    fn the_expected_value_spans_a_linear_axis_from_near_zero() {
+        let mut a = job("a");
+        a.restitution = 0.04;
+        let mut input = input_of(vec![a, job("b")]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = trend(&figures, "trend_t0_restitution");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(
+            !x.log && (x.lo + 0.008).abs() < 1e-12,
+            "the axis from {}",
+            x.lo
+        );
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// A range of expected values is one legend entry: its first line carries where the
+    /// values come from, the others no label.
+    #[test]
+    fn an_expected_range_is_one_legend_entry() {
+        let mut b = job("b");
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "d_f", 1.9), stored_fit("b", "d_f", 2.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let lines: Vec<(&str, f64)> = trend(&figures, "trend_d_f_d_c")
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Expected)
+            .map(|s| (s.label.as_str(), s.points[0].1))
+            .collect();
+        assert_eq!(
+            lines,
+            [("the paper's range of D_f, 1.92 to 2.03", 1.92), ("", 2.03)]
+        );
+    }
+
     /// Trends against the film or the boundary are drawn on a categorical axis named by
-    /// the values, in plan order; the others on a numeric one.
+    /// the values, in plan order, each point at its category's place; the others on a
+    /// numeric one.
     #[test]
     fn trends_against_the_film_or_the_boundary_name_their_categories() {
         let figures = thin_and_thick_trends();
-        assert_eq!(
-            trend(&figures, "trend_t0_film").x.categories,
-            ["thin", "thick"]
-        );
+        let f = trend(&figures, "trend_t0_film");
+        assert_eq!(f.x.categories, ["thin", "thick"]);
+        // Thin (t0 100 of 100) at 0, thick (90 of 100) at 1.
+        let mut xy: Vec<(f64, f64)> = f
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Points)
+            .flat_map(|s| s.points.clone())
+            .collect();
+        xy.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(xy, [(0.0, 1.0), (1.0, 0.9)]);
         assert!(trend(&figures, "trend_t0_phi").x.categories.is_empty());
         let mut b = job("b");
         b.boundary = "periodic".into();
