@@ -763,6 +763,43 @@ t_end_t0 = 2
         assert_eq!(e.key.as_deref(), Some("run.schedule.per_decade"), "{e}");
     }
 
+    /// The campaign's name, end and stopping temperature at their edges: a name of text
+    /// without control characters; an end in (0, 1e6] t0 whose time, t0 times it, is finite at
+    /// every point; a stopping temperature above 0.
+    #[test]
+    fn name_end_and_stopping_temperature_at_their_edges() {
+        let with = |from: &str, to: &str| GOOD.replace(from, to);
+        for name in ["\"\"", "\"  \"", "\"a\\u0007b\""] {
+            let e = err(&with("name = \"t\"", &format!("name = {name}")));
+            assert_eq!(e.key.as_deref(), Some("name"), "{name}: {e}");
+        }
+        assert!(parse("t.toml", &with("name = \"t\"", "name = \"a b\"")).is_ok());
+        for end in ["0", "-0.5", "1000001", "inf"] {
+            let e = err(&with("t_end_t0 = 2", &format!("t_end_t0 = {end}")));
+            assert_eq!(e.key.as_deref(), Some("run.t_end_t0"), "{end}: {e}");
+        }
+        assert!(parse("t.toml", &with("t_end_t0 = 2", "t_end_t0 = 1e6")).is_ok());
+        // At phi = 1e-302, t0 is finite, but 1e6 of it is not (and at 1e-304 t0 itself is not).
+        let sparse = with("phi = [\"1.95%\", 0.01]", "phi = 1e-302");
+        let e = err(&sparse.replace("t_end_t0 = 2", "t_end_t0 = 1e6"));
+        assert_eq!(e.key.as_deref(), Some("run.t_end_t0"), "{e}");
+        assert!(e.message.contains("t0 of the point"), "{e}");
+        let ok = parse("t.toml", &sparse);
+        assert!(ok.is_ok(), "{:?}", ok.err().map(|e| e.to_string()));
+        let stop = |x: &str| {
+            with(
+                "t_end_t0 = 2",
+                &format!("t_end_t0 = 2\nstop_temperature = {x}"),
+            )
+        };
+        let c = parse("t.toml", &stop("0.5")).unwrap();
+        assert_eq!(c.run.stop_temperature, Some(0.5));
+        for x in ["0", "-1", "inf", "nan"] {
+            let e = err(&stop(x));
+            assert_eq!(e.key.as_deref(), Some("run.stop_temperature"), "{x}: {e}");
+        }
+    }
+
     /// The schedule's and the frames' bounds at their edges: the first sample after t = 0, a
     /// band from 0 or later (and not reversed), frames in (0, t_end_t0].
     #[test]
