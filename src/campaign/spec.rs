@@ -831,6 +831,20 @@ t_end_t0 = 2
                 "start {start}, band {lo} to {hi}: {e}"
             );
         }
+        // Up to 1000 samples a decade and 100000 in the band.
+        for (line, ok) in [
+            ("per_decade = 1000", true),
+            ("per_decade = 1001", false),
+            ("band_samples = 100000", true),
+            ("band_samples = 100001", false),
+        ] {
+            let c = parse("t.toml", &format!("{GOOD}[run.schedule]\n{line}\n"));
+            let key = format!("run.schedule.{}", line.split(' ').next().unwrap());
+            match c {
+                Ok(_) => assert!(ok, "{line} accepted"),
+                Err(e) => assert!(!ok && e.key == Some(key), "{line}: {e}"),
+            }
+        }
         let frames = |list: &str| {
             GOOD.replace(
                 "t_end_t0 = 2\n",
