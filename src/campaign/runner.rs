@@ -666,6 +666,61 @@ mod tests {
         }
     }
 
+    /// A state of the job's own id is still checked against its schedule (as a state of an
+    /// older schema, whose id did not hold the schedule, must be). Each case is a checkpoint at
+    /// sample k, crafted: taken back to sample k - 1 (the clock at that sample's time) it
+    /// resumes to the straight run's results; taken back to k - 2 its clock is past the next
+    /// sample; with its last sample off the schedule but still to be taken, with its last two
+    /// off it, or with its first off it, its samples leave the schedule.
+    #[test]
+    fn a_state_is_checked_against_the_schedule_it_continues() {
+        let s = spec();
+        let straight = done(run(&s, None, &mut Record::default()).unwrap());
+        let first = stopped_after_two_checkpoints(&s);
+        let (k, bytes) = first.checkpoints.last().unwrap().clone();
+        assert!(k >= 3, "{k}");
+        let crafted = |edit: &dyn Fn(&mut State)| {
+            let (mut state, sim) = decode(&bytes).unwrap();
+            edit(&mut state);
+            encode(&state, &sim)
+        };
+        let back = |by: usize| {
+            move |st: &mut State| {
+                st.next_sample -= by;
+                st.observations.truncate(st.next_sample);
+                st.events.truncate(st.next_sample);
+            }
+        };
+        let one_back = crafted(&back(1));
+        assert_eq!(inspect(&s, &one_back).unwrap(), k - 1);
+        let resumed = done(run(&s, Some(&one_back), &mut Record::default()).unwrap());
+        assert_eq!(resumed, straight);
+        let refused = |bytes: &[u8], why: &str| match inspect(&s, bytes) {
+            Err(JobError::Checkpoint(m)) => assert!(m.contains(why), "{m}"),
+            other => panic!(
+                "expected a refusal ({why}), got {:?}",
+                other.map_err(|e| e.to_string())
+            ),
+        };
+        refused(&crafted(&back(2)), "is past the next sample");
+        let off = |at: usize| move |st: &mut State| st.observations[at].t *= 1.001;
+        refused(
+            &crafted(&|st| {
+                off(k - 1)(st);
+                st.next_sample -= 1;
+            }),
+            &format!("leave this job's schedule at sample {} of {k}", k - 1),
+        );
+        refused(
+            &crafted(&|st| {
+                off(k - 2)(st);
+                off(k - 1)(st);
+            }),
+            &format!("at sample {} of {k}", k - 2),
+        );
+        refused(&crafted(&off(0)), &format!("at sample 0 of {k}"));
+    }
+
     /// A job whose state says it ran 10^4 times fewer events per unit time than it now does is a
     /// runaway: refused with the time and the numbers, not left to spin.
     #[test]
