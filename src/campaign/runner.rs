@@ -428,6 +428,8 @@ mod tests {
         checkpoints: Vec<(usize, Vec<u8>)>,
         stop_after_checkpoints: Option<usize>,
         asks: usize,
+        /// Wants a checkpoint at every chance, not every seventh.
+        always: bool,
     }
 
     impl Sink for Record {
@@ -443,7 +445,7 @@ mod tests {
         }
         fn wants_checkpoint(&mut self) -> bool {
             self.asks += 1;
-            self.asks.is_multiple_of(7)
+            self.always || self.asks.is_multiple_of(7)
         }
         fn wants_stop(&mut self) -> bool {
             self.stop_after_checkpoints
@@ -664,6 +666,21 @@ mod tests {
                 "{film:?}: only the later part is simulated"
             );
         }
+    }
+
+    /// A sink that always wants a checkpoint gets one after every sample but the last (whose
+    /// state is the end state), each continuing from the next sample.
+    #[test]
+    fn a_checkpoint_follows_every_sample_but_the_last() {
+        let s = spec();
+        let mut every = Record {
+            always: true,
+            ..Record::default()
+        };
+        let r = done(run(&s, None, &mut every).unwrap());
+        let mut next: Vec<usize> = every.checkpoints.iter().map(|c| c.0).collect();
+        next.dedup();
+        assert_eq!(next, (1..r.samples).collect::<Vec<_>>());
     }
 
     /// A state of the job's own id is still checked against its schedule (as a state of an
