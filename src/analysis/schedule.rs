@@ -58,7 +58,9 @@ impl Schedule {
                 out.push(lo + (hi - lo) * k as f64 / (self.band_samples - 1) as f64);
             }
         }
-        out.retain(|&t| t > 0.0 && t <= last);
+        // Past the end only by less than SAME_TIME, where it stands for the end: a time within
+        // `last` but not `same_time` as the end (by rounding) would otherwise come before it.
+        out.retain(|&t| t > 0.0 && (t <= t_end || same_time(t, t_end)));
         out.sort_by(f64::total_cmp);
         out.dedup_by(|a, b| same_time(*a, *b));
         if !out.last().is_some_and(|&l| same_time(l, t_end)) {
@@ -155,6 +157,23 @@ mod tests {
             band_samples: 3,
         };
         assert_eq!(band.times(10.0, 20.0), vec![5.0, 10.0, 20.0]);
+        // A first sample at the edge of the search, t_end (1 + SAME_TIME): a log range of no
+        // decade, and a time that by rounding is not `same_time` as the end (their difference
+        // is 1.00000008e-9, the bound 1.000000001e-9), so past it. The end alone is sampled,
+        // not that time and then the end before it.
+        let edge = Schedule {
+            start_t0: 1.0 * (1.0 + SAME_TIME),
+            band_samples: 0,
+            ..s.clone()
+        };
+        assert!(!same_time(edge.start_t0, 1.0));
+        assert_eq!(edge.times(1.0, 1.0), vec![1.0]);
+        // Within SAME_TIME of the end, the first sample stands for it and is the only one.
+        let at_end = Schedule {
+            start_t0: 1.0 + 0.5 * SAME_TIME,
+            ..edge.clone()
+        };
+        assert_eq!(at_end.times(1.0, 1.0), vec![1.0 + 0.5 * SAME_TIME]);
         // Nothing to sample.
         for (t0, end) in [
             (0.0, 10.0),
