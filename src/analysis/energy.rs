@@ -218,6 +218,55 @@ mod tests {
         assert!(p.t_int.abs() < 1e-12, "{}", p.t_int);
     }
 
+    /// The same straight chain along skew directions, in the x-z plane and out of it: its
+    /// inertia tensor is singular only up to rounding, and the guard that parts it from a bent
+    /// cluster (det > 1e-10 trace^3) must still see it as straight. Spinning at w, perpendicular
+    /// to the chain, about its centre: E_rot = I_perp |w|^2 / 2 = 16 |w|^2 over 2 degrees of
+    /// freedom, and nothing internal.
+    #[test]
+    fn a_straight_chain_along_any_direction_is_straight() {
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let c = [50.0, 50.0, 50.0];
+        for k in 0..48 {
+            let theta = 0.1 + std::f64::consts::PI * k as f64 / 48.0;
+            // Half of them in the x-z plane, the others tilted out of it.
+            let tilt: f64 = if k % 2 == 0 { 0.0 } else { 0.3 };
+            let u = [
+                theta.cos() * tilt.cos(),
+                tilt.sin(),
+                theta.sin() * tilt.cos(),
+            ];
+            let a = cross(u, [0.0, 1.0, 0.0]);
+            let a = if tilt == 0.0 { [0.0, 1.0, 0.0] } else { a };
+            let b = cross(u, a);
+            let w = [0, 1, 2].map(|q| 0.03 * a[q] + 0.02 * b[q]);
+            let w2: f64 = w.iter().map(|x| x * x).sum();
+            let r: Vec<[f64; 3]> = [-4.0, 0.0, 4.0]
+                .iter()
+                .map(|s| [0, 1, 2].map(|q| c[q] + s * u[q]))
+                .collect();
+            let v: Vec<[f64; 3]> = r
+                .iter()
+                .map(|p| cross(w, [0, 1, 2].map(|q| p[q] - c[q])))
+                .collect();
+            let p = check(r, v, vec![(0, 1), (1, 2)]);
+            assert_eq!((p.f_rot, p.f_int), (2, 4), "direction {u:?}");
+            let e_rot = 16.0 * w2;
+            assert!(
+                (p.t_rot - e_rot).abs() < 1e-9 * e_rot,
+                "direction {u:?}: T_rot {} for {e_rot}",
+                p.t_rot
+            );
+            assert!(p.t_int.abs() < 1e-9 * e_rot, "direction {u:?}: {}", p.t_int);
+        }
+    }
+
     /// A rigid bent chain (non-planar, so its inertia tensor has products of inertia) spinning
     /// about an axis along no coordinate axis: all its kinetic energy is rotation.
     #[test]

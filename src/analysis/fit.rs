@@ -419,6 +419,14 @@ mod more_tests {
         // Two points: a line through them, no error to give.
         let two = line(&[0.0, 2.0], &[1.0, 5.0]);
         assert!(close(two.slope, 2.0) && two.slope_stderr.is_nan());
+        // Not even where rounding leaves the line a residual (a sum of squares of 2e-31 here):
+        // no degree of freedom is left to spread it over.
+        let two = line(&[1.3, 2.9], &[0.11, -4.7]);
+        assert!(
+            two.ss > 0.0 && two.slope_stderr.is_nan(),
+            "{:?}",
+            two.slope_stderr
+        );
     }
 
     /// D_f = 1 / slope of ln r_g against ln m, over the clusters of mass >= m_min with r_g > 0;

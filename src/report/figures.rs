@@ -1311,6 +1311,8 @@ pub(super) mod tests {
         let (_, (first, last)) = expected_line(f);
         let (x, _) = f.scales();
         assert!(x.log);
+        // From a positive x: a line from x = 0 has no place on a log axis.
+        assert!(first > 0.0 && last.is_finite(), "{first} to {last}");
         assert!(
             first.log10() <= x.lo && last.log10() >= x.hi,
             "the line from {first} to {last}, the axis from 10^{} to 10^{}",

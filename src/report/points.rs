@@ -143,6 +143,25 @@ mod tests {
         assert_eq!(percent(1.0), "100 %");
     }
 
+    /// The thick film's curves are dashed and the thin film's solid, as in the legend.
+    #[test]
+    fn the_thick_film_is_dashed_and_the_thin_solid() {
+        use crate::report::figures::tests::job;
+        let mut b = job("b");
+        b.film = "thick".into();
+        let styles: Vec<(String, Style)> = points(&[job("a"), b])
+            .iter()
+            .map(|p| (p.film.clone(), p.style()))
+            .collect();
+        assert_eq!(
+            styles,
+            [
+                ("thin".to_string(), Style::Line),
+                ("thick".to_string(), Style::Dashed)
+            ]
+        );
+    }
+
     /// Each point counts the jobs planned for it and lists the finished ones.
     #[test]
     fn a_point_counts_its_planned_jobs_and_lists_the_finished() {
