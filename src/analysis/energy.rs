@@ -176,6 +176,18 @@ mod tests {
         close(p.t_rot, 2.0 * 0.09 / 2.0);
         close(p.t_int, 2.0 * 0.16 / 1.0);
         assert_eq!((p.f_trans, p.f_rot, p.f_int), (3, 2, 1));
+        // Both velocities across the bond. v1 = (1, 0.2, 0), v2 = (0.2, 0.6, -0.4): V = (0.6,
+        // 0.4, -0.2), E_trans = 0.56 over 3; dv = (-0.8, 0.4, -0.4): perp part (0, 0.4, -0.4),
+        // E_rot = 0.32 / 4 = 0.08 over 2; E = (1.04 + 0.56) / 2 = 0.8, E_int = 0.16 over 1
+        // (the stretch, (-0.8)^2 / 4).
+        let p = check(
+            vec![[10.0, 10.0, 10.0], [14.1, 10.0, 10.0]],
+            vec![[1.0, 0.2, 0.0], [0.2, 0.6, -0.4]],
+            vec![(0, 1)],
+        );
+        close(p.t_trans, 2.0 * 0.56 / 3.0);
+        close(p.t_rot, 2.0 * 0.08 / 2.0);
+        close(p.t_int, 2.0 * 0.16 / 1.0);
     }
 
     #[test]
