@@ -504,6 +504,17 @@ mod more_tests {
         }
     }
 
+    /// A gas whose temperature no longer changes has no late-cooling rate either: the start's
+    /// slope is exactly 0, not a gamma of 0.
+    #[test]
+    fn a_gas_at_a_standing_temperature_has_no_gamma() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        match fit_gamma(&t, &[0.2; 5], 0.3) {
+            Err(FitError::NoDecay { slope }) => assert_eq!(slope, 0.0),
+            other => panic!("{other:?}"),
+        }
+    }
+
     #[test]
     fn recovers_gamma_from_the_late_law() {
         // Integrate dT/dt = -gamma exp(-1/T) by small Euler steps, sample, fit.
