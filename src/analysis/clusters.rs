@@ -242,6 +242,24 @@ mod tests {
         assert_eq!(st.coordination_histogram, vec![0, 2, 8]);
     }
 
+    /// Three particles bonded to a fourth of higher index: the centre is the second of each
+    /// pair, so its neighbours fill its adjacency one after the other. One cluster of 4.
+    #[test]
+    fn a_star_bonded_to_its_highest_index_is_one_cluster() {
+        let r = vec![
+            [46.0, 50.0, 50.0],
+            [54.0, 50.0, 50.0],
+            [50.0, 54.0, 50.0],
+            [50.0, 50.0, 50.0],
+        ];
+        let pairs = [(0, 3), (1, 3), (2, 3)];
+        let c = clusters(&snap(100.0, r.clone(), pairs.to_vec()), &pairs);
+        assert_eq!(c.mass, vec![4]);
+        assert_eq!(c.label, vec![0; 4]);
+        assert_eq!(c.coordination, vec![1, 1, 1, 3]);
+        assert_eq!(c.unwrapped, r);
+    }
+
     #[test]
     fn a_chain_that_wraps_around_spans() {
         // 25 links of 4 close a ring around a box of side 100.

@@ -504,6 +504,16 @@ mod more_tests {
         }
     }
 
+    /// A sample at zero temperature (a gas at rest) is not where the late law starts: the fit
+    /// starts at the first positive sample below the threshold, here the second.
+    #[test]
+    fn the_late_law_starts_at_a_positive_temperature() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let temperature = [0.0, 0.2, 0.19, 0.18, 0.17, 0.16];
+        let f = fit_gamma(&t, &temperature, 0.3).unwrap();
+        assert_eq!((f.window, f.points), ((1.0, 5.0), 4), "{f:?}");
+    }
+
     /// A gas whose temperature no longer changes has no late-cooling rate either: the start's
     /// slope is exactly 0, not a gamma of 0.
     #[test]
@@ -677,6 +687,12 @@ mod more_tests {
         assert!(matches!(
             fit_growth(&t, &flat, window, 100.0),
             Err(FitError::NoDecay { .. })
+        ));
+        // One cluster throughout (ln 1 = 0 exactly, so a slope of exactly 0): no decay either.
+        let one = vec![1.0; t.len()];
+        assert!(matches!(
+            fit_growth(&t, &one, window, 100.0),
+            Err(FitError::NoDecay { slope }) if slope == 0.0
         ));
         let rising: Vec<f64> = t.iter().map(|&x| 1e-3 * (x - 300.0).powi(2)).collect();
         match fit_growth(&t, &rising, window, 100.0) {

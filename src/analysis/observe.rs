@@ -286,6 +286,21 @@ mod tests {
     use super::*;
     use crate::analysis::energy::Partition;
 
+    /// T = m sum v^2 / 3N by hand: v = (1, 0, 0), (0, 2, 0), (1, 1, 1) give 1 + 4 + 3 = 8
+    /// over 9.
+    #[test]
+    fn the_temperature_by_hand() {
+        let s = Snapshot {
+            t: 0.0,
+            l: 100.0,
+            boundary: crate::sim::Boundary::Walls,
+            r: vec![[10.0, 10.0, 10.0], [20.0, 10.0, 10.0], [30.0, 10.0, 10.0]],
+            v: vec![[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [1.0, 1.0, 1.0]],
+            bonds: vec![],
+        };
+        assert_eq!(temperature(&s), 8.0 / 9.0);
+    }
+
     /// Observations that follow the paper's laws exactly: Haff cooling to t0 then the late law,
     /// n_cl ~ (t - t*)^-2 after t0, clusters with r_g = m^(1/2), a spanning cluster from 4 t0.
     fn synthetic(t0: f64) -> Vec<Observation> {

@@ -157,6 +157,12 @@ mod tests {
             band_samples: 3,
         };
         assert_eq!(band.times(10.0, 20.0), vec![5.0, 10.0, 20.0]);
+        // Neither log samples nor a band: the end alone.
+        let none = Schedule {
+            band_samples: 0,
+            ..band.clone()
+        };
+        assert_eq!(none.times(10.0, 20.0), vec![20.0]);
         // A first sample at the edge of the search, t_end (1 + SAME_TIME): a log range of no
         // decade, and a time that by rounding is not `same_time` as the end (their difference
         // is 1.00000008e-9, the bound 1.000000001e-9), so past it. The end alone is sampled,
