@@ -416,6 +416,15 @@ mod more_tests {
         assert!(close(l.ss, 2.7), "{}", l.ss);
         assert!(close(l.slope_stderr, 0.27f64.sqrt()), "{}", l.slope_stderr);
         assert!(close(l.rms, 0.675f64.sqrt()), "{}", l.rms);
+        // Three points: x = 0, 1, 2 and y = 0, 2, 1 give S_xx = 2, S_xy = 1, slope 0.5 and
+        // intercept 0.5; residuals -0.5, 1, -0.5, so ss = 1.5 and the error sqrt(1.5 / 1 / 2).
+        let three = line(&[0.0, 1.0, 2.0], &[0.0, 2.0, 1.0]);
+        assert!(close(three.slope, 0.5) && close(three.intercept, 0.5));
+        assert!(
+            close(three.slope_stderr, 0.75f64.sqrt()),
+            "{}",
+            three.slope_stderr
+        );
         // Two points: a line through them, no error to give.
         let two = line(&[0.0, 2.0], &[1.0, 5.0]);
         assert!(close(two.slope, 2.0) && two.slope_stderr.is_nan());
@@ -522,6 +531,50 @@ mod more_tests {
         match fit_gamma(&t, &[0.2; 5], 0.3) {
             Err(FitError::NoDecay { slope }) => assert_eq!(slope, 0.0),
             other => panic!("{other:?}"),
+        }
+    }
+
+    /// Samples on the late law itself (the solver's own temperatures, so no integration error):
+    /// the least-squares minimum is gamma, and Gauss-Newton goes all the way to it, not just
+    /// near it.
+    #[test]
+    fn gamma_of_samples_on_the_law_is_exact() {
+        let gamma = 0.7;
+        let t: Vec<f64> = (0..100).map(|k| 1e4 * k as f64).collect();
+        let temperature: Vec<f64> = t
+            .iter()
+            .map(|&x| late_law_temperature(0.4, gamma, x))
+            .collect();
+        let f = fit_gamma(&t, &temperature, 0.4).unwrap();
+        assert!((f.value / gamma - 1.0).abs() < 1e-9, "{f:?}");
+        assert!(f.rms < 1e-9, "{f:?}");
+    }
+
+    /// On noisy samples the weighted start is off, and the fit must still be the least-squares
+    /// minimum of ln T: the sum of squares at gamma (1 +- 1e-6) is no lower than at gamma.
+    #[test]
+    fn gamma_is_the_least_squares_minimum() {
+        let t: Vec<f64> = (0..100).map(|k| 1e4 * k as f64).collect();
+        let temperature: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| {
+                late_law_temperature(0.4, 0.7, x) * (1.0 + 0.02 * (1.7 * k as f64).sin())
+            })
+            .collect();
+        let f = fit_gamma(&t, &temperature, 0.45).unwrap();
+        let k1 = temperature.iter().position(|&x| x <= 0.45).unwrap();
+        let ss = |g: f64| -> f64 {
+            (k1 + 1..t.len())
+                .map(|k| {
+                    let law = late_law_temperature(temperature[k1], g, t[k] - t[k1]);
+                    (temperature[k].ln() - law.ln()).powi(2)
+                })
+                .sum()
+        };
+        let at = ss(f.value);
+        for g in [f.value * (1.0 - 1e-6), f.value * (1.0 + 1e-6)] {
+            assert!(ss(g) >= at, "ss {} at {g} below {at} at {}", ss(g), f.value);
         }
     }
 
