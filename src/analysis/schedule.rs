@@ -180,6 +180,11 @@ mod tests {
             ..edge.clone()
         };
         assert_eq!(at_end.times(1.0, 1.0), vec![1.0 + 0.5 * SAME_TIME]);
+        // The same at an end of 10^10, where SAME_TIME of it is 10 time units.
+        assert_eq!(
+            at_end.times(1e10, 1e10),
+            vec![(1.0 + 0.5 * SAME_TIME) * 1e10]
+        );
         // Nothing to sample.
         for (t0, end) in [
             (0.0, 10.0),
