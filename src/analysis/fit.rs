@@ -523,6 +523,22 @@ mod more_tests {
         assert_eq!((f.window, f.points), ((1.0, 5.0), 4), "{f:?}");
     }
 
+    /// The late law's integral against values computed apart from it, by Simpson's rule in x
+    /// with 4 * 10^5 intervals (converged to 10^-13): int_1^2 exp(1/x) dx = 2.0200586244339
+    /// (= 2 e^(1/2) - e - Ei(1/2) + Ei(1)), and int_0.4^0.1 exp(1/x) dx = -287.38162845091.
+    #[test]
+    fn the_late_laws_integral_against_values_computed_apart() {
+        for (a, b, want) in [(1.0, 2.0, 2.0200586244339), (0.4, 0.1, -287.38162845091)] {
+            let got = integral_exp_inv(a, b);
+            // The 256 intervals in u are good to 1.7e-9 over u = 2.5 to 10.
+            assert!(
+                (got / want - 1.0).abs() < 1e-8,
+                "{a} to {b}: {got}, not {want}"
+            );
+        }
+        assert_eq!(integral_exp_inv(0.3, 0.3), 0.0);
+    }
+
     /// A gas whose temperature no longer changes has no late-cooling rate either: the start's
     /// slope is exactly 0, not a gamma of 0.
     #[test]
