@@ -237,13 +237,6 @@ mod tests {
     /// freedom, and nothing internal.
     #[test]
     fn a_straight_chain_along_any_direction_is_straight() {
-        let cross = |a: [f64; 3], b: [f64; 3]| {
-            [
-                a[1] * b[2] - a[2] * b[1],
-                a[2] * b[0] - a[0] * b[2],
-                a[0] * b[1] - a[1] * b[0],
-            ]
-        };
         let c = [50.0, 50.0, 50.0];
         for k in 0..48 {
             let theta = 0.1 + std::f64::consts::PI * k as f64 / 48.0;
@@ -254,11 +247,11 @@ mod tests {
                 tilt.sin(),
                 theta.sin() * tilt.cos(),
             ];
+            // Two axes across the chain (u is never along y).
             let a = cross(u, [0.0, 1.0, 0.0]);
-            let a = if tilt == 0.0 { [0.0, 1.0, 0.0] } else { a };
             let b = cross(u, a);
             let w = [0, 1, 2].map(|q| 0.03 * a[q] + 0.02 * b[q]);
-            let w2: f64 = w.iter().map(|x| x * x).sum();
+            let w2 = dot(w, w);
             let r: Vec<[f64; 3]> = [-4.0, 0.0, 4.0]
                 .iter()
                 .map(|s| [0, 1, 2].map(|q| c[q] + s * u[q]))
