@@ -1,3 +1,7 @@
+//! The `sweep` binary: the command line over the library's public API.
+
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    sweep::cli::main()
+    cli::main()
 }

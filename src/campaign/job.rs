@@ -25,6 +25,17 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// A run to `t_end_t0` (in t0) with the defaults of a sweep file's `[run]` table: the
+    /// default schedule and windows, no stopping temperature, no frames but the end's.
+    pub fn ending_at(t_end_t0: f64) -> RunConfig {
+        RunConfig {
+            t_end_t0,
+            schedule: Schedule::default(),
+            stop_temperature: None,
+            windows: Windows::default(),
+            snapshots_t0: vec![],
+        }
+    }
     /// Canonical JSON text (fields in declaration order, shortest round-trip floats).
     pub fn canonical(&self) -> String {
         serde_json::to_string(self).expect("a run config serialises")

@@ -1,6 +1,7 @@
 //! Campaigns: sweep files expanded into jobs, job ids, and the runner of one job. Pure like
 //! [`crate::sim`] and [`crate::analysis`]: no SQL, no files, no clock, no async.
 
+pub mod check;
 pub mod cost;
 pub mod job;
 pub mod runner;
@@ -8,4 +9,4 @@ pub mod spec;
 
 pub use cost::CostModel;
 pub use job::{JobSpec, RunConfig};
-pub use spec::{Campaign, SpecError, format_percent, parse, parse_fraction};
+pub use spec::{BuildError, Campaign, SpecError, format_percent, parse, parse_fraction};

@@ -48,12 +48,148 @@ impl fmt::Display for SpecError {
 pub struct Campaign {
     pub name: String,
     pub description: Option<String>,
+    /// Where the campaign came from: the sweep file's name as given to [`parse`], or the name
+    /// a campaign built in code gives itself (see [`Campaign::from_jobs`]). Stored with each
+    /// plan as its provenance.
+    pub source: String,
     /// The file's text, kept with the campaign.
     pub text: String,
     /// The file's `[run]` table: every job's run config.
     pub run: RunConfig,
     /// The jobs of the grid, in grid order (film, phi, n, d_c, temperature0, restitution, boundary, seed; the last varies fastest).
     pub jobs: Vec<JobSpec>,
+}
+
+/// What is wrong with a campaign built in code ([`Campaign::from_jobs`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    #[error(
+        "campaign {origin}: the name {name:?} must be non-empty text without control characters"
+    )]
+    Name { origin: String, name: String },
+    #[error("campaign {origin}: no jobs")]
+    NoJobs { origin: String },
+    #[error(
+        "campaign {origin}: t_end_t0 = {t_end_t0}: the end time (in multiples of t0) must be positive and at most {MAX_T_END_T0}"
+    )]
+    End { origin: String, t_end_t0: f64 },
+    #[error(
+        "campaign {origin}: stop_temperature = {value}: must be a positive temperature (in units of dE)"
+    )]
+    StopTemperature { origin: String, value: f64 },
+    #[error("campaign {origin}: schedule.{key} = {value}: {message}")]
+    Schedule {
+        origin: String,
+        key: String,
+        value: String,
+        message: String,
+    },
+    #[error("campaign {origin}: snapshots_t0 = {value}: a snapshot time must lie in (0, t_end_t0]")]
+    Snapshot { origin: String, value: f64 },
+    #[error("campaign {origin}: job {index}: {error}")]
+    Params {
+        origin: String,
+        index: usize,
+        error: ParamError,
+    },
+    #[error("campaign {origin}: job {index}: t0 is {t0}: the end time is not a finite time")]
+    NotFinite {
+        origin: String,
+        index: usize,
+        t0: f64,
+    },
+    #[error("campaign {origin}: more than {MAX_JOBS} jobs")]
+    TooMany { origin: String },
+}
+
+impl Campaign {
+    /// A campaign built in code, without a sweep file: every job of `params` run with `run`.
+    /// The checks are those of a sweep file ([`parse`]): a name, an end in (0, 1e6] t0, a
+    /// valid schedule, snapshot times within the run, and valid parameters with a finite end
+    /// at each point. `source` names the campaign's origin in its stored provenance (a
+    /// program's name, say); the stored text is the canonical JSON of the run and the jobs.
+    pub fn from_jobs(
+        name: &str,
+        source: &str,
+        run: RunConfig,
+        params: impl IntoIterator<Item = Params>,
+    ) -> Result<Campaign, BuildError> {
+        let origin = source.to_string();
+        let name = name.trim();
+        if name.is_empty() || name.chars().any(|c| c.is_control()) {
+            return Err(BuildError::Name {
+                origin,
+                name: name.to_string(),
+            });
+        }
+        if !(run.t_end_t0.is_finite() && run.t_end_t0 > 0.0 && run.t_end_t0 <= MAX_T_END_T0) {
+            return Err(BuildError::End {
+                origin,
+                t_end_t0: run.t_end_t0,
+            });
+        }
+        if let Some(x) = run.stop_temperature
+            && !(x.is_finite() && x > 0.0)
+        {
+            return Err(BuildError::StopTemperature { origin, value: x });
+        }
+        if let Err((key, value, message)) = check_schedule(&run.schedule) {
+            return Err(BuildError::Schedule {
+                origin,
+                key: key.to_string(),
+                value,
+                message,
+            });
+        }
+        if let Some(&x) = run
+            .snapshots_t0
+            .iter()
+            .find(|&&x| !(x.is_finite() && x > 0.0 && x <= run.t_end_t0))
+        {
+            return Err(BuildError::Snapshot { origin, value: x });
+        }
+        let mut run = run;
+        run.snapshots_t0.sort_by(f64::total_cmp);
+        run.snapshots_t0.dedup();
+        let mut jobs = vec![];
+        for (index, p) in params.into_iter().enumerate() {
+            if index >= MAX_JOBS {
+                return Err(BuildError::TooMany { origin });
+            }
+            if let Err(error) = p.validate() {
+                return Err(BuildError::Params {
+                    origin,
+                    index,
+                    error,
+                });
+            }
+            let t0 = p.t0_theory();
+            if !(t0 > 0.0 && (t0 * run.t_end_t0).is_finite()) {
+                return Err(BuildError::NotFinite { origin, index, t0 });
+            }
+            jobs.push(JobSpec {
+                params: p,
+                run: run.clone(),
+            });
+        }
+        if jobs.is_empty() {
+            return Err(BuildError::NoJobs { origin });
+        }
+        let text = serde_json::json!({
+            "name": name,
+            "run": &run,
+            "params": jobs.iter().map(|j| &j.params).collect::<Vec<_>>(),
+        })
+        .to_string();
+        Ok(Campaign {
+            name: name.to_string(),
+            description: None,
+            source: origin,
+            text,
+            run,
+            jobs,
+        })
+    }
 }
 
 #[derive(Deserialize)]
@@ -502,6 +638,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     Ok(Campaign {
         name: name.to_string(),
         description: raw.description.clone(),
+        source: file.to_string(),
         text: text.to_string(),
         run,
         jobs,
@@ -602,6 +739,91 @@ fn check_schedule(s: &Schedule) -> Result<(), (&'static str, String, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A campaign built in code is the campaign of the sweep file that says the same: the same
+    /// jobs, ids and run config.
+    #[test]
+    fn a_campaign_built_in_code_is_its_sweep_file() {
+        let file = parse(
+            "g.toml",
+            "name = \"g\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = 0.0195\nn = 200\nseed = [1, 2]\n[run]\nt_end_t0 = 1.5\nsnapshots_t0 = [1.0, 0.5, 1.0]\n",
+        )
+        .unwrap();
+        let params = [Film::Thin, Film::Thick].into_iter().flat_map(|film| {
+            [1, 2].map(|seed| Params {
+                film,
+                phi: 0.0195,
+                n: 200,
+                seed,
+                ..Params::default()
+            })
+        });
+        let run = RunConfig {
+            snapshots_t0: vec![1.0, 0.5, 1.0],
+            ..RunConfig::ending_at(1.5)
+        };
+        let code = Campaign::from_jobs(" g ", "a test", run, params).unwrap();
+        assert_eq!(code.jobs, file.jobs);
+        assert_eq!(code.run, file.run);
+        assert_eq!((code.name.as_str(), code.source.as_str()), ("g", "a test"));
+        assert_eq!(file.source, "g.toml");
+        assert!(code.text.contains("\"t_end_t0\":1.5"), "{}", code.text);
+    }
+
+    #[test]
+    fn a_campaign_built_in_code_is_checked_as_a_file_is() {
+        let ok = || vec![Params::default()];
+        let run = RunConfig::ending_at;
+        let err = |name: &str, r: RunConfig, p: Vec<Params>| {
+            Campaign::from_jobs(name, "src", r, p).unwrap_err()
+        };
+        assert!(matches!(err(" ", run(1.0), ok()), BuildError::Name { .. }));
+        assert!(matches!(
+            err("a\nb", run(1.0), ok()),
+            BuildError::Name { .. }
+        ));
+        assert!(matches!(
+            err("c", run(1.0), vec![]),
+            BuildError::NoJobs { .. }
+        ));
+        for end in [0.0, -1.0, f64::NAN, 2e6] {
+            assert!(
+                matches!(err("c", run(end), ok()), BuildError::End { .. }),
+                "{end}"
+            );
+        }
+        let stop = RunConfig {
+            stop_temperature: Some(0.0),
+            ..run(1.0)
+        };
+        assert!(matches!(
+            err("c", stop, ok()),
+            BuildError::StopTemperature { .. }
+        ));
+        let frame = RunConfig {
+            snapshots_t0: vec![2.0],
+            ..run(1.0)
+        };
+        assert!(matches!(err("c", frame, ok()), BuildError::Snapshot { .. }));
+        let mut schedule = run(1.0);
+        schedule.schedule.start_t0 = 0.0;
+        let e = err("c", schedule, ok());
+        assert!(e.to_string().contains("schedule.start_t0 = 0"), "{e}");
+        let bad = vec![
+            Params::default(),
+            Params {
+                phi: -0.1,
+                ..Params::default()
+            },
+        ];
+        let e = err("c", run(1.0), bad);
+        assert!(matches!(e, BuildError::Params { index: 1, .. }), "{e:?}");
+        assert!(
+            e.to_string()
+                .starts_with("campaign src: job 1: invalid parameter phi"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn percentages_are_shown_as_written() {

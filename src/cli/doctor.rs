@@ -1,12 +1,11 @@
 //! `sweep doctor [--repair]`: SQLite's integrity check, every stored checksum and the store's
 //! invariants, each problem named with the rows it concerns; exits 1 while a problem is left.
 
-use crate::exec::doctor::doctor;
-use crate::exec::open_store as open;
-use crate::store::{Problem, open_read_only};
 use anyhow::{Result, bail};
 use std::path::Path;
 use std::time::Duration;
+use sweep::Project;
+use sweep::project::Problem;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -25,50 +24,55 @@ pub struct Args {
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    super::runtime()?.block_on(async {
-        let store = if a.repair {
-            open(db, false).await?
+    let project = if a.repair {
+        Project::open(db)?
+    } else {
+        let p = Project::open_read_only(db)?;
+        p.require_current("`sweep doctor` without --repair")?;
+        p
+    };
+    let d = project.doctor(Duration::from_secs(a.stale_after), a.repair)?;
+    project.close();
+    let e = d.examined;
+    eprintln!(
+        "{}: {} jobs, {} running claims, {} checksummed rows checked ({} written before checksums, unchecked)",
+        db.display(),
+        e.jobs,
+        d.claims,
+        e.checked,
+        e.unchecked
+    );
+    for p in &d.problems {
+        let state = if d.mended.contains(p) {
+            "repaired"
+        } else if a.repair || !p.repairable() {
+            "left"
         } else {
-            let s = open_read_only(db).await?;
-            s.require_current("`sweep doctor` without --repair").await?;
-            s
+            "repairable"
         };
-        let d = doctor(&store, Duration::from_secs(a.stale_after), a.repair).await?;
-        store.close().await;
-        let e = d.examined;
-        eprintln!(
-            "{}: {} jobs, {} running claims, {} checksummed rows checked ({} written before checksums, unchecked)",
-            db.display(),
-            e.jobs,
-            d.claims,
-            e.checked,
-            e.unchecked
-        );
-        for p in &d.problems {
-            let state = if d.mended.contains(p) {
-                "repaired"
-            } else if a.repair || !p.repairable() {
-                "left"
-            } else {
-                "repairable"
-            };
-            println!("{state}: {p}");
-        }
-        let left = d.left();
-        if d.problems.is_empty() {
-            eprintln!("no problems found");
-        } else if !left.is_empty() {
-            let hint = if !a.repair {
-                " (`sweep doctor --repair` mends the repairable ones)"
-            } else if left.iter().any(|p| matches!(p, Problem::Damaged(_))) {
-                " (a damaged frame or distribution of a running or failed job is left until the job is done or pending again)"
-            } else {
-                ""
-            };
-            bail!("{} problems found, {} left{hint}", d.problems.len(), left.len());
+        println!("{state}: {p}");
+    }
+    let left = d.left();
+    if d.problems.is_empty() {
+        eprintln!("no problems found");
+    } else if !left.is_empty() {
+        let hint = if !a.repair {
+            " (`sweep doctor --repair` mends the repairable ones)"
+        } else if left.iter().any(|p| matches!(p, Problem::Damaged(_))) {
+            " (a damaged frame or distribution of a running or failed job is left until the job is done or pending again)"
         } else {
-            eprintln!("{} problems found, all repaired; `sweep run` runs the requeued jobs", d.problems.len());
-        }
-        Ok(())
-    })
+            ""
+        };
+        bail!(
+            "{} problems found, {} left{hint}",
+            d.problems.len(),
+            left.len()
+        );
+    } else {
+        eprintln!(
+            "{} problems found, all repaired; `sweep run` runs the requeued jobs",
+            d.problems.len()
+        );
+    }
+    Ok(())
 }

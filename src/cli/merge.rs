@@ -1,9 +1,8 @@
 //! `sweep merge [SHARD...]`: folds shard databases (one per Slurm array task) into this one.
 
-use crate::exec::merge::{merge_all, recorded_shards};
-use crate::exec::open_store as open;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
+use sweep::Project;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -18,26 +17,24 @@ pub struct Args {
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    super::runtime()?.block_on(async {
-        let store = open(db, false).await?;
-        let shards = if a.shards.is_empty() {
-            recorded_shards(&store, a.campaign.as_deref()).await?
-        } else {
-            a.shards.clone()
-        };
-        if shards.is_empty() {
-            eprintln!("no shards to merge");
-            return Ok(());
-        }
-        let merged = merge_all(&store, &shards).await?;
-        eprint!("{}", super::show::merged_lines(&merged));
-        let done: u64 = merged.iter().map(|(_, c)| c.jobs_done).sum();
-        let samples: u64 = merged.iter().map(|(_, c)| c.samples).sum();
-        eprintln!(
-            "merged {} shards: {done} jobs done, {samples} samples new here",
-            shards.len()
-        );
-        store.close().await;
-        Ok(())
-    })
+    let project = Project::open(db)?;
+    let shards = if a.shards.is_empty() {
+        project.recorded_shards(a.campaign.as_deref())?
+    } else {
+        a.shards.clone()
+    };
+    if shards.is_empty() {
+        eprintln!("no shards to merge");
+        return Ok(());
+    }
+    let merged = project.merge(&shards)?;
+    eprint!("{}", super::show::merged_lines(&merged));
+    let done: u64 = merged.iter().map(|(_, c)| c.jobs_done).sum();
+    let samples: u64 = merged.iter().map(|(_, c)| c.samples).sum();
+    eprintln!(
+        "merged {} shards: {done} jobs done, {samples} samples new here",
+        shards.len()
+    );
+    project.close();
+    Ok(())
 }

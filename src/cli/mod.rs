@@ -1,6 +1,9 @@
 //! The command line: parses arguments, sets up tracing, dispatches, prints errors. One file per
 //! subcommand, each with its own argument struct. To add a command: a module here with an
 //! `Args` struct and a `run(args) -> anyhow::Result<()>`, and a variant in [`Command`].
+//!
+//! This is the binary's own code, not the library's: it reaches the library only through its
+//! public API (`sweep::Project` and the types it hands out), as any other program would.
 
 mod check;
 mod doctor;
@@ -138,22 +141,10 @@ fn error_text(e: &anyhow::Error) -> String {
     out
 }
 
-/// The async runtime of the store: two threads are plenty for one SQLite file.
-pub(crate) fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-}
-
 /// The campaign named, or else the newest one, saying so when there were several (`doing` is
 /// what the command does with it, as in "reporting campaign quick").
-async fn pick(
-    store: &crate::store::Store,
-    named: Option<&str>,
-    doing: &str,
-) -> anyhow::Result<String> {
-    let p = crate::exec::campaign_or_newest(store, named).await?;
+fn pick(project: &sweep::Project, named: Option<&str>, doing: &str) -> anyhow::Result<String> {
+    let p = project.campaign_or_newest(named)?;
     if p.among > 1 {
         eprintln!(
             "{doing} campaign {} (the newest of {}; --campaign picks another)",

@@ -1,8 +1,9 @@
 //! `sweep plan FILE`: expands a sweep file into jobs in the store.
 
-use crate::exec::plan::{load, plan_with};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
+use sweep::project::{DryRun, PlanOptions};
+use sweep::{Project, load_sweep_file};
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -26,36 +27,27 @@ pub struct Args {
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    let c = load(&a.file)?;
+    let c = load_sweep_file(&a.file)?;
     if a.dry_run {
-        let d = super::runtime()?.block_on(async {
-            let store = if db.exists() {
-                Some(crate::store::open_read_only(db).await?)
-            } else {
-                None
-            };
-            anyhow::Ok(crate::exec::plan::dry_run(store.as_ref(), &c).await?)
-        })?;
+        let d = Project::dry_run_at(db, &c)?;
         print!("{}", render_dry_run(&c.name, &a.file, &d));
         return Ok(());
     }
-    super::runtime()?.block_on(async {
-        let store = crate::exec::open_store(db, true).await?;
-        let opts = crate::exec::plan::Options {
-            rerun_from_start: a.rerun_from_start,
-            rerun_for_snapshots: a.rerun_for_snapshots,
-        };
-        let counts = plan_with(&store, &a.file, &c, opts).await?;
-        eprintln!("{}", super::show::planned_line(&c.name, &a.file, &counts));
-        store.close().await;
-        anyhow::Ok(())
-    })
+    let project = Project::create(db)?;
+    let opts = PlanOptions {
+        rerun_from_start: a.rerun_from_start,
+        rerun_for_snapshots: a.rerun_for_snapshots,
+    };
+    let counts = project.plan_with(&c, opts)?;
+    eprintln!("{}", super::show::planned_line(&c.name, &a.file, &counts));
+    project.close();
+    Ok(())
 }
 
 /// The dry run's report: the totals, then the new and the extended jobs by (film, phi, n)
 /// with their cost.
-pub fn render_dry_run(name: &str, file: &Path, d: &crate::exec::plan::DryRun) -> String {
-    use crate::campaign::cost::Source;
+pub fn render_dry_run(name: &str, file: &Path, d: &DryRun) -> String {
+    use sweep::campaign::cost::Source;
     let total = d.new_jobs()
         + d.extended_jobs()
         + d.refit
@@ -109,7 +101,7 @@ pub fn render_dry_run(name: &str, file: &Path, d: &crate::exec::plan::DryRun) ->
                 "  {:<8} {:<6} {:<9} {:<9} {:>5}  {:>14}  {}\n",
                 what,
                 p.film,
-                crate::campaign::format_percent(p.phi),
+                sweep::campaign::format_percent(p.phi),
                 p.n,
                 p.jobs,
                 super::status::hours(p.seconds),

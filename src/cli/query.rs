@@ -1,9 +1,10 @@
 //! `sweep query "SELECT ..."`: read-only SQL on the store, as a table, CSV or JSON.
 
-use crate::store::{Cell, QueryResult, open_read_only, read_only_query};
 use anyhow::Result;
 use std::io::Write;
 use std::path::Path;
+use sweep::Project;
+use sweep::project::{Cell, QueryResult};
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -103,10 +104,7 @@ pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> st
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    let result = super::runtime()?.block_on(async {
-        let store = open_read_only(db).await?;
-        anyhow::Ok(read_only_query(&store, &a.sql).await?)
-    })?;
+    let result = Project::open_read_only(db)?.query(&a.sql)?;
     let stdout = std::io::stdout();
     let mut w = std::io::BufWriter::new(stdout.lock());
     write(&result, a.csv, a.json, &mut w)?;

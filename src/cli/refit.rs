@@ -1,11 +1,11 @@
 //! `sweep refit`: the fits of a campaign's finished jobs computed again from their stored
-//! samples (see [`crate::exec::refit`]), printing every value that changes.
+//! samples (see `sweep::Project::refit`), printing every value that changes.
 
-use crate::exec::open_store as open;
-use crate::exec::refit::{Mode, refit};
-use crate::store::{FitRow, open_read_only};
 use anyhow::Result;
 use std::path::Path;
+use sweep::Project;
+use sweep::project::FitRow;
+use sweep::project::RefitMode as Mode;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -47,66 +47,55 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         (false, true) => Mode::DryRun,
         (false, false) => Mode::Write,
     };
-    super::runtime()?.block_on(async {
-        // A dry run (and --partial, which is one) writes nothing, so it never migrates the file.
-        let store = match mode {
-            Mode::Write | Mode::Fill => open(db, false).await?,
-            Mode::DryRun | Mode::Partial => {
-                let s = open_read_only(db).await?;
-                s.require_current(if mode == Mode::Partial {
-                    "refit --partial"
-                } else {
-                    "refit --dry-run"
-                })
-                .await?;
-                s
-            }
-        };
-        let campaign = super::pick(&store, a.campaign.as_deref(), "refitting").await?;
-        let r = refit(&store, &campaign, mode).await?;
-        if mode == Mode::Partial {
-            for p in &r.partial {
-                let c = &p.job;
-                println!(
-                    "{} {} phi {} n {} d_c {} seed {}: {} samples, to {:.3} t0 of {}",
-                    c.job_id,
-                    c.film,
-                    c.phi,
-                    c.n,
-                    c.d_c,
-                    c.seed,
-                    p.samples,
-                    p.reached_t0,
-                    p.t_end_t0
-                );
-                for f in &p.fits {
-                    println!("  {:>24}: {}", f.name, fit_line(f));
-                }
-            }
-            eprintln!("campaign {campaign}: fits of the samples stored so far (nothing written)");
-            return Ok(());
-        }
-        for c in &r.changes {
-            println!(
-                "{} {} seed {} {:>24}: {} -> {}",
-                c.job_id,
-                c.film,
-                c.seed,
-                c.name,
-                shown(c.before),
-                shown(c.after)
-            );
-        }
-        eprintln!(
-            "campaign {campaign}: {} finished jobs refitted, {} fitted values changed{}",
-            r.jobs,
-            r.changes.len(),
-            if mode == Mode::DryRun {
-                " (dry run: nothing written)"
+    // A dry run (and --partial, which is one) writes nothing, so it never migrates the file.
+    let project = match mode {
+        Mode::Write | Mode::Fill => Project::open(db)?,
+        Mode::DryRun | Mode::Partial => {
+            let p = Project::open_read_only(db)?;
+            p.require_current(if mode == Mode::Partial {
+                "refit --partial"
             } else {
-                ""
+                "refit --dry-run"
+            })?;
+            p
+        }
+    };
+    let campaign = super::pick(&project, a.campaign.as_deref(), "refitting")?;
+    let r = project.refit(&campaign, mode)?;
+    if mode == Mode::Partial {
+        for p in &r.partial {
+            let c = &p.job;
+            println!(
+                "{} {} phi {} n {} d_c {} seed {}: {} samples, to {:.3} t0 of {}",
+                c.job_id, c.film, c.phi, c.n, c.d_c, c.seed, p.samples, p.reached_t0, p.t_end_t0
+            );
+            for f in &p.fits {
+                println!("  {:>24}: {}", f.name, fit_line(f));
             }
+        }
+        eprintln!("campaign {campaign}: fits of the samples stored so far (nothing written)");
+        return Ok(());
+    }
+    for c in &r.changes {
+        println!(
+            "{} {} seed {} {:>24}: {} -> {}",
+            c.job_id,
+            c.film,
+            c.seed,
+            c.name,
+            shown(c.before),
+            shown(c.after)
         );
-        Ok(())
-    })
+    }
+    eprintln!(
+        "campaign {campaign}: {} finished jobs refitted, {} fitted values changed{}",
+        r.jobs,
+        r.changes.len(),
+        if mode == Mode::DryRun {
+            " (dry run: nothing written)"
+        } else {
+            ""
+        }
+    );
+    Ok(())
 }

@@ -1,8 +1,8 @@
 //! `sweep report`: the campaign's figures, CSVs and `index.html`.
 
-use crate::exec::open_store as open;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
+use sweep::Project;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -18,10 +18,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    super::runtime()?.block_on(async {
-        // Opened for writing only to migrate a database of an older schema (nothing else is written).
-        let store = open(db, false).await?;
-        let campaign = super::pick(&store, a.campaign.as_deref(), "reporting").await?;
-        super::show::report(&store, &campaign, &a.out).await
-    })
+    // Opened for writing only to migrate a database of an older schema (nothing else is written).
+    let project = Project::open(db)?;
+    let campaign = super::pick(&project, a.campaign.as_deref(), "reporting")?;
+    super::show::report(&project, &campaign, &a.out)
 }

@@ -1,11 +1,12 @@
 //! `sweep run [FILE]`: plans the file (if given), runs the campaign's pending jobs through
-//! [`crate::exec::run_campaign`], and shows its progress. This file owns the arguments, the
-//! signals (which set the stop token), the progress bar and the printing.
+//! `sweep::Project::run`, and shows its progress. This file owns the arguments, the signals
+//! (which set the stop token), the progress bar and the printing.
 
-use crate::exec::engine::{Ended, Progress, RunOptions, StopToken, Summary, run_campaign};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use sweep::project::{Ended, Progress, RunOptions, StopToken, Summary};
+use sweep::{Project, load_sweep_file};
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -78,7 +79,7 @@ fn options(a: &Args, campaign: Option<String>) -> Result<RunOptions> {
 pub fn run(a: Args, db: &Path) -> Result<()> {
     // Parse the file before touching the database: a bad file writes nothing.
     let planned = match &a.file {
-        Some(f) => Some((f.clone(), crate::exec::plan::load(f)?)),
+        Some(f) => Some((f.clone(), load_sweep_file(f)?)),
         None => None,
     };
     let campaign = match (&a.campaign, &planned) {
@@ -90,42 +91,43 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
     if a.report.is_some() && campaign.is_none() {
         anyhow::bail!("--report needs a campaign: give a sweep file or --campaign NAME");
     }
-    super::runtime()?.block_on(async move {
-        let store = crate::exec::open_store(db, planned.is_some()).await?;
-        if let Some((path, c)) = &planned {
-            let counts = crate::exec::plan::plan(&store, path, c).await?;
-            eprintln!("{}", super::show::planned_line(&c.name, path, &counts));
-        }
-        let stop = StopToken::new();
-        let bar = Bar::new(a.no_progress);
-        let signals = tokio::spawn(on_signals(stop.clone(), bar.bar.clone()));
-        let mut show = |p: Progress| bar.show(p);
-        let summary = run_campaign(&store, &opts, &stop, &mut show).await;
-        signals.abort();
-        bar.bar.finish_and_clear();
-        let summary = summary?;
-        eprintln!("{}", summary_line(&summary));
+    let project = if planned.is_some() {
+        Project::create(db)?
+    } else {
+        Project::open(db)?
+    };
+    if let Some((path, c)) = &planned {
+        let counts = project.plan(c)?;
+        eprintln!("{}", super::show::planned_line(&c.name, path, &counts));
+    }
+    let stop = StopToken::new();
+    let bar = Bar::new(a.no_progress);
+    let signals = on_signals(stop.clone(), bar.bar.clone())?;
+    let summary = project.run(&opts, &stop, |p| bar.show(p));
+    signals.close();
+    bar.bar.finish_and_clear();
+    let summary = summary?;
+    eprintln!("{}", summary_line(&summary));
+    if summary.interrupted() {
+        eprintln!("interrupted: run `sweep run` again to continue from the checkpoints");
+    }
+    if let (Some(dir), Some(c)) = (&a.report, &campaign) {
         if summary.interrupted() {
-            eprintln!("interrupted: run `sweep run` again to continue from the checkpoints");
+            eprintln!("the run was interrupted: writing the report of what is done");
         }
-        if let (Some(dir), Some(c)) = (&a.report, &campaign) {
-            if summary.interrupted() {
-                eprintln!("the run was interrupted: writing the report of what is done");
-            }
-            super::show::report(&store, c, dir).await?;
-        }
-        // Closing checkpoints the write-ahead log into the file, so that a copy of the file
-        // alone (a shard fetched from a cluster) holds every result.
-        store.close().await;
-        if summary.failed > 0 {
-            anyhow::bail!(
-                "{} jobs failed (see `sweep query \"select job_id, attempts, error from jobs where state = 'failed'\"`; \
-                 `sweep run --retry-failed` tries them again)",
-                summary.failed
-            );
-        }
-        Ok(())
-    })
+        super::show::report(&project, c, dir)?;
+    }
+    // Closing checkpoints the write-ahead log into the file, so that a copy of the file
+    // alone (a shard fetched from a cluster) holds every result.
+    project.close();
+    if summary.failed > 0 {
+        anyhow::bail!(
+            "{} jobs failed (see `sweep query \"select job_id, attempts, error from jobs where state = 'failed'\"`; \
+             `sweep run --retry-failed` tries them again)",
+            summary.failed
+        );
+    }
+    Ok(())
 }
 
 fn summary_line(s: &Summary) -> String {
@@ -151,32 +153,37 @@ fn summary_line(s: &Summary) -> String {
 
 /// SIGINT or SIGTERM: the first asks the engine to checkpoint and release the running jobs, a
 /// second exits at once (the jobs then resume from their last periodic checkpoints).
-async fn on_signals(stop: StopToken, bar: indicatif::ProgressBar) -> std::io::Result<()> {
-    use tokio::signal::unix::{SignalKind, signal};
-    // Streams made once: a signal that arrives while the loop is busy is not lost.
-    let mut sigterm = signal(SignalKind::terminate())?;
-    let mut sigint = signal(SignalKind::interrupt())?;
-    let mut seen = 0;
-    loop {
-        tokio::select! {
-            _ = sigint.recv() => {}
-            _ = sigterm.recv() => {}
+/// The handlers stay until the returned handle is closed.
+fn on_signals(
+    stop: StopToken,
+    bar: indicatif::ProgressBar,
+) -> std::io::Result<signal_hook::iterator::Handle> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    // Registered once, before the run: a signal that arrives while the loop is busy is not
+    // lost.
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    let handle = signals.handle();
+    std::thread::spawn(move || {
+        for (seen, _) in signals.forever().enumerate() {
+            on_signal(seen + 1, &stop, &bar);
         }
-        seen += 1;
-        if seen > 1 {
-            bar.abandon();
-            eprintln!(
-                "second interrupt: exiting now; the jobs resume from their last periodic checkpoints"
-            );
-            std::process::exit(130);
-        }
-        stop.stop();
-        bar.suspend(|| {
-            eprintln!(
-                "interrupted: checkpointing the running jobs (interrupt again to exit at once)"
-            )
-        });
+    });
+    Ok(handle)
+}
+
+/// The `seen`-th signal of the run.
+fn on_signal(seen: usize, stop: &StopToken, bar: &indicatif::ProgressBar) {
+    if seen > 1 {
+        bar.abandon();
+        eprintln!(
+            "second interrupt: exiting now; the jobs resume from their last periodic checkpoints"
+        );
+        std::process::exit(130);
     }
+    stop.stop();
+    bar.suspend(|| {
+        eprintln!("interrupted: checkpointing the running jobs (interrupt again to exit at once)")
+    });
 }
 
 /// The progress bar and the lines printed above it.

@@ -1,10 +1,10 @@
 //! What more than one command prints: the plan line, merged shards, the report's summary,
 //! aligned tables. (Each command's own output stays in its file.)
 
-use crate::exec::plan::Planned;
-use crate::store::{MergeCounts, Store};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
+use sweep::Project;
+use sweep::project::{MergeCounts, Planned};
 
 /// What `sweep plan` and `sweep run FILE` print after planning: the line of counts, then a line
 /// for each kind of change to stored jobs, and a warning for what cannot be had.
@@ -94,8 +94,8 @@ pub(super) fn merged_lines(merged: &[(PathBuf, MergeCounts)]) -> String {
 }
 
 /// Writes the report of `campaign` from an open store and says where it is.
-pub(super) async fn report(store: &Store, campaign: &str, out: &Path) -> Result<()> {
-    let b = crate::report::build(store, campaign, out).await?;
+pub(super) fn report(project: &Project, campaign: &str, out: &Path) -> Result<()> {
+    let b = project.report(campaign, out)?;
     eprintln!(
         "report of campaign {campaign} ({} jobs done): {} figures in {} (read {:.2} s, total {:.2} s); open {}",
         b.done,

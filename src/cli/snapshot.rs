@@ -1,9 +1,8 @@
 //! `sweep snapshot JOB_ID`: a stored frame of the gas as extended XYZ (OVITO, ASE, ParaView).
 
-use crate::analysis::frame::Frame;
-use crate::store::open_read_only;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
+use sweep::Project;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -27,50 +26,42 @@ pub struct Args {
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    super::runtime()?.block_on(async {
-        let store = open_read_only(db).await?;
-        let ids = store.jobs_with_prefix(&a.job).await?;
-        let job = match ids.as_slice() {
-            [] => bail!("no job id starts with {:?} (see `sweep query \"select job_id, film, phi, n, seed from jobs\"`)", a.job),
-            [one] => one.clone(),
-            many => bail!("{:?} is the start of several job ids ({}...): give more of it", a.job, many.join(", ")),
-        };
-        let frames = store.frames_of(&job).await?;
-        let t0 = store.job_t0_theory(&job).await?.context("the job has no t0_theory")?;
+    let project = Project::open_read_only(db)?;
+    let job = project.find_job(&a.job)?;
+    if a.list {
+        let (frames, t0) = project.frames(&job)?;
         if frames.is_empty() {
-            bail!("job {job} has no stored frames (frames are stored when a job finishes, and at `snapshots_t0`)");
+            bail!(
+                "job {job} has no stored frames (frames are stored when a job finishes, and at `snapshots_t0`)"
+            );
         }
-        if a.list {
-            println!("idx\tt\tt_over_t0\tparticles");
-            for (_, idx, t, n) in &frames {
-                println!("{idx}\t{t}\t{:.4}\t{n}", t / t0);
-            }
-            return Ok(());
+        println!("idx\tt\tt_over_t0\tparticles");
+        for f in &frames {
+            println!("{}\t{}\t{:.4}\t{}", f.idx, f.t, f.t / t0, f.particles);
         }
-        let pick = match a.t0 {
-            None => frames.last().unwrap(),
-            Some(x) => frames
-                .iter()
-                .min_by(|p, q| (p.2 / t0 - x).abs().total_cmp(&(q.2 / t0 - x).abs()))
-                .unwrap(),
-        };
-        let bytes = store.frame(&job, pick.1).await?.context("the frame vanished")?;
-        let frame = Frame::decode(&bytes)?;
-        let xyz = frame.to_xyz(a.wrap, &format!("job_id={job} t_over_t0={:.6} wrapped={}", pick.2 / t0, a.wrap));
-        match a.out.as_deref() {
-            Some(p) if p == Path::new("-") => print!("{xyz}"),
-            Some(p) => {
-                std::fs::write(p, xyz).with_context(|| format!("cannot write {}", p.display()))?;
-                eprintln!(
-                    "job {job}: frame at t = {:.4} t0 ({} particles, largest cluster {}) written to {}",
-                    pick.2 / t0,
-                    frame.len(),
-                    frame.largest().map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count()),
-                    p.display()
-                );
-            }
-            None => unreachable!("clap requires --out without --list"),
+        return Ok(());
+    }
+    let at = project.frame(&job, a.t0)?;
+    let frame = &at.frame;
+    let t_t0 = at.t / at.t0;
+    let xyz = frame.to_xyz(
+        a.wrap,
+        &format!("job_id={job} t_over_t0={t_t0:.6} wrapped={}", a.wrap),
+    );
+    match a.out.as_deref() {
+        Some(p) if p == Path::new("-") => print!("{xyz}"),
+        Some(p) => {
+            std::fs::write(p, xyz).with_context(|| format!("cannot write {}", p.display()))?;
+            eprintln!(
+                "job {job}: frame at t = {t_t0:.4} t0 ({} particles, largest cluster {}) written to {}",
+                frame.len(),
+                frame
+                    .largest()
+                    .map_or(0, |c| frame.cluster.iter().filter(|&&x| x == c).count()),
+                p.display()
+            );
         }
-        anyhow::Ok(())
-    })
+        None => unreachable!("clap requires --out without --list"),
+    }
+    Ok(())
 }

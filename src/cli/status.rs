@@ -1,13 +1,12 @@
 //! `sweep status`: per campaign, jobs by state over the grid (phi by N), CPU time spent and an
 //! estimate of what is left.
 
-use crate::campaign::CostModel;
-use crate::exec::campaigns_in_scope;
-use crate::sched::{Scheduler, slurm::Slurm};
-use crate::store::{PointStatus, Submission, open_read_only, status};
 use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::Path;
+use sweep::Project;
+use sweep::campaign::CostModel;
+use sweep::project::{PointStatus, Scheduler, Slurm, Submission};
 
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Example:\n  sweep status\n  sweep status --campaign quick")]
@@ -47,7 +46,7 @@ pub(crate) fn hours(s: f64) -> String {
     }
 }
 
-pub fn render(c: &crate::store::CampaignStatus, model: &CostModel) -> String {
+pub fn render(c: &sweep::project::CampaignStatus, model: &CostModel) -> String {
     let mut by_state: BTreeMap<&str, i64> = BTreeMap::new();
     let (mut events, mut cpu) = (0i64, 0.0f64);
     for p in &c.points {
@@ -117,7 +116,7 @@ pub fn render(c: &crate::store::CampaignStatus, model: &CostModel) -> String {
                 .collect::<Vec<_>>(),
         ];
         for (phi, cells) in rows {
-            let mut row = vec![crate::campaign::format_percent(f64::from_bits(*phi))];
+            let mut row = vec![sweep::campaign::format_percent(f64::from_bits(*phi))];
             for n in &ns {
                 row.push(match cells.get(n) {
                     None => "-".into(),
@@ -176,29 +175,27 @@ fn queue_lines(subs: &[Submission], sched: &dyn Scheduler) -> Option<Vec<String>
 }
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
-    super::runtime()?.block_on(async {
-        let store = open_read_only(db).await?;
-        let names = campaigns_in_scope(&store, a.campaign.as_deref()).await?;
-        let model = crate::exec::plan::cost_model(&store).await?;
-        if names.is_empty() {
-            println!("no campaigns in {}", store.path());
-        }
-        for name in names {
-            print!("{}", render(&status(&store, &name).await?, &model));
-            let subs = store.submissions(&name).await.unwrap_or_default();
-            match queue_lines(&subs, &Slurm) {
-                Some(lines) => lines.iter().for_each(|l| println!("{l}")),
-                None if !subs.is_empty() => {
-                    println!(
-                        "  {} Slurm submissions; squeue is not reachable from here",
-                        subs.len()
-                    )
-                }
-                None => {}
+    let project = Project::open_read_only(db)?;
+    let names = project.campaigns_in_scope(a.campaign.as_deref())?;
+    let model = project.cost_model()?;
+    if names.is_empty() {
+        println!("no campaigns in {}", project.path());
+    }
+    for name in names {
+        print!("{}", render(&project.status(&name)?, &model));
+        let subs = project.submissions(&name).unwrap_or_default();
+        match queue_lines(&subs, &Slurm) {
+            Some(lines) => lines.iter().for_each(|l| println!("{l}")),
+            None if !subs.is_empty() => {
+                println!(
+                    "  {} Slurm submissions; squeue is not reachable from here",
+                    subs.len()
+                )
             }
+            None => {}
         }
-        anyhow::Ok(())
-    })
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -223,7 +220,7 @@ mod tests {
     /// without a finished job the default model gives an estimate too.
     #[test]
     fn the_estimate_counts_only_the_work_left() {
-        use crate::campaign::cost::Done;
+        use sweep::campaign::cost::Done;
         let done = point("done", 100.0, 1000.0, 0.0);
         let model = CostModel::fit(&[Done {
             film: done.film.clone(),
@@ -249,7 +246,7 @@ mod tests {
                 < 1e-9
         );
         let text = render(
-            &crate::store::CampaignStatus {
+            &sweep::project::CampaignStatus {
                 name: "c".into(),
                 points: vec![point("pending", 0.0, 1e5, 1e5)],
             },

@@ -1,11 +1,11 @@
 //! `sweep submit`: a campaign's unfinished jobs as a Slurm job array (see
-//! [`crate::exec::submit`]).
+//! `sweep::Project::submit`).
 
-use crate::exec::open_store as open;
-use crate::exec::submit::{SubmitOptions, submit};
-use crate::sched::slurm::Slurm;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+use sweep::Project;
+use sweep::project::Slurm;
+use sweep::project::SubmitOptions;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -64,61 +64,59 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         exe: std::env::current_exe().context("cannot find the sweep binary")?,
     };
     // The time limit is checked before the database is opened.
-    crate::sched::slurm::parse_time(&opts.time)?;
-    super::runtime()?.block_on(async {
-        let store = open(db, false).await?;
-        let s = submit(&store, db, &opts, &Slurm).await?;
-        eprint!("{}", super::show::merged_lines(&s.merged));
-        for d in &s.damaged {
-            eprintln!("warning: {d}; the job starts from the beginning in its shard");
-        }
-        if s.jobs == 0 {
-            eprintln!(
-                "campaign {}: nothing to submit ({} jobs still in queued or running tasks)",
-                s.campaign, s.busy
-            );
-            return Ok(());
-        }
-        if let Some(k) = s.capped_from {
-            eprintln!(
-                "{k} tasks exceed the array size limit {}: packing {} jobs per task",
-                opts.max_array_size,
-                s.jobs.div_ceil(opts.max_array_size)
-            );
-        }
+    sweep::project::parse_slurm_time(&opts.time)?;
+    let project = Project::open(db)?;
+    let s = project.submit(&opts, &Slurm)?;
+    eprint!("{}", super::show::merged_lines(&s.merged));
+    for d in &s.damaged {
+        eprintln!("warning: {d}; the job starts from the beginning in its shard");
+    }
+    if s.jobs == 0 {
         eprintln!(
-            "estimated CPU time: {} (by {})",
-            super::status::hours(s.estimate),
-            s.model
+            "campaign {}: nothing to submit ({} jobs still in queued or running tasks)",
+            s.campaign, s.busy
         );
-        if s.long_jobs > 0 {
+        return Ok(());
+    }
+    if let Some(k) = s.capped_from {
+        eprintln!(
+            "{k} tasks exceed the array size limit {}: packing {} jobs per task",
+            opts.max_array_size,
+            s.jobs.div_ceil(opts.max_array_size)
+        );
+    }
+    eprintln!(
+        "estimated CPU time: {} (by {})",
+        super::status::hours(s.estimate),
+        s.model
+    );
+    if s.long_jobs > 0 {
+        eprintln!(
+            "{} jobs are estimated to run longer than a task of {} may: each continues from its checkpoints \
+             over up to {} resubmissions (`sweep merge && sweep submit --missing` after each array)",
+            s.long_jobs, opts.time, s.resubmissions
+        );
+    }
+    match &s.job_id {
+        None => {
+            println!("{}", s.script);
             eprintln!(
-                "{} jobs are estimated to run longer than a task of {} may: each continues from its checkpoints \
-                 over up to {} resubmissions (`sweep merge && sweep submit --missing` after each array)",
-                s.long_jobs, opts.time, s.resubmissions
+                "dry run: {} jobs in {} tasks; script {} and shards in {}; nothing submitted",
+                s.jobs,
+                s.tasks,
+                s.script_path.display(),
+                s.dir.display()
             );
         }
-        match &s.job_id {
-            None => {
-                println!("{}", s.script);
-                eprintln!(
-                    "dry run: {} jobs in {} tasks; script {} and shards in {}; nothing submitted",
-                    s.jobs,
-                    s.tasks,
-                    s.script_path.display(),
-                    s.dir.display()
-                );
-            }
-            Some(id) => {
-                println!("{id}");
-                eprintln!(
-                    "submitted Slurm array {id}: {} jobs in {} tasks (shards in {}); watch with `sweep status`, then `sweep merge`",
-                    s.jobs,
-                    s.tasks,
-                    s.dir.display()
-                );
-            }
+        Some(id) => {
+            println!("{id}");
+            eprintln!(
+                "submitted Slurm array {id}: {} jobs in {} tasks (shards in {}); watch with `sweep status`, then `sweep merge`",
+                s.jobs,
+                s.tasks,
+                s.dir.display()
+            );
         }
-        Ok(())
-    })
+    }
+    Ok(())
 }

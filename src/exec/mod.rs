@@ -14,6 +14,7 @@ pub mod merge;
 pub mod plan;
 pub mod refit;
 pub mod rows;
+pub mod single;
 pub mod submit;
 
 pub use engine::{Ended, Progress, RunOptions, StopToken, Summary, run_campaign};
@@ -46,6 +47,22 @@ pub enum ExecError {
         #[source]
         source: std::io::Error,
     },
+    #[error("invariant broken at t = {t}: {what}")]
+    Invariant { t: f64, what: String },
+    #[error("cannot start the store's runtime: {0}")]
+    Runtime(#[source] std::io::Error),
+    #[error(
+        "no job id starts with {prefix:?} (see `sweep query \"select job_id, film, phi, n, seed from jobs\"`)"
+    )]
+    NoJob { prefix: String },
+    #[error("{prefix:?} is the start of several job ids ({some}...): give more of it")]
+    AmbiguousJob { prefix: String, some: String },
+    #[error(
+        "job {job} has no stored frames (frames are stored when a job finishes, and at `snapshots_t0`)"
+    )]
+    NoFrames { job: String },
+    #[error(transparent)]
+    Build(#[from] crate::campaign::BuildError),
     #[error("no campaigns in {0}: run a sweep first")]
     NoCampaigns(String),
     /// An option out of its range (the message names it).

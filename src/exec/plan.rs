@@ -149,19 +149,14 @@ pub struct Options {
 }
 
 /// Stores the campaign's jobs with the default [`Options`]: see [`plan_with`].
-pub async fn plan(store: &Store, path: &Path, c: &Campaign) -> Result<Planned, ExecError> {
-    plan_with(store, path, c, Options::default()).await
+pub async fn plan(store: &Store, c: &Campaign) -> Result<Planned, ExecError> {
+    plan_with(store, c, Options::default()).await
 }
 
 /// Stores the campaign's jobs: new ones are added, stored ones that the file runs further are
 /// extended (from their end states) or moved to the later end, and finished ones are fitted with
 /// the file's windows and end where their fits of it are missing.
-pub async fn plan_with(
-    store: &Store,
-    path: &Path,
-    c: &Campaign,
-    opts: Options,
-) -> Result<Planned, ExecError> {
+pub async fn plan_with(store: &Store, c: &Campaign, opts: Options) -> Result<Planned, ExecError> {
     let config_id = c.run.id();
     let stored = crate::store::stored_runs(store).await?;
     let (actions, missed) = decide(c, &stored)?;
@@ -247,7 +242,7 @@ pub async fn plan_with(
             &rows,
             &campaign_run,
             &retarget,
-            &provenance(path.display().to_string(), c.text.clone()),
+            &provenance(c.source.clone(), c.text.clone()),
         )
         .await?;
     if !reset.is_empty() {

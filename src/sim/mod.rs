@@ -232,6 +232,7 @@ impl Sim {
     /// never below d_c) for the whole run instead of following the state of the gas. For
     /// measurements of the cost: the physics is the same, the last bits of a trajectory are not.
     /// A checkpoint does not keep the choice (a restored simulator adapts its grid again).
+    #[doc(hidden)]
     pub fn with_cell_factor(params: &Params, factor: f64) -> Result<Sim, ParamError> {
         let geo = params.validate()?;
         let (r, v) = init::initial_state(params, &geo)?;
@@ -363,6 +364,7 @@ impl Sim {
     /// Keeps the events in the 4-ary heap (`calendar = false`) or the calendar queue, until a
     /// restore, whatever N (for measurements: both pop in the same order, so the trajectory is
     /// the same to the last bit).
+    #[doc(hidden)]
     pub fn use_queue(&mut self, calendar: bool) {
         let keys: Vec<f64> = self.slots.iter().map(|s| s.pend.key()).collect();
         let ext: Vec<u32> = self.slots.iter().map(|s| s.kin.ext).collect();

@@ -58,6 +58,7 @@ impl Sim {
     /// Sets the skin of the neighbour lists (rebuilt now if the gas is on them). Changes the
     /// cost of a run; the physics is the same, the last bits of a trajectory are not (positions
     /// are wrapped into the box at list rebuilds). For measurements.
+    #[doc(hidden)]
     pub fn set_list_skin(&mut self, skin: f64) {
         assert!(skin > 0.0, "a positive skin");
         self.skin = skin;
@@ -171,6 +172,7 @@ impl Sim {
 
     /// Re-sort the records by cell every `events_per_particle` x N events (0: never). Changes
     /// the cost of a run, never its trajectory.
+    #[doc(hidden)]
     pub fn set_resort_interval(&mut self, events_per_particle: f64) {
         self.resort_every = (events_per_particle * self.slots.len() as f64).round() as u64;
         self.until_resort = self.resort_every;

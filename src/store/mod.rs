@@ -27,7 +27,7 @@ pub use checksum::{Blob, Damage};
 pub use doctor::{Examined, Problem};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
-pub use read::{FrameRef, JobInfo, PlanInfo, StoredFit};
+pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit};
 pub use shard::{MergeCounts, ShardJob, Submission};
 pub use status::{
     CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, missing_fits,

@@ -368,3 +368,51 @@ impl Store {
             .collect())
     }
 }
+
+/// One job's row of the `exponents` view: its parameters and its campaign's own fits (a fit
+/// that failed, or a value the job does not have, is `None`). Read by column name.
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
+pub struct JobExponents {
+    pub campaign: String,
+    pub job_id: String,
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub d_c: f64,
+    pub seed: i64,
+    pub temperature0: f64,
+    pub boundary: String,
+    pub restitution: f64,
+    pub t_end_t0: f64,
+    pub t0: Option<f64>,
+    pub t0_err: Option<f64>,
+    pub t0_theory: f64,
+    pub gamma: Option<f64>,
+    pub gamma_err: Option<f64>,
+    pub d_f: Option<f64>,
+    pub d_f_err: Option<f64>,
+    pub d_f_box: Option<f64>,
+    pub d_f_box_err: Option<f64>,
+    pub d_f_box_above: Option<f64>,
+    pub d_f_box_above_err: Option<f64>,
+    pub l_co: Option<f64>,
+    pub xi: Option<f64>,
+    pub xi_err: Option<f64>,
+    pub t_star: Option<f64>,
+    pub t_c: Option<f64>,
+    pub coordination_asymptotic: Option<f64>,
+}
+
+impl Store {
+    /// The `exponents` view of a campaign, one row per job, in the order of the jobs' grid
+    /// point and seed.
+    pub async fn exponents(&self, campaign: &str) -> Result<Vec<JobExponents>> {
+        Ok(sqlx::query_as::<_, JobExponents>(
+            "SELECT * FROM exponents WHERE campaign = ?1
+             ORDER BY film, phi, n, d_c, temperature0, boundary, restitution, seed, job_id",
+        )
+        .bind(campaign)
+        .fetch_all(self.pool())
+        .await?)
+    }
+}

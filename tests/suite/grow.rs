@@ -23,7 +23,7 @@ fn sweep_file(dir: &Path, name: &str, film: &str, t_end: f64, extra: &str) -> Pa
 
 async fn planned(store: &Store, file: &Path) -> Planned {
     let c = exec::plan::load(file).unwrap();
-    exec::plan::plan(store, file, &c).await.unwrap()
+    exec::plan::plan(store, &c).await.unwrap()
 }
 
 /// What a campaign stores and shows, in a form to compare between databases: its jobs, the

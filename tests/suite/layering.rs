@@ -1,6 +1,8 @@
-//! The dependency rules of ARCHITECTURE.md, read from the source: every `crate::` path in
-//! `src/` (imports and inline paths; comments aside) names a module the rules allow, and the
-//! pure modules name no async runtime, database, file system, process, environment or clock.
+//! The dependency rules of ARCHITECTURE.md, read from the source: every `crate::` path in the
+//! library's files of `src/` (imports and inline paths; comments aside) names a module the
+//! rules allow, the pure modules name no async runtime, database, file system, process,
+//! environment or clock, and the binary (`src/main.rs`, `src/cli/`) reaches the library only
+//! through its stable API.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -18,12 +20,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &["sim", "analysis", "campaign", "store", "report", "sched"],
     ),
     (
-        "cli",
+        "project",
         &[
             "sim", "analysis", "campaign", "store", "report", "sched", "exec",
         ],
     ),
 ];
+
+/// What the binary may name of the library (`sweep::X`): the front door and the pure modules,
+/// besides the items re-exported at the root. The engine, the store, the report and the
+/// schedulers are reached through `sweep::project`.
+const STABLE: &[&str] = &["project", "campaign", "sim", "analysis"];
+/// The library's internal modules, which the binary may not name.
+const INTERNAL: &[&str] = &["exec", "store", "report", "sched"];
 
 /// Paths a pure module must not name: it computes, and the caller does the I/O.
 const IMPURE: &[&str] = &[
@@ -54,10 +63,24 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
 
 /// The top-level modules a line names through `crate::` (`crate::a::b`, `crate::{a, b::c}`).
 fn named(line: &str) -> Vec<String> {
+    named_after(line, "crate::")
+}
+
+/// The first path segments after each `prefix` of a line (`sweep::` for the binary).
+fn named_after(line: &str, prefix: &str) -> Vec<String> {
     let mut out = vec![];
     let mut rest = line;
-    while let Some(at) = rest.find("crate::") {
-        let after = &rest[at + "crate::".len()..];
+    while let Some(at) = rest.find(prefix) {
+        // `mycrate::` is not `crate::`.
+        let glued = rest[..at]
+            .chars()
+            .next_back()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_');
+        let after = &rest[at + prefix.len()..];
+        if glued {
+            rest = after;
+            continue;
+        }
         if let Some(group) = after.strip_prefix('{') {
             // Items at depth one of the group.
             let (mut depth, mut item) = (0, String::new());
@@ -119,7 +142,11 @@ fn dependencies_point_one_way() {
             .to_str()
             .unwrap();
         let module = first.trim_end_matches(".rs");
-        if module == "lib" || module == "main" {
+        if module == "lib" {
+            continue;
+        }
+        if module == "main" || module == "cli" {
+            binary(f, rel, &mut bad, &mut seen);
             continue;
         }
         let allowed = ALLOWED
@@ -163,7 +190,8 @@ fn dependencies_point_one_way() {
     for edge in [
         ("analysis", "sim"),
         ("exec", "store"),
-        ("cli", "exec"),
+        ("project", "exec"),
+        ("cli", "project"),
         ("report", "store"),
     ] {
         assert!(
@@ -173,8 +201,42 @@ fn dependencies_point_one_way() {
     }
 }
 
+/// A file of the binary: no `crate::` path but its own `crate::cli`, and of the library only
+/// the stable modules and the root's items.
+fn binary(f: &Path, rel: &Path, bad: &mut Vec<String>, seen: &mut BTreeSet<(String, String)>) {
+    let text = std::fs::read_to_string(f).unwrap();
+    for (n, line) in code_lines(&text) {
+        for m in named(line) {
+            if m != "cli" {
+                bad.push(format!(
+                    "src/{}:{n}: the binary names crate::{m}, which is the library's (use sweep::): {}",
+                    rel.display(),
+                    line.trim()
+                ));
+            }
+        }
+        for m in named_after(line, "sweep::") {
+            let first_upper = m.chars().next().is_some_and(|c| c.is_uppercase());
+            if STABLE.contains(&m.as_str()) {
+                seen.insert(("cli".to_string(), m.clone()));
+            } else if INTERNAL.contains(&m.as_str()) || !(first_upper || m == "load_sweep_file") {
+                bad.push(format!(
+                    "src/{}:{n}: the binary may not use sweep::{m} (the library's internals; go through sweep::project): {}",
+                    rel.display(),
+                    line.trim()
+                ));
+            }
+        }
+    }
+}
+
 #[test]
 fn the_scan_reads_every_form_of_path() {
+    assert_eq!(
+        named_after("use sweep::{Project, exec::x};", "sweep::"),
+        ["Project", "exec"]
+    );
+    assert!(named("use mycrate::sim;").is_empty());
     assert_eq!(named("use crate::sim::Sim;"), ["sim"]);
     assert_eq!(
         named("use crate::{sim::{Sim, Params}, store, analysis::fit};"),

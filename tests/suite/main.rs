@@ -4,6 +4,7 @@ mod campaign;
 mod cli;
 mod doctor;
 mod engine;
+mod examples;
 mod faults;
 mod fuzz;
 mod grow;

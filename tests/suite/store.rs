@@ -354,7 +354,7 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         check_means(&store, 2, 2).await;
 
         let c = exec::plan::load(&release).unwrap();
-        let p = exec::plan::plan(&store, &release, &c).await.unwrap();
+        let p = exec::plan::plan(&store, &c).await.unwrap();
         assert_eq!(
             (p.counts.new, p.extended, p.refitted, p.not_extendable.len()),
             (0, 0, 0, 0),
@@ -378,7 +378,7 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         let text = std::fs::read_to_string(&release).unwrap();
         std::fs::write(&longer, text.replace("t_end_t0 = 1.6", "t_end_t0 = 3.2")).unwrap();
         let c = exec::plan::load(&longer).unwrap();
-        let p = exec::plan::plan(&store, &longer, &c).await.unwrap();
+        let p = exec::plan::plan(&store, &c).await.unwrap();
         assert_eq!((p.extended, p.not_extendable.len()), (0, 4), "{p:?}");
     });
 }

@@ -37,7 +37,7 @@ pub(crate) async fn execute(store_path: &Path, sql: &str) {
 /// Plans the sweep file into the store.
 pub(crate) async fn plan(store: &Store, file: &Path) {
     let c = exec::plan::load(file).unwrap();
-    exec::plan::plan(store, file, &c).await.unwrap();
+    exec::plan::plan(store, &c).await.unwrap();
 }
 
 /// A new store at `db` with the campaign of `file` planned in it.
