@@ -6,7 +6,6 @@ use super::figure::color;
 use crate::analysis::frame::Frame;
 use crate::sim::D;
 use plotters::prelude::*;
-use std::path::Path;
 
 pub const SIZE: u32 = 420;
 
@@ -23,10 +22,15 @@ fn toward_white(c: RGBColor, f: f64) -> RGBColor {
 /// The height of the title's strip above the picture, in pixels.
 const TITLE: u32 = 24;
 
-/// Draws `frame` into a PNG at `path`, with `title` above it.
-pub fn render(frame: &Frame, title: &str, path: &Path) -> Result<(), String> {
-    let root = BitMapBackend::new(path, (SIZE, SIZE + TITLE)).into_drawing_area();
-    draw(frame, title, &root)
+/// `frame` drawn with `title` above it, as the bytes of a PNG file.
+pub fn render(frame: &Frame, title: &str) -> Result<Vec<u8>, String> {
+    let size = (SIZE, SIZE + TITLE);
+    let mut rgb = vec![0u8; (3 * size.0 * size.1) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(frame, title, &root)?;
+    }
+    super::figure::png_bytes(&rgb, size)
 }
 
 /// Draws `frame` with `title` above it onto `root`, a SIZE wide and SIZE + TITLE high area.
@@ -264,13 +268,10 @@ mod tests {
         assert_eq!(at(&buf, x + 30, y + 10), (140, 143, 153), "on the disc");
     }
 
-    /// A picture is written as a PNG of SIZE by SIZE + TITLE pixels.
+    /// A picture is a PNG of SIZE by SIZE + TITLE pixels.
     #[test]
-    fn a_picture_is_written_as_a_png_of_its_size() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("gas.png");
-        render(&free(vec![[5.0; 3]]), "t = 1 t0", &path).unwrap();
-        let png = std::fs::read(&path).unwrap();
+    fn a_picture_is_a_png_of_its_size() {
+        let png = render(&free(vec![[5.0; 3]]), "t = 1 t0").unwrap();
         assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "a PNG");
         // The header's width and height, big-endian, after the signature and "IHDR".
         let be = |k: usize| u32::from_be_bytes(png[k..k + 4].try_into().unwrap());

@@ -40,9 +40,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
                 message,
             };
             let svg = f.svg().map_err(draw)?;
-            let png_path = out.join(format!("{}.png", f.name));
-            f.png(&png_path).map_err(draw)?;
-            let png = std::fs::read(&png_path).map_err(|e| io(&png_path, e))?;
+            let png = f.png().map_err(draw)?;
             let pdf = Figure::pdf(&svg).map_err(draw)?;
             Ok((svg, png, pdf))
         })
@@ -58,7 +56,9 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
             std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
             files.push(p);
         }
-        files.push(out.join(format!("{}.png", f.name)));
+        let p = out.join(format!("{}.png", f.name));
+        std::fs::write(&p, &png).map_err(|e| io(&p, e))?;
+        files.push(p);
         if f.is_empty() {
             empty.push(f.name.clone());
         }
@@ -87,18 +87,18 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
             let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
             let title = picture::title(&frame, t / t0);
             let name = format!("gas_{}_{k}.png", &job[..job.len().min(8)]);
-            let path = out.join(&name);
-            picture::render(&frame, &title, &path).map_err(|message| ReportError::Draw {
+            let png = picture::render(&frame, &title).map_err(|message| ReportError::Draw {
                 figure: name.clone(),
                 message,
             })?;
-            let png = std::fs::read(&path).map_err(|e| io(&path, e))?;
             Ok((name, format!("{label}: {title}"), png))
         })
         .collect();
     for d in drawn {
         let (name, caption, png) = d?;
-        files.push(out.join(&name));
+        let p = out.join(&name);
+        std::fs::write(&p, &png).map_err(|e| io(&p, e))?;
+        files.push(p);
         pictures.push((name, caption, png));
     }
     let page = html::page(
