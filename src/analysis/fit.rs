@@ -64,67 +64,6 @@ pub fn fit_t0(t: &[f64], temperature: &[f64], t_initial: f64, t_min: f64) -> Res
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{RngExt, SeedableRng};
-
-    /// Three points worked by hand, with T0 = 1 so that y = sqrt(T): x = 1, 2, 3 and
-    /// 1 - y = 0.1, 0.2, 0.4. Then sum x^2 = 14, sum x (1 - y) = 1.7, the slope s = 17/140 and
-    /// t0 = 1/s = 140/17. The residuals y - (1 - s x) are 3/140, 6/140 and -5/140, so their sum of
-    /// squares is 70/140^2 = 1/280; with 2 degrees of freedom sigma^2 = 1/560, the slope's
-    /// standard error is sigma / sqrt(14) = 1/sqrt(7840), and t0's is that over s^2; the rms is
-    /// sqrt(1/840). A sample at t = 0 and one with T exactly at the threshold are left out.
-    #[test]
-    fn t0_and_its_error_by_hand() {
-        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
-        let temp = [1.0, 0.81, 0.64, 0.36, 0.25];
-        let f = fit_t0(&t, &temp, 1.0, 0.25).unwrap();
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
-        assert!(close(f.value, 140.0 / 17.0), "{f:?}");
-        assert!(
-            close(f.stderr, (140.0f64 / 17.0).powi(2) / 7840f64.sqrt()),
-            "{f:?}"
-        );
-        assert!(close(f.rms, (1.0f64 / 840.0).sqrt()), "{f:?}");
-        assert_eq!((f.points, f.window), (3, (1.0, 3.0)));
-        // Warming instead of cooling: no decay, with the slope of 1 - y against t (-0.6/14).
-        let warm = [1.0, 1.21, 1.21, 1.21, 0.1];
-        match fit_t0(&t, &warm, 1.0, 0.25) {
-            Err(FitError::NoDecay { slope }) => assert!(close(slope, 0.6 / 14.0), "{slope}"),
-            other => panic!("{other:?}"),
-        }
-        // Two points are too few.
-        assert!(matches!(
-            fit_t0(&t[..3], &temp[..3], 1.0, 0.25),
-            Err(FitError::TooFewPoints { got: 2, need: 3 })
-        ));
-    }
-
-    #[test]
-    fn recovers_t0_from_noisy_haff_cooling() {
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
-        let (t0, temp0) = (600.0, 45.0);
-        let t: Vec<f64> = (1..200).map(|k| k as f64 * 4.0).collect();
-        let temp: Vec<f64> = t
-            .iter()
-            .map(|&x| {
-                temp0 * (1.0 - x / t0).max(0.0).powi(2) * (1.0 + 0.01 * (rng.random::<f64>() - 0.5))
-            })
-            .collect();
-        let f = fit_t0(&t, &temp, temp0, 5.0).unwrap();
-        assert!((f.value / t0 - 1.0).abs() < 3e-3, "{f:?}");
-        assert!(f.stderr > 0.0 && f.stderr < 0.01 * t0, "{f:?}");
-        assert!(f.window.1 <= t0 * (1.0 - (5.0f64 / 45.0).sqrt()) + 4.0);
-        assert!(fit_t0(&t[..2], &temp[..2], temp0, 5.0).is_err());
-        let flat = vec![temp0; t.len()];
-        assert!(matches!(
-            fit_t0(&t, &flat, temp0, 5.0),
-            Err(FitError::NoDecay { .. })
-        ));
-    }
-}
-
 /// Least squares y = a + b x: (a, b, standard error of b, rms residual).
 fn linear(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
     let l = line(x, y);
@@ -395,9 +334,64 @@ pub fn fit_growth(
 }
 
 #[cfg(test)]
-mod more_tests {
+mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
+
+    /// Three points worked by hand, with T0 = 1 so that y = sqrt(T): x = 1, 2, 3 and
+    /// 1 - y = 0.1, 0.2, 0.4. Then sum x^2 = 14, sum x (1 - y) = 1.7, the slope s = 17/140 and
+    /// t0 = 1/s = 140/17. The residuals y - (1 - s x) are 3/140, 6/140 and -5/140, so their sum of
+    /// squares is 70/140^2 = 1/280; with 2 degrees of freedom sigma^2 = 1/560, the slope's
+    /// standard error is sigma / sqrt(14) = 1/sqrt(7840), and t0's is that over s^2; the rms is
+    /// sqrt(1/840). A sample at t = 0 and one with T exactly at the threshold are left out.
+    #[test]
+    fn t0_and_its_error_by_hand() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let temp = [1.0, 0.81, 0.64, 0.36, 0.25];
+        let f = fit_t0(&t, &temp, 1.0, 0.25).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(f.value, 140.0 / 17.0), "{f:?}");
+        assert!(
+            close(f.stderr, (140.0f64 / 17.0).powi(2) / 7840f64.sqrt()),
+            "{f:?}"
+        );
+        assert!(close(f.rms, (1.0f64 / 840.0).sqrt()), "{f:?}");
+        assert_eq!((f.points, f.window), (3, (1.0, 3.0)));
+        // Warming instead of cooling: no decay, with the slope of 1 - y against t (-0.6/14).
+        let warm = [1.0, 1.21, 1.21, 1.21, 0.1];
+        match fit_t0(&t, &warm, 1.0, 0.25) {
+            Err(FitError::NoDecay { slope }) => assert!(close(slope, 0.6 / 14.0), "{slope}"),
+            other => panic!("{other:?}"),
+        }
+        // Two points are too few.
+        assert!(matches!(
+            fit_t0(&t[..3], &temp[..3], 1.0, 0.25),
+            Err(FitError::TooFewPoints { got: 2, need: 3 })
+        ));
+    }
+
+    #[test]
+    fn recovers_t0_from_noisy_haff_cooling() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let (t0, temp0) = (600.0, 45.0);
+        let t: Vec<f64> = (1..200).map(|k| k as f64 * 4.0).collect();
+        let temp: Vec<f64> = t
+            .iter()
+            .map(|&x| {
+                temp0 * (1.0 - x / t0).max(0.0).powi(2) * (1.0 + 0.01 * (rng.random::<f64>() - 0.5))
+            })
+            .collect();
+        let f = fit_t0(&t, &temp, temp0, 5.0).unwrap();
+        assert!((f.value / t0 - 1.0).abs() < 3e-3, "{f:?}");
+        assert!(f.stderr > 0.0 && f.stderr < 0.01 * t0, "{f:?}");
+        assert!(f.window.1 <= t0 * (1.0 - (5.0f64 / 45.0).sqrt()) + 4.0);
+        assert!(fit_t0(&t[..2], &temp[..2], temp0, 5.0).is_err());
+        let flat = vec![temp0; t.len()];
+        assert!(matches!(
+            fit_t0(&t, &flat, temp0, 5.0),
+            Err(FitError::NoDecay { .. })
+        ));
+    }
 
     /// x = 0, 1, 2, 3 and y = 1, 3, 2, 5: mean x 1.5, mean y 2.75, S_xx = 5, S_xy = 5.5, so the
     /// slope is 1.1 and the intercept 2.75 - 1.1 x 1.5 = 1.1. The residuals are -0.1, 0.8, -1.3

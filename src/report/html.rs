@@ -250,7 +250,7 @@ mod tests {
     /// failed.
     #[test]
     fn the_page_says_how_much_of_the_campaign_is_done() {
-        use crate::report::figures::tests::{input_of, job};
+        use crate::report::fixtures::{input_of, job};
         let state = |states: &[&str]| {
             let jobs = states
                 .iter()

@@ -89,7 +89,7 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::figures::tests::sample;
+    use crate::report::fixtures::sample;
     use crate::store::Write;
     use crate::store::tests::{on_a_new_store, plan_jobs, row};
 

@@ -15,6 +15,8 @@ pub mod curves;
 mod data;
 pub mod figure;
 mod figures;
+#[cfg(test)]
+mod fixtures;
 mod html;
 mod load;
 pub mod picture;

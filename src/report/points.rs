@@ -146,7 +146,7 @@ mod tests {
     /// The thick film's curves are dashed and the thin film's solid, as in the legend.
     #[test]
     fn the_thick_film_is_dashed_and_the_thin_solid() {
-        use crate::report::figures::tests::job;
+        use crate::report::fixtures::job;
         let mut b = job("b");
         b.film = "thick".into();
         let styles: Vec<(String, Style)> = points(&[job("a"), b])
@@ -165,7 +165,7 @@ mod tests {
     /// Each point counts the jobs planned for it and lists the finished ones.
     #[test]
     fn a_point_counts_its_planned_jobs_and_lists_the_finished() {
-        use crate::report::figures::tests::job;
+        use crate::report::fixtures::job;
         let mut jobs: Vec<JobInfo> = ["a", "b", "c", "d"].into_iter().map(job).collect();
         jobs[1].state = "failed".into();
         jobs[2].state = "planned".into();
@@ -185,7 +185,7 @@ mod tests {
     /// campaign's points, and nothing that is the same for all of them.
     #[test]
     fn a_points_label_names_only_what_varies_beyond_film_phi_and_d_c() {
-        use crate::report::figures::tests::job;
+        use crate::report::fixtures::job;
         let labels = |jobs: &[JobInfo]| -> Vec<String> {
             points(jobs).into_iter().map(|p| p.label).collect()
         };

@@ -48,7 +48,7 @@ pub(super) fn table_of(d: &Data) -> Vec<ExponentRow> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::figures::tests::{input_of, job, stored_fit};
+    use crate::report::fixtures::{input_of, job, stored_fit};
 
     /// One row per point, in plan order. Each fit is its mean over the point's seeds, with the
     /// standard error from two seeds on; t0 and the times are in units of the point's

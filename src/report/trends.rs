@@ -328,3 +328,351 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         footer: String::new(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::fixtures::*;
+    use crate::report::load::Input;
+
+    /// A trend figure's point is the mean of its seeds' fits with their standard error as its
+    /// error bar: t0 of 100 and 110 over t0_theory = 100 is 1.05 +- 0.05.
+    #[test]
+    fn a_trend_point_carries_the_standard_error_of_its_seeds() {
+        let mut jobs = vec![];
+        for (k, phi) in [(0, 0.0195), (2, 0.03)] {
+            for seed in [1, 2] {
+                let mut j = job(&format!("j{}", k + seed));
+                (j.phi, j.seed) = (phi, seed as i64);
+                jobs.push(j);
+            }
+        }
+        let fit = |job: &str, value: f64| stored_fit(job, "t0", value);
+        let input = Input {
+            campaign: "c".into(),
+            jobs,
+            fits: vec![
+                fit("j1", 100.0),
+                fit("j2", 110.0),
+                fit("j3", 95.0),
+                fit("j4", 105.0),
+            ],
+            ..Input::default()
+        };
+        let data = Data::new(&input);
+        let figures = super::super::trends::trend_figures(&data);
+        let f = figures
+            .iter()
+            .find(|f| f.name.contains("t0") && f.name.contains("phi"))
+            .expect("t0 against phi");
+        let s = &f.series[0];
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert_eq!(s.points.len(), 2);
+        assert!(
+            near(s.points[0].1, 1.05) && near(s.points[1].1, 1.0),
+            "{:?}",
+            s.points
+        );
+        assert_eq!(s.band.len(), 2, "one error bar per point");
+        let (x, lo, hi) = s.band[0];
+        assert!(
+            near(x, 0.0195) && near(lo, 1.0) && near(hi, 1.1),
+            "{:?}",
+            s.band
+        );
+        let (x, lo, hi) = s.band[1];
+        assert!(
+            near(x, 0.03) && near(lo, 0.95) && near(hi, 1.05),
+            "{:?}",
+            s.band
+        );
+    }
+
+    /// The expected value's line crosses the whole plot on a linear axis, even where one point
+    /// alone has a fit and the axis is drawn around that one value.
+    #[test]
+    fn the_expected_value_spans_the_whole_linear_axis() {
+        let mut b = job("b");
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = trend(&figures, "trend_t0_d_c");
+        let (line, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(!x.log);
+        assert!(first.is_finite() && last.is_finite(), "{first} to {last}");
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+        assert!(line.points.iter().all(|p| p.1 == 1.0), "{:?}", line.points);
+    }
+
+    /// The trend figures of t0 for two points that differ in film and phi.
+    fn thin_and_thick_trends() -> Vec<Figure> {
+        let mut b = job("b");
+        b.film = "thick".into();
+        b.phi = 0.039;
+        b.n = 1000;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        super::super::trends::trend_figures(&Data::new(&input))
+    }
+
+    /// The expected value's line of a figure, and the x where it starts and ends.
+    fn expected_line(f: &Figure) -> (&Series, (f64, f64)) {
+        let line = f
+            .series
+            .iter()
+            .find(|s| s.style == Style::Expected)
+            .expect("the expected value's line");
+        let ends = (line.points[0].0, line.points.last().unwrap().0);
+        (line, ends)
+    }
+
+    fn trend<'a>(figures: &'a [Figure], name: &str) -> &'a Figure {
+        figures
+            .iter()
+            .find(|f| f.name == name)
+            .unwrap_or_else(|| panic!("no figure {name}"))
+    }
+
+    /// A trend marks the thick film's points with triangles and the thin film's with circles,
+    /// except against the film itself, where the axis says which is which.
+    #[test]
+    fn trend_markers_tell_the_films_apart() {
+        let figures = thin_and_thick_trends();
+        let markers = |name: &str| -> Vec<Marker> {
+            trend(&figures, name)
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Points)
+                .map(|s| s.marker)
+                .collect()
+        };
+        assert_eq!(markers("trend_t0_phi"), [Marker::Circle, Marker::Triangle]);
+        assert_eq!(markers("trend_t0_film"), [Marker::Circle, Marker::Circle]);
+    }
+
+    /// On a log axis (N from 100 to 1000) the expected value's line spans the whole plot too.
+    #[test]
+    fn the_expected_value_spans_the_whole_log_axis() {
+        let figures = thin_and_thick_trends();
+        let f = trend(&figures, "trend_t0_n");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(x.log);
+        // From a positive x: a line from x = 0 has no place on a log axis.
+        assert!(first > 0.0 && last.is_finite(), "{first} to {last}");
+        assert!(
+            first.log10() <= x.lo && last.log10() >= x.hi,
+            "the line from {first} to {last}, the axis from 10^{} to 10^{}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// Only the trend against N says what finite-size convergence looks like.
+    #[test]
+    fn only_the_trend_against_n_speaks_of_finite_size_convergence() {
+        let figures = thin_and_thick_trends();
+        for f in figures.iter().filter(|f| f.name.starts_with("trend_t0_")) {
+            assert_eq!(
+                f.caption.contains("Finite-size convergence"),
+                f.name == "trend_t0_n",
+                "{}: {}",
+                f.name,
+                f.caption
+            );
+        }
+        // And the figure against N is among them.
+        trend(&figures, "trend_t0_n");
+    }
+
+    /// A trend's caption says how many seeds each point has: one number where all agree, the
+    /// range where they differ, and that nothing is fitted yet where nothing is.
+    #[test]
+    fn a_trend_caption_gives_the_seeds_per_point() {
+        let mut jobs = vec![];
+        for (k, d_c) in [1.05, 1.07].into_iter().enumerate() {
+            for seed in 1..=2 {
+                let mut j = job(&format!("{k}{seed}"));
+                (j.d_c, j.seed) = (d_c, seed);
+                jobs.push(j);
+            }
+        }
+        let caption = |fitted: &[&str]| {
+            let mut input = input_of(jobs.clone());
+            input.fits = fitted.iter().map(|j| stored_fit(j, "t0", 100.0)).collect();
+            let figures = super::super::trends::trend_figures(&Data::new(&input));
+            let f = figures.iter().find(|f| f.name == "trend_t0_d_c").unwrap();
+            f.caption.clone()
+        };
+        assert!(caption(&["01", "02", "11", "12"]).contains("(2 seeds per point)"));
+        assert!(caption(&["01", "11", "12"]).contains("(1 to 2 seeds per point)"));
+        assert!(caption(&[]).contains("(no fitted job yet)"));
+    }
+
+    /// Series of a trend that share an x are dodged side by side about it, centred: for two
+    /// series, 0.75 % of the axis to either side (1.5 % apart).
+    #[test]
+    fn trend_series_are_dodged_about_their_x() {
+        let mut jobs = vec![];
+        for (k, d_c) in [1.05, 1.07].into_iter().enumerate() {
+            for film in ["thin", "thick"] {
+                let mut j = job(&format!("{film}{k}"));
+                (j.d_c, j.film) = (d_c, film.into());
+                jobs.push(j);
+            }
+        }
+        let mut input = input_of(jobs);
+        input.fits = ["thin0", "thin1", "thick0", "thick1"]
+            .iter()
+            .map(|j| stored_fit(j, "t0", 100.0))
+            .collect();
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = figures.iter().find(|f| f.name == "trend_t0_d_c").unwrap();
+        let dodges: Vec<f64> = f
+            .series
+            .iter()
+            .filter(|s| s.style != Style::Expected)
+            .map(|s| s.dodge)
+            .collect();
+        assert_eq!(dodges, [-0.0075, 0.0075]);
+    }
+
+    /// The expected value's line crosses a linear axis wider than 1 too (d_c from 1.05 to
+    /// 2.5, both fitted).
+    #[test]
+    fn the_expected_value_spans_a_wide_linear_axis() {
+        let mut b = job("b");
+        b.d_c = 2.5;
+        let mut a = job("a");
+        a.d_c = 1.05;
+        let mut input = input_of(vec![a, b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = trend(&figures, "trend_t0_d_c");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(!x.log);
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// The expected value's line reaches the edges of a linear axis whose values span more
+    /// than a factor 19: restitution 0.04 to 1, an axis from 0.04 - 0.05 x 0.96 = -0.008 to
+    /// 1.048. (A tenth of the smallest value, as on a log axis, would start at 0.004.)
+    #[test]
+    fn the_expected_value_spans_a_linear_axis_from_near_zero() {
+        let mut a = job("a");
+        a.restitution = 0.04;
+        let mut input = input_of(vec![a, job("b")]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let f = trend(&figures, "trend_t0_restitution");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(
+            !x.log && (x.lo + 0.008).abs() < 1e-12,
+            "the axis from {}",
+            x.lo
+        );
+        assert!(
+            first <= x.lo && last >= x.hi,
+            "the line from {first} to {last}, the axis from {} to {}",
+            x.lo,
+            x.hi
+        );
+    }
+
+    /// A range of expected values is one legend entry: its first line carries where the
+    /// values come from, the others no label.
+    #[test]
+    fn an_expected_range_is_one_legend_entry() {
+        let mut b = job("b");
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "d_f", 1.9), stored_fit("b", "d_f", 2.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let lines: Vec<(&str, f64)> = trend(&figures, "trend_d_f_d_c")
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Expected)
+            .map(|s| (s.label.as_str(), s.points[0].1))
+            .collect();
+        assert_eq!(
+            lines,
+            [("the paper's range of D_f, 1.92 to 2.03", 1.92), ("", 2.03)]
+        );
+    }
+
+    /// Trends against the film or the boundary are drawn on a categorical axis named by
+    /// the values, in plan order, each point at its category's place; the others on a
+    /// numeric one.
+    #[test]
+    fn trends_against_the_film_or_the_boundary_name_their_categories() {
+        let figures = thin_and_thick_trends();
+        let f = trend(&figures, "trend_t0_film");
+        assert_eq!(f.x.categories, ["thin", "thick"]);
+        // Thin (t0 100 of 100) at 0, thick (90 of 100) at 1.
+        let mut xy: Vec<(f64, f64)> = f
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Points)
+            .flat_map(|s| s.points.clone())
+            .collect();
+        xy.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(xy, [(0.0, 1.0), (1.0, 0.9)]);
+        assert!(trend(&figures, "trend_t0_phi").x.categories.is_empty());
+        let mut b = job("b");
+        b.boundary = "periodic".into();
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        assert_eq!(
+            trend(&figures, "trend_t0_boundary").x.categories,
+            ["walls", "periodic"]
+        );
+    }
+
+    /// On the film's categorical axis (0 and 1) the expected value's line has finite ends too.
+    #[test]
+    fn the_expected_value_spans_a_categorical_axis() {
+        let figures = thin_and_thick_trends();
+        let f = trend(&figures, "trend_t0_film");
+        let (_, (first, last)) = expected_line(f);
+        let (x, _) = f.scales();
+        assert!(first.is_finite() && last.is_finite(), "{first} to {last}");
+        assert!(first <= x.lo && last >= x.hi, "{first} to {last}");
+    }
+
+    /// A trend's series are labelled by the other swept parameters: phi in percent, the
+    /// others as numbers.
+    #[test]
+    fn trend_series_are_labelled_by_the_other_parameters() {
+        let mut b = job("b");
+        b.phi = 0.039;
+        b.d_c = 1.05;
+        let mut input = input_of(vec![job("a"), b]);
+        input.fits = vec![stored_fit("a", "t0", 100.0), stored_fit("b", "t0", 90.0)];
+        let figures = super::super::trends::trend_figures(&Data::new(&input));
+        let labels = |name: &str| -> Vec<String> {
+            trend(&figures, name)
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Points)
+                .map(|s| s.label.clone())
+                .collect()
+        };
+        assert_eq!(labels("trend_t0_phi"), ["d_c 1.07", "d_c 1.05"]);
+        assert_eq!(labels("trend_t0_d_c"), ["phi 1.95 %", "phi 3.9 %"]);
+    }
+}

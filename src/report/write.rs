@@ -123,7 +123,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
 mod tests {
     use super::*;
     use crate::analysis::frame::Frame;
-    use crate::report::figures::tests::{input_of, job};
+    use crate::report::fixtures::{input_of, job};
 
     /// A stored frame of a finished job becomes a picture on the page, its caption naming the
     /// point and the time in units of the point's t0 (t = 150 with t0 = 100 is 1.50 t0).

@@ -1,0 +1,236 @@
+//! The rows the store takes and hands out: plain data, named after its tables' columns.
+
+use super::Damage;
+use sqlx::Row;
+
+/// A job as planned: its id, its run config's id, and the columns users query by.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRow {
+    pub job_id: String,
+    pub config_id: String,
+    pub film: &'static str,
+    pub phi: f64,
+    pub n: u32,
+    pub d_c: f64,
+    pub seed: u64,
+    pub temperature0: f64,
+    pub boundary: &'static str,
+    pub restitution: f64,
+    pub t_end_t0: f64,
+    pub t0_theory: f64,
+}
+
+/// How a campaign runs and fits its jobs: its run config, its end (in t0) and its stopping
+/// temperature. The campaign sees each job's samples up to its own end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignRun {
+    pub config_id: String,
+    pub t_end_t0: f64,
+    pub stop_temperature: Option<f64>,
+}
+
+/// A stored job given a new run by a plan: see `Store::plan`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retarget {
+    pub job_id: String,
+    /// The run config the job is run to from now on, and its end.
+    pub config_id: String,
+    pub t_end_t0: f64,
+    /// A finished job, queued again to continue from its end state.
+    pub extend: bool,
+    /// The stored samples that are samples of the new run: those before this index.
+    pub keep: i64,
+    /// Whether the frame at the last kept sample (the end of the shorter run) is no frame of
+    /// the new run: it is then kept aside for the campaigns that end there.
+    pub park_frame: bool,
+}
+
+/// The state a finished job can be extended from: its samples so far and its end time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndState {
+    pub next_sample: i64,
+    pub t: f64,
+    pub state: Vec<u8>,
+}
+
+/// Where a plan came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Provenance {
+    pub file: String,
+    pub file_text: String,
+    pub sweep_version: String,
+    pub git_commit: Option<String>,
+    pub host: String,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlanCounts {
+    pub total: u64,
+    /// Jobs added to this campaign by this plan.
+    pub new: u64,
+    /// Of the new ones, jobs that were already stored (from another campaign, maybe done).
+    pub shared: u64,
+}
+
+/// One row of `samples`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleRow {
+    pub idx: i64,
+    pub t: f64,
+    pub t_over_t0: f64,
+    pub temperature: f64,
+    pub t_trans: f64,
+    pub t_rot: f64,
+    pub t_int: f64,
+    pub f_trans: i64,
+    pub f_rot: i64,
+    pub f_int: i64,
+    pub n_clusters: i64,
+    pub mean_mass: f64,
+    pub largest_mass: i64,
+    pub largest_fraction: f64,
+    pub spanning: bool,
+    pub coordination: f64,
+    pub coordination_largest: f64,
+    /// events, core_collisions, bond_formations, captures, ruptures, dc_reflections, wall_hits,
+    /// cell_crossings, list_exits.
+    pub counters: [i64; 9],
+}
+
+/// One row of `fits`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitRow {
+    pub name: &'static str,
+    pub value: Option<f64>,
+    pub stderr: Option<f64>,
+    pub window: Option<(f64, f64)>,
+    pub points: Option<i64>,
+    pub rms: Option<f64>,
+    pub reason: Option<String>,
+}
+
+/// A distribution: (sample index or -1 for the job, kind, JSON rows).
+pub type Distribution = (i64, &'static str, String);
+
+/// A job as stored: its planned columns and its run config's text, from which the caller rebuilds
+/// (and checks against the id) the job's spec. Claims and refits read jobs in this form.
+#[derive(Clone, Debug)]
+pub struct StoredJob {
+    pub job_id: String,
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub d_c: f64,
+    pub seed: i64,
+    pub temperature0: f64,
+    pub boundary: String,
+    pub restitution: f64,
+    /// The run config's JSON text.
+    pub config: String,
+    pub attempts: i64,
+}
+
+impl StoredJob {
+    /// A job from the columns job_id, film, phi, n, d_c, seed, temperature0, boundary,
+    /// restitution, attempts and the run config's text, in that order.
+    pub(crate) fn from_row(row: &sqlx::sqlite::SqliteRow) -> StoredJob {
+        StoredJob {
+            job_id: row.get(0),
+            film: row.get(1),
+            phi: row.get(2),
+            n: row.get(3),
+            d_c: row.get(4),
+            seed: row.get(5),
+            temperature0: row.get(6),
+            boundary: row.get(7),
+            restitution: row.get(8),
+            attempts: row.get(9),
+            config: row.get::<Option<String>, _>(10).unwrap_or_default(),
+        }
+    }
+}
+
+/// A job handed to a worker: the job and, if it ran before, its last checkpoint, or the damage
+/// that its checksum revealed (the bytes are then withheld).
+#[derive(Clone, Debug)]
+pub struct Claimed {
+    pub job: StoredJob,
+    pub checkpoint: Option<std::result::Result<Vec<u8>, Damage>>,
+}
+
+/// Where a job runs (stored with it): the host, and the Slurm array job and task if any.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Place {
+    pub host: String,
+    pub slurm_job_id: Option<String>,
+    pub slurm_task_id: Option<i64>,
+}
+
+/// A running job's claim as stored.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    pub job_id: String,
+    pub claimed_by: String,
+    pub heartbeat_at: f64,
+}
+
+/// What the single writer applies, in order, batched into transactions.
+#[derive(Debug)]
+pub enum Write {
+    Sample {
+        job_id: String,
+        row: SampleRow,
+        distributions: Vec<Distribution>,
+    },
+    Checkpoint {
+        job_id: String,
+        next_sample: i64,
+        state: Vec<u8>,
+    },
+    /// A frame of the gas (stored once per job and sample index).
+    Frame {
+        job_id: String,
+        idx: i64,
+        t: f64,
+        particles: i64,
+        frame: Vec<u8>,
+    },
+    /// The final fits (made with run config `config_id`), distributions, the end state and the
+    /// state `done`, in one transaction.
+    Done {
+        job_id: String,
+        worker: String,
+        config_id: String,
+        end_state: EndState,
+        fits: Vec<FitRow>,
+        distributions: Vec<Distribution>,
+        usage: Usage,
+    },
+    Failed {
+        job_id: String,
+        worker: String,
+        error: String,
+        usage: Usage,
+    },
+    /// Damage found in a stored row: recorded in `damage` with what was done about it, and a
+    /// damaged checkpoint deleted (the job then starts from the beginning).
+    Damage {
+        damage: Damage,
+        found_by: &'static str,
+        action: String,
+    },
+    /// Stopped on request after its checkpoint: back to `pending`.
+    Released {
+        job_id: String,
+        worker: String,
+        usage: Usage,
+    },
+}
+
+/// Resources a job used in one attempt.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Usage {
+    pub events: i64,
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+}
