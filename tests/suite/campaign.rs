@@ -466,7 +466,7 @@ fn a_killed_campaign_resumes_to_identical_results() {
     let f = dir.path().join("k.toml");
     std::fs::write(
         &f,
-        "name = \"k\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2]\n[run]\nt_end_t0 = 2.5\n",
+        "name = \"k\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2]\n[run]\nt_end_t0 = 4\n",
     )
     .unwrap();
     // The reference, uninterrupted, alongside the one that is killed.
@@ -500,7 +500,17 @@ fn a_killed_campaign_resumes_to_identical_results() {
         ),
         "no checkpoint appeared"
     );
-    std::thread::sleep(Duration::from_millis(300));
+    // Then samples past it (a condition, not a time: the rest of the job to 4 t0 takes longer
+    // than the query that sees them).
+    assert!(
+        wait_for(
+            &b,
+            "select count(*) from samples s join checkpoints c using (job_id) where s.idx >= c.next_sample",
+            1,
+            Duration::from_secs(120)
+        ),
+        "no sample after the checkpoint"
+    );
     victim.kill().unwrap(); // SIGKILL
     victim.wait().unwrap();
     assert_eq!(
@@ -551,7 +561,7 @@ fn sigterm_checkpoints_and_releases_the_running_jobs() {
     let f = dir.path().join("t.toml");
     std::fs::write(
         &f,
-        "name = \"t\"\n[grid]\nfilm = \"thin\"\nphi = \"1.95%\"\nn = 400\n[run]\nt_end_t0 = 2.5\n",
+        "name = \"t\"\n[grid]\nfilm = \"thin\"\nphi = \"1.95%\"\nn = 400\n[run]\nt_end_t0 = 8\n",
     )
     .unwrap();
     let child = sweep(&db)

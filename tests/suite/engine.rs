@@ -144,15 +144,19 @@ fn a_stopped_campaign_resumes_from_its_checkpoints_to_identical_results() {
             checkpoint_every: Duration::from_millis(50),
             ..options(2)
         };
-        // Stop at the first progress tick (half a second in): the jobs are under way.
+        // Stop as soon as a job is claimed: its worker sees the request within its first
+        // chunk of events (a job here has many), checkpoints and releases it.
         let s = exec::run_campaign(&b, &o, &stop, &mut |p| {
-            if matches!(p, Progress::Tick { .. }) {
+            if matches!(p, Progress::Claimed { .. }) {
                 stop.stop();
             }
         })
         .await
         .unwrap();
-        assert!(s.interrupted() && s.released <= 2 && s.done < 4, "{s:?}");
+        assert!(
+            s.interrupted() && (1..=2).contains(&s.released) && s.done < 4,
+            "{s:?}"
+        );
         let kept = rows(&b, "select count(*) from checkpoints").await;
         assert_eq!(kept, vec![vec![Cell::Integer(s.released as i64)]]);
         let mut resumed = 0;
@@ -192,7 +196,7 @@ fn a_damaged_checkpoint_is_never_continued() {
             ..options(2)
         };
         exec::run_campaign(&b, &o, &stop, &mut |p| {
-            if matches!(p, Progress::Tick { .. }) {
+            if matches!(p, Progress::Claimed { .. }) {
                 stop.stop();
             }
         })
@@ -277,11 +281,13 @@ fn stop_after_ends_a_run_with_the_work_checkpointed() {
     let f = dir.path().join("s.toml");
     std::fs::write(
         &f,
-        "name = \"s\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2, 3]\n[run]\nt_end_t0 = 2.5\n",
+        "name = \"s\"\n[grid]\nfilm = \"thick\"\nphi = \"1.95%\"\nn = 400\nseed = [1, 2, 3]\n[run]\nt_end_t0 = 30\n",
     )
     .unwrap();
     rt().block_on(async {
         let store = planned(&db, &f).await;
+        // A job runs for many seconds to 30 t0, so that the deadline comes first on any
+        // machine.
         let o = RunOptions {
             stop_after: Some(Duration::from_millis(700)),
             ..options(1)
@@ -325,11 +331,11 @@ fn stop_after_ends_a_run_with_the_work_checkpointed() {
             Cell::Real(x) => *x,
             c => panic!("{c:?}"),
         };
-        assert!(reached > 0.0 && reached < 2.5, "{reached}");
+        assert!(reached > 0.0 && reached < 30.0, "{reached}");
         let points = sweep::store::status(&store, "s").await.unwrap().points;
         assert_eq!(points.len(), 1, "{points:?}");
-        assert_eq!(points[0].work, 3.0 * 400.0 * 2.5);
-        let want = 3.0 * 400.0 * 2.5 - 400.0 * reached;
+        assert_eq!(points[0].work, 3.0 * 400.0 * 30.0);
+        let want = 3.0 * 400.0 * 30.0 - 400.0 * reached;
         assert!(
             (points[0].work_left - want).abs() < 1e-9 * want,
             "{} against {want}",

@@ -8,7 +8,7 @@ use super::campaign::{assert_doctor_clean, csv, frames, ok, results, scalar, std
 use rand::{RngExt, SeedableRng};
 use std::path::Path;
 use std::process::{Child, Stdio};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -34,6 +34,24 @@ fn runner(db: &Path) -> Child {
         .unwrap()
 }
 
+fn running(db: &Path) -> u64 {
+    scalar(db, "select count(*) from jobs where state = 'running'")
+        .parse()
+        .unwrap()
+}
+
+/// Running jobs claimed by the process `pid` (a claim reads `host/pid/stamp`).
+fn claims_of(db: &Path, pid: u32) -> u64 {
+    scalar(
+        db,
+        &format!(
+            "select count(*) from jobs where state = 'running' and claimed_by like '%/{pid}/%'"
+        ),
+    )
+    .parse()
+    .unwrap()
+}
+
 fn done(db: &Path) -> u64 {
     scalar(db, "select count(*) from jobs where state = 'done'")
         .parse()
@@ -56,20 +74,35 @@ fn random_kills_of_two_runners_lose_nothing() {
         .unwrap();
 
     // Rounds of fresh stores, each killed until it is done, until `kills` kills are made.
-    let (mut made, mut rounds, mut both) = (0, 0, 0);
+    // Each kill waits until a job is running (a condition, not a time), then a random while
+    // more; a kill that leaves the killed runner's claim on a running job landed mid-job.
+    let (mut made, mut rounds, mut both, mut mid_job) = (0, 0, 0, 0);
     while made < kills {
         rounds += 1;
         let db = dir.path().join(format!("round-{rounds}.sqlite"));
         ok(sweep(&db).arg("plan").arg(&f));
         while done(&db) < jobs && made < kills {
             let mut pair = [runner(&db), runner(&db)];
-            std::thread::sleep(Duration::from_millis(rng.random_range(30..600)));
+            let started = Instant::now();
+            while running(&db) == 0 && pair.iter_mut().any(|c| c.try_wait().unwrap().is_none()) {
+                assert!(
+                    started.elapsed() < Duration::from_secs(120),
+                    "round {rounds}: no job started"
+                );
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            std::thread::sleep(Duration::from_millis(rng.random_range(0..300)));
             let which = rng.random_range(0..3);
+            let mut killed = vec![];
             for (k, c) in pair.iter_mut().enumerate() {
                 if which == 2 || which == k {
                     c.kill().unwrap(); // SIGKILL
+                    c.wait().unwrap();
+                    killed.push(c.id());
                 }
             }
+            // Before the survivor (if any) takes the dead claims over.
+            mid_job += killed.iter().any(|&pid| claims_of(&db, pid) > 0) as u64;
             both += (which == 2) as u64;
             made += 1;
             for c in pair.iter_mut() {
@@ -86,9 +119,13 @@ fn random_kills_of_two_runners_lose_nothing() {
             "round {rounds} (seed {seed}): results differ from the uninterrupted run"
         );
     }
+    assert!(
+        mid_job > 0,
+        "none of the {made} kills landed while the killed runner held a running job"
+    );
     eprintln!(
-        "{made} kills ({both} of both runners) over {rounds} campaigns of {jobs} jobs (seed {seed}): \
-         0 jobs lost, every result identical, doctor clean"
+        "{made} kills ({both} of both runners, {mid_job} mid-job) over {rounds} campaigns of {jobs} \
+         jobs (seed {seed}): 0 jobs lost, every result identical, doctor clean"
     );
 }
 
@@ -199,10 +236,9 @@ fn readers_beside_two_writers_are_never_locked_out() {
     for w in writers.iter_mut() {
         assert!(w.wait().unwrap().success());
     }
-    assert!(
-        rounds >= 2,
-        "only {rounds} rounds of reads while the writers ran"
-    );
+    // Each round began while both writers ran (the loop's condition), so any round read
+    // beside them; how many fit in depends on the machine's speed, not on the code.
+    assert!(rounds >= 1, "no round of reads while the writers ran");
     assert_eq!(done(&db), 6);
     eprintln!("{rounds} rounds of query, status and report beside two writers, none locked out");
 }

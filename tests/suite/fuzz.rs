@@ -3,7 +3,9 @@
 //! flipped, bytes inserted and cut, numbers replaced by extreme ones) and random bytes. Each
 //! input must give a value or a clear error, never a panic (proptest reports a panic as a failure
 //! and shrinks it). `SWEEP_FUZZ_CASES` sets the cases per parser (the suite's default is small;
-//! `scripts/fuzz-soak.sh` runs 10^5 per parser and prints the figures of RELIABILITY.md). An
+//! `scripts/torture.sh` runs 10^5 per parser and prints the figures of RELIABILITY.md). Each
+//! parser must also accept some of the mutated inputs and refuse others, so that both of its
+//! paths are exercised (the default seed is fixed, so the counts are too). An
 //! allocation failure aborts the process, which proptest cannot catch: `SWEEP_FUZZ_LAST=FILE`
 //! writes each sweep-file input there first, so the one that aborted is kept.
 
@@ -94,8 +96,8 @@ fn inputs(base: Vec<u8>) -> impl Strategy<Value = Vec<u8>> {
     ]
 }
 
-/// Runs `check` on `cases` inputs and prints the tally: cases, values, distinct errors (with
-/// numbers blanked out).
+/// Runs `check` on `cases` inputs, prints the tally (cases, values, distinct errors with
+/// numbers blanked out) and requires both: some inputs accepted and some refused.
 fn fuzz(
     name: &str,
     default_cases: u32,
@@ -147,11 +149,17 @@ fn fuzz(
             Ok(())
         })
         .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (accepted, distinct) = (*ok.borrow(), errors.borrow().len());
     eprintln!(
-        "fuzz {name}: {n} cases (seed {seed}), 0 panics, {} accepted, {} distinct errors",
-        ok.borrow(),
-        errors.borrow().len()
+        "fuzz {name}: {n} cases (seed {seed}), 0 panics, {accepted} accepted, {distinct} distinct errors"
     );
+    if n >= 100 {
+        assert!(
+            accepted > 0 && distinct > 0,
+            "fuzz {name}: {accepted} accepted and {distinct} kinds of error over {n} cases: \
+             both paths of the parser must be exercised"
+        );
+    }
 }
 
 const SWEEP_FILE: &str = include_str!("../../sweeps/quick.toml");
@@ -266,8 +274,14 @@ fn job_checkpoints() {
     });
 }
 
+/// The merged results a shard must carry over exactly: its done jobs, samples and fits.
+const MERGED: &str = "select j.job_id, j.state, s.idx, s.t, s.temperature, s.n_clusters, s.events, \
+     (select group_concat(name || '=' || coalesce(value, 'null'), ',') from fits f where f.job_id = j.job_id) \
+     from jobs j join samples s using (job_id) where j.state = 'done' order by j.job_id, s.idx";
+
 /// Shard files: a real shard's bytes mutated, given to `merge` in a fresh copy of the main store.
-/// Merging either refuses, naming the shard, or merges; it never panics. (SQLite parses the
+/// Merging either refuses, naming the shard, or merges exactly what the shard holds; it never
+/// panics. (SQLite parses the
 /// file; the merge examines it first: integrity, checksums, done jobs complete.)
 #[test]
 fn shard_files() {
@@ -305,9 +319,20 @@ fn shard_files() {
         rt.block_on(async {
             let store = sweep::store::open(&m, false).await.unwrap();
             let r = store.merge(&s).await;
+            let merged = match r {
+                Ok(_) => Some(super::util::rows(&store, MERGED).await),
+                Err(_) => None,
+            };
             store.close().await;
             match r {
-                Ok(_) => Ok(()),
+                Ok(_) => {
+                    // What was merged is what the shard holds, row for row.
+                    let shard = sweep::store::open_read_only(&s).await.unwrap();
+                    let held = super::util::rows(&shard, MERGED).await;
+                    shard.close().await;
+                    assert_eq!(merged.unwrap(), held, "an accepted shard merged otherwise");
+                    Ok(())
+                }
                 Err(e) => {
                     let text = e.to_string();
                     assert!(!text.is_empty());
