@@ -39,8 +39,8 @@ pub use crate::report::Built;
 pub use crate::sched::Scheduler;
 pub use crate::sched::slurm::{Slurm, parse_time as parse_slurm_time};
 pub use crate::store::{
-    CampaignStatus, Cell, Dropped, FitRow, JobExponents, MergeCounts, PointStatus, Problem,
-    QueryResult, Submission,
+    CampaignStatus, Cell, Dropped, FitRow, JobExponents, JobState, MergeCounts, PointState,
+    PointStatus, Problem, QueryResult, Submission,
 };
 
 /// Every error of the library: each names what it was doing, the file, the campaign or the job.

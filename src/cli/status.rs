@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use sweep::Project;
 use sweep::campaign::CostModel;
-use sweep::project::{PointStatus, Scheduler, Slurm, Submission};
+use sweep::project::{PointState, PointStatus, Scheduler, Slurm, Submission};
 
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Example:\n  sweep status\n  sweep status --campaign quick")]
@@ -31,7 +31,7 @@ fn key(x: f64) -> u64 {
 fn remaining_cpu(points: &[PointStatus], model: &CostModel) -> f64 {
     points
         .iter()
-        .filter(|p| matches!(p.state.as_str(), "pending" | "running" | "extend"))
+        .filter(|p| p.state.has_work_left())
         .map(|p| model.per_particle_t0(&p.film, p.phi, p.n as f64).0 * p.work_left)
         .sum()
 }
@@ -47,29 +47,29 @@ pub(crate) fn hours(s: f64) -> String {
 }
 
 pub fn render(c: &sweep::project::CampaignStatus, model: &CostModel) -> String {
-    let mut by_state: BTreeMap<&str, i64> = BTreeMap::new();
+    let mut by_state: BTreeMap<PointState, i64> = BTreeMap::new();
     let (mut events, mut cpu) = (0i64, 0.0f64);
     for p in &c.points {
-        *by_state.entry(p.state.as_str()).or_default() += p.jobs;
+        *by_state.entry(p.state).or_default() += p.jobs;
         events += p.events;
         cpu += p.cpu_seconds;
     }
     let total: i64 = by_state.values().sum();
-    let get = |s: &str| by_state.get(s).copied().unwrap_or(0);
-    let extend = match get("extend") {
+    let get = |s: PointState| by_state.get(&s).copied().unwrap_or(0);
+    let extend = match get(PointState::Extend) {
         0 => String::new(),
         k => format!(", {k} waiting to be extended"),
     };
     let mut out = format!(
         "campaign {}: {total} jobs: {} done, {} running, {} pending{extend}, {} failed\n",
         c.name,
-        get("done"),
-        get("running"),
-        get("pending"),
-        get("failed")
+        get(PointState::Done),
+        get(PointState::Running),
+        get(PointState::Pending),
+        get(PointState::Failed)
     );
     let left = remaining_cpu(&c.points, model);
-    let running = get("running");
+    let running = get(PointState::Running);
     out += &format!(
         "  {events} events; CPU {} spent, {}; {}\n",
         hours(cpu),
@@ -99,11 +99,11 @@ pub fn render(c: &sweep::project::CampaignStatus, model: &CostModel) -> String {
             .or_default()
             .entry(p.n)
             .or_default();
-        let k = match p.state.as_str() {
-            "done" => 0,
-            "running" => 1,
-            "pending" | "extend" => 2,
-            _ => 3,
+        let k = match p.state {
+            PointState::Done => 0,
+            PointState::Running => 1,
+            PointState::Pending | PointState::Extend => 2,
+            PointState::Failed => 3,
         };
         cell[k] += p.jobs;
     }
@@ -202,12 +202,12 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
 mod tests {
     use super::*;
 
-    fn point(state: &str, cpu: f64, work: f64, work_left: f64) -> PointStatus {
+    fn point(state: PointState, cpu: f64, work: f64, work_left: f64) -> PointStatus {
         PointStatus {
             film: "thick".into(),
             phi: 0.0195,
             n: 400,
-            state: state.into(),
+            state,
             jobs: 1,
             events: 0,
             cpu_seconds: cpu,
@@ -221,7 +221,7 @@ mod tests {
     #[test]
     fn the_estimate_counts_only_the_work_left() {
         use sweep::campaign::cost::Done;
-        let done = point("done", 100.0, 1000.0, 0.0);
+        let done = point(PointState::Done, 100.0, 1000.0, 0.0);
         let model = CostModel::fit(&[Done {
             film: done.film.clone(),
             phi: done.phi,
@@ -231,8 +231,8 @@ mod tests {
             work: 1000.0,
         }]);
         assert_eq!(remaining_cpu(std::slice::from_ref(&done), &model), 0.0);
-        let half = point("pending", 60.0, 1000.0, 500.0);
-        let fresh = point("running", 0.0, 2000.0, 2000.0);
+        let half = point(PointState::Pending, 60.0, 1000.0, 500.0);
+        let fresh = point(PointState::Running, 0.0, 2000.0, 2000.0);
         let left = remaining_cpu(&[done.clone(), half.clone(), fresh], &model);
         assert!((left - 250.0).abs() < 1e-9, "{left}");
         let default = remaining_cpu(&[half], &CostModel::default());
@@ -248,7 +248,7 @@ mod tests {
         let text = render(
             &sweep::project::CampaignStatus {
                 name: "c".into(),
-                points: vec![point("pending", 0.0, 1e5, 1e5)],
+                points: vec![point(PointState::Pending, 0.0, 1e5, 1e5)],
             },
             &CostModel::default(),
         );

@@ -19,7 +19,7 @@ use super::rows::{self, StoredJobError};
 use crate::analysis::observe::Observation;
 use crate::campaign::runner::{self, JobError, Outcome, Sink};
 use crate::sim::EventCounts;
-use crate::store::{Blob, Claim, Claimed, Damage, Place, Store, Usage, Write};
+use crate::store::{Blob, Claim, Claimed, Damage, Place, PointState, Store, Usage, Write};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -650,8 +650,8 @@ async fn scope_counts(store: &Store, campaign: Option<&str>) -> Result<(u64, u64
     let (mut todo, mut finished) = (0u64, 0u64);
     for c in super::campaigns_in_scope(store, campaign).await? {
         for p in crate::store::status(store, &c).await?.points {
-            match p.state.as_str() {
-                "done" | "failed" => finished += p.jobs as u64,
+            match p.state {
+                PointState::Done | PointState::Failed => finished += p.jobs as u64,
                 _ => todo += p.jobs as u64,
             }
         }

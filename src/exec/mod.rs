@@ -166,7 +166,7 @@ pub async fn migrate_ids(store: &Store) -> Result<usize, ExecError> {
             source,
         })?;
         groups.entry(spec.id()).or_default().push((
-            state == "done",
+            *state == crate::store::JobState::Done,
             t_end_t0.to_owned(),
             job.job_id.clone(),
         ));

@@ -5,7 +5,7 @@ use crate::analysis::schedule::same_time;
 use crate::campaign::cost::{CostModel, Done, Source};
 use crate::campaign::{Campaign, parse};
 use crate::campaign::{JobSpec, RunConfig};
-use crate::store::{CampaignRun, PlanCounts, Provenance, Retarget, Store};
+use crate::store::{CampaignRun, JobState, PlanCounts, Provenance, Retarget, Store};
 use std::path::Path;
 
 /// Reads and validates a sweep file; nothing is written anywhere.
@@ -91,7 +91,7 @@ pub fn decide(
                 .map(|&x| (id.clone(), x)),
         );
         let later_frames = new_frames.iter().any(|&x| !before(x));
-        let done = st.state == "done";
+        let done = st.state == JobState::Done;
         let action = if !further && !later_frames {
             if done && !st.fitted.contains(&config_id) {
                 Action::Refit
@@ -100,10 +100,10 @@ pub fn decide(
             }
         } else {
             let run = j.run.furthest(&target);
-            match st.state.as_str() {
-                "running" => Action::Running,
-                "done" if further && !st.end_state => Action::NotExtendable,
-                "done" if further => Action::Extend {
+            match st.state {
+                JobState::Running => Action::Running,
+                JobState::Done if further && !st.end_state => Action::NotExtendable,
+                JobState::Done if further => Action::Extend {
                     run,
                     from_t0: st.reached.unwrap_or(0.0) / t0,
                 },
@@ -197,7 +197,7 @@ pub async fn plan_with(store: &Store, c: &Campaign, opts: Options) -> Result<Pla
             Action::Retarget { run } => {
                 retarget.push(target(run, false, 0, false));
                 configs.push((run.id(), run.canonical()));
-                out.retargeted += (stored[&id].state != "done") as usize;
+                out.retargeted += (stored[&id].state != JobState::Done) as usize;
             }
             Action::Extend { run, .. } => {
                 let longer = JobSpec {

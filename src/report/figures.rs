@@ -7,7 +7,7 @@ use super::data::Data;
 use super::figure::{Axis, Figure, Heat, Series, Style};
 use super::points::Point;
 use crate::analysis::fit::late_law_temperature;
-use crate::store::SampleRow;
+use crate::store::{JobState, SampleRow};
 use std::collections::{BTreeMap, HashMap};
 
 fn series_with_band(
@@ -789,7 +789,7 @@ fn footer(d: &Data) -> String {
         .input
         .jobs
         .iter()
-        .filter(|j| j.state == "done")
+        .filter(|j| j.state == JobState::Done)
         .filter_map(|j| j.finished_at.as_deref())
         .max()
         .map_or("no result yet".to_string(), |t| {
@@ -1282,16 +1282,16 @@ mod tests {
     /// finished result (a job not done does not count), or that there is none yet.
     #[test]
     fn the_footer_names_the_command_the_build_and_the_newest_result() {
-        let finished = |id: &str, state: &str, at: &str| {
+        let finished = |id: &str, state: JobState, at: &str| {
             let mut j = job(id);
-            j.state = state.into();
+            j.state = state;
             j.finished_at = Some(at.into());
             j
         };
         let input = input_of(vec![
-            finished("a", "done", "2026-12-20T10:00:00.000Z"),
-            finished("b", "done", "2026-12-19T23:00:00.000Z"),
-            finished("c", "running", "2026-12-21T08:00:00.000Z"),
+            finished("a", JobState::Done, "2026-12-20T10:00:00.000Z"),
+            finished("b", JobState::Done, "2026-12-19T23:00:00.000Z"),
+            finished("c", JobState::Running, "2026-12-21T08:00:00.000Z"),
         ]);
         let text = footer(&Data::new(&input));
         let lines: Vec<&str> = text.lines().collect();
@@ -1304,7 +1304,7 @@ mod tests {
             vec![job("a")]
                 .into_iter()
                 .map(|mut j| {
-                    j.state = "pending".into();
+                    j.state = JobState::Pending;
                     j
                 })
                 .collect(),
@@ -1557,7 +1557,7 @@ mod tests {
     #[test]
     fn the_partition_shows_the_first_finished_point_of_each_film() {
         let mut pending = job("p");
-        pending.state = "planned".into();
+        pending.state = JobState::Pending;
         pending.phi = 0.01;
         let mut b = job("b");
         b.phi = 0.039;

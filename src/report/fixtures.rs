@@ -2,7 +2,7 @@
 //! tests of every part of the report.
 
 use crate::report::load::Input;
-use crate::store::{JobInfo, SampleRow, StoredFit};
+use crate::store::{JobInfo, JobState, SampleRow, StoredFit};
 
 pub(crate) fn job(id: &str) -> JobInfo {
     JobInfo {
@@ -17,7 +17,7 @@ pub(crate) fn job(id: &str) -> JobInfo {
         restitution: 1.0,
         t0_theory: 100.0,
         t_end_t0: 2.0,
-        state: "done".into(),
+        state: JobState::Done,
         cpu_seconds: 1.0,
         finished_at: None,
     }

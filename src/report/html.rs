@@ -2,6 +2,7 @@
 //! styles, scripts or fonts), with links to each figure's SVG and CSV beside it.
 
 use super::{ExponentRow, Figure, Input, Point};
+use crate::store::JobState;
 use base64::Engine;
 
 fn esc(s: &str) -> String {
@@ -65,8 +66,16 @@ pub fn page(
     pictures: &[Picture],
 ) -> String {
     let planned = input.jobs.len();
-    let done = input.jobs.iter().filter(|j| j.state == "done").count();
-    let failed = input.jobs.iter().filter(|j| j.state == "failed").count();
+    let done = input
+        .jobs
+        .iter()
+        .filter(|j| j.state == JobState::Done)
+        .count();
+    let failed = input
+        .jobs
+        .iter()
+        .filter(|j| j.state == JobState::Failed)
+        .count();
     let cpu: f64 = input.jobs.iter().map(|j| j.cpu_seconds).sum();
     let mut h = String::new();
     h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
@@ -251,12 +260,12 @@ mod tests {
     #[test]
     fn the_page_says_how_much_of_the_campaign_is_done() {
         use crate::report::fixtures::{input_of, job};
-        let state = |states: &[&str]| {
+        let state = |states: &[JobState]| {
             let jobs = states
                 .iter()
                 .enumerate()
                 .map(|(k, s)| crate::store::JobInfo {
-                    state: s.to_string(),
+                    state: *s,
                     ..job(&format!("j{k}"))
                 })
                 .collect();
@@ -264,8 +273,8 @@ mod tests {
             let points = crate::report::points(&input.jobs);
             page(&input, &points, &[], &[], &[], &[])
         };
-        assert!(state(&["done", "done"]).contains("All 2 jobs are done."));
-        let part = state(&["done", "failed", "planned"]);
+        assert!(state(&[JobState::Done, JobState::Done]).contains("All 2 jobs are done."));
+        let part = state(&[JobState::Done, JobState::Failed, JobState::Pending]);
         assert!(part.contains("1 of 3 jobs are done (1 failed)"), "{part}");
         assert!(!part.contains("All 3 jobs"));
     }

@@ -31,6 +31,7 @@ pub use points::{Point, points};
 pub use table::{ExponentRow, Stat};
 pub use write::{Written, write};
 
+use crate::store::JobState;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -88,7 +89,11 @@ pub async fn build(
     let t = Instant::now();
     let input = load(store, campaign).await?;
     let read_seconds = t.elapsed().as_secs_f64();
-    let done = input.jobs.iter().filter(|j| j.state == "done").count();
+    let done = input
+        .jobs
+        .iter()
+        .filter(|j| j.state == JobState::Done)
+        .count();
     let damaged = input.damaged.clone();
     let dir = out.to_path_buf();
     let written = tokio::task::spawn_blocking(move || write(&input, &dir))

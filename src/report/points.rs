@@ -1,7 +1,7 @@
 //! The parameter points of a campaign: its jobs grouped over seeds, labelled by what varies.
 
 use super::figure::Style;
-use crate::store::JobInfo;
+use crate::store::{JobInfo, JobState};
 use std::collections::{BTreeMap, HashMap};
 
 /// One parameter point: the seeds of one (film, phi, n, d_c, T0, boundary, restitution,
@@ -77,7 +77,7 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
             }
         });
         p.planned += 1;
-        if j.state == "done" {
+        if j.state == JobState::Done {
             p.done.push(j.job_id.clone());
         }
     }
@@ -167,8 +167,8 @@ mod tests {
     fn a_point_counts_its_planned_jobs_and_lists_the_finished() {
         use crate::report::fixtures::job;
         let mut jobs: Vec<JobInfo> = ["a", "b", "c", "d"].into_iter().map(job).collect();
-        jobs[1].state = "failed".into();
-        jobs[2].state = "planned".into();
+        jobs[1].state = JobState::Failed;
+        jobs[2].state = JobState::Pending;
         jobs[3].phi = 0.039;
         let points = points(&jobs);
         let counts: Vec<(usize, &[String])> = points

@@ -50,7 +50,7 @@ pub struct JobInfo {
     pub restitution: f64,
     pub t0_theory: f64,
     pub t_end_t0: f64,
-    pub state: String,
+    pub state: super::JobState,
     pub cpu_seconds: f64,
     /// When it finished (UTC, ISO 8601), for a finished job.
     pub finished_at: Option<String>,

@@ -58,7 +58,7 @@ impl Store {
 impl Store {
     /// Jobs whose ids are of the kind before schema 7 (hashed over the whole run config), with
     /// their run configs and states.
-    pub async fn legacy_jobs(&self) -> Result<Vec<(StoredJob, String, f64)>> {
+    pub async fn legacy_jobs(&self) -> Result<Vec<(StoredJob, super::JobState, f64)>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
                     j.restitution, j.attempts,

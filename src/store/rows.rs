@@ -234,3 +234,67 @@ pub struct Usage {
     pub cpu_seconds: f64,
     pub wall_seconds: f64,
 }
+
+/// A job's state as stored (the `jobs.state` column, checked by the schema).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, sqlx::Type)]
+#[sqlx(rename_all = "lowercase")]
+pub enum JobState {
+    /// Waiting to be claimed (new, released with a checkpoint, or to be extended).
+    Pending,
+    /// Claimed by a worker.
+    Running,
+    /// Finished, with its fits.
+    Done,
+    /// Its last attempt failed (`sweep run --retry-failed` queues it again).
+    Failed,
+}
+
+impl JobState {
+    /// The stored text.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobState::Pending => "pending",
+            JobState::Running => "running",
+            JobState::Done => "done",
+            JobState::Failed => "failed",
+        }
+    }
+}
+
+impl std::fmt::Display for JobState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Where a campaign's job stands in `sweep status`: its state, except that a job the campaign
+/// has its fits of counts as done, and a pending job with an end state waits to be extended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, sqlx::Type)]
+#[sqlx(rename_all = "lowercase")]
+pub enum PointState {
+    Pending,
+    Running,
+    Done,
+    Failed,
+    /// Pending, to continue from its end state to a later end.
+    Extend,
+}
+
+impl PointState {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PointState::Pending => "pending",
+            PointState::Running => "running",
+            PointState::Done => "done",
+            PointState::Failed => "failed",
+            PointState::Extend => "extend",
+        }
+    }
+    /// Whether the job still has simulation ahead of it.
+    pub fn has_work_left(self) -> bool {
+        matches!(
+            self,
+            PointState::Pending | PointState::Running | PointState::Extend
+        )
+    }
+}

@@ -1,6 +1,6 @@
 //! Campaign progress by grid point and state, in one grouped query per campaign.
 
-use super::{Result, Store};
+use super::{JobState, PointState, Result, Store};
 use sqlx::Row;
 
 /// Jobs of one grid point (film, phi, n) in one state.
@@ -9,7 +9,7 @@ pub struct PointStatus {
     pub film: String,
     pub phi: f64,
     pub n: i64,
-    pub state: String,
+    pub state: PointState,
     pub jobs: i64,
     pub events: i64,
     pub cpu_seconds: f64,
@@ -91,7 +91,7 @@ pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
             film: r.get(0),
             phi: r.get(1),
             n: r.get(2),
-            state: "done".into(),
+            state: PointState::Done,
             jobs: r.get(3),
             events: r.get(4),
             cpu_seconds: r.get(5),
@@ -106,7 +106,7 @@ pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredRun {
     pub job_id: String,
-    pub state: String,
+    pub state: JobState,
     pub config: String,
     pub end_state: bool,
     pub reached: Option<f64>,

@@ -475,7 +475,7 @@ fn done_work_sums_the_finished_jobs_of_each_point() {
         assert_eq!(got, [(100, 2, 20, 5.0, 400.0), (200, 1, 10, 4.0, 400.0)]);
         assert!(
             done.iter()
-                .all(|p| p.film == "thin" && p.phi == 0.02 && p.state == "done")
+                .all(|p| p.film == "thin" && p.phi == 0.02 && p.state == PointState::Done)
         );
     });
 }
