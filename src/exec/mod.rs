@@ -48,7 +48,11 @@ pub enum ExecError {
         source: std::io::Error,
     },
     #[error("invariant broken at t = {t}: {what}")]
-    Invariant { t: f64, what: String },
+    Invariant {
+        t: f64,
+        #[source]
+        what: crate::sim::Violation,
+    },
     #[error("cannot start the store's runtime: {0}")]
     Runtime(#[source] std::io::Error),
     #[error(

@@ -51,8 +51,14 @@ pub enum ReportError {
         #[source]
         source: std::io::Error,
     },
-    #[error("cannot draw {figure}: {message}")]
-    Draw { figure: String, message: String },
+    #[error("cannot draw {figure}: {source}")]
+    Draw {
+        figure: String,
+        #[source]
+        source: figure::DrawError,
+    },
+    #[error("the report's drawing task failed: {0}")]
+    Task(#[from] tokio::task::JoinError),
     #[error("job {job}: its stored frame cannot be read: {message}")]
     Frame { job: String, message: String },
 }
@@ -96,12 +102,7 @@ pub async fn build(
         .count();
     let damaged = input.damaged.clone();
     let dir = out.to_path_buf();
-    let written = tokio::task::spawn_blocking(move || write(&input, &dir))
-        .await
-        .map_err(|e| ReportError::Draw {
-            figure: "the report".into(),
-            message: e.to_string(),
-        })??;
+    let written = tokio::task::spawn_blocking(move || write(&input, &dir)).await??;
     Ok(Built {
         written,
         done,

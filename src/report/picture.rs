@@ -2,7 +2,7 @@
 //! shaded discs drawn far to near, the largest cluster grey, other clusters coloured by cluster,
 //! free particles (mass 1) pale.
 
-use super::figure::color;
+use super::figure::{DrawError, color, plot_error};
 use crate::analysis::frame::Frame;
 use crate::sim::D;
 use plotters::prelude::*;
@@ -23,7 +23,7 @@ fn toward_white(c: RGBColor, f: f64) -> RGBColor {
 const TITLE: u32 = 24;
 
 /// `frame` drawn with `title` above it, as the bytes of a PNG file.
-pub fn render(frame: &Frame, title: &str) -> Result<Vec<u8>, String> {
+pub fn render(frame: &Frame, title: &str) -> Result<Vec<u8>, DrawError> {
     let size = (SIZE, SIZE + TITLE);
     let mut rgb = vec![0u8; (3 * size.0 * size.1) as usize];
     {
@@ -38,9 +38,12 @@ fn draw<DB: DrawingBackend>(
     frame: &Frame,
     title: &str,
     root: &DrawingArea<DB, plotters::coord::Shift>,
-) -> Result<(), String> {
+) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
     super::figure::register_font();
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let e = plot_error::<DB::ErrorType>;
     root.fill(&WHITE).map_err(e)?;
     root.draw(&Text::new(
         title.to_string(),

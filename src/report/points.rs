@@ -1,6 +1,7 @@
 //! The parameter points of a campaign: its jobs grouped over seeds, labelled by what varies.
 
 use super::figure::Style;
+use crate::sim::Film;
 use crate::store::{JobInfo, JobState};
 use std::collections::{BTreeMap, HashMap};
 
@@ -26,13 +27,18 @@ pub struct Point {
 }
 
 impl Point {
+    /// The thick film dashed, the thin solid.
     pub(super) fn style(&self) -> Style {
-        if self.film == "thick" {
-            Style::Dashed
-        } else {
-            Style::Line
+        match film_of(&self.film) {
+            Some(Film::Thick) => Style::Dashed,
+            _ => Style::Line,
         }
     }
+}
+
+/// A stored film's model (the schema admits only "thin" and "thick").
+pub(super) fn film_of(stored: &str) -> Option<Film> {
+    stored.parse().ok()
 }
 
 pub(super) fn percent(phi: f64) -> String {

@@ -157,10 +157,9 @@ const EXPONENTS: [Exponent; 8] = [
 
 /// The marker of a film: thin circles, thick triangles.
 pub(super) fn marker(film: &str) -> Marker {
-    if film == "thick" {
-        Marker::Triangle
-    } else {
-        Marker::Circle
+    match super::points::film_of(film) {
+        Some(crate::sim::Film::Thick) => Marker::Triangle,
+        _ => Marker::Circle,
     }
 }
 

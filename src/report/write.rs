@@ -35,9 +35,9 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
     let drawn: Vec<Files> = figs
         .par_iter()
         .map(|f| {
-            let draw = |message| ReportError::Draw {
+            let draw = |source| ReportError::Draw {
                 figure: f.name.clone(),
-                message,
+                source,
             };
             let svg = f.svg().map_err(draw)?;
             let png = f.png().map_err(draw)?;
@@ -87,9 +87,9 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
             let (t0, label) = t0.get(job.as_str()).cloned().unwrap_or((1.0, job.clone()));
             let title = picture::title(&frame, t / t0);
             let name = format!("gas_{}_{k}.png", &job[..job.len().min(8)]);
-            let png = picture::render(&frame, &title).map_err(|message| ReportError::Draw {
+            let png = picture::render(&frame, &title).map_err(|source| ReportError::Draw {
                 figure: name.clone(),
-                message,
+                source,
             })?;
             Ok((name, format!("{label}: {title}"), png))
         })

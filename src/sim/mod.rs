@@ -49,6 +49,7 @@ mod validate;
 
 pub use checkpoint::CheckpointError;
 pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
+pub use validate::Violation;
 
 use cells::{Grid, NONE};
 use kinematics::{time_to_approach, time_to_exit};
@@ -288,7 +289,8 @@ impl Sim {
             }
         }
         let sim = Self::assemble(params, geo, CELL_FACTOR, r, v, bonds);
-        sim.validate().map_err(|e| bad("r", "(state)".into(), &e))?;
+        sim.validate()
+            .map_err(|e| bad("r", "(state)".into(), &e.0))?;
         Ok(sim)
     }
 

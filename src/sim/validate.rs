@@ -3,10 +3,19 @@
 
 use super::*;
 
+/// A broken invariant of the simulator's state: which one, and where (particles, cells, times).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Violation(pub String);
+
 impl Sim {
     /// Checks the exact invariants at the current time; an `Err` says which one broke and where.
     /// Costs O(N) with the cell grid. Meant for tests and debugging.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Violation> {
+        self.check_invariants().map_err(Violation)
+    }
+
+    fn check_invariants(&self) -> Result<(), String> {
         let d2 = (D * (1.0 - 1e-9)).powi(2);
         let dc2 = (self.dc * (1.0 + 1e-9)).powi(2);
         let n = self.slots.len() as u32;
@@ -130,7 +139,7 @@ impl Sim {
                 ));
             }
         }
-        self.validate()?;
+        self.check_invariants()?;
         self.check_predictions()?;
         let lost = self.e_initial - self.kinetic_energy();
         let account = self.counts.ruptures as f64 * DE + self.e_restitution;

@@ -39,8 +39,43 @@ pub enum StoreError {
     Sql(#[from] sqlx::Error),
     #[error(transparent)]
     Migrate(#[from] sqlx::migrate::MigrateError),
-    #[error("{0}")]
-    Io(String),
+    /// The lock file beside the database could not be opened or locked.
+    #[error("cannot {doing} {}: {source}", path.display())]
+    Lock {
+        doing: &'static str,
+        path: std::path::PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("the folder {} of the database does not exist", .0.display())]
+    NoFolder(std::path::PathBuf),
+    #[error(
+        "{shard} has schema version {version} and this database {mine}: merge with the sweep that wrote the shard"
+    )]
+    ShardSchema {
+        shard: String,
+        version: i64,
+        mine: i64,
+    },
+    #[error("{shard} cannot be read whole ({source}), so nothing of it was merged")]
+    ShardUnreadable {
+        shard: String,
+        #[source]
+        source: Box<StoreError>,
+    },
+    #[error(
+        "{shard} failed its check, so nothing of it was merged ({count} problems: {shown}); `sweep --db {shard} doctor` lists them"
+    )]
+    ShardDamaged {
+        shard: String,
+        count: usize,
+        /// The first three problems, then "..." if there are more.
+        shown: String,
+    },
+    #[error(
+        "{shard} holds jobs of campaign {campaign:?} that this database does not have: a shard of another campaign or database"
+    )]
+    ShardForeign { shard: String, campaign: String },
 }
 
 pub type Result<T> = std::result::Result<T, StoreError>;

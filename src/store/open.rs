@@ -104,15 +104,19 @@ impl FileLock {
             .truncate(false)
             .write(true)
             .open(&lock)
-            .map_err(|e| StoreError::Io(format!("cannot open {}: {e}", lock.display())))?;
+            .map_err(|source| StoreError::Lock {
+                doing: "open",
+                path: lock.clone(),
+                source,
+            })?;
         use std::os::fd::AsRawFd;
         // SAFETY: flock on a descriptor we own; released when the file closes.
         if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX) } != 0 {
-            return Err(StoreError::Io(format!(
-                "cannot lock {}: {}",
-                lock.display(),
-                std::io::Error::last_os_error()
-            )));
+            return Err(StoreError::Lock {
+                doing: "lock",
+                path: lock,
+                source: std::io::Error::last_os_error(),
+            });
         }
         Ok(FileLock { _file: f })
     }
@@ -127,10 +131,7 @@ pub async fn open(path: &Path, create: bool) -> Result<Store> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.exists()
     {
-        return Err(StoreError::Io(format!(
-            "the folder {} of the database does not exist",
-            dir.display()
-        )));
+        return Err(StoreError::NoFolder(dir.to_path_buf()));
     }
     let _lock = FileLock::take(path)?;
     let opts = options(path).create_if_missing(create);

@@ -235,9 +235,11 @@ impl Store {
         let mine = self.schema_version().await?;
         if version != mine {
             s.pool().close().await;
-            return Err(StoreError::Io(format!(
-                "{path} has schema version {version} and this database {mine}: merge with the sweep that wrote the shard"
-            )));
+            return Err(StoreError::ShardSchema {
+                shard: path,
+                version,
+                mine,
+            });
         }
         // A shard cut short in a copy, or damaged on the way, is refused whole: SQLite's own
         // check, every checksum, done jobs complete (a cut file can read as fewer rows).
@@ -245,21 +247,24 @@ impl Store {
             Ok(x) => x,
             Err(e) => {
                 s.pool().close().await;
-                return Err(StoreError::Io(format!(
-                    "{path} cannot be read whole ({e}), so nothing of it was merged"
-                )));
+                return Err(StoreError::ShardUnreadable {
+                    shard: path,
+                    source: Box::new(e),
+                });
             }
         };
         s.pool().close().await;
         if !problems.is_empty() {
             let shown: Vec<String> = problems.iter().take(3).map(|p| p.to_string()).collect();
-            return Err(StoreError::Io(format!(
-                "{path} failed its check, so nothing of it was merged ({} problems: {}{}); \
-                 `sweep --db {path} doctor` lists them",
-                problems.len(),
-                shown.join("; "),
-                if problems.len() > 3 { "; ..." } else { "" }
-            )));
+            return Err(StoreError::ShardDamaged {
+                shard: path,
+                count: problems.len(),
+                shown: format!(
+                    "{}{}",
+                    shown.join("; "),
+                    if problems.len() > 3 { "; ..." } else { "" }
+                ),
+            });
         }
         let mut conn = self.pool().acquire().await?;
         sqlx::query("ATTACH DATABASE ?1 AS shard")
@@ -275,9 +280,10 @@ impl Store {
             .fetch_optional(&mut *conn)
             .await?;
             if let Some(c) = foreign {
-                return Err(StoreError::Io(format!(
-                    "{path} holds jobs of campaign {c:?} that this database does not have: a shard of another campaign or database"
-                )));
+                return Err(StoreError::ShardForeign {
+                    shard: path.clone(),
+                    campaign: c,
+                });
             }
             sqlx::query("BEGIN IMMEDIATE").execute(&mut *conn).await?;
             let mut counts = MergeCounts::default();

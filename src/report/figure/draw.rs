@@ -37,16 +37,37 @@ pub(super) fn viridis(f: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// Why a figure or a picture could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum DrawError {
+    /// What plotters said (its error is generic over the backend, so it is kept as text).
+    #[error("{0}")]
+    Plot(String),
+    #[error("cannot encode the PNG: {0}")]
+    Png(#[from] image::ImageError),
+    #[error("cannot read the figure's SVG: {0}")]
+    Svg(#[from] svg2pdf::usvg::Error),
+    #[error("cannot convert the SVG to PDF: {0}")]
+    Pdf(svg2pdf::ConversionError),
+}
+
+/// A plotters error as a [`DrawError`].
+pub(crate) fn plot_error<E: std::error::Error + Send + Sync>(
+    e: DrawingAreaErrorKind<E>,
+) -> DrawError {
+    DrawError::Plot(e.to_string())
+}
+
 impl Figure {
     pub(super) fn draw<DB: DrawingBackend>(
         &self,
         root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String>
+    ) -> Result<(), DrawError>
     where
         DB::ErrorType: 'static,
     {
         register_font();
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let e = plot_error::<DB::ErrorType>;
         root.fill(&WHITE).map_err(e)?;
         let (sx, sy) = self.scales();
         let (plot, panel) = root.split_horizontally(Self::SIZE.0 - Self::PANEL);
@@ -332,7 +353,7 @@ impl Figure {
     /// Width of the legend panel.
     pub const PANEL: u32 = 250;
 
-    pub fn svg(&self) -> Result<String, String> {
+    pub fn svg(&self) -> Result<String, DrawError> {
         let mut out = String::new();
         {
             let root = SVGBackend::with_string(&mut out, Self::SIZE).into_drawing_area();
@@ -342,7 +363,7 @@ impl Figure {
     }
 
     /// The figure as the bytes of a PNG file.
-    pub fn png(&self) -> Result<Vec<u8>, String> {
+    pub fn png(&self) -> Result<Vec<u8>, DrawError> {
         let (w, h) = Self::SIZE;
         let mut rgb = vec![0u8; (w * h * 3) as usize];
         {
@@ -354,7 +375,7 @@ impl Figure {
 
     /// The figure's SVG as a PDF, its text kept as text in the shipped font (embedded), for
     /// LaTeX.
-    pub fn pdf(svg: &str) -> Result<Vec<u8>, String> {
+    pub fn pdf(svg: &str) -> Result<Vec<u8>, DrawError> {
         use std::sync::{Arc, OnceLock};
         use svg2pdf::usvg::fontdb::{Database, Source};
         // The shipped font, parsed once and shared by every figure's conversion.
@@ -370,24 +391,22 @@ impl Figure {
             font_family: "DejaVu Sans".into(),
             ..Default::default()
         };
-        let tree = svg2pdf::usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
+        let tree = svg2pdf::usvg::Tree::from_str(svg, &opt)?;
         svg2pdf::to_pdf(
             &tree,
             svg2pdf::ConversionOptions::default(),
             svg2pdf::PageOptions::default(),
         )
-        .map_err(|e| e.to_string())
+        .map_err(DrawError::Pdf)
     }
 }
 
 /// An RGB buffer encoded as PNG, as plotters' own file output encodes it (the `image`
 /// crate's PNG encoder with its defaults).
-pub(crate) fn png_bytes(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+pub(crate) fn png_bytes(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, DrawError> {
     use image::ImageEncoder;
     let mut out = vec![];
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgb, w, h, image::ColorType::Rgb8)
-        .map_err(|e| e.to_string())?;
+    image::codecs::png::PngEncoder::new(&mut out).write_image(rgb, w, h, image::ColorType::Rgb8)?;
     Ok(out)
 }
 

@@ -17,7 +17,8 @@ mod scale;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use draw::{png_bytes, register_font};
+pub use draw::DrawError;
+pub(crate) use draw::{plot_error, png_bytes, register_font};
 pub use scale::Scale;
 
 use plotters::style::{BLACK, RGBColor};
