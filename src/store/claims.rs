@@ -8,21 +8,25 @@ impl Store {
     /// Claims of running jobs (of `campaign`, or of all).
     pub async fn running_claims(&self, campaign: Option<&str>) -> Result<Vec<Claim>> {
         let rows = sqlx::query(
-            "SELECT j.job_id, j.claimed_by, j.heartbeat_at FROM jobs j
+            "SELECT j.job_id AS job_id, j.claimed_by AS claimed_by, j.heartbeat_at AS heartbeat_at
+             FROM jobs j
              WHERE j.state = 'running' AND (?1 IS NULL OR EXISTS
                (SELECT 1 FROM campaign_jobs cj WHERE cj.job_id = j.job_id AND cj.campaign = ?1))",
         )
         .bind(campaign)
         .fetch_all(&self.pool)
         .await?;
-        Ok(rows
-            .iter()
-            .map(|r| Claim {
-                job_id: r.get(0),
-                claimed_by: r.get::<Option<String>, _>(1).unwrap_or_default(),
-                heartbeat_at: r.get::<Option<f64>, _>(2).unwrap_or(0.0),
+        rows.iter()
+            .map(|r| {
+                Ok(Claim {
+                    job_id: r.try_get("job_id")?,
+                    claimed_by: r
+                        .try_get::<Option<String>, _>("claimed_by")?
+                        .unwrap_or_default(),
+                    heartbeat_at: r.try_get::<Option<f64>, _>("heartbeat_at")?.unwrap_or(0.0),
+                })
             })
-            .collect())
+            .collect()
     }
 
     /// Returns a stale claim to `pending`, only if it is still held by the same claimer.
@@ -92,13 +96,13 @@ impl Store {
                     started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
              WHERE job_id = ?1 AND state = 'pending'
              RETURNING job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, attempts,
-                       (SELECT config FROM run_configs c WHERE c.config_id = jobs.config_id),
+                       (SELECT config FROM run_configs c WHERE c.config_id = jobs.config_id) AS config,
                        COALESCE((SELECT state FROM checkpoints k WHERE k.job_id = jobs.job_id),
-                                (SELECT state FROM end_states e WHERE e.job_id = jobs.job_id)),
+                                (SELECT state FROM end_states e WHERE e.job_id = jobs.job_id)) AS resume,
                        COALESCE((SELECT crc32c FROM checkpoints k WHERE k.job_id = jobs.job_id),
-                                (SELECT crc32c FROM end_states e WHERE e.job_id = jobs.job_id)),
+                                (SELECT crc32c FROM end_states e WHERE e.job_id = jobs.job_id)) AS resume_crc,
                        COALESCE((SELECT next_sample FROM checkpoints k WHERE k.job_id = jobs.job_id),
-                                (SELECT next_sample FROM end_states e WHERE e.job_id = jobs.job_id))",
+                                (SELECT next_sample FROM end_states e WHERE e.job_id = jobs.job_id)) AS resume_sample",
         )
         .bind(&job_id)
         .bind(worker)
@@ -109,19 +113,22 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
-        let checkpoint = row.get::<Option<Vec<u8>>, _>(11).map(|bytes| {
-            checksum::verify(
-                &bytes,
-                row.get(12),
-                &job_id,
-                Blob::Checkpoint,
-                row.get(13),
-                None,
-            )
-            .map(|()| bytes)
-        });
+        let checkpoint = row
+            .try_get::<Option<Vec<u8>>, _>("resume")?
+            .map(|bytes| -> Result<_> {
+                Ok(checksum::verify(
+                    &bytes,
+                    row.try_get("resume_crc")?,
+                    &job_id,
+                    Blob::Checkpoint,
+                    row.try_get("resume_sample")?,
+                    None,
+                )
+                .map(|()| bytes))
+            })
+            .transpose()?;
         Ok(Some(Claimed {
-            job: StoredJob::from_row(&row),
+            job: StoredJob::from_row(&row)?,
             checkpoint,
         }))
     }

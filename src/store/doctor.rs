@@ -133,7 +133,7 @@ impl Store {
         );
         for table in JOB_TABLES {
             let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
-                "SELECT job_id, count(*) FROM {table} t WHERE NOT EXISTS
+                "SELECT job_id, count(*) AS n FROM {table} t WHERE NOT EXISTS
                    (SELECT 1 FROM jobs j WHERE j.job_id = t.job_id) GROUP BY job_id ORDER BY job_id"
             )))
             .fetch_all(self.pool())
@@ -141,8 +141,8 @@ impl Store {
             for r in &rows {
                 found.push(Problem::Orphans {
                     table,
-                    job_id: r.try_get(0)?,
-                    rows: r.try_get(1)?,
+                    job_id: r.try_get("job_id")?,
+                    rows: r.try_get("n")?,
                 });
             }
         }
@@ -155,22 +155,22 @@ impl Store {
         let tables = [
             (
                 Blob::Checkpoint,
-                "SELECT job_id, next_sample, '', state, crc32c FROM checkpoints
+                "SELECT job_id, next_sample AS idx, '' AS kind, state AS bytes, crc32c FROM checkpoints
                  WHERE job_id > ?1 ORDER BY job_id LIMIT ?4",
             ),
             (
                 Blob::EndState,
-                "SELECT job_id, next_sample, '', state, crc32c FROM end_states
+                "SELECT job_id, next_sample AS idx, '' AS kind, state AS bytes, crc32c FROM end_states
                  WHERE job_id > ?1 ORDER BY job_id LIMIT ?4",
             ),
             (
                 Blob::Frame,
-                "SELECT job_id, idx, '', frame, crc32c FROM snapshots
+                "SELECT job_id, idx, '' AS kind, frame AS bytes, crc32c FROM snapshots
                  WHERE (job_id, idx) > (?1, ?2) ORDER BY job_id, idx LIMIT ?4",
             ),
             (
                 Blob::Distribution,
-                "SELECT job_id, idx, kind, CAST(data AS BLOB), crc32c FROM distributions
+                "SELECT job_id, idx, kind, CAST(data AS BLOB) AS bytes, crc32c FROM distributions
                  WHERE (job_id, idx, kind) > (?1, ?2, ?3) ORDER BY job_id, idx, kind LIMIT ?4",
             ),
         ];
@@ -187,9 +187,9 @@ impl Store {
                 for r in &rows {
                     // try_get: a file under examination may hold values of the wrong type.
                     let (job, idx, kind): (String, i64, String) =
-                        (r.try_get(0)?, r.try_get(1)?, r.try_get(2)?);
-                    let bytes: Vec<u8> = r.try_get(3)?;
-                    let stored: Option<i64> = r.try_get(4)?;
+                        (r.try_get("job_id")?, r.try_get("idx")?, r.try_get("kind")?);
+                    let bytes: Vec<u8> = r.try_get("bytes")?;
+                    let stored: Option<i64> = r.try_get("crc32c")?;
                     if stored.is_some() {
                         seen.checked += 1;
                     } else {
@@ -221,7 +221,7 @@ impl Store {
     ) -> Result<Vec<(super::StoredJob, Vec<u8>)>> {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
-                    j.restitution, j.attempts, c.config, k.state
+                    j.restitution, j.attempts, c.config AS config, k.state AS checkpoint
              FROM checkpoints k JOIN jobs j ON j.job_id = k.job_id
              LEFT JOIN run_configs c ON c.config_id = j.config_id
              WHERE k.job_id > ?1 AND j.state != 'done' ORDER BY k.job_id LIMIT ?2",
@@ -231,7 +231,7 @@ impl Store {
         .fetch_all(self.pool())
         .await?;
         rows.iter()
-            .map(|r| Ok((super::StoredJob::from_row(r), r.try_get(11)?)))
+            .map(|r| Ok((super::StoredJob::from_row(r)?, r.try_get("checkpoint")?)))
             .collect()
     }
 

@@ -37,7 +37,7 @@ macro_rules! campaign_view {
 }
 
 /// A job of a campaign as the report needs it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct JobInfo {
     pub job_id: String,
     pub film: String,
@@ -57,7 +57,7 @@ pub struct JobInfo {
 }
 
 /// A stored fit of a job.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct StoredFit {
     pub job_id: String,
     pub name: String,
@@ -68,7 +68,7 @@ pub struct StoredFit {
     pub reason: Option<String>,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct PlanInfo {
     pub file: String,
     pub file_text: String,
@@ -92,38 +92,21 @@ impl Store {
     }
 
     pub async fn campaign_jobs(&self, campaign: &str) -> Result<Vec<JobInfo>> {
-        let rows = sqlx::query(concat!(
-            "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.t0_theory,
-                    cj.t_end_t0,
+        Ok(sqlx::query_as::<_, JobInfo>(concat!(
+            "SELECT j.job_id AS job_id, j.film AS film, j.phi AS phi, j.n AS n, j.d_c AS d_c,
+                    j.seed AS seed, j.temperature0 AS temperature0, j.t0_theory AS t0_theory,
+                    cj.t_end_t0 AS t_end_t0,
                     CASE WHEN j.state <> 'done' AND ",
             fitted_for_campaign!(),
-            " THEN 'done' ELSE j.state END,
-                    j.cpu_seconds, j.boundary, j.restitution, j.finished_at
+            " THEN 'done' ELSE j.state END AS state,
+                    j.cpu_seconds AS cpu_seconds, j.boundary AS boundary,
+                    j.restitution AS restitution, j.finished_at AS finished_at
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              WHERE cj.campaign = ?1 ORDER BY cj.position"
         ))
         .bind(campaign)
         .fetch_all(self.pool())
-        .await?;
-        Ok(rows
-            .iter()
-            .map(|r| JobInfo {
-                job_id: r.get(0),
-                film: r.get(1),
-                phi: r.get(2),
-                n: r.get(3),
-                d_c: r.get(4),
-                seed: r.get(5),
-                temperature0: r.get(6),
-                t0_theory: r.get(7),
-                t_end_t0: r.get(8),
-                state: r.get(9),
-                cpu_seconds: r.get(10),
-                boundary: r.get(11),
-                restitution: r.get(12),
-                finished_at: r.get(13),
-            })
-            .collect())
+        .await?)
     }
 
     /// Samples of the campaign's finished jobs, by job and index.
@@ -140,7 +123,7 @@ impl Store {
     ) -> Result<Vec<(String, SampleRow)>> {
         let rows = sqlx::query(concat!(
             campaign_view!(),
-            "SELECT s.job_id, s.pos, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
+            "SELECT s.job_id AS job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
                     s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
                     s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
                     s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
@@ -151,38 +134,9 @@ impl Store {
         .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
-            .map(|r| {
-                let mut counters = [0i64; 9];
-                for (k, c) in counters.iter_mut().enumerate() {
-                    *c = r.get(18 + k);
-                }
-                (
-                    r.get(0),
-                    SampleRow {
-                        idx: r.get(1),
-                        t: r.get(2),
-                        t_over_t0: r.get(3),
-                        temperature: r.get(4),
-                        t_trans: r.get(5),
-                        t_rot: r.get(6),
-                        t_int: r.get(7),
-                        f_trans: r.get(8),
-                        f_rot: r.get(9),
-                        f_int: r.get(10),
-                        n_clusters: r.get(11),
-                        mean_mass: r.get(12),
-                        largest_mass: r.get(13),
-                        largest_fraction: r.get(14),
-                        spanning: r.get(15),
-                        coordination: r.get(16),
-                        coordination_largest: r.get(17),
-                        counters,
-                    },
-                )
-            })
-            .collect())
+        rows.iter()
+            .map(|r| Ok((r.try_get("job_id")?, sqlx::FromRow::from_row(r)?)))
+            .collect()
     }
 
     /// Distributions of one kind of the campaign's finished jobs whose sample time lies in
@@ -233,10 +187,11 @@ impl Store {
         .await?;
         rows.iter()
             .map(|r| {
-                let (job, idx, data): (String, i64, String) = (r.get(0), r.get(1), r.get(2));
+                let (job, idx, data): (String, i64, String) =
+                    (r.try_get("job_id")?, r.try_get("idx")?, r.try_get("data")?);
                 checksum::verify(
                     data.as_bytes(),
-                    r.get(3),
+                    r.try_get("crc32c")?,
                     &job,
                     Blob::Distribution,
                     Some(idx),
@@ -250,54 +205,41 @@ impl Store {
 
     /// The campaign's own fits of its jobs: those made with its run config.
     pub async fn campaign_fits(&self, campaign: &str) -> Result<Vec<StoredFit>> {
-        let rows = sqlx::query(
-            "SELECT f.job_id, f.name, f.value, f.stderr, f.reason, f.window_lo
+        Ok(sqlx::query_as::<_, StoredFit>(
+            "SELECT f.job_id AS job_id, f.name AS name, f.value AS value, f.stderr AS stderr,
+                    f.reason AS reason, f.window_lo AS window_lo
              FROM campaign_jobs cj
              JOIN fits f ON f.job_id = cj.job_id AND f.config_id = cj.config_id
              WHERE cj.campaign = ?1",
         )
         .bind(campaign)
         .fetch_all(self.pool())
-        .await?;
-        Ok(rows
-            .iter()
-            .map(|r| StoredFit {
-                job_id: r.get(0),
-                name: r.get(1),
-                value: r.get(2),
-                stderr: r.get(3),
-                reason: r.get(4),
-                window_lo: r.get(5),
-            })
-            .collect())
+        .await?)
     }
 
     pub async fn campaign_plans(&self, campaign: &str) -> Result<Vec<PlanInfo>> {
-        let rows = sqlx::query(
+        Ok(sqlx::query_as::<_, PlanInfo>(
             "SELECT file, file_text, sweep_version, git_commit, host, planned_at, jobs_total, jobs_new
              FROM plans WHERE campaign = ?1 ORDER BY plan_id",
         )
         .bind(campaign)
         .fetch_all(self.pool())
-        .await?;
-        Ok(rows
-            .iter()
-            .map(|r| PlanInfo {
-                file: r.get(0),
-                file_text: r.get(1),
-                sweep_version: r.get(2),
-                git_commit: r.get(3),
-                host: r.get(4),
-                planned_at: r.get(5),
-                jobs_total: r.get(6),
-                jobs_new: r.get(7),
-            })
-            .collect())
+        .await?)
     }
 }
 
 /// A stored frame's place: (job, sample index, time, particles).
 pub type FrameRef = (String, i64, f64, i64);
+
+/// A [`FrameRef`] from a row with the columns job_id, idx, t and n.
+fn frame_ref(r: &sqlx::sqlite::SqliteRow) -> Result<FrameRef> {
+    Ok((
+        r.try_get("job_id")?,
+        r.try_get("idx")?,
+        r.try_get("t")?,
+        r.try_get("n")?,
+    ))
+}
 
 impl Store {
     /// Job ids that start with `prefix` (a user may type a unique prefix).
@@ -327,10 +269,7 @@ impl Store {
                 .bind(job_id)
                 .fetch_all(self.pool())
                 .await?;
-        Ok(rows
-            .iter()
-            .map(|r| (r.get(0), r.get(1), r.get(2), r.get(3)))
-            .collect())
+        rows.iter().map(frame_ref).collect()
     }
 
     /// A stored frame's bytes, checked against their checksum: a damaged frame is
@@ -342,9 +281,16 @@ impl Store {
             .fetch_optional(self.pool())
             .await?;
         let Some(row) = row else { return Ok(None) };
-        let bytes: Vec<u8> = row.get(0);
-        checksum::verify(&bytes, row.get(1), job_id, Blob::Frame, Some(idx), None)
-            .map_err(StoreError::Damaged)?;
+        let bytes: Vec<u8> = row.try_get("frame")?;
+        checksum::verify(
+            &bytes,
+            row.try_get("crc32c")?,
+            job_id,
+            Blob::Frame,
+            Some(idx),
+            None,
+        )
+        .map_err(StoreError::Damaged)?;
         Ok(Some(bytes))
     }
 
@@ -353,7 +299,7 @@ impl Store {
     pub async fn campaign_frames(&self, campaign: &str) -> Result<Vec<FrameRef>> {
         let rows = sqlx::query(concat!(
             campaign_view!(),
-            "SELECT f.job_id, f.idx, f.t, f.n FROM v s
+            "SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
              JOIN snapshots f ON f.job_id = s.job_id
                AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
              ORDER BY f.job_id, s.pos"
@@ -362,10 +308,7 @@ impl Store {
         .bind(false)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
-            .map(|r| (r.get(0), r.get(1), r.get(2), r.get(3)))
-            .collect())
+        rows.iter().map(frame_ref).collect()
     }
 }
 

@@ -15,7 +15,7 @@ impl Store {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
                     j.restitution, j.attempts,
-                    (SELECT config FROM run_configs c WHERE c.config_id = cj.config_id)
+                    (SELECT config FROM run_configs c WHERE c.config_id = cj.config_id) AS config
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id AND (j.state = 'done' OR ?2)
              WHERE cj.campaign = ?1 ORDER BY cj.position",
         )
@@ -23,7 +23,7 @@ impl Store {
         .bind(unfinished_too)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows.iter().map(StoredJob::from_row).collect())
+        rows.iter().map(|r| Ok(StoredJob::from_row(r)?)).collect()
     }
 
     /// Replaces a finished job's fits under run config `config_id` and the given per-job
@@ -62,16 +62,22 @@ impl Store {
         let rows = sqlx::query(
             "SELECT j.job_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
                     j.restitution, j.attempts,
-                    (SELECT config FROM run_configs c WHERE c.config_id = j.config_id),
-                    j.state, j.t_end_t0
+                    (SELECT config FROM run_configs c WHERE c.config_id = j.config_id) AS config,
+                    j.state AS state, j.t_end_t0 AS t_end_t0
              FROM jobs j WHERE j.id_version < 2 ORDER BY j.job_id",
         )
         .fetch_all(self.pool())
         .await?;
         Ok(rows
             .iter()
-            .map(|r| (StoredJob::from_row(r), r.get(11), r.get(12)))
-            .collect())
+            .map(|r| {
+                Ok((
+                    StoredJob::from_row(r)?,
+                    r.try_get("state")?,
+                    r.try_get("t_end_t0")?,
+                ))
+            })
+            .collect::<Result<_>>()?)
     }
 
     /// Gives jobs their new ids in one transaction: each `(old, new)` of `renames` is renamed in

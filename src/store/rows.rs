@@ -97,6 +97,49 @@ pub struct SampleRow {
     pub counters: [i64; 9],
 }
 
+/// The event counters of a sample, in the order of [`SampleRow::counters`]: their columns.
+pub const COUNTERS: [&str; 9] = [
+    "events",
+    "core_collisions",
+    "bond_formations",
+    "captures",
+    "ruptures",
+    "dc_reflections",
+    "wall_hits",
+    "cell_crossings",
+    "list_exits",
+];
+
+impl<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> for SampleRow {
+    /// By column name: a row with the columns of `samples` (its index as `idx`).
+    fn from_row(r: &'r sqlx::sqlite::SqliteRow) -> std::result::Result<Self, sqlx::Error> {
+        let mut counters = [0i64; 9];
+        for (c, name) in counters.iter_mut().zip(COUNTERS) {
+            *c = r.try_get(name)?;
+        }
+        Ok(SampleRow {
+            idx: r.try_get("idx")?,
+            t: r.try_get("t")?,
+            t_over_t0: r.try_get("t_over_t0")?,
+            temperature: r.try_get("temperature")?,
+            t_trans: r.try_get("t_trans")?,
+            t_rot: r.try_get("t_rot")?,
+            t_int: r.try_get("t_int")?,
+            f_trans: r.try_get("f_trans")?,
+            f_rot: r.try_get("f_rot")?,
+            f_int: r.try_get("f_int")?,
+            n_clusters: r.try_get("n_clusters")?,
+            mean_mass: r.try_get("mean_mass")?,
+            largest_mass: r.try_get("largest_mass")?,
+            largest_fraction: r.try_get("largest_fraction")?,
+            spanning: r.try_get("spanning")?,
+            coordination: r.try_get("coordination")?,
+            coordination_largest: r.try_get("coordination_largest")?,
+            counters,
+        })
+    }
+}
+
 /// One row of `fits`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitRow {
@@ -131,22 +174,27 @@ pub struct StoredJob {
 }
 
 impl StoredJob {
-    /// A job from the columns job_id, film, phi, n, d_c, seed, temperature0, boundary,
-    /// restitution, attempts and the run config's text, in that order.
-    pub(crate) fn from_row(row: &sqlx::sqlite::SqliteRow) -> StoredJob {
-        StoredJob {
-            job_id: row.get(0),
-            film: row.get(1),
-            phi: row.get(2),
-            n: row.get(3),
-            d_c: row.get(4),
-            seed: row.get(5),
-            temperature0: row.get(6),
-            boundary: row.get(7),
-            restitution: row.get(8),
-            attempts: row.get(9),
-            config: row.get::<Option<String>, _>(10).unwrap_or_default(),
-        }
+    /// A job from a row with the columns job_id, film, phi, n, d_c, seed, temperature0,
+    /// boundary, restitution and attempts, and the run config's text as `config` (read by
+    /// name; a job whose run config is missing reads as an empty text).
+    pub(crate) fn from_row(
+        row: &sqlx::sqlite::SqliteRow,
+    ) -> std::result::Result<StoredJob, sqlx::Error> {
+        Ok(StoredJob {
+            job_id: row.try_get("job_id")?,
+            film: row.try_get("film")?,
+            phi: row.try_get("phi")?,
+            n: row.try_get("n")?,
+            d_c: row.try_get("d_c")?,
+            seed: row.try_get("seed")?,
+            temperature0: row.try_get("temperature0")?,
+            boundary: row.try_get("boundary")?,
+            restitution: row.try_get("restitution")?,
+            attempts: row.try_get("attempts")?,
+            config: row
+                .try_get::<Option<String>, _>("config")?
+                .unwrap_or_default(),
+        })
     }
 }
 

@@ -31,7 +31,7 @@ pub struct MergeCounts {
     pub checkpoints: u64,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct Submission {
     pub submission_id: i64,
     pub slurm_job_id: Option<String>,
@@ -54,10 +54,14 @@ impl Store {
     /// order, with their run configs and last checkpoints.
     pub async fn unfinished_jobs(&self, campaign: &str) -> Result<Vec<ShardJob>> {
         let rows = sqlx::query(
-            "SELECT j.job_id, j.config_id, j.film, j.phi, j.n, j.d_c, j.seed, j.temperature0, j.boundary,
-                    j.restitution, j.t_end_t0, j.t0_theory, c.config,
-                    COALESCE(k.next_sample, e.next_sample), COALESCE(k.state, e.state),
-                    COALESCE(k.crc32c, e.crc32c), json_extract(c.config, '$.stop_temperature')
+            "SELECT j.job_id AS job_id, j.config_id AS config_id, j.film AS film, j.phi AS phi,
+                    j.n AS n, j.d_c AS d_c, j.seed AS seed, j.temperature0 AS temperature0,
+                    j.boundary AS boundary, j.restitution AS restitution, j.t_end_t0 AS t_end_t0,
+                    j.t0_theory AS t0_theory, c.config AS config,
+                    COALESCE(k.next_sample, e.next_sample) AS resume_sample,
+                    COALESCE(k.state, e.state) AS resume,
+                    COALESCE(k.crc32c, e.crc32c) AS resume_crc,
+                    json_extract(c.config, '$.stop_temperature') AS stop_temperature
              FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
              JOIN run_configs c ON c.config_id = j.config_id
              LEFT JOIN checkpoints k ON k.job_id = j.job_id
@@ -67,49 +71,50 @@ impl Store {
         .bind(campaign)
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
+        rows.iter()
             .map(|r| {
-                let job_id: String = r.get(0);
-                let (checkpoint, damaged) =
-                    match (r.get::<Option<i64>, _>(13), r.get::<Option<Vec<u8>>, _>(14)) {
-                        (Some(n), Some(b)) => {
-                            match checksum::verify(
-                                &b,
-                                r.get(15),
-                                &job_id,
-                                Blob::Checkpoint,
-                                Some(n),
-                                None,
-                            ) {
-                                Ok(()) => (Some((n, b)), None),
-                                Err(d) => (None, Some(d)),
-                            }
+                let job_id: String = r.try_get("job_id")?;
+                let (checkpoint, damaged) = match (
+                    r.try_get::<Option<i64>, _>("resume_sample")?,
+                    r.try_get::<Option<Vec<u8>>, _>("resume")?,
+                ) {
+                    (Some(n), Some(b)) => {
+                        match checksum::verify(
+                            &b,
+                            r.try_get("resume_crc")?,
+                            &job_id,
+                            Blob::Checkpoint,
+                            Some(n),
+                            None,
+                        ) {
+                            Ok(()) => (Some((n, b)), None),
+                            Err(d) => (None, Some(d)),
                         }
-                        _ => (None, None),
-                    };
-                ShardJob {
+                    }
+                    _ => (None, None),
+                };
+                Ok(ShardJob {
                     row: JobRow {
                         job_id,
-                        config_id: r.get(1),
-                        film: film(r.get::<&str, _>(2)),
-                        phi: r.get(3),
-                        n: r.get::<i64, _>(4) as u32,
-                        d_c: r.get(5),
-                        seed: r.get::<i64, _>(6) as u64,
-                        temperature0: r.get(7),
-                        boundary: boundary(r.get::<&str, _>(8)),
-                        restitution: r.get(9),
-                        t_end_t0: r.get(10),
-                        t0_theory: r.get(11),
+                        config_id: r.try_get("config_id")?,
+                        film: film(r.try_get::<&str, _>("film")?),
+                        phi: r.try_get("phi")?,
+                        n: r.try_get::<i64, _>("n")? as u32,
+                        d_c: r.try_get("d_c")?,
+                        seed: r.try_get::<i64, _>("seed")? as u64,
+                        temperature0: r.try_get("temperature0")?,
+                        boundary: boundary(r.try_get::<&str, _>("boundary")?),
+                        restitution: r.try_get("restitution")?,
+                        t_end_t0: r.try_get("t_end_t0")?,
+                        t0_theory: r.try_get("t0_theory")?,
                     },
-                    config: r.get(12),
-                    stop_temperature: r.get(16),
+                    config: r.try_get("config")?,
+                    stop_temperature: r.try_get("stop_temperature")?,
                     checkpoint,
                     damaged,
-                }
+                })
             })
-            .collect())
+            .collect()
     }
 
     /// Fills a fresh shard with `jobs` of `campaign` (and their checkpoints, so that killed
@@ -194,24 +199,13 @@ impl Store {
     }
 
     pub async fn submissions(&self, campaign: &str) -> Result<Vec<Submission>> {
-        let rows = sqlx::query(
+        Ok(sqlx::query_as::<_, Submission>(
             "SELECT submission_id, slurm_job_id, tasks, jobs, shard_dir, submitted_at FROM submissions
              WHERE campaign = ?1 ORDER BY submission_id",
         )
         .bind(campaign)
         .fetch_all(self.pool())
-        .await?;
-        Ok(rows
-            .iter()
-            .map(|r| Submission {
-                submission_id: r.get(0),
-                slurm_job_id: r.get(1),
-                tasks: r.get(2),
-                jobs: r.get(3),
-                shard_dir: r.get(4),
-                submitted_at: r.get(5),
-            })
-            .collect())
+        .await?)
     }
 
     /// Shard files of all submissions of a campaign.

@@ -4,7 +4,7 @@ use super::{JobState, PointState, Result, Store};
 use sqlx::Row;
 
 /// Jobs of one grid point (film, phi, n) in one state.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct PointStatus {
     pub film: String,
     pub phi: f64,
@@ -29,45 +29,33 @@ pub struct CampaignStatus {
 pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
     // A job counts as done for the campaign once the campaign's fits of it exist (while it is
     // extended for another campaign), and a pending job with an end state waits to be extended.
-    let rows = sqlx::query(concat!(
-        "SELECT j.film, j.phi, j.n,
+    let points = sqlx::query_as::<_, PointStatus>(concat!(
+        "SELECT j.film AS film, j.phi AS phi, j.n AS n,
                 CASE WHEN j.state <> 'done' AND ",
         fitted_for_campaign!(),
         " THEN 'done'
                      WHEN j.state = 'pending' AND EXISTS (SELECT 1 FROM end_states e
                        WHERE e.job_id = j.job_id) THEN 'extend'
-                     ELSE j.state END AS st,
-                COUNT(*), COALESCE(SUM(j.events), 0),
-                COALESCE(SUM(j.cpu_seconds), 0.0), COALESCE(SUM(j.n * j.t_end_t0), 0.0),
+                     ELSE j.state END AS state,
+                COUNT(*) AS jobs, COALESCE(SUM(j.events), 0) AS events,
+                COALESCE(SUM(j.cpu_seconds), 0.0) AS cpu_seconds,
+                COALESCE(SUM(j.n * j.t_end_t0), 0.0) AS work,
                 COALESCE(SUM(j.n * MAX(0.0, j.t_end_t0 - CASE
                     WHEN j.state = 'done' THEN j.t_end_t0
                     WHEN j.attempts = 0 THEN 0.0
                     ELSE COALESCE((SELECT s.t_over_t0 FROM samples s WHERE s.job_id = j.job_id
-                                   ORDER BY s.idx DESC LIMIT 1), 0.0) END)), 0.0)
+                                   ORDER BY s.idx DESC LIMIT 1), 0.0) END)), 0.0) AS work_left
          FROM campaign_jobs cj JOIN jobs j ON j.job_id = cj.job_id
          WHERE cj.campaign = ?1
-         GROUP BY j.film, j.phi, j.n, st
-         ORDER BY j.film, j.phi, j.n, st"
+         GROUP BY j.film, j.phi, j.n, 4
+         ORDER BY j.film, j.phi, j.n, 4"
     ))
     .bind(campaign)
     .fetch_all(store.pool())
     .await?;
     Ok(CampaignStatus {
         name: campaign.to_string(),
-        points: rows
-            .iter()
-            .map(|r| PointStatus {
-                film: r.get(0),
-                phi: r.get(1),
-                n: r.get(2),
-                state: r.get(3),
-                jobs: r.get(4),
-                events: r.get(5),
-                cpu_seconds: r.get(6),
-                work: r.get(7),
-                work_left: r.get(8),
-            })
-            .collect(),
+        points,
     })
 }
 
@@ -75,30 +63,18 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
 /// `work` is the sum of n x the simulated time in t0 (to the last stored sample, so that a job
 /// ended early by its stopping rule counts what it ran), `work_left` is 0.
 pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
-    let rows = sqlx::query(
-        "SELECT j.film, j.phi, j.n, COUNT(*), COALESCE(SUM(j.events), 0),
-                COALESCE(SUM(j.cpu_seconds), 0.0),
+    Ok(sqlx::query_as::<_, PointStatus>(
+        "SELECT j.film AS film, j.phi AS phi, j.n AS n, 'done' AS state, COUNT(*) AS jobs,
+                COALESCE(SUM(j.events), 0) AS events,
+                COALESCE(SUM(j.cpu_seconds), 0.0) AS cpu_seconds,
                 COALESCE(SUM(j.n * COALESCE((SELECT s.t_over_t0 FROM samples s
-                    WHERE s.job_id = j.job_id ORDER BY s.idx DESC LIMIT 1), j.t_end_t0)), 0.0)
+                    WHERE s.job_id = j.job_id ORDER BY s.idx DESC LIMIT 1), j.t_end_t0)), 0.0) AS work,
+                0.0 AS work_left
          FROM jobs j WHERE j.state = 'done' AND j.cpu_seconds > 0
          GROUP BY j.film, j.phi, j.n ORDER BY j.film, j.phi, j.n",
     )
     .fetch_all(store.pool())
-    .await?;
-    Ok(rows
-        .iter()
-        .map(|r| PointStatus {
-            film: r.get(0),
-            phi: r.get(1),
-            n: r.get(2),
-            state: PointState::Done,
-            jobs: r.get(3),
-            events: r.get(4),
-            cpu_seconds: r.get(5),
-            work: r.get(6),
-            work_left: 0.0,
-        })
-        .collect())
+    .await?)
 }
 
 /// A stored job as planning sees it: its state, the run config it is run to (JSON text),
@@ -117,31 +93,31 @@ pub struct StoredRun {
 /// Every stored job's run, by id.
 pub async fn stored_runs(store: &Store) -> Result<std::collections::HashMap<String, StoredRun>> {
     let rows = sqlx::query(
-        "SELECT j.job_id, j.state, c.config,
-                EXISTS (SELECT 1 FROM end_states e WHERE e.job_id = j.job_id),
-                (SELECT MAX(s.t) FROM samples s WHERE s.job_id = j.job_id AND s.idx >= 0),
+        "SELECT j.job_id AS job_id, j.state AS state, c.config AS config,
+                EXISTS (SELECT 1 FROM end_states e WHERE e.job_id = j.job_id) AS end_state,
+                (SELECT MAX(s.t) FROM samples s WHERE s.job_id = j.job_id AND s.idx >= 0) AS reached,
                 (SELECT group_concat(DISTINCT f.config_id) FROM fits f WHERE f.job_id = j.job_id)
+                  AS fitted
          FROM jobs j JOIN run_configs c ON c.config_id = j.config_id",
     )
     .fetch_all(store.pool())
     .await?;
-    Ok(rows
-        .iter()
+    rows.iter()
         .map(|r| {
             let run = StoredRun {
-                job_id: r.get(0),
-                state: r.get(1),
-                config: r.get(2),
-                end_state: r.get(3),
-                reached: r.get(4),
+                job_id: r.try_get("job_id")?,
+                state: r.try_get("state")?,
+                config: r.try_get("config")?,
+                end_state: r.try_get("end_state")?,
+                reached: r.try_get("reached")?,
                 fitted: r
-                    .get::<Option<String>, _>(5)
+                    .try_get::<Option<String>, _>("fitted")?
                     .map(|t| t.split(',').map(str::to_string).collect())
                     .unwrap_or_default(),
             };
-            (run.job_id.clone(), run)
+            Ok((run.job_id.clone(), run))
         })
-        .collect())
+        .collect()
 }
 
 /// The times of a job's stored samples (not those kept from the ends of other runs), in order.
