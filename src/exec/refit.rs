@@ -5,6 +5,7 @@
 use super::ExecError;
 use super::rows::{d_f_by_sample, exponent_rows, spec_of};
 use crate::analysis::observe::{FitSample, exponents_of};
+use crate::analysis::schedule::SAME_TIME;
 use crate::store::{FitRow, Store, StoredJob};
 use std::collections::HashMap;
 
@@ -97,7 +98,10 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         )));
     }
     let mut samples: HashMap<String, Vec<FitSample>> = HashMap::new();
-    for (job, s) in store.campaign_samples_of(campaign, partial).await? {
+    for (job, s) in store
+        .campaign_samples_of(campaign, partial, SAME_TIME)
+        .await?
+    {
         let list = samples.entry(job.clone()).or_default();
         if s.idx != list.len() as i64 {
             return Err(inconsistent(
@@ -120,7 +124,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
     }
     let all = (f64::NEG_INFINITY, f64::INFINITY);
     for (job, idx, text) in store
-        .campaign_distributions_of(campaign, "gyration", all.0, all.1, partial)
+        .campaign_distributions_of(campaign, "gyration", all.0, all.1, partial, SAME_TIME)
         .await?
     {
         match samples.get_mut(&job).and_then(|v| v.get_mut(idx as usize)) {
@@ -135,7 +139,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
     }
     let mut boxes: HashMap<String, Vec<(f64, u64)>> = HashMap::new();
     for (job, idx, text) in store
-        .campaign_distributions_of(campaign, "box_counts", all.0, all.1, partial)
+        .campaign_distributions_of(campaign, "box_counts", all.0, all.1, partial, SAME_TIME)
         .await?
     {
         boxes.insert(job.clone(), parse(&job, "box_counts", idx, &text)?);

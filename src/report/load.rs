@@ -1,6 +1,7 @@
 //! Reading a campaign's rows from the store: everything the report needs, as plain rows.
 
 use super::points::points;
+use crate::analysis::schedule::SAME_TIME;
 use crate::store::{Damage, JobInfo, PlanInfo, SampleRow, Store, StoreError, StoredFit};
 use std::collections::HashMap;
 
@@ -42,14 +43,14 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         distributions.insert(
             kind,
             store
-                .campaign_distributions(campaign, kind, from, to)
+                .campaign_distributions(campaign, kind, from, to, SAME_TIME)
                 .await?,
         );
     }
     let jobs = store.campaign_jobs(campaign).await?;
     // The frames of the first finished job of each point: the first, middle and last stored.
     let mut by_job: HashMap<String, Vec<(i64, f64)>> = HashMap::new();
-    for (j, idx, t, _) in store.campaign_frames(campaign).await? {
+    for (j, idx, t, _) in store.campaign_frames(campaign, SAME_TIME).await? {
         by_job.entry(j).or_default().push((idx, t));
     }
     let (mut frames, mut damaged) = (vec![], vec![]);
@@ -79,7 +80,7 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         frames,
         damaged,
         jobs,
-        samples: store.campaign_samples(campaign).await?,
+        samples: store.campaign_samples(campaign, SAME_TIME).await?,
         fits: store.campaign_fits(campaign).await?,
         plans: store.campaign_plans(campaign).await?,
         distributions,

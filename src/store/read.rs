@@ -12,7 +12,9 @@ use sqlx::Row;
 /// (index -2 - idx). A job counts as done for the campaign when it is done, or when the
 /// campaign's fits of it exist (a job being extended past the campaign's end).
 macro_rules! campaign_view {
-    () => {
+    // `$tol`: the SQL parameter holding the relative tolerance within which a sample time is
+    // the campaign's end (the analysis' `SAME_TIME`, bound by the caller).
+    ($tol:literal) => {
         concat!(
             "WITH cjobs AS (
            SELECT cj.job_id, cj.t_end, cj.stop_temperature FROM campaign_jobs cj
@@ -21,7 +23,11 @@ macro_rules! campaign_view {
             fitted_for_campaign!(),
             ")),
          cut AS (
-           SELECT c.job_id, c.t_end * (1 + 1e-9) AS hi, c.t_end * (1 - 1e-9) AS lo,
+           SELECT c.job_id, c.t_end * (1 + ",
+            $tol,
+            ") AS hi, c.t_end * (1 - ",
+            $tol,
+            ") AS lo,
                   (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
                      AND s.temperature < c.stop_temperature) AS cold
            FROM cjobs c),
@@ -110,8 +116,12 @@ impl Store {
     }
 
     /// Samples of the campaign's finished jobs, by job and index.
-    pub async fn campaign_samples(&self, campaign: &str) -> Result<Vec<(String, SampleRow)>> {
-        self.campaign_samples_of(campaign, false).await
+    pub async fn campaign_samples(
+        &self,
+        campaign: &str,
+        same_time: f64,
+    ) -> Result<Vec<(String, SampleRow)>> {
+        self.campaign_samples_of(campaign, false, same_time).await
     }
 
     /// As [`Store::campaign_samples`]; with `unfinished_too`, also the samples stored so far of
@@ -120,9 +130,10 @@ impl Store {
         &self,
         campaign: &str,
         unfinished_too: bool,
+        same_time: f64,
     ) -> Result<Vec<(String, SampleRow)>> {
         let rows = sqlx::query(concat!(
-            campaign_view!(),
+            campaign_view!("?3"),
             "SELECT s.job_id AS job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
                     s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
                     s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
@@ -132,6 +143,7 @@ impl Store {
         ))
         .bind(campaign)
         .bind(unfinished_too)
+        .bind(same_time)
         .fetch_all(self.pool())
         .await?;
         rows.iter()
@@ -147,8 +159,9 @@ impl Store {
         kind: &str,
         from_t0: f64,
         to_t0: f64,
+        same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
-        self.campaign_distributions_of(campaign, kind, from_t0, to_t0, false)
+        self.campaign_distributions_of(campaign, kind, from_t0, to_t0, false, same_time)
             .await
     }
 
@@ -161,12 +174,13 @@ impl Store {
         from_t0: f64,
         to_t0: f64,
         unfinished_too: bool,
+        same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
         // Per-job rows (-1) of the campaign's jobs, and the rows of the samples it sees (by
         // their place in its view). The final state's kinds are kept at the last sample of each
         // run: the campaign gets those of its own end, as per-job rows.
         let rows = sqlx::query(concat!(
-            campaign_view!(),
+            campaign_view!("?6"),
             "SELECT job_id, idx, data, crc32c FROM (
                SELECT d.job_id, -1 AS idx, d.data, d.crc32c FROM cjobs c
                JOIN distributions d ON d.job_id = c.job_id AND d.kind = ?3 AND d.idx = -1
@@ -183,6 +197,7 @@ impl Store {
         .bind(kind)
         .bind(from_t0)
         .bind(to_t0)
+        .bind(same_time)
         .fetch_all(self.pool())
         .await?;
         rows.iter()
@@ -296,9 +311,9 @@ impl Store {
 
     /// The frames of a campaign's finished jobs that it sees (without their bytes): those at its
     /// samples, and the frame of its end kept aside when a job was extended past it.
-    pub async fn campaign_frames(&self, campaign: &str) -> Result<Vec<FrameRef>> {
+    pub async fn campaign_frames(&self, campaign: &str, same_time: f64) -> Result<Vec<FrameRef>> {
         let rows = sqlx::query(concat!(
-            campaign_view!(),
+            campaign_view!("?3"),
             "SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
              JOIN snapshots f ON f.job_id = s.job_id
                AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
@@ -306,6 +321,7 @@ impl Store {
         ))
         .bind(campaign)
         .bind(false)
+        .bind(same_time)
         .fetch_all(self.pool())
         .await?;
         rows.iter().map(frame_ref).collect()

@@ -4,6 +4,7 @@
 
 use super::util::{DryRun, execute, plan, rows, rt, run};
 use std::path::{Path, PathBuf};
+use sweep::analysis::schedule::SAME_TIME;
 use sweep::exec::{self, RunOptions, plan::Planned};
 use sweep::store::{Cell, Store, open};
 
@@ -44,17 +45,17 @@ async fn seen(store: &Store, campaign: &str) -> Vec<Vec<Cell>> {
     ] {
         out.extend(rows(store, &q.replace("{c}", campaign)).await);
     }
-    let samples = store.campaign_samples(campaign).await.unwrap();
+    let samples = store.campaign_samples(campaign, SAME_TIME).await.unwrap();
     out.push(vec![Cell::Text(format!("{samples:?}"))]);
     for kind in ["mass", "gyration", "box_counts", "partial_clusters"] {
         let d = store
-            .campaign_distributions(campaign, kind, 0.0, f64::INFINITY)
+            .campaign_distributions(campaign, kind, 0.0, f64::INFINITY, SAME_TIME)
             .await
             .unwrap();
         out.push(vec![Cell::Text(format!("{kind}: {d:?}"))]);
     }
     // Frames by job and time (where a frame is stored is the store's business) with their bytes.
-    for (job, idx, t, n) in store.campaign_frames(campaign).await.unwrap() {
+    for (job, idx, t, n) in store.campaign_frames(campaign, SAME_TIME).await.unwrap() {
         let bytes = store.frame(&job, idx).await.unwrap().unwrap();
         out.push(vec![
             Cell::Text(job),
