@@ -68,8 +68,7 @@ impl Store {
         )
         .fetch_all(self.pool())
         .await?;
-        Ok(rows
-            .iter()
+        rows.iter()
             .map(|r| {
                 Ok((
                     StoredJob::from_row(r)?,
@@ -77,7 +76,7 @@ impl Store {
                     r.try_get("t_end_t0")?,
                 ))
             })
-            .collect::<Result<_>>()?)
+            .collect()
     }
 
     /// Gives jobs their new ids in one transaction: each `(old, new)` of `renames` is renamed in
