@@ -39,8 +39,8 @@ pub use crate::report::Built;
 pub use crate::sched::Scheduler;
 pub use crate::sched::slurm::{Slurm, parse_time as parse_slurm_time};
 pub use crate::store::{
-    CampaignStatus, Cell, Dropped, FitRow, JobExponents, JobState, MergeCounts, PointState,
-    PointStatus, Problem, QueryResult, Submission,
+    CampaignStatus, Cell, ConfigId, Dropped, FitRow, JobExponents, JobId, JobState, MergeCounts,
+    PointState, PointStatus, Problem, QueryResult, Submission,
 };
 
 /// Every error of the library: each names what it was doing, the file, the campaign or the job.
@@ -60,7 +60,7 @@ pub struct Project {
 /// A stored frame of a job's gas, picked by [`Project::frame`].
 #[derive(Debug)]
 pub struct FrameAt {
-    pub job_id: String,
+    pub job_id: JobId,
     /// The sample index the frame was taken at.
     pub idx: i64,
     /// The time, in units of MODEL.md.
@@ -323,7 +323,7 @@ impl Project {
             what: e.to_string(),
         })?;
         Ok(FrameAt {
-            job_id: job_id.to_string(),
+            job_id: job_id.into(),
             idx: pick.idx,
             t: pick.t,
             t0,

@@ -217,7 +217,7 @@ impl Bar {
         match p {
             Progress::Requeued { jobs } => self.say(format!("{jobs} failed jobs queued again")),
             Progress::TookOver { job_id, claimed_by } => {
-                tracing::warn!(job_id, claimed_by, "took over an abandoned job");
+                tracing::warn!(%job_id, claimed_by, "took over an abandoned job");
                 self.say(format!(
                     "job {job_id} was abandoned by {claimed_by}: it resumes from its last checkpoint"
                 ));
@@ -227,18 +227,18 @@ impl Bar {
                 self.bar.set_position(finished);
                 self.bar.reset_eta();
             }
-            Progress::Claimed { job_id, resumed } => tracing::info!(job_id, resumed, "claimed"),
+            Progress::Claimed { job_id, resumed } => tracing::info!(%job_id, resumed, "claimed"),
             Progress::JobEnded { job_id, ended } => {
                 if ended != Ended::Released {
                     self.bar.inc(1);
                 }
-                tracing::debug!(job_id, ?ended, "finished");
+                tracing::debug!(%job_id, ?ended, "finished");
             }
             Progress::JobFailed {
                 job_id,
                 attempt,
                 error,
-            } => tracing::error!(job_id, attempt, %error, "job failed"),
+            } => tracing::error!(%job_id, attempt, %error, "job failed"),
             Progress::StartedOver { job_id, error } => self.say(format!(
                 "warning: {error}\n  job {job_id} starts again from the beginning (its results \
                  will be those of an uninterrupted run); recorded in the table `damage`"

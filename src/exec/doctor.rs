@@ -46,7 +46,7 @@ pub async fn doctor(
     loop {
         let page = store.checkpoints_after(&after, 64).await?;
         for (job, bytes) in &page {
-            after = job.job_id.clone();
+            after = job.job_id.to_string();
             let already = problems.iter().any(|p| {
                 matches!(p, Problem::Damaged(d) if d.job_id == job.job_id && d.what == Blob::Checkpoint)
             });

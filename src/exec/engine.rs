@@ -19,6 +19,7 @@ use super::rows::{self, StoredJobError};
 use crate::analysis::observe::Observation;
 use crate::campaign::runner::{self, JobError, Outcome, Sink};
 use crate::sim::EventCounts;
+use crate::store::JobId;
 use crate::store::{Blob, Claim, Claimed, Damage, Place, PointState, Store, Usage, Write};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -115,21 +116,21 @@ pub enum Progress {
     /// Failed jobs queued again (`retry_failed`).
     Requeued { jobs: u64 },
     /// An abandoned claim taken over: the job resumes from its last checkpoint.
-    TookOver { job_id: String, claimed_by: String },
+    TookOver { job_id: JobId, claimed_by: String },
     /// Before the first claim: the jobs in scope, and how many of them had finished.
     Started { jobs: u64, finished: u64 },
     /// A job claimed by this process.
-    Claimed { job_id: String, resumed: bool },
+    Claimed { job_id: JobId, resumed: bool },
     /// A job's attempt ended here.
-    JobEnded { job_id: String, ended: Ended },
+    JobEnded { job_id: JobId, ended: Ended },
     /// A job failed, with its message.
     JobFailed {
-        job_id: String,
+        job_id: JobId,
         attempt: i64,
         error: String,
     },
     /// A job's checkpoint could not be read: it starts over (same results, more time).
-    StartedOver { job_id: String, error: String },
+    StartedOver { job_id: JobId, error: String },
     /// `stop_after` was reached: no new jobs, the running ones checkpoint.
     StopAfter { running: usize },
     /// About twice a second: running jobs and the event rate of this process so far.
@@ -196,7 +197,7 @@ pub(crate) fn is_stale(c: &Claim, host: &str, now: f64, stale_after: f64) -> boo
 
 /// The runner's window on the world: samples and checkpoints go to the writer.
 struct JobSink {
-    job_id: String,
+    job_id: JobId,
     t0: f64,
     tx: mpsc::Sender<Write>,
     stop: StopToken,
@@ -270,7 +271,7 @@ enum JobFailure {
 
 /// A job's attempt as the worker reports it to the claiming loop.
 struct Finished {
-    job_id: String,
+    job_id: JobId,
     ended: Ended,
     usage: Usage,
     resumed: bool,
@@ -335,7 +336,7 @@ fn work(claimed: Claimed, sh: &Shared) {
     sh.live
         .lock()
         .unwrap()
-        .insert(job.job_id.clone(), events.clone());
+        .insert(job.job_id.to_string(), events.clone());
     let resumed = checkpoint.is_some();
     let mut base = 0;
     // The outcome, and the id of the run config the job ran to (its fits are made with it).
@@ -382,7 +383,7 @@ fn work(claimed: Claimed, sh: &Shared) {
             Write::Done {
                 job_id: job.job_id.clone(),
                 worker: sh.worker.clone(),
-                config_id,
+                config_id: config_id.into(),
                 end_state: crate::store::EndState {
                     next_sample: r.samples as i64,
                     t: r.t_end,
@@ -429,7 +430,7 @@ fn work(claimed: Claimed, sh: &Shared) {
     }
     .saturating_sub(base);
     let _ = sh.tx.blocking_send(write);
-    sh.live.lock().unwrap().remove(&job.job_id);
+    sh.live.lock().unwrap().remove(&*job.job_id);
     let _ = sh.done.send(Finished {
         job_id: job.job_id,
         ended,

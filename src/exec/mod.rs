@@ -166,13 +166,13 @@ pub async fn migrate_ids(store: &Store) -> Result<usize, ExecError> {
         Default::default();
     for (job, state, t_end_t0) in &legacy {
         let spec = rows::spec_of_legacy(job).map_err(|source| ExecError::StoredJob {
-            job: job.job_id.clone(),
+            job: job.job_id.to_string(),
             source,
         })?;
         groups.entry(spec.id()).or_default().push((
             *state == crate::store::JobState::Done,
             t_end_t0.to_owned(),
-            job.job_id.clone(),
+            job.job_id.to_string(),
         ));
     }
     let (mut renames, mut merged) = (vec![], vec![]);

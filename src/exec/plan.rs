@@ -171,8 +171,8 @@ pub async fn plan_with(store: &Store, c: &Campaign, opts: Options) -> Result<Pla
     for (j, action) in c.jobs.iter().zip(&actions) {
         let id = j.id();
         let target = |run: &RunConfig, extend: bool, keep: usize, park_frame: bool| Retarget {
-            job_id: id.clone(),
-            config_id: run.id(),
+            job_id: id.clone().into(),
+            config_id: run.id().into(),
             t_end_t0: run.t_end_t0,
             extend,
             keep: keep as i64,
@@ -229,7 +229,7 @@ pub async fn plan_with(store: &Store, c: &Campaign, opts: Options) -> Result<Pla
     configs.sort();
     configs.dedup();
     let campaign_run = CampaignRun {
-        config_id: config_id.clone(),
+        config_id: config_id.clone().into(),
         t_end_t0: c.run.t_end_t0,
         stop_temperature: c.run.stop_temperature,
     };

@@ -6,13 +6,14 @@ use super::ExecError;
 use super::rows::{d_f_by_sample, exponent_rows, spec_of};
 use crate::analysis::observe::{FitSample, exponents_of};
 use crate::analysis::schedule::SAME_TIME;
+use crate::store::JobId;
 use crate::store::{FitRow, Store, StoredJob};
 use std::collections::HashMap;
 
 /// One fitted value that a refit changes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Change {
-    pub job_id: String,
+    pub job_id: JobId,
     pub film: String,
     pub seed: i64,
     pub name: &'static str,
@@ -87,7 +88,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
             return Ok(Refitted::default());
         }
         let mut jobs = store.campaign_specs(campaign, partial).await?;
-        jobs.retain(|j| missing.contains(&j.job_id));
+        jobs.retain(|j| missing.contains(&*j.job_id));
         jobs
     } else {
         store.campaign_specs(campaign, partial).await?
@@ -148,7 +149,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         .campaign_fits(campaign)
         .await?
         .into_iter()
-        .map(|f| ((f.job_id, f.name), f.value))
+        .map(|f| ((f.job_id.0, f.name), f.value))
         .collect();
     let mut out = Refitted {
         jobs: jobs.len(),
@@ -156,10 +157,10 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
     };
     for c in jobs {
         let spec = spec_of(&c).map_err(|source| ExecError::StoredJob {
-            job: c.job_id.clone(),
+            job: c.job_id.to_string(),
             source,
         })?;
-        let Some(obs) = samples.get(&c.job_id) else {
+        let Some(obs) = samples.get(&*c.job_id) else {
             if partial {
                 continue;
             }
@@ -171,7 +172,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         let t0 = spec.t0_theory();
         let e = exponents_of(
             obs,
-            boxes.get(&c.job_id).map_or(&[][..], |b| b.as_slice()),
+            boxes.get(&*c.job_id).map_or(&[][..], |b| b.as_slice()),
             t0,
             spec.params.temperature0,
             &spec.run.windows,
@@ -189,7 +190,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
         }
         for r in &rows {
             let before = old
-                .get(&(c.job_id.clone(), r.name.to_string()))
+                .get(&(c.job_id.to_string(), r.name.to_string()))
                 .copied()
                 .flatten();
             if before != r.value {

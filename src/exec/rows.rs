@@ -11,8 +11,8 @@ use crate::store::{Distribution, FitRow, JobRow, SampleRow, StoredJob};
 pub fn job_row(spec: &JobSpec, config_id: &str) -> JobRow {
     let p = &spec.params;
     JobRow {
-        job_id: spec.id(),
-        config_id: config_id.to_string(),
+        job_id: spec.id().into(),
+        config_id: config_id.into(),
         film: p.film.as_str(),
         phi: p.phi,
         n: p.n,
@@ -68,9 +68,9 @@ fn checked(c: &StoredJob, id_of: fn(&JobSpec) -> String) -> Result<JobSpec, Stor
         run,
     };
     let id = id_of(&spec);
-    if id != c.job_id {
+    if c.job_id != id {
         return Err(StoredJobError::Changed {
-            id: c.job_id.clone(),
+            id: c.job_id.to_string(),
             found: id,
         });
     }

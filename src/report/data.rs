@@ -24,7 +24,7 @@ impl<'a> Data<'a> {
         let fits = input
             .fits
             .iter()
-            .map(|f| ((f.job_id.as_str(), f.name.as_str()), f))
+            .map(|f| ((&*f.job_id, f.name.as_str()), f))
             .collect();
         Data {
             input,

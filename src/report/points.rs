@@ -84,7 +84,7 @@ pub fn points(jobs: &[JobInfo]) -> Vec<Point> {
         });
         p.planned += 1;
         if j.state == JobState::Done {
-            p.done.push(j.job_id.clone());
+            p.done.push(j.job_id.to_string());
         }
     }
     let mut out: Vec<Point> = order.into_iter().map(|k| map.remove(&k).unwrap()).collect();

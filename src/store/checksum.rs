@@ -1,6 +1,8 @@
 //! CRC-32C of every blob and JSON text the store writes, checked on every read. A mismatch is a
 //! [`Damage`]: the store never hands out bytes that differ from those it was given.
 
+use super::JobId;
+
 /// The checksum as stored (an INTEGER column; CRC-32C fits in 32 bits).
 pub(crate) fn crc(bytes: &[u8]) -> i64 {
     crc32c::crc32c(bytes) as i64
@@ -30,7 +32,7 @@ impl Blob {
 /// A stored row whose bytes no longer match their checksum (or could not be decoded).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Damage {
-    pub job_id: String,
+    pub job_id: JobId,
     pub what: Blob,
     /// The sample index (a checkpoint's next sample, a frame's or a distribution's index).
     pub idx: Option<i64>,
@@ -70,7 +72,7 @@ pub(crate) fn verify(
         return Ok(());
     }
     Err(Damage {
-        job_id: job_id.to_string(),
+        job_id: job_id.into(),
         what,
         idx,
         kind: kind.map(str::to_string),

@@ -3,6 +3,7 @@
 //! good result. Which claims are abandoned is the engine's rule, so claims are examined in
 //! `exec::doctor`.
 
+use super::JobId;
 use super::checksum::{self, Blob, Damage};
 use super::{JOB_TABLES, Result, Store};
 use sqlx::Row;
@@ -19,21 +20,21 @@ pub enum Problem {
     Damaged(Damage),
     /// A done job without samples or without fits. Repair: run it again.
     Incomplete {
-        job_id: String,
+        job_id: JobId,
         missing: &'static str,
     },
     /// A checkpoint left for a done job. Repair: delete it (it is not a result).
-    StaleCheckpoint { job_id: String },
+    StaleCheckpoint { job_id: JobId },
     /// Rows of a job id the `jobs` table does not have. Not repaired: they are no campaign's
     /// result, and deleting rows is left to the user.
     Orphans {
         table: &'static str,
-        job_id: String,
+        job_id: JobId,
         rows: i64,
     },
     /// A running job whose claimer is gone. Repair: back to `pending`.
     DeadClaim {
-        job_id: String,
+        job_id: JobId,
         claimed_by: String,
         heartbeat_age: f64,
     },
@@ -116,10 +117,10 @@ impl Store {
             )))
             .fetch_all(self.pool())
             .await?;
-            found.extend(
-                ids.into_iter()
-                    .map(|job_id| Problem::Incomplete { job_id, missing }),
-            );
+            found.extend(ids.into_iter().map(|job_id: String| Problem::Incomplete {
+                job_id: job_id.into(),
+                missing,
+            }));
         }
         let ids: Vec<String> = sqlx::query_scalar(
             "SELECT k.job_id FROM checkpoints k JOIN jobs j ON j.job_id = k.job_id
@@ -127,10 +128,9 @@ impl Store {
         )
         .fetch_all(self.pool())
         .await?;
-        found.extend(
-            ids.into_iter()
-                .map(|job_id| Problem::StaleCheckpoint { job_id }),
-        );
+        found.extend(ids.into_iter().map(|job_id| Problem::StaleCheckpoint {
+            job_id: job_id.into(),
+        }));
         for table in JOB_TABLES {
             let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
                 "SELECT job_id, count(*) AS n FROM {table} t WHERE NOT EXISTS

@@ -35,8 +35,8 @@ pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit};
 pub use rows::{
-    CampaignRun, Claim, Claimed, Distribution, EndState, FitRow, JobRow, JobState, Place,
-    PlanCounts, PointState, Provenance, Retarget, SampleRow, StoredJob, Usage, Write,
+    CampaignRun, Claim, Claimed, ConfigId, Distribution, EndState, FitRow, JobId, JobRow, JobState,
+    Place, PlanCounts, PointState, Provenance, Retarget, SampleRow, StoredJob, Usage, Write,
 };
 pub use shard::{MergeCounts, ShardJob, Submission};
 pub use status::{

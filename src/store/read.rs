@@ -1,5 +1,6 @@
 //! Bulk reads of one campaign for the report: plain rows, each in one query.
 
+use super::JobId;
 use super::checksum::{self, Blob};
 use super::{Result, SampleRow, Store, StoreError};
 use sqlx::Row;
@@ -45,7 +46,7 @@ macro_rules! campaign_view {
 /// A job of a campaign as the report needs it.
 #[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct JobInfo {
-    pub job_id: String,
+    pub job_id: JobId,
     pub film: String,
     pub phi: f64,
     pub n: i64,
@@ -65,7 +66,7 @@ pub struct JobInfo {
 /// A stored fit of a job.
 #[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct StoredFit {
-    pub job_id: String,
+    pub job_id: JobId,
     pub name: String,
     pub value: Option<f64>,
     pub stderr: Option<f64>,
@@ -333,7 +334,7 @@ impl Store {
 #[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
 pub struct JobExponents {
     pub campaign: String,
-    pub job_id: String,
+    pub job_id: JobId,
     pub film: String,
     pub phi: f64,
     pub n: i64,

@@ -6,8 +6,8 @@ use sqlx::Row;
 /// A job as planned: its id, its run config's id, and the columns users query by.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRow {
-    pub job_id: String,
-    pub config_id: String,
+    pub job_id: JobId,
+    pub config_id: ConfigId,
     pub film: &'static str,
     pub phi: f64,
     pub n: u32,
@@ -24,7 +24,7 @@ pub struct JobRow {
 /// temperature. The campaign sees each job's samples up to its own end.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CampaignRun {
-    pub config_id: String,
+    pub config_id: ConfigId,
     pub t_end_t0: f64,
     pub stop_temperature: Option<f64>,
 }
@@ -32,9 +32,9 @@ pub struct CampaignRun {
 /// A stored job given a new run by a plan: see `Store::plan`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Retarget {
-    pub job_id: String,
+    pub job_id: JobId,
     /// The run config the job is run to from now on, and its end.
-    pub config_id: String,
+    pub config_id: ConfigId,
     pub t_end_t0: f64,
     /// A finished job, queued again to continue from its end state.
     pub extend: bool,
@@ -159,7 +159,7 @@ pub type Distribution = (i64, &'static str, String);
 /// (and checks against the id) the job's spec. Claims and refits read jobs in this form.
 #[derive(Clone, Debug)]
 pub struct StoredJob {
-    pub job_id: String,
+    pub job_id: JobId,
     pub film: String,
     pub phi: f64,
     pub n: i64,
@@ -217,7 +217,7 @@ pub struct Place {
 /// A running job's claim as stored.
 #[derive(Clone, Debug)]
 pub struct Claim {
-    pub job_id: String,
+    pub job_id: JobId,
     pub claimed_by: String,
     pub heartbeat_at: f64,
 }
@@ -226,18 +226,18 @@ pub struct Claim {
 #[derive(Debug)]
 pub enum Write {
     Sample {
-        job_id: String,
+        job_id: JobId,
         row: SampleRow,
         distributions: Vec<Distribution>,
     },
     Checkpoint {
-        job_id: String,
+        job_id: JobId,
         next_sample: i64,
         state: Vec<u8>,
     },
     /// A frame of the gas (stored once per job and sample index).
     Frame {
-        job_id: String,
+        job_id: JobId,
         idx: i64,
         t: f64,
         particles: i64,
@@ -246,16 +246,16 @@ pub enum Write {
     /// The final fits (made with run config `config_id`), distributions, the end state and the
     /// state `done`, in one transaction.
     Done {
-        job_id: String,
+        job_id: JobId,
         worker: String,
-        config_id: String,
+        config_id: ConfigId,
         end_state: EndState,
         fits: Vec<FitRow>,
         distributions: Vec<Distribution>,
         usage: Usage,
     },
     Failed {
-        job_id: String,
+        job_id: JobId,
         worker: String,
         error: String,
         usage: Usage,
@@ -269,7 +269,7 @@ pub enum Write {
     },
     /// Stopped on request after its checkpoint: back to `pending`.
     Released {
-        job_id: String,
+        job_id: JobId,
         worker: String,
         usage: Usage,
     },
@@ -346,3 +346,94 @@ impl PointState {
         )
     }
 }
+
+/// Defines a string id type of the store: stored and bound as TEXT, shown as its text, and
+/// usable as a `&str` (it derefs to one).
+macro_rules! text_id {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[derive(
+            Clone,
+            Debug,
+            Default,
+            PartialEq,
+            Eq,
+            PartialOrd,
+            Ord,
+            Hash,
+            sqlx::Type,
+            serde::Serialize,
+            serde::Deserialize,
+        )]
+        #[sqlx(transparent)]
+        #[serde(transparent)]
+        pub struct $name(pub String);
+
+        impl $name {
+            /// The id's text.
+            pub fn as_str(&self) -> &str {
+                &self.0
+            }
+        }
+        impl std::ops::Deref for $name {
+            type Target = str;
+            fn deref(&self) -> &str {
+                &self.0
+            }
+        }
+        impl std::borrow::Borrow<str> for $name {
+            fn borrow(&self) -> &str {
+                &self.0
+            }
+        }
+        impl AsRef<str> for $name {
+            fn as_ref(&self) -> &str {
+                &self.0
+            }
+        }
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(&self.0)
+            }
+        }
+        impl From<String> for $name {
+            fn from(s: String) -> $name {
+                $name(s)
+            }
+        }
+        impl From<&str> for $name {
+            fn from(s: &str) -> $name {
+                $name(s.to_string())
+            }
+        }
+        impl From<$name> for String {
+            fn from(id: $name) -> String {
+                id.0
+            }
+        }
+        impl PartialEq<str> for $name {
+            fn eq(&self, other: &str) -> bool {
+                self.0 == other
+            }
+        }
+        impl PartialEq<&str> for $name {
+            fn eq(&self, other: &&str) -> bool {
+                self.0 == *other
+            }
+        }
+        impl PartialEq<String> for $name {
+            fn eq(&self, other: &String) -> bool {
+                &self.0 == other
+            }
+        }
+    };
+}
+
+text_id!(
+    /// A job's id: 16 hex digits of SHA-256 over its identity (`campaign::JobSpec::id`).
+    JobId
+);
+text_id!(
+    /// A run config's id: 16 hex digits of SHA-256 over its canonical text.
+    ConfigId
+);

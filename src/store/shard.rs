@@ -95,7 +95,7 @@ impl Store {
                 };
                 Ok(ShardJob {
                     row: JobRow {
-                        job_id,
+                        job_id: job_id.into(),
                         config_id: r.try_get("config_id")?,
                         film: film(r.try_get::<&str, _>("film")?),
                         phi: r.try_get("phi")?,
@@ -130,7 +130,7 @@ impl Store {
         // of that run config; the main database's campaigns fill in their own on merging).
         let mut configs: Vec<(String, String)> = jobs
             .iter()
-            .map(|j| (j.row.config_id.clone(), j.config.clone()))
+            .map(|j| (j.row.config_id.to_string(), j.config.clone()))
             .collect();
         configs.sort();
         configs.dedup();
@@ -141,7 +141,7 @@ impl Store {
                 .collect();
             let rows: Vec<JobRow> = group.iter().map(|j| j.row.clone()).collect();
             let run = super::CampaignRun {
-                config_id: config_id.clone(),
+                config_id: config_id.as_str().into(),
                 t_end_t0: group[0].row.t_end_t0,
                 stop_temperature: group[0].stop_temperature,
             };

@@ -1,5 +1,6 @@
 //! Campaign progress by grid point and state, in one grouped query per campaign.
 
+use super::JobId;
 use super::{JobState, PointState, Result, Store};
 use sqlx::Row;
 
@@ -81,7 +82,7 @@ pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
 /// whether it keeps an end state, and the time of its last stored sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredRun {
-    pub job_id: String,
+    pub job_id: JobId,
     pub state: JobState,
     pub config: String,
     pub end_state: bool,
@@ -115,7 +116,7 @@ pub async fn stored_runs(store: &Store) -> Result<std::collections::HashMap<Stri
                     .map(|t| t.split(',').map(str::to_string).collect())
                     .unwrap_or_default(),
             };
-            Ok((run.job_id.clone(), run))
+            Ok((run.job_id.to_string(), run))
         })
         .collect()
 }

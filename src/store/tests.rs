@@ -279,7 +279,7 @@ fn examine_checks_every_row_across_pages() {
         let damaged: Vec<(String, Option<i64>)> = problems
             .iter()
             .filter_map(|p| match p {
-                Problem::Damaged(d) => Some((d.job_id.clone(), d.idx)),
+                Problem::Damaged(d) => Some((d.job_id.to_string(), d.idx)),
                 _ => None,
             })
             .collect();

@@ -171,7 +171,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             if n == 0 {
                 // Our claim was taken over (we were thought dead): the other run stores it.
                 tracing::warn!(
-                    job_id,
+                    %job_id,
                     "claim lost before the job finished; its results are left to the new claimer"
                 );
                 return Ok(());
