@@ -55,7 +55,7 @@ fn main() {
                 &[(config_id.clone(), c.run.canonical())],
                 &rows,
                 &CampaignRun {
-                    config_id: config_id.clone(),
+                    config_id: config_id.clone().into(),
                     t_end_t0: c.run.t_end_t0,
                     stop_temperature: c.run.stop_temperature,
                 },
@@ -127,7 +127,7 @@ fn main() {
             batch.push(Write::Done {
                 job_id: job.job.job_id.clone(),
                 worker: "w".into(),
-                config_id: config_id.clone(),
+                config_id: config_id.clone().into(),
                 end_state: EndState {
                     next_sample: times.len() as i64,
                     t: *times.last().unwrap(),

@@ -75,7 +75,7 @@ fn main() {
             let t = Instant::now();
             let configs = vec![(c.run.id(), c.run.canonical())];
             let run = CampaignRun {
-                config_id: c.run.id(),
+                config_id: c.run.id().into(),
                 t_end_t0: c.run.t_end_t0,
                 stop_temperature: c.run.stop_temperature,
             };
@@ -160,7 +160,7 @@ fn main() {
                     (0..20).map(move |i| {
                         let idx = rep * 20 + i;
                         Write::Sample {
-                            job_id: id.clone(),
+                            job_id: id.clone().into(),
                             row: sample(idx),
                             distributions: vec![
                                 (idx, "mass", mass.clone()),

@@ -426,6 +426,11 @@ macro_rules! text_id {
                 &self.0 == other
             }
         }
+        impl PartialEq<$name> for String {
+            fn eq(&self, other: &$name) -> bool {
+                self == &other.0
+            }
+        }
     };
 }
 
