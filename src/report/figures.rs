@@ -7,6 +7,7 @@ use super::data::Data;
 use super::figure::{Axis, Figure, Heat, Series, Style};
 use super::points::Point;
 use crate::analysis::fit::late_law_temperature;
+use crate::analysis::schedule::SAME_TIME;
 use crate::store::{JobState, SampleRow};
 use std::collections::{BTreeMap, HashMap};
 
@@ -408,7 +409,7 @@ fn d_f_time(d: &Data) -> Figure {
                 .into_iter()
                 // A job shared with a campaign that runs it further has rows past this
                 // campaign's end: they are not this campaign's.
-                .filter(|(t, _, _)| t / p.t0_theory <= p.t_end_t0 * (1.0 + 1e-9))
+                .filter(|(t, _, _)| t / p.t0_theory <= p.t_end_t0 * (1.0 + SAME_TIME))
                 .filter_map(|(t, v, _)| {
                     v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
                 })
