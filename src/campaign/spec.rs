@@ -60,6 +60,33 @@ pub struct Campaign {
     pub jobs: Vec<JobSpec>,
 }
 
+// The checks a sweep file and a campaign built in code share ([`parse`], [`Campaign::from_jobs`]).
+
+/// A campaign name: non-empty text without control characters.
+fn name_ok(name: &str) -> bool {
+    !name.is_empty() && !name.chars().any(|c| c.is_control())
+}
+
+/// An end time in t0: positive and at most [`MAX_T_END_T0`].
+fn end_ok(t_end_t0: f64) -> bool {
+    t_end_t0.is_finite() && t_end_t0 > 0.0 && t_end_t0 <= MAX_T_END_T0
+}
+
+/// A positive finite number (a stopping temperature).
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+/// A frame time in t0: within (0, t_end_t0].
+fn frame_time_ok(x: f64, t_end_t0: f64) -> bool {
+    x.is_finite() && x > 0.0 && x <= t_end_t0
+}
+
+/// Whether a point's end, t_end_t0 of its t0, is a finite time.
+fn finite_end(t0: f64, t_end_t0: f64) -> bool {
+    t0 > 0.0 && (t0 * t_end_t0).is_finite()
+}
+
 /// What is wrong with a campaign built in code ([`Campaign::from_jobs`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BuildError {
@@ -116,20 +143,20 @@ impl Campaign {
     ) -> Result<Campaign, BuildError> {
         let origin = source.to_string();
         let name = name.trim();
-        if name.is_empty() || name.chars().any(|c| c.is_control()) {
+        if !name_ok(name) {
             return Err(BuildError::Name {
                 origin,
                 name: name.to_string(),
             });
         }
-        if !(run.t_end_t0.is_finite() && run.t_end_t0 > 0.0 && run.t_end_t0 <= MAX_T_END_T0) {
+        if !end_ok(run.t_end_t0) {
             return Err(BuildError::End {
                 origin,
                 t_end_t0: run.t_end_t0,
             });
         }
         if let Some(x) = run.stop_temperature
-            && !(x.is_finite() && x > 0.0)
+            && !positive(x)
         {
             return Err(BuildError::StopTemperature { origin, value: x });
         }
@@ -144,7 +171,7 @@ impl Campaign {
         if let Some(&x) = run
             .snapshots_t0
             .iter()
-            .find(|&&x| !(x.is_finite() && x > 0.0 && x <= run.t_end_t0))
+            .find(|&&x| !frame_time_ok(x, run.t_end_t0))
         {
             return Err(BuildError::Snapshot { origin, value: x });
         }
@@ -164,7 +191,7 @@ impl Campaign {
                 });
             }
             let t0 = p.t0_theory();
-            if !(t0 > 0.0 && (t0 * run.t_end_t0).is_finite()) {
+            if !finite_end(t0, run.t_end_t0) {
                 return Err(BuildError::NotFinite { origin, index, t0 });
             }
             jobs.push(JobSpec {
@@ -415,7 +442,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     })?;
 
     let name = raw.name.get_ref().trim();
-    if name.is_empty() || name.chars().any(|c| c.is_control()) {
+    if !name_ok(name) {
         return Err(src.error(
             raw.name.span(),
             Some("name"),
@@ -518,7 +545,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         .unwrap_or_default()
         .trim()
         .to_string();
-    if !(t_end_t0.is_finite() && t_end_t0 > 0.0 && t_end_t0 <= MAX_T_END_T0) {
+    if !end_ok(t_end_t0) {
         return Err(src.error(
             r.t_end_t0.span(),
             Some("run.t_end_t0"),
@@ -530,7 +557,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     }
     if let Some(s) = &r.stop_temperature {
         let x = *s.get_ref();
-        if !(x.is_finite() && x > 0.0) {
+        if !positive(x) {
             return Err(src.error(
                 s.span(),
                 Some("run.stop_temperature"),
@@ -557,7 +584,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
     let mut snapshots_t0 = vec![];
     if let Some(s) = &r.snapshots_t0 {
         for (k, &x) in s.get_ref().iter().enumerate() {
-            if !(x.is_finite() && x > 0.0 && x <= t_end_t0) {
+            if !frame_time_ok(x, t_end_t0) {
                 return Err(src.error(
                     s.span(),
                     Some(&format!("run.snapshots_t0[{k}]")),
@@ -607,7 +634,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
                                     return Err(param_error(&src, &raw, e, at));
                                 }
                                 let t0 = params.t0_theory();
-                                if !(t0 > 0.0 && (t0 * t_end_t0).is_finite()) {
+                                if !finite_end(t0, t_end_t0) {
                                     return Err(src.error(
                                         r.t_end_t0.span(),
                                         Some("run.t_end_t0"),
