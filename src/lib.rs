@@ -27,6 +27,8 @@ pub mod analysis;
 pub mod campaign;
 #[doc(hidden)]
 pub mod exec;
+#[doc(hidden)]
+pub mod export;
 pub mod project;
 #[doc(hidden)]
 pub mod report;

@@ -1,7 +1,7 @@
 //! The front door: a [`Project`] is one result store and everything a user does with it, as
 //! plain blocking calls. Open or create a store, plan a sweep file or a [`Campaign`] built in
-//! code, run it with options, a stop token and a progress callback, refit, report, query and
-//! close. The caller needs no async runtime: the project owns one.
+//! code, run it with options, a stop token and a progress callback, refit, report, export,
+//! query and close. The caller needs no async runtime: the project owns one.
 //!
 //! ```no_run
 //! use sweep::{Project, RunOptions, StopToken};
@@ -35,12 +35,15 @@ pub use crate::exec::plan::{DryRun, Options as PlanOptions, Planned};
 pub use crate::exec::refit::{Mode as RefitMode, Refitted};
 pub use crate::exec::single::{Queue, SimOptions, SimRun, Tuning, simulate};
 pub use crate::exec::submit::{SubmitOptions, Submitted};
+pub use crate::export::{
+    ExportError, ExportedFile, Format as ExportFormat, Options as ExportOptions, csv_field,
+};
 pub use crate::report::Built;
 pub use crate::sched::Scheduler;
 pub use crate::sched::slurm::{Slurm, parse_time as parse_slurm_time};
 pub use crate::store::{
     CampaignStatus, Cell, ConfigId, Dropped, FitRow, JobExponents, JobId, JobState, MergeCounts,
-    PointState, PointStatus, Problem, QueryResult, Submission,
+    PointState, PointStatus, Problem, QueryResult, Submission, Table as ExportTable,
 };
 
 /// Every error of the library: each names what it was doing, the file, the campaign or the job.
@@ -195,6 +198,19 @@ impl Project {
     /// The campaign's report (figures, CSVs and `index.html`) written into the folder `out`.
     pub fn report(&self, campaign: &str, out: impl AsRef<Path>) -> Result<Built, Error> {
         self.block(async { Ok(crate::report::build(&self.store, campaign, out.as_ref()).await?) })
+    }
+
+    /// Writes `campaign`'s tidy tables into the folder `out`, one file per table (Parquet or
+    /// CSV): the jobs with their fits, the per-point means, the samples and the distributions.
+    pub fn export(
+        &self,
+        campaign: &str,
+        out: impl AsRef<Path>,
+        options: &ExportOptions,
+    ) -> Result<Vec<ExportedFile>, Error> {
+        self.block(async {
+            Ok(crate::export::export(&self.store, campaign, out.as_ref(), options).await?)
+        })
     }
 
     /// Read-only SQL over the store, as typed cells.

@@ -7,6 +7,7 @@
 
 mod check;
 mod doctor;
+mod export;
 mod gc;
 mod merge;
 mod plan;
@@ -57,6 +58,9 @@ enum Command {
     Query(query::Args),
     /// The paper's figures, their CSVs and an HTML page for a campaign.
     Report(report::Args),
+    /// A campaign's tidy tables (jobs with their fits, per-point means, samples, distributions)
+    /// as Parquet or CSV files, for pandas, polars, xarray or R.
+    Export(export::Args),
     /// Fit the stored runs of a campaign's finished jobs again with this build's fits.
     Refit(refit::Args),
     /// A stored frame of a job's gas as extended XYZ (for OVITO, ASE, ParaView).
@@ -101,6 +105,7 @@ pub fn main() -> ExitCode {
         Command::Status(args) => status::run(args, &cli.db),
         Command::Query(args) => query::run(args, &cli.db),
         Command::Report(args) => report::run(args, &cli.db),
+        Command::Export(args) => export::run(args, &cli.db),
         Command::Refit(args) => refit::run(args, &cli.db),
         Command::Snapshot(args) => snapshot::run(args, &cli.db),
         Command::Submit(args) => submit::run(args, &cli.db),

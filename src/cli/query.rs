@@ -4,7 +4,7 @@ use anyhow::Result;
 use std::io::Write;
 use std::path::Path;
 use sweep::Project;
-use sweep::project::{Cell, QueryResult};
+use sweep::project::{Cell, QueryResult, csv_field};
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -48,14 +48,6 @@ fn json(c: &Cell) -> serde_json::Value {
     }
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> std::io::Result<()> {
     if as_json {
         write!(w, "[")?;
@@ -78,13 +70,22 @@ pub fn write(r: &QueryResult, csv: bool, as_json: bool, w: &mut dyn Write) -> st
         writeln!(
             w,
             "{}",
-            line(r.columns.iter().map(|c| csv_field(c)).collect())
+            line(
+                r.columns
+                    .iter()
+                    .map(|c| csv_field(c).into_owned())
+                    .collect()
+            )
         )?;
         for row in &r.rows {
             writeln!(
                 w,
                 "{}",
-                line(row.iter().map(|c| csv_field(&text(c))).collect())
+                line(
+                    row.iter()
+                        .map(|c| csv_field(&text(c)).into_owned())
+                        .collect()
+                )
             )?;
         }
     } else {

@@ -33,6 +33,8 @@ pub enum ExecError {
     Sched(#[from] crate::sched::SchedError),
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
     #[error("cannot read {what} {}: {source}", path.display())]
     Read {
         what: &'static str,

@@ -14,10 +14,49 @@ macro_rules! fitted_for_campaign {
     };
 }
 
+/// The samples a campaign sees (`?1` the campaign, `?2` whether jobs not done count), as the
+/// common table `v`, with `pos` their place in the campaign's view and `last` the view's last
+/// place; `cjobs` are the campaign's jobs. A campaign sees a job's samples up to its own end
+/// (and its first sample colder than its stopping temperature): the job's schedule samples up
+/// to there and the sample at its end, but not the samples kept from the ends of other runs
+/// (index -2 - idx). A job counts as done for the campaign when it is done, or when the
+/// campaign's fits of it exist (a job being extended past the campaign's end).
+macro_rules! campaign_view {
+    // `$tol`: the SQL parameter holding the relative tolerance within which a sample time is
+    // the campaign's end (the analysis' `SAME_TIME`, bound by the caller).
+    ($tol:literal) => {
+        concat!(
+            "WITH cjobs AS (
+           SELECT cj.job_id, cj.t_end, cj.stop_temperature FROM campaign_jobs cj
+           JOIN jobs j ON j.job_id = cj.job_id
+           WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR ",
+            fitted_for_campaign!(),
+            ")),
+         cut AS (
+           SELECT c.job_id, c.t_end * (1 + ",
+            $tol,
+            ") AS hi, c.t_end * (1 - ",
+            $tol,
+            ") AS lo,
+                  (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
+                     AND s.temperature < c.stop_temperature) AS cold
+           FROM cjobs c),
+         v AS (
+           SELECT s.*, ROW_NUMBER() OVER (PARTITION BY s.job_id ORDER BY s.t) - 1 AS pos,
+                  COUNT(*) OVER (PARTITION BY s.job_id) - 1 AS last
+           FROM cut JOIN samples s ON s.job_id = cut.job_id
+           WHERE s.t <= cut.hi AND (s.idx >= 0 OR s.t >= cut.lo)
+             AND (cut.cold IS NULL OR s.t <= cut.cold))
+         "
+        )
+    };
+}
+
 mod checksum;
 mod claims;
 mod doctor;
 mod error;
+mod export;
 mod open;
 mod plan;
 mod query;
@@ -31,6 +70,7 @@ mod writer;
 pub use checksum::{Blob, Damage};
 pub use doctor::{Examined, Problem};
 pub use error::{Result, StoreError};
+pub use export::{Column, DIST_COLUMNS, FITS, Kind, Table};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit};

@@ -15,14 +15,17 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("store", &[]),
     ("sched", &[]),
     ("report", &["store", "analysis", "sim"]),
+    ("export", &["store", "analysis"]),
     (
         "exec",
-        &["sim", "analysis", "campaign", "store", "report", "sched"],
+        &[
+            "sim", "analysis", "campaign", "store", "report", "export", "sched",
+        ],
     ),
     (
         "project",
         &[
-            "sim", "analysis", "campaign", "store", "report", "sched", "exec",
+            "sim", "analysis", "campaign", "store", "report", "export", "sched", "exec",
         ],
     ),
 ];
@@ -32,7 +35,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
 /// schedulers are reached through `sweep::project`.
 const STABLE: &[&str] = &["project", "campaign", "sim", "analysis"];
 /// The library's internal modules, which the binary may not name.
-const INTERNAL: &[&str] = &["exec", "store", "report", "sched"];
+const INTERNAL: &[&str] = &["exec", "store", "report", "export", "sched"];
 
 /// Paths a pure module must not name: it computes, and the caller does the I/O.
 const IMPURE: &[&str] = &[

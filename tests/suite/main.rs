@@ -5,6 +5,7 @@ mod cli;
 mod doctor;
 mod engine;
 mod examples;
+mod export;
 mod faults;
 mod fuzz;
 mod grow;

@@ -1,0 +1,75 @@
+//! CSV (RFC 4180): a header of the column names, then one line per row.
+
+use super::{ExportError, Sink, io};
+use crate::store::{Cell, Column};
+use std::borrow::Cow;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// A field as CSV writes it: quoted, with its quotes doubled, when it holds a comma, a quote or
+/// a line break.
+pub fn field(s: &str) -> Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        Cow::Owned(format!("\"{}\"", s.replace('"', "\"\"")))
+    } else {
+        Cow::Borrowed(s)
+    }
+}
+
+pub(super) struct CsvSink {
+    out: BufWriter<std::fs::File>,
+    path: PathBuf,
+}
+
+impl CsvSink {
+    pub(super) fn new(
+        file: std::fs::File,
+        path: &Path,
+        columns: &[Column],
+    ) -> Result<CsvSink, ExportError> {
+        let mut out = BufWriter::with_capacity(1 << 20, file);
+        let header: Vec<&str> = columns.iter().map(|c| c.name).collect();
+        writeln!(out, "{}", header.join(",")).map_err(io(path))?;
+        Ok(CsvSink {
+            out,
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn write_row(&mut self, cells: &[Cell]) -> std::io::Result<()> {
+        for (k, c) in cells.iter().enumerate() {
+            if k > 0 {
+                self.out.write_all(b",")?;
+            }
+            match c {
+                Cell::Null => {}
+                Cell::Integer(i) => write!(self.out, "{i}")?,
+                // Debug is the shortest text that reads back to the same bits.
+                Cell::Real(x) => write!(self.out, "{x:?}")?,
+                Cell::Text(s) => self.out.write_all(field(s).as_bytes())?,
+                Cell::Blob(b) => {
+                    for x in b {
+                        write!(self.out, "{x:02x}")?;
+                    }
+                }
+            }
+        }
+        self.out.write_all(b"\n")
+    }
+}
+
+impl Sink for CsvSink {
+    fn row(&mut self, cells: &mut [Cell]) -> Result<(), ExportError> {
+        let r = self.write_row(cells);
+        r.map_err(io(&self.path))
+    }
+
+    fn finish(self: Box<Self>) -> Result<(), ExportError> {
+        let path = self.path;
+        let file = self.out.into_inner().map_err(|e| ExportError::Io {
+            path: path.clone(),
+            source: e.into_error(),
+        })?;
+        file.sync_all().map_err(io(&path))
+    }
+}

@@ -1,0 +1,81 @@
+//! The distributions in long form: a stored distribution (JSON, one per job, sample and kind)
+//! becomes one row per entry. An entry that is a list of numbers gives `x`, `y`, `z`, `w` in
+//! its order (`mass` [m, N_m], `partial_clusters` [layer, m, r_g, starts], ...); an entry that
+//! is a number, as in `coordination` [N_0, N_1, ...], gives its position as `x` and itself as
+//! `y`.
+
+use super::ExportError;
+use crate::store::Cell;
+
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum Entry {
+    Number(f64),
+    Numbers(Vec<Option<f64>>),
+}
+
+/// Spreads stored distributions into rows, counting them.
+#[derive(Default)]
+pub(super) struct Spread {
+    pub count: u64,
+    row: Vec<Cell>,
+}
+
+fn real(x: Option<f64>) -> Cell {
+    x.map_or(Cell::Null, Cell::Real)
+}
+
+impl Spread {
+    /// `stored`: job_id, idx, t, kind, data (the store's distribution row); `each` gets the rows
+    /// job_id, idx, t, kind, x, y, z, w.
+    pub(super) fn rows(
+        &mut self,
+        stored: &mut [Cell],
+        mut each: impl FnMut(&mut [Cell]) -> Result<(), ExportError>,
+    ) -> Result<(), ExportError> {
+        let [job, idx, t, kind, Cell::Text(data)] = &*stored else {
+            unreachable!("a stored distribution is job_id, idx, t, kind, data");
+        };
+        let bad = |detail: String| ExportError::Distribution {
+            job_id: text(job),
+            idx: match idx {
+                Cell::Integer(i) => *i,
+                _ => -1,
+            },
+            kind: text(kind),
+            detail,
+        };
+        let entries: Vec<Entry> =
+            serde_json::from_str(data).map_err(|e| bad(format!("not a list of entries: {e}")))?;
+        for (k, e) in entries.into_iter().enumerate() {
+            let xyzw: [Option<f64>; 4] = match e {
+                Entry::Number(v) => [Some(k as f64), Some(v), None, None],
+                Entry::Numbers(v) if !v.is_empty() && v.len() <= 4 && v[0].is_some() => {
+                    let mut out = [None; 4];
+                    out[..v.len()].copy_from_slice(&v);
+                    out
+                }
+                Entry::Numbers(v) => {
+                    return Err(bad(format!(
+                        "entry {k} has {} values (1 to 4 expected, the first a number)",
+                        v.len()
+                    )));
+                }
+            };
+            self.row.clear();
+            self.row
+                .extend([job.clone(), idx.clone(), t.clone(), kind.clone()]);
+            self.row.extend(xyzw.map(real));
+            each(&mut self.row)?;
+            self.count += 1;
+        }
+        Ok(())
+    }
+}
+
+fn text(c: &Cell) -> String {
+    match c {
+        Cell::Text(s) => s.clone(),
+        other => format!("{other:?}"),
+    }
+}

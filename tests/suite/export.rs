@@ -1,0 +1,198 @@
+//! `sweep export` of the quick campaign, read by the clients it is for: pandas, pyarrow and
+//! polars open every table, and xarray builds the per-point means over the swept axes, with
+//! the values `sweep query` gives.
+
+use super::report::quick;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The Python of the table readers' environment (scripts/install-table-readers.sh), if
+/// installed.
+fn table_readers() -> Option<PathBuf> {
+    let venv = std::env::var_os("SWEEP_TABLE_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/table-readers"));
+    let python = venv.join("bin/python");
+    let ok = Command::new(&python)
+        .args(["-c", "import pandas, pyarrow, polars, xarray"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(python)
+}
+
+fn sweep(db: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .arg("--db")
+        .arg(db)
+        .env_remove("SWEEP_DB")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ok(o: Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The one value of a `sweep query --csv` of one cell.
+fn one(db: &Path, sql: &str) -> String {
+    let csv = ok(sweep(db, &["query", "--csv", sql]));
+    csv.lines().nth(1).unwrap().to_string()
+}
+
+#[test]
+fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
+    let Some(python) = table_readers() else {
+        let msg = "PANDAS, PYARROW, POLARS AND XARRAY ARE MISSING: the export was not read by \
+                   them. Install them with scripts/install-table-readers.sh";
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("{msg} (CI=true: this is a failure)");
+        }
+        super::slurm::shout(msg);
+        return;
+    };
+    let (dir, _) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let (pq, csv) = (
+        dir.path().join("export-parquet"),
+        dir.path().join("export-csv"),
+    );
+    let printed = ok(sweep(
+        &db,
+        &[
+            "export",
+            "--campaign",
+            "quick",
+            "--out",
+            pq.to_str().unwrap(),
+        ],
+    ));
+    ok(sweep(
+        &db,
+        &["export", "--out", csv.to_str().unwrap(), "--csv"],
+    ));
+    // What the command printed: each table's name, rows and bytes.
+    let rows_of = |table: &str| -> u64 {
+        let line = printed.lines().find(|l| l.starts_with(table)).unwrap();
+        line.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    let o = Command::new(&python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/table_readers.py"))
+        .arg(&pq)
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+
+    let count = |sql: &str| -> u64 { one(&db, sql).parse().unwrap() };
+    let expected = [
+        (
+            "jobs",
+            count("select count(*) from campaign_jobs where campaign = 'quick'"),
+        ),
+        (
+            "points",
+            count("select count(*) from exponents_mean where campaign = 'quick'"),
+        ),
+        (
+            "samples",
+            count("select count(*) from samples where idx >= 0"),
+        ),
+    ];
+    assert_eq!(expected[0].1, 12);
+    assert_eq!(expected[1].1, 4);
+    for (table, n) in expected {
+        assert_eq!(rows_of(table), n, "{table}");
+    }
+    assert!(rows_of("distributions") > 12 * 20);
+    for table in ["jobs", "points", "samples", "distributions"] {
+        let t = &got["tables"][table];
+        // pyarrow, pandas, polars and the CSV through pandas: all the rows.
+        let n = rows_of(table);
+        assert_eq!(t["rows"], serde_json::json!([n, n, n, n]), "{table}");
+        assert_eq!(t["metadata"]["sweep.campaign"], "quick", "{table}");
+    }
+    let columns: Vec<&str> = got["tables"]["jobs"]["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    for c in [
+        "job_id",
+        "film",
+        "phi",
+        "seed",
+        "state",
+        "cpu_seconds",
+        "t0",
+        "t0_err",
+        "gamma_err",
+        "xi",
+        "xi_err",
+        "t_c",
+    ] {
+        assert!(columns.contains(&c), "jobs has no column {c}: {columns:?}");
+    }
+
+    // xarray: one dimension per swept axis, and a value equal to the store's.
+    let x = &got["xarray"];
+    assert_eq!(x["dims"], serde_json::json!(["film", "phi"]));
+    assert_eq!(x["sizes"], serde_json::json!([2, 2]));
+    let (film, phi) = (
+        x["at"]["film"].as_str().unwrap(),
+        x["at"]["phi"].as_f64().unwrap(),
+    );
+    for column in ["t0_ratio", "gamma"] {
+        let stored: f64 = one(
+            &db,
+            &format!(
+                "select {column} from exponents_mean where campaign = 'quick' \
+                 and film = '{film}' and phi = {phi:?}"
+            ),
+        )
+        .parse()
+        .unwrap();
+        assert_eq!(
+            x[column].as_f64().unwrap(),
+            stored,
+            "{column} at {film}, {phi}"
+        );
+    }
+}
+
+#[test]
+fn export_refuses_an_unknown_table_or_campaign_and_writes_nothing() {
+    let (dir, _) = quick();
+    let db = dir.path().join("quick.sqlite");
+    let out = dir.path().join("export-refused");
+    let o = sweep(
+        &db,
+        &[
+            "export",
+            "--out",
+            out.to_str().unwrap(),
+            "--tables",
+            "jobs,frames",
+        ],
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(e.contains("--tables: no table \"frames\""), "{e}");
+    let o = sweep(
+        &db,
+        &[
+            "export",
+            "--campaign",
+            "nope",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(e.contains("nope"), "{e}");
+    assert!(!out.exists());
+}
