@@ -153,6 +153,10 @@ fn main() {
         tiled_table(events, repeats, warm);
         return;
     }
+    if std::env::var("SWEEP_BENCH_ONLY").is_ok_and(|v| v == "parallelism") {
+        parallelism_table(env("SWEEP_BENCH_PAR_EVENTS", 1_000_000), warm);
+        return;
+    }
     let mut skins = vec![];
     let mut memory = vec![];
     // N = 4000 and 262144 hot: how the rate falls with N (the paper's largest common size is
@@ -386,7 +390,6 @@ fn skin_table(film: Film, sim: &Sim, list: &str, events: u64, repeats: usize) {
 /// density, the clusters and the event mix are the small gas's; the memory and the cache are
 /// those of N = 1048576. A stand-in for the real warm-up, about 6 CPU-hours per film here.
 fn tiled_table(events: u64, repeats: usize, warm: f64) {
-    const K: usize = 4;
     header();
     let mut memory = vec![];
     for film in films() {
@@ -397,47 +400,8 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
             ..Params::default()
         };
         let (sim, warm_s) = warmed_up(&small, warm, Sim::new(&small).unwrap());
-        let snap = sim.snapshot();
-        let (l, n) = (snap.l, snap.r.len());
-        let big = Params {
-            n: (n * K * K * K) as u32,
-            ..small.clone()
-        };
-        let big_l = big.geometry().l;
-        let tile = |a: usize, b: usize, c: usize| (a + K * (b + K * c)) * n;
-        let (mut r, mut v, mut bonds) = (vec![], vec![], vec![]);
-        for c in 0..K {
-            for b in 0..K {
-                for a in 0..K {
-                    for (p, u) in snap.r.iter().zip(&snap.v) {
-                        let x = (p[0] + (a as f64) * l).min(big_l.next_down());
-                        let y = (p[1] + (b as f64) * l).min(big_l.next_down());
-                        let z = (p[2] + (c as f64) * l).clamp(2.0, big_l - 2.0);
-                        r.push([x, y, z]);
-                        v.push(*u);
-                    }
-                    for &(i, j) in &snap.bonds {
-                        // The partner's copy: the neighbouring one where the bond crosses a face.
-                        let shift = |k: usize, at: usize| {
-                            let d = snap.r[j as usize][k] - snap.r[i as usize][k];
-                            if d > l / 2.0 {
-                                (at + K - 1) % K
-                            } else if d < -l / 2.0 {
-                                (at + 1) % K
-                            } else {
-                                at
-                            }
-                        };
-                        let (ja, jb) = (shift(0, a), shift(1, b));
-                        bonds.push((
-                            (tile(a, b, c) + i as usize) as u32,
-                            (tile(ja, jb, c) + j as usize) as u32,
-                        ));
-                    }
-                }
-            }
-        }
-        let mut tiled = Sim::from_state(&big, r, v, &bonds).expect("the tiled state is valid");
+        let n = sim.len();
+        let (mut tiled, big) = tiled(&small, &sim);
         assert!(tiled.use_neighbour_lists());
         // The gas it is tiled from, on lists, alternated with it: the same event mix in a
         // memory that fits the cache, so that tiled / small is the cost of the size alone.
@@ -486,6 +450,199 @@ fn tiled_table(events: u64, repeats: usize, warm: f64) {
         }
     }
     memory_table(&memory);
+}
+
+/// The gas `sim` (of parameters `small`) as 4 x 4 x 4 copies: joined through the periodic faces
+/// in x and y (a bond across a face of the small box goes to the neighbouring copy) and stacked
+/// in z, where the small box had walls, so the seams hold no bond and no overlap. Returns the
+/// tiled gas and its parameters.
+fn tiled(small: &Params, sim: &Sim) -> (Sim, Params) {
+    const K: usize = 4;
+    let snap = sim.snapshot();
+    let (l, n) = (snap.l, snap.r.len());
+    let big = Params {
+        n: (n * K * K * K) as u32,
+        ..small.clone()
+    };
+    let big_l = big.geometry().l;
+    let tile = |a: usize, b: usize, c: usize| (a + K * (b + K * c)) * n;
+    let (mut r, mut v, mut bonds) = (vec![], vec![], vec![]);
+    for c in 0..K {
+        for b in 0..K {
+            for a in 0..K {
+                for (p, u) in snap.r.iter().zip(&snap.v) {
+                    let x = (p[0] + (a as f64) * l).min(big_l.next_down());
+                    let y = (p[1] + (b as f64) * l).min(big_l.next_down());
+                    let z = (p[2] + (c as f64) * l).clamp(2.0, big_l - 2.0);
+                    r.push([x, y, z]);
+                    v.push(*u);
+                }
+                for &(i, j) in &snap.bonds {
+                    // The partner's copy: the neighbouring one where the bond crosses a face.
+                    let shift = |k: usize, at: usize| {
+                        let d = snap.r[j as usize][k] - snap.r[i as usize][k];
+                        if d > l / 2.0 {
+                            (at + K - 1) % K
+                        } else if d < -l / 2.0 {
+                            (at + 1) % K
+                        } else {
+                            at
+                        }
+                    };
+                    let (ja, jb) = (shift(0, a), shift(1, b));
+                    bonds.push((
+                        (tile(a, b, c) + i as usize) as u32,
+                        (tile(ja, jb, c) + j as usize) as u32,
+                    ));
+                }
+            }
+        }
+    }
+    let sim = Sim::from_state(&big, r, v, &bonds).expect("the tiled state is valid");
+    (sim, big)
+}
+
+/// One step of the serial sequence as the parallelism table sees it: the particles it writes
+/// (slot indices; a pair event's partner second, `u32::MAX` for none) and the cells they are
+/// filed in before and after it (the cells whose neighbourhood a prediction reads).
+struct Touch {
+    slots: [u32; 2],
+    cells: [[u16; 3]; 4],
+    /// Cells per axis when it ran (the grid adapts now and then).
+    dims: [u32; 3],
+}
+
+/// Records the next `events` steps of `sim` (executed events and discarded stale ones, each a
+/// write of its particles and their pending events).
+fn record(sim: &mut Sim, events: u64) -> Vec<Touch> {
+    let mut out = Vec::with_capacity(events as usize);
+    let none = [u16::MAX; 3];
+    while (out.len() as u64) < events {
+        let Some((_, i, partner, stale)) = sim.peek_event() else {
+            break;
+        };
+        // A stale pair event re-predicts its particle alone.
+        let j = if stale { None } else { partner };
+        let before = [sim.cell_of(i), j.map_or(none, |j| sim.cell_of(j))];
+        if matches!(sim.step(), sweep::sim::Step::Idle) {
+            break;
+        }
+        out.push(Touch {
+            slots: [i, j.unwrap_or(u32::MAX)],
+            cells: [
+                before[0],
+                before[1],
+                sim.cell_of(i),
+                j.map_or(none, |j| sim.cell_of(j)),
+            ],
+            dims: sim.grid_shape().0,
+        });
+    }
+    out
+}
+
+/// Whether the later step `b` depends on the earlier `a`: they share a particle, or one of
+/// a's cells lies within one cell of one of b's (b's predictions read a's particles), on the
+/// grid of both (a grid that changed between them counts as a dependence).
+fn depends(a: &Touch, b: &Touch, periodic: [bool; 3]) -> bool {
+    if a.dims != b.dims {
+        return true;
+    }
+    let shared = a
+        .slots
+        .iter()
+        .any(|&x| x != u32::MAX && b.slots.contains(&x));
+    shared
+        || a.cells.iter().filter(|c| c[0] != u16::MAX).any(|ca| {
+            b.cells.iter().filter(|c| c[0] != u16::MAX).any(|cb| {
+                (0..3).all(|k| {
+                    let n = a.dims[k] as i32;
+                    let d = (ca[k] as i32 - cb[k] as i32).abs();
+                    let d = if periodic[k] { d.min(n - d) } else { d };
+                    d <= 1
+                })
+            })
+        })
+}
+
+/// Over consecutive windows of `w` steps: the mean length of the leading run of steps each
+/// independent of every step before it in the window (what running the next steps at once
+/// gains without speculation), and the mean share of the window's steps independent of every
+/// earlier one (what in-order speculation with commit can run at once).
+fn independence(steps: &[Touch], w: usize, periodic: [bool; 3]) -> (f64, f64) {
+    let (mut prefix, mut free, mut windows) = (0usize, 0usize, 0usize);
+    for block in steps.chunks_exact(w) {
+        let ok: Vec<bool> = (0..w)
+            .map(|k| (0..k).all(|e| !depends(&block[e], &block[k], periodic)))
+            .collect();
+        prefix += ok.iter().take_while(|&&x| x).count();
+        free += ok.iter().filter(|&&x| x).count();
+        windows += 1;
+    }
+    let m = windows.max(1) as f64;
+    (prefix as f64 / m, free as f64 / m / w as f64)
+}
+
+/// SWEEP_BENCH_ONLY=parallelism: how much of the serial event sequence could run at once. For
+/// the hot gas at N = 32768, 262144 and 1048576, the clustered gas at N = 32768 (after the
+/// warm-up) and the tiled N = 1048576, each film: SWEEP_BENCH_PAR_EVENTS steps recorded (after
+/// N / 4 steps from the start of the hot gas), then for windows of W = 2 to 64 steps the mean
+/// independent leading run and the share of independent steps (see [`independence`]). This
+/// bounds what any scheme that keeps the serial order can run at once at K threads.
+fn parallelism_table(events: u64, warm: f64) {
+    println!(
+        "| N | film | state | cells | W | independent leading run (steps) | independent share of the window |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let windows = [2usize, 4, 8, 16, 32, 64];
+    for film in films() {
+        let mut states: Vec<(String, Sim)> = vec![];
+        for n in [32768u32, 262_144, 1_048_576] {
+            let p = Params {
+                film,
+                n,
+                ..Params::default()
+            };
+            let mut sim = Sim::new(&p).unwrap();
+            sim.advance_events(n as u64 / 4);
+            states.push(("hot (T0 = 45)".into(), sim));
+        }
+        let p = Params {
+            film,
+            n: 32768,
+            ..Params::default()
+        };
+        let (mut sim, _) = warmed_up(&p, warm, Sim::new(&p).unwrap());
+        assert!(sim.use_neighbour_lists());
+        states.push((format!("clustered ({warm} t0), lists"), sim));
+        let small = Params {
+            film,
+            n: 16384,
+            ..Params::default()
+        };
+        let (sim, _) = warmed_up(&small, warm, Sim::new(&small).unwrap());
+        let (mut big, _) = tiled(&small, &sim);
+        assert!(big.use_neighbour_lists());
+        states.push((
+            format!("clustered ({warm} t0), tiled 4 x 4 x 4 from N = 16384, lists"),
+            big,
+        ));
+        for (state, mut sim) in states {
+            let periodic = [0, 1, 2].map(|k| sim.params().boundary.periodic(k));
+            let steps = record(&mut sim, events);
+            let dims = sim.grid_shape().0;
+            for &w in &windows {
+                let (run, share) = independence(&steps, w, periodic);
+                println!(
+                    "| {} | {film} | {state} | {}x{}x{} | {w} | {run:.2} | {share:.3} |",
+                    sim.len(),
+                    dims[0],
+                    dims[1],
+                    dims[2]
+                );
+            }
+        }
+    }
 }
 
 /// The films to measure: SWEEP_BENCH_FILM=thin or thick for one (profiles), both by default.

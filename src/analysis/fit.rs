@@ -71,7 +71,7 @@ fn linear(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
 }
 
 /// A straight line fitted by least squares.
-pub(crate) struct Line {
+pub struct Line {
     pub intercept: f64,
     pub slope: f64,
     pub slope_stderr: f64,
@@ -80,7 +80,7 @@ pub(crate) struct Line {
     pub rms: f64,
 }
 
-pub(crate) fn line(x: &[f64], y: &[f64]) -> Line {
+pub fn line(x: &[f64], y: &[f64]) -> Line {
     let n = x.len() as f64;
     let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();

@@ -558,6 +558,33 @@ impl Sim {
         done
     }
 
+    /// What [`Sim::step`] takes next, without taking it: its time, its particle and, at a pair
+    /// event, its partner (slot indices, as [`Sim::cell_of`] takes them), and whether it is a
+    /// stale pair event that `step` discards. For measurements of the event sequence (the
+    /// parallelism bench); nothing depends on it. Slot indices hold between steps unless the
+    /// records are resorted (`set_resort_interval`, off by default).
+    #[doc(hidden)]
+    pub fn peek_event(&self) -> Option<(f64, u32, Option<u32>, bool)> {
+        let (t, i) = self.queue.peek();
+        if !t.is_finite() {
+            return None;
+        }
+        let p = &self.slots[i as usize].pend;
+        if p.pair_t <= p.other_t {
+            let stale = self.slots[p.partner as usize].kin.count != p.partner_count;
+            Some((t, i, Some(p.partner), stale))
+        } else {
+            Some((t, i, None, false))
+        }
+    }
+
+    /// The coordinates of the cell that slot `i`'s particle is filed in (see
+    /// [`Sim::grid_shape`] for the grid).
+    #[doc(hidden)]
+    pub fn cell_of(&self, i: u32) -> [u16; 3] {
+        self.slots[i as usize].cc
+    }
+
     /// Executes or discards the earliest pending event.
     pub fn step(&mut self) -> Step {
         if !self.queue.peek().0.is_finite() {

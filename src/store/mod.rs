@@ -65,6 +65,7 @@ mod refit;
 mod rows;
 mod shard;
 mod status;
+mod synthetic;
 mod writer;
 
 pub use checksum::{Blob, Damage};
@@ -83,6 +84,7 @@ pub use status::{
     CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, missing_fits,
     sample_times, status, stored_runs,
 };
+pub use synthetic::Shape as SyntheticShape;
 pub(crate) use writer::{record_damage, upsert_fits};
 
 use sqlx::sqlite::SqlitePool;

@@ -3,22 +3,9 @@
 //! the values `sweep query` gives.
 
 use super::report::quick;
-use std::path::{Path, PathBuf};
+use super::util::{python_env, tool_missing};
+use std::path::Path;
 use std::process::{Command, Output};
-
-/// The Python of the table readers' environment (scripts/install-table-readers.sh), if
-/// installed.
-fn table_readers() -> Option<PathBuf> {
-    let venv = std::env::var_os("SWEEP_TABLE_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/table-readers"));
-    let python = venv.join("bin/python");
-    let ok = Command::new(&python)
-        .args(["-c", "import pandas, pyarrow, polars, xarray"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(python)
-}
 
 fn sweep(db: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sweep"))
@@ -43,13 +30,12 @@ fn one(db: &Path, sql: &str) -> String {
 
 #[test]
 fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
-    let Some(python) = table_readers() else {
-        let msg = "PANDAS, PYARROW, POLARS AND XARRAY ARE MISSING: the export was not read by \
-                   them. Install them with scripts/install-table-readers.sh";
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("{msg} (CI=true: this is a failure)");
-        }
-        super::slurm::shout(msg);
+    let readers = "import pandas, pyarrow, polars, xarray";
+    let Some(python) = python_env("SWEEP_TABLE_VENV", "table-readers", readers) else {
+        tool_missing(
+            "PANDAS, PYARROW, POLARS AND XARRAY ARE MISSING: the export was not read by them. \
+             Install them with scripts/install-table-readers.sh",
+        );
         return;
     };
     let (dir, _) = quick();

@@ -262,12 +262,9 @@ fn a_full_disk_stops_the_run_and_loses_nothing() {
     let mnt = dir.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
     if !tmpfs(&mnt, "64m") {
-        let msg =
-            "NO TMPFS: the full-disk test did not run (it mounts a small tmpfs, which needs root)";
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("{msg} (CI=true: this is a failure)");
-        }
-        super::slurm::shout(msg);
+        super::util::tool_missing(
+            "NO TMPFS: the full-disk test did not run (it mounts a small tmpfs, which needs root)",
+        );
         return;
     }
     struct Unmount<'a>(&'a Path);

@@ -193,12 +193,10 @@ fn chromium() -> Option<PathBuf> {
 #[test]
 fn the_report_page_loads_every_image_in_headless_chromium() {
     let Some(browser) = chromium() else {
-        let msg = "CHROMIUM IS MISSING: the browser test of the report did not run. \
-                   Install it with scripts/install-chromium.sh";
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("{msg} (CI=true: this is a failure)");
-        }
-        super::slurm::shout(msg);
+        super::util::tool_missing(
+            "CHROMIUM IS MISSING: the browser test of the report did not run. \
+             Install it with scripts/install-chromium.sh",
+        );
         return;
     };
     let (_, out) = quick();
@@ -449,30 +447,17 @@ fn a_stored_frame_exports_as_extended_xyz_that_parses_back() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no job id starts with"));
 }
 
-/// The Python of the XYZ readers' environment (scripts/install-xyz-readers.sh), if installed.
-fn xyz_readers() -> Option<PathBuf> {
-    let venv = std::env::var_os("SWEEP_XYZ_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/xyz-readers"));
-    let python = venv.join("bin/python");
-    let ok = Command::new(&python)
-        .args(["-c", "import ase.io, ovito.io"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(python)
-}
-
 /// A frame exported by `sweep snapshot` loads in ASE and in OVITO with the same count, cell,
 /// pbc, velocities, radius (d / 2) and cluster ids as the file's own columns.
 #[test]
 fn the_xyz_export_loads_in_ase_and_ovito() {
-    let Some(python) = xyz_readers() else {
-        let msg = "ASE AND OVITO ARE MISSING: the XYZ export was not read by them. \
-                   Install them with scripts/install-xyz-readers.sh";
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("{msg} (CI=true: this is a failure)");
-        }
-        super::slurm::shout(msg);
+    let Some(python) =
+        super::util::python_env("SWEEP_XYZ_VENV", "xyz-readers", "import ase.io, ovito.io")
+    else {
+        super::util::tool_missing(
+            "ASE AND OVITO ARE MISSING: the XYZ export was not read by them. \
+             Install them with scripts/install-xyz-readers.sh",
+        );
         return;
     };
     let (dir, _) = quick();

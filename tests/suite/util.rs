@@ -86,3 +86,30 @@ pub(crate) fn one_task_dry_run(campaign: &str, shards: &Path) -> exec::submit::S
         exe: "/bin/true".into(),
     }
 }
+
+/// A test's outside tool or right is missing: under `CI=true` a failure, elsewhere a loud
+/// warning (the caller then returns without its check).
+pub(crate) fn tool_missing(msg: &str) {
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("{msg} (CI=true: this is a failure)");
+    }
+    super::slurm::shout(msg);
+}
+
+/// The Python of the readers' environment in `$var` (default `target/DEFAULT`), if `imports`
+/// import there (the environments of scripts/install-*-readers.sh).
+pub(crate) fn python_env(var: &str, default: &str, imports: &str) -> Option<std::path::PathBuf> {
+    let venv = std::env::var_os(var)
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("target")
+                .join(default)
+        });
+    let python = venv.join("bin/python");
+    let ok = std::process::Command::new(&python)
+        .args(["-c", imports])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(python)
+}
