@@ -5,7 +5,10 @@
 //! pending; `sweep submit --dry-run` in tasks of 1000 jobs (the shards written); the shards
 //! filled with results and merged back (`sweep merge`); claim-and-store of 200 jobs of a second
 //! campaign, one at a time as the runner does (claim, the samples in one batch, done), in the
-//! store holding all the others; `sweep status` with every job done; `sweep doctor`; `sweep
+//! store holding all the others; 80 real jobs of N = 100 to 1 t0 run in it (`sweep run`: the
+//! process's CPU besides the simulation's, which is the store's and the engine's, and the
+//! writer's time in transactions, each against the simulation's CPU, and transactions per
+//! job; also in an empty store first); `sweep status` with every job done; `sweep doctor`; `sweep
 //! export` (each table timed); `sweep report`, as a child process with its peak memory. Then
 //! each step's growth exponent, d ln(time) / d ln(jobs), between the sizes.
 //!
@@ -20,6 +23,42 @@ use sweep::project::{ExportOptions, ExportTable, Slurm, SubmitOptions};
 use sweep::store::{
     Distribution, EndState, FitRow, Place, SampleRow, SyntheticShape, Usage, Write,
 };
+
+/// Real jobs of N = 100 to 1 t0, about a quarter of a CPU-second each: 2 films x 40 seeds.
+const SMALL: &str = "name = \"small\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = 0.0195\nn = 100\n\
+                     d_c = 1.07\nseed = { first = 1, count = 40 }\n[run]\nt_end_t0 = 1\n";
+
+/// This process's CPU seconds so far (every thread).
+fn process_cpu() -> f64 {
+    // SAFETY: rusage is plain data, which getrusage fills.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+    t(u.ru_utime) + t(u.ru_stime)
+}
+
+/// Runs the small campaign's 80 real jobs in the store at `db` (which may hold others) on every
+/// core, and returns (the CPU of everything but the simulation, as a share of the simulation's
+/// CPU; the writer's time in transactions, likewise; transactions per job).
+fn small_run(project: &Project, dir: &Path) -> (f64, f64, f64) {
+    let file = dir.join("small.toml");
+    std::fs::write(&file, SMALL).unwrap();
+    project
+        .plan(&sweep::load_sweep_file(&file).unwrap())
+        .unwrap();
+    let opts = sweep::RunOptions::new(Some("small".into()));
+    let before = process_cpu();
+    let s = project
+        .run(&opts, &sweep::StopToken::new(), |_| {})
+        .unwrap();
+    let other = process_cpu() - before - s.cpu_seconds;
+    assert_eq!(s.done, 80);
+    (
+        other / s.cpu_seconds,
+        s.store_seconds / s.cpu_seconds,
+        s.transactions as f64 / 80.0,
+    )
+}
 
 /// A campaign of `jobs` jobs: 2 films x 5 phi x 2 N (100, 200) points, jobs / 20 seeds each.
 fn sweep_text(name: &str, jobs: usize, first_seed: usize) -> String {
@@ -229,6 +268,13 @@ fn one_size(jobs: usize, report_max: usize) -> Vec<(String, f64)> {
     });
     out.push(("claim and store, per job (ms)".into(), t / 200.0 * 1e3));
 
+    let (cpu, wall, tx) = small_run(&project, dir.path());
+    out.push(("80 real jobs: other CPU / simulation CPU".into(), cpu));
+    out.push((
+        "80 real jobs: writer's transactions / simulation CPU".into(),
+        wall,
+    ));
+    out.push(("80 real jobs: transactions per job".into(), tx));
     let (t, s) = timed(|| project.status("scale").unwrap());
     assert!(!s.points.is_empty());
     out.push(("status, all done".into(), t));
@@ -301,6 +347,17 @@ fn main() {
     let report_max: usize = std::env::var("SWEEP_BENCH_SCALE_REPORT_MAX")
         .map(|s| s.parse().expect("SWEEP_BENCH_SCALE_REPORT_MAX: jobs"))
         .unwrap_or(10_000);
+    // The small campaign alone in an empty store: what the store costs a job at all.
+    {
+        let dir = tempfile::tempdir().unwrap();
+        let project = Project::create(dir.path().join("empty.sqlite")).unwrap();
+        let (cpu, wall, tx) = small_run(&project, dir.path());
+        println!(
+            "80 real jobs (N = 100 to 1 t0) in an empty store: other CPU / simulation CPU \
+             {cpu:.3}, the writer's time in transactions / simulation CPU {wall:.3}, {tx:.2} \
+             transactions per job\n"
+        );
+    }
     let mut runs = vec![];
     for &n in &sizes {
         eprintln!("scale bench: {n} jobs");

@@ -441,6 +441,13 @@ fn work(claimed: Claimed, sh: &Shared) {
     });
 }
 
+/// How long the writer waits after a write for others to join its transaction: a kill loses at
+/// most this much of what was sent (computed again from the last checkpoint), and a small job's
+/// thirty-odd writes take a few transactions instead of one each.
+const BATCH_LINGER: Duration = Duration::from_millis(100);
+/// Writes in one transaction at most.
+const BATCH_MAX: usize = 1024;
+
 /// Time the writer spent in transactions.
 #[derive(Default)]
 struct WriterStats {
@@ -463,19 +470,32 @@ async fn writer(
         tokio::select! {
             m = rx.recv() => {
                 let Some(first) = m else { break };
+                // Group commit: what arrives within BATCH_LINGER of the first write goes into
+                // its transaction (small jobs send a few writes at a time).
                 let mut batch = vec![first];
-                while batch.len() < 1024 {
-                    match rx.try_recv() {
-                        Ok(m) => batch.push(m),
+                let deadline = tokio::time::Instant::now() + BATCH_LINGER;
+                let mut closed = false;
+                while batch.len() < BATCH_MAX {
+                    match tokio::time::timeout_at(deadline, rx.recv()).await {
+                        Ok(Some(m)) => batch.push(m),
+                        Ok(None) => {
+                            closed = true;
+                            break;
+                        }
                         Err(_) => break,
                     }
                 }
                 let t = Instant::now();
                 store.apply(&batch).await.map_err(|source| ExecError::Storing { path: store.path().to_string(), source })?;
-                let mut s = stats.lock().unwrap();
-                s.busy += t.elapsed();
-                s.batches += 1;
-                s.writes += batch.len() as u64;
+                {
+                    let mut s = stats.lock().unwrap();
+                    s.busy += t.elapsed();
+                    s.batches += 1;
+                    s.writes += batch.len() as u64;
+                }
+                if closed {
+                    break;
+                }
             }
             _ = tick.tick() => {
                 let events: Vec<(String, i64)> = live

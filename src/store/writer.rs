@@ -5,34 +5,121 @@ use super::{Blob, Damage, Distribution, FitRow, Result, Store, Write, checksum};
 use sqlx::{Sqlite, Transaction};
 
 impl Store {
-    /// Applies a batch of writes in one transaction.
+    /// Applies a batch of writes in one transaction, in order. Consecutive samples go in as
+    /// multi-row statements (a statement's round trip costs more than its rows).
     pub async fn apply(&self, batch: &[Write]) -> Result<()> {
         let mut tx = self.write_tx().await?;
-        for w in batch {
-            apply_one(&mut tx, w).await?;
+        let mut k = 0;
+        while k < batch.len() {
+            let run = batch[k..]
+                .iter()
+                .take_while(|w| matches!(w, Write::Sample { .. }))
+                .count();
+            if run > 0 {
+                insert_samples(&mut tx, &batch[k..k + run]).await?;
+                k += run;
+            } else {
+                apply_one(&mut tx, &batch[k]).await?;
+                k += 1;
+            }
         }
         tx.commit().await?;
         Ok(())
     }
 }
 
+/// Rows per multi-row INSERT: 32 samples of 27 values, 64 distributions of 5 (far below
+/// SQLite's limit of 32766 values per statement).
+const SAMPLES_PER_STATEMENT: usize = 32;
+const DISTRIBUTIONS_PER_STATEMENT: usize = 64;
+
+/// `INSERT INTO table (columns) VALUES (?, ...), ... tail` for `rows` rows of `width` values.
+fn insert_sql(head: &str, width: usize, rows: usize, tail: &str) -> String {
+    let one = format!("({})", vec!["?"; width].join(", "));
+    format!("{head} VALUES {} {tail}", vec![one; rows].join(", "))
+}
+
+/// The samples of `writes` (each a [`Write::Sample`]) and then their distributions. A resumed
+/// job repeats the samples after its checkpoint: identical, so kept once.
+async fn insert_samples(tx: &mut Transaction<'static, Sqlite>, writes: &[Write]) -> Result<()> {
+    let mut dists: Vec<(&str, &Distribution)> = vec![];
+    let rows: Vec<(&str, &super::SampleRow)> = writes
+        .iter()
+        .map(|w| match w {
+            Write::Sample {
+                job_id,
+                row,
+                distributions,
+            } => {
+                dists.extend(distributions.iter().map(|d| (job_id.as_str(), d)));
+                (job_id.as_str(), row)
+            }
+            _ => unreachable!("insert_samples takes samples only"),
+        })
+        .collect();
+    for chunk in rows.chunks(SAMPLES_PER_STATEMENT) {
+        let sql = insert_sql(
+            "INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
+               f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
+               coordination, coordination_largest, events, core_collisions, bond_formations, captures,
+               ruptures, dc_reflections, wall_hits, cell_crossings, list_exits)",
+            27,
+            chunk.len(),
+            "ON CONFLICT (job_id, idx) DO NOTHING",
+        );
+        let mut q = sqlx::query(sqlx::AssertSqlSafe(sql));
+        for &(job_id, s) in chunk {
+            q = q
+                .bind(job_id)
+                .bind(s.idx)
+                .bind(s.t)
+                .bind(s.t_over_t0)
+                .bind(s.temperature)
+                .bind(s.t_trans)
+                .bind(s.t_rot)
+                .bind(s.t_int)
+                .bind(s.f_trans)
+                .bind(s.f_rot)
+                .bind(s.f_int)
+                .bind(s.n_clusters)
+                .bind(s.mean_mass)
+                .bind(s.largest_mass)
+                .bind(s.largest_fraction)
+                .bind(s.spanning)
+                .bind(s.coordination)
+                .bind(s.coordination_largest);
+            for c in s.counters {
+                q = q.bind(c);
+            }
+        }
+        q.execute(&mut **tx).await?;
+    }
+    insert_distributions(tx, &dists).await
+}
+
+/// Distributions (job, (sample index, kind, JSON)) with their checksums; one already stored is
+/// kept.
 async fn insert_distributions(
     tx: &mut Transaction<'static, Sqlite>,
-    job_id: &str,
-    d: &[Distribution],
+    d: &[(&str, &Distribution)],
 ) -> Result<()> {
-    for (idx, kind, data) in d {
-        sqlx::query(
-            "INSERT INTO distributions (job_id, idx, kind, data, crc32c) VALUES (?1, ?2, ?3, ?4, ?5)
-             ON CONFLICT DO NOTHING",
-        )
-        .bind(job_id)
-        .bind(idx)
-        .bind(*kind)
-        .bind(data)
-        .bind(checksum::crc(data.as_bytes()))
-        .execute(&mut **tx)
-        .await?;
+    for chunk in d.chunks(DISTRIBUTIONS_PER_STATEMENT) {
+        let sql = insert_sql(
+            "INSERT INTO distributions (job_id, idx, kind, data, crc32c)",
+            5,
+            chunk.len(),
+            "ON CONFLICT DO NOTHING",
+        );
+        let mut q = sqlx::query(sqlx::AssertSqlSafe(sql));
+        for &(job_id, (idx, kind, data)) in chunk {
+            q = q
+                .bind(job_id)
+                .bind(idx)
+                .bind(*kind)
+                .bind(data)
+                .bind(checksum::crc(data.as_bytes()));
+        }
+        q.execute(&mut **tx).await?;
     }
     Ok(())
 }
@@ -68,45 +155,7 @@ pub(crate) async fn record_damage(
 
 async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<()> {
     match w {
-        Write::Sample {
-            job_id,
-            row: s,
-            distributions,
-        } => {
-            // A resumed job repeats the samples after its checkpoint: identical, so kept once.
-            let mut q = sqlx::query(
-                "INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
-                   f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
-                   coordination, coordination_largest, events, core_collisions, bond_formations, captures,
-                   ruptures, dc_reflections, wall_hits, cell_crossings, list_exits)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
-                   ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27)
-                 ON CONFLICT (job_id, idx) DO NOTHING",
-            )
-            .bind(job_id)
-            .bind(s.idx)
-            .bind(s.t)
-            .bind(s.t_over_t0)
-            .bind(s.temperature)
-            .bind(s.t_trans)
-            .bind(s.t_rot)
-            .bind(s.t_int)
-            .bind(s.f_trans)
-            .bind(s.f_rot)
-            .bind(s.f_int)
-            .bind(s.n_clusters)
-            .bind(s.mean_mass)
-            .bind(s.largest_mass)
-            .bind(s.largest_fraction)
-            .bind(s.spanning)
-            .bind(s.coordination)
-            .bind(s.coordination_largest);
-            for c in s.counters {
-                q = q.bind(c);
-            }
-            q.execute(&mut **tx).await?;
-            insert_distributions(tx, job_id, distributions).await?;
-        }
+        Write::Sample { .. } => insert_samples(tx, std::slice::from_ref(w)).await?,
         Write::Checkpoint {
             job_id,
             next_sample,
@@ -177,7 +226,9 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
                 return Ok(());
             }
             upsert_fits(tx, job_id, config_id, fits).await?;
-            insert_distributions(tx, job_id, distributions).await?;
+            let dists: Vec<(&str, &Distribution)> =
+                distributions.iter().map(|d| (job_id.as_str(), d)).collect();
+            insert_distributions(tx, &dists).await?;
             sqlx::query("DELETE FROM checkpoints WHERE job_id = ?1")
                 .bind(job_id)
                 .execute(&mut **tx)
