@@ -7,13 +7,6 @@
 use super::ExportError;
 use crate::store::Cell;
 
-#[derive(serde::Deserialize)]
-#[serde(untagged)]
-enum Entry {
-    Number(f64),
-    Numbers(Vec<Option<f64>>),
-}
-
 /// Spreads stored distributions into rows, counting them.
 #[derive(Default)]
 pub(super) struct Spread {
@@ -45,23 +38,36 @@ impl Spread {
             kind: text(kind),
             detail,
         };
-        let entries: Vec<Entry> =
-            serde_json::from_str(data).map_err(|e| bad(format!("not a list of entries: {e}")))?;
-        for (k, e) in entries.into_iter().enumerate() {
-            let xyzw: [Option<f64>; 4] = match e {
-                Entry::Number(v) => [Some(k as f64), Some(v), None, None],
-                Entry::Numbers(v) if !v.is_empty() && v.len() <= 4 && v[0].is_some() => {
-                    let mut out = [None; 4];
-                    out[..v.len()].copy_from_slice(&v);
-                    out
-                }
-                Entry::Numbers(v) => {
-                    return Err(bad(format!(
-                        "entry {k} has {} values (1 to 4 expected, the first a number)",
-                        v.len()
-                    )));
-                }
+        // A list of lists of numbers (the usual shape), else a list of numbers: typed parses,
+        // which are several times faster than one that first buffers each entry to see its
+        // shape.
+        let entries: Vec<[Option<f64>; 4]> =
+            match serde_json::from_str::<Vec<Vec<Option<f64>>>>(data) {
+                Ok(rows) => rows
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, v)| {
+                        if v.is_empty() || v.len() > 4 || v[0].is_none() {
+                            return Err(bad(format!(
+                                "entry {k} has {} values (1 to 4 expected, the first a number)",
+                                v.len()
+                            )));
+                        }
+                        let mut out = [None; 4];
+                        out[..v.len()].copy_from_slice(&v);
+                        Ok(out)
+                    })
+                    .collect::<Result<_, _>>()?,
+                Err(e) => match serde_json::from_str::<Vec<f64>>(data) {
+                    Ok(values) => values
+                        .into_iter()
+                        .enumerate()
+                        .map(|(k, v)| [Some(k as f64), Some(v), None, None])
+                        .collect(),
+                    Err(_) => return Err(bad(format!("not a list of entries: {e}"))),
+                },
             };
+        for xyzw in entries {
             self.row.clear();
             self.row
                 .extend([job.clone(), idx.clone(), t.clone(), kind.clone()]);

@@ -22,6 +22,8 @@ macro_rules! fitted_for_campaign {
 /// (index -2 - idx). A job counts as done for the campaign when it is done, or when the
 /// campaign's fits of it exist (a job being extended past the campaign's end).
 macro_rules! campaign_view {
+    // `cut` is MATERIALIZED so that its stopping time (a subquery over the job's samples) is
+    // found once per job, not once per sample as an inlined view would.
     // `$tol`: the SQL parameter holding the relative tolerance within which a sample time is
     // the campaign's end (the analysis' `SAME_TIME`, bound by the caller).
     ($tol:literal) => {
@@ -32,7 +34,7 @@ macro_rules! campaign_view {
            WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR ",
             fitted_for_campaign!(),
             ")),
-         cut AS (
+         cut AS MATERIALIZED (
            SELECT c.job_id, c.t_end * (1 + ",
             $tol,
             ") AS hi, c.t_end * (1 - ",
