@@ -280,7 +280,12 @@ fn a_full_disk_stops_the_run_and_loses_nothing() {
     ok(sweep(&reference).arg("run").arg(&f).arg("--no-progress"));
     let db = mnt.join("full.sqlite");
     ok(sweep(&db).arg("plan").arg(&f));
-    // Fill the file system but for 96 kB: the run's samples and frames need more.
+    // Room for half of what the run stores (the reference's growth past the plan): the disk
+    // fills after the writer's first transactions (each holds up to 100 ms of writes) and
+    // before the last.
+    let size = |p: &Path| std::fs::metadata(p).map_or(0, |m| m.len());
+    let run_bytes = size(&reference).saturating_sub(size(&db));
+    let room = (run_bytes / 2).max(96 * 1024);
     let free = {
         let path = std::ffi::CString::new(mnt.to_str().unwrap()).unwrap();
         // SAFETY: statvfs writes one struct we own, for a path we own.
@@ -289,9 +294,9 @@ fn a_full_disk_stops_the_run_and_loses_nothing() {
         st.f_bavail as u64 * st.f_frsize as u64
     };
     let filler = mnt.join("filler");
-    std::fs::write(&filler, vec![0u8; (free - 96 * 1024) as usize]).unwrap();
+    std::fs::write(&filler, vec![0u8; (free - room) as usize]).unwrap();
     let o = sweep(&db).args(["run", "--no-progress"]).output().unwrap();
-    assert!(!o.status.success(), "the run fitted in 96 kB");
+    assert!(!o.status.success(), "the run fitted in {room} bytes");
     let e = stderr(&o);
     assert!(e.contains("database or disk is full"), "{e}");
     let integrity = csv(&db, "pragma integrity_check");
