@@ -246,7 +246,7 @@ fn one_size(jobs: usize, report_max: usize) -> Vec<(String, f64)> {
     let (t, merged) = timed(|| project.merge(&files).unwrap());
     let done: u64 = merged.iter().map(|(_, c)| c.jobs_done).sum();
     assert_eq!(done as usize, jobs);
-    out.push((format!("merge {} shards", files.len()), t));
+    out.push(("merge (shards of 1000 jobs)".into(), t));
 
     // Claim and store, job by job, in the store that holds every other job.
     let (t, ()) = timed(|| {
@@ -334,6 +334,11 @@ fn one_size(jobs: usize, report_max: usize) -> Vec<(String, f64)> {
     out
 }
 
+/// A step's name without its parenthesis (which may hold a count that changes with the size).
+fn stem(s: &str) -> &str {
+    s.split(" (").next().unwrap()
+}
+
 fn main() {
     let sizes: Vec<usize> = std::env::var("SWEEP_BENCH_SCALE_SIZES")
         .unwrap_or_else(|_| "1000,10000,100000".into())
@@ -369,8 +374,15 @@ fn main() {
         header.join(" | ")
     );
     println!("|---|{}---|", "---|".repeat(sizes.len()));
-    for (name, _) in runs.last().unwrap() {
-        let stem = |s: &str| s.split(" (").next().unwrap().to_string();
+    // Every step measured at any size, in the order first met (the report is left out above
+    // SWEEP_BENCH_SCALE_REPORT_MAX).
+    let mut names: Vec<&String> = vec![];
+    for (name, _) in runs.iter().flatten() {
+        if !names.iter().any(|n| stem(n) == stem(name)) {
+            names.push(name);
+        }
+    }
+    for name in names {
         let cells: Vec<Option<f64>> = runs
             .iter()
             .map(|r| r.iter().find(|(n, _)| stem(n) == stem(name)).map(|x| x.1))

@@ -560,16 +560,16 @@ mod tests {
         assert!(f.rms < 1e-9, "{f:?}");
     }
 
-    /// On noisy samples the weighted start is off, and the fit must still be the least-squares
-    /// minimum of ln T: the sum of squares at gamma (1 +- 1e-6) is no lower than at gamma.
-    #[test]
-    fn gamma_is_the_least_squares_minimum() {
-        let t: Vec<f64> = (0..100).map(|k| 1e4 * k as f64).collect();
+    /// Fits gamma to the late law at `gamma` sampled every `dt`, with 2 % of noise in T, and
+    /// asserts that the fit is the least-squares minimum of ln T: the sum of squares at
+    /// gamma (1 +- 1e-6) is no lower than at gamma.
+    fn assert_least_squares_minimum(gamma: f64, dt: f64) {
+        let t: Vec<f64> = (0..100).map(|k| dt * k as f64).collect();
         let temperature: Vec<f64> = t
             .iter()
             .enumerate()
             .map(|(k, &x)| {
-                late_law_temperature(0.4, 0.7, x) * (1.0 + 0.02 * (1.7 * k as f64).sin())
+                late_law_temperature(0.4, gamma, x) * (1.0 + 0.02 * (1.7 * k as f64).sin())
             })
             .collect();
         let f = fit_gamma(&t, &temperature, 0.45).unwrap();
@@ -586,6 +586,20 @@ mod tests {
         for g in [f.value * (1.0 - 1e-6), f.value * (1.0 + 1e-6)] {
             assert!(ss(g) >= at, "ss {} at {g} below {at} at {}", ss(g), f.value);
         }
+    }
+
+    /// On noisy samples the weighted start is off, and the fit must still be the minimum.
+    #[test]
+    fn gamma_is_the_least_squares_minimum() {
+        assert_least_squares_minimum(0.7, 1e4);
+    }
+
+    /// The same at a small gamma (1e-4, the times 7000 times longer: the same curve). The stop
+    /// test is relative to gamma, so Gauss-Newton still goes on to the minimum; a stop test of
+    /// 1e-9 / gamma would end it a step from the start, 1e-5 away.
+    #[test]
+    fn gamma_is_the_least_squares_minimum_when_gamma_is_small() {
+        assert_least_squares_minimum(1e-4, 7e7);
     }
 
     #[test]
