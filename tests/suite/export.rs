@@ -2,31 +2,11 @@
 //! polars open every table, and xarray builds the per-point means over the swept axes, with
 //! the values `sweep query` gives.
 
+use super::campaign::{ok, scalar, stderr, sweep};
 use super::report::quick;
 use super::util::{python_env, tool_missing};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn sweep(db: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .arg("--db")
-        .arg(db)
-        .env_remove("SWEEP_DB")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(o: Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout).unwrap()
-}
-
-/// The one value of a `sweep query --csv` of one cell.
-fn one(db: &Path, sql: &str) -> String {
-    let csv = ok(sweep(db, &["query", "--csv", sql]));
-    csv.lines().nth(1).unwrap().to_string()
-}
+use std::process::Command;
 
 #[test]
 fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
@@ -44,20 +24,11 @@ fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
         dir.path().join("export-parquet"),
         dir.path().join("export-csv"),
     );
-    let printed = ok(sweep(
-        &db,
-        &[
-            "export",
-            "--campaign",
-            "quick",
-            "--out",
-            pq.to_str().unwrap(),
-        ],
-    ));
-    ok(sweep(
-        &db,
-        &["export", "--out", csv.to_str().unwrap(), "--csv"],
-    ));
+    let exported = ok(sweep(&db)
+        .args(["export", "--campaign", "quick", "--out"])
+        .arg(&pq));
+    let printed = String::from_utf8(exported.stdout).unwrap();
+    ok(sweep(&db).args(["export", "--csv", "--out"]).arg(&csv));
     // What the command printed: each table's name, rows and bytes.
     let rows_of = |table: &str| -> u64 {
         let line = printed.lines().find(|l| l.starts_with(table)).unwrap();
@@ -72,7 +43,7 @@ fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
 
-    let count = |sql: &str| -> u64 { one(&db, sql).parse().unwrap() };
+    let count = |sql: &str| -> u64 { scalar(&db, sql).parse().unwrap() };
     let expected = [
         (
             "jobs",
@@ -132,7 +103,7 @@ fn the_export_reads_in_pandas_pyarrow_polars_and_xarray() {
         x["at"]["phi"].as_f64().unwrap(),
     );
     for column in ["t0_ratio", "gamma"] {
-        let stored: f64 = one(
+        let stored: f64 = scalar(
             &db,
             &format!(
                 "select {column} from exponents_mean where campaign = 'quick' \
@@ -154,30 +125,20 @@ fn export_refuses_an_unknown_table_or_campaign_and_writes_nothing() {
     let (dir, _) = quick();
     let db = dir.path().join("quick.sqlite");
     let out = dir.path().join("export-refused");
-    let o = sweep(
-        &db,
-        &[
-            "export",
-            "--out",
-            out.to_str().unwrap(),
-            "--tables",
-            "jobs,frames",
-        ],
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
+    let o = sweep(&db)
+        .args(["export", "--tables", "jobs,frames", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = stderr(&o);
     assert!(!o.status.success());
     assert!(e.contains("--tables: no table \"frames\""), "{e}");
-    let o = sweep(
-        &db,
-        &[
-            "export",
-            "--campaign",
-            "nope",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
+    let o = sweep(&db)
+        .args(["export", "--campaign", "nope", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = stderr(&o);
     assert!(!o.status.success());
     assert!(e.contains("nope"), "{e}");
     assert!(!out.exists());
