@@ -13,9 +13,9 @@
 //! each step's growth exponent, d ln(time) / d ln(jobs), between the sizes.
 //!
 //! `SWEEP_BENCH_SCALE_SIZES` (default `1000,10000,100000`) picks the sizes, and
-//! `SWEEP_BENCH_SCALE_REPORT_MAX` (default 10000) the largest size the report is run at: the
-//! report still holds every job's rows, about 0.5 MB a job. `SWEEP_BENCH_SCALE_KEEP=1` keeps
-//! each size's folder (the store, the shards, the exports) and prints where it is.
+//! `SWEEP_BENCH_SCALE_REPORT_MAX` (default: every size) the largest size the report is run at.
+//! `SWEEP_BENCH_SCALE_KEEP=1` keeps each size's folder (the store, the shards, the exports) and
+//! prints where it is.
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sweep::Project;
@@ -351,7 +351,7 @@ fn main() {
         .collect();
     let report_max: usize = std::env::var("SWEEP_BENCH_SCALE_REPORT_MAX")
         .map(|s| s.parse().expect("SWEEP_BENCH_SCALE_REPORT_MAX: jobs"))
-        .unwrap_or(10_000);
+        .unwrap_or(usize::MAX);
     // The small campaign alone in an empty store: what the store costs a job at all.
     {
         let dir = tempfile::tempdir().unwrap();

@@ -7,30 +7,53 @@ use super::points::{Point, points};
 use crate::store::{SampleRow, StoredFit};
 use std::collections::HashMap;
 
-/// Indexed views of the input.
+/// Indexed views of the input: its head (jobs, fits, plans) and the rows of some of its points.
 pub(super) struct Data<'a> {
     pub(super) input: &'a Input,
     pub(super) samples: HashMap<&'a str, Vec<&'a SampleRow>>,
     pub(super) fits: HashMap<(&'a str, &'a str), &'a StoredFit>,
+    /// The points whose rows are here, in plan order.
     pub(super) points: Vec<Point>,
+    distributions: &'a HashMap<&'static str, Vec<(String, i64, String)>>,
+}
+
+/// Samples and distributions of some points' finished jobs, as the store returns them.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Rows {
+    pub(super) samples: Vec<(String, SampleRow)>,
+    pub(super) distributions: HashMap<&'static str, Vec<(String, i64, String)>>,
 }
 
 impl<'a> Data<'a> {
+    /// Every point of the input, with the rows it holds.
     pub(super) fn new(input: &'a Input) -> Data<'a> {
-        let mut samples: HashMap<&str, Vec<&SampleRow>> = HashMap::new();
-        for (j, s) in &input.samples {
-            samples.entry(j.as_str()).or_default().push(s);
+        Data::of(
+            input,
+            input.fits.iter(),
+            &input.samples,
+            &input.distributions,
+            points(&input.jobs),
+        )
+    }
+
+    /// `points` of the input with `fits`, `samples` and `distributions` (theirs, or more).
+    pub(super) fn of(
+        input: &'a Input,
+        fits: impl Iterator<Item = &'a StoredFit>,
+        samples: &'a [(String, SampleRow)],
+        distributions: &'a HashMap<&'static str, Vec<(String, i64, String)>>,
+        points: Vec<Point>,
+    ) -> Data<'a> {
+        let mut by_job: HashMap<&str, Vec<&SampleRow>> = HashMap::new();
+        for (j, s) in samples {
+            by_job.entry(j.as_str()).or_default().push(s);
         }
-        let fits = input
-            .fits
-            .iter()
-            .map(|f| ((&*f.job_id, f.name.as_str()), f))
-            .collect();
         Data {
             input,
-            samples,
-            fits,
-            points: points(&input.jobs),
+            samples: by_job,
+            fits: fits.map(|f| ((&*f.job_id, f.name.as_str()), f)).collect(),
+            points,
+            distributions,
         }
     }
 
@@ -62,10 +85,7 @@ impl<'a> Data<'a> {
     }
 
     pub(super) fn dists(&self, kind: &str) -> &[(String, i64, String)] {
-        self.input
-            .distributions
-            .get(kind)
-            .map_or(&[], |v| v.as_slice())
+        self.distributions.get(kind).map_or(&[], |v| v.as_slice())
     }
 
     /// The distributions of one kind of a point's finished jobs.

@@ -84,67 +84,99 @@ fn slope_line(label: &str, slope: f64, x0: f64, y0: f64, x_lo: f64, x_hi: f64) -
     Series::new(label, pts, Style::Reference, 0)
 }
 
-fn cooling(d: &Data) -> Figure {
-    let mut series: Vec<Series> = d
-        .points
-        .iter()
-        .map(|p| {
-            let rows = d.ensemble(p, |s| s.temperature / p.temperature0);
-            series_with_band(&p.label, &rows, p.style(), p.color)
-        })
-        .collect();
-    let closed: Vec<(f64, f64)> = (0..=60)
-        .map(|k| {
-            let x = 0.01 * 99f64.powf(k as f64 / 60.0);
-            (x, (1.0 - x).powi(2))
-        })
-        .collect();
-    series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
-    Figure {
-        name: "cooling".into(),
-        title: "Cooling: T/T0 against t/t0".into(),
-        caption: "Mean over seeds (bands: standard error) of every parameter point, with the closed form \
-                  T0 (1 - t/t0)^2 (t0 = t0_theory). Up to t0 all curves should collapse onto it."
-            .into(),
-        x: Axis::log("t / t0"),
-        y: Axis::log("T / T0"),
-        series,
-        heat: None,
-        footer: String::new(),
-    }
+/// What a figure gathers as the points come in, one after another in plan order: its series,
+/// the first point's anchor of a reference line, the films seen, a heat map's cells.
+#[derive(Default)]
+pub(super) struct Acc {
+    series: Vec<Series>,
+    anchor: Option<[f64; 4]>,
+    films: std::collections::HashSet<String>,
+    heat: Option<(Vec<Cell>, String)>,
 }
 
-fn cooling_films(d: &Data) -> Figure {
-    let mut series: Vec<Series> = d
-        .points
-        .iter()
-        .map(|p| {
-            let rows: Vec<_> = d
-                .ensemble(p, |s| s.temperature / p.temperature0)
-                .into_iter()
-                .filter(|r| r.0 <= 2.0)
-                .collect();
-            series_with_band(&p.label, &rows, p.style(), p.color)
-        })
-        .collect();
-    let closed = (0..=40)
-        .map(|k| k as f64 / 40.0)
-        .map(|x| (x, (1.0 - x).powi(2).max(1e-6)))
-        .collect();
-    series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
-    Figure {
-        name: "cooling_films".into(),
-        title: "Thick against thin film around t0".into(),
-        caption: "T/T0 on a linear time axis up to 2 t0: thin film solid, thick film dashed, one colour per \
-                  (phi, N, d_c). The thick film cools slightly slower than the closed form (MODEL.md: 2.5 to 4 %)."
-            .into(),
-        x: Axis::lin("t / t0"),
-        y: Axis::log("T / T0"),
-        series,
-        heat: None,
-        footer: String::new(),
-    }
+/// A heat map's cell: (x_lo, x_hi, y_lo, y_hi, value).
+type Cell = (f64, f64, f64, f64, f64);
+
+/// A figure built point by point: `point` takes in one point with its rows in the data (the
+/// rows of the point's finished jobs; other points' rows may be there or not), `finish` makes
+/// the figure once every point is in. A figure is the same whether its points come in all at
+/// once or a few at a time.
+pub(super) struct Plot {
+    point: fn(&Data, &Point, &mut Acc),
+    finish: fn(Acc) -> Figure,
 }
+
+/// A plot over every point of `d` at once.
+#[cfg(test)]
+fn whole(plot: &Plot, d: &Data) -> Figure {
+    let mut acc = Acc::default();
+    for p in &d.points {
+        (plot.point)(d, p, &mut acc);
+    }
+    (plot.finish)(acc)
+}
+
+const COOLING: Plot = Plot {
+    point: |d, p, acc| {
+        let rows = d.ensemble(p, |s| s.temperature / p.temperature0);
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        let mut series = acc.series;
+        let closed: Vec<(f64, f64)> = (0..=60)
+            .map(|k| {
+                let x = 0.01 * 99f64.powf(k as f64 / 60.0);
+                (x, (1.0 - x).powi(2))
+            })
+            .collect();
+        series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
+        Figure {
+            name: "cooling".into(),
+            title: "Cooling: T/T0 against t/t0".into(),
+            caption: "Mean over seeds (bands: standard error) of every parameter point, with the closed form \
+                      T0 (1 - t/t0)^2 (t0 = t0_theory). Up to t0 all curves should collapse onto it."
+                .into(),
+            x: Axis::log("t / t0"),
+            y: Axis::log("T / T0"),
+            series,
+            heat: None,
+            footer: String::new(),
+        }
+    },
+};
+
+const COOLING_FILMS: Plot = Plot {
+    point: |d, p, acc| {
+        let rows: Vec<_> = d
+            .ensemble(p, |s| s.temperature / p.temperature0)
+            .into_iter()
+            .filter(|r| r.0 <= 2.0)
+            .collect();
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        let mut series = acc.series;
+        let closed = (0..=40)
+            .map(|k| k as f64 / 40.0)
+            .map(|x| (x, (1.0 - x).powi(2).max(1e-6)))
+            .collect();
+        series.push(Series::new("T0 (1 - t/t0)^2", closed, Style::Reference, 0));
+        Figure {
+            name: "cooling_films".into(),
+            title: "Thick against thin film around t0".into(),
+            caption: "T/T0 on a linear time axis up to 2 t0: thin film solid, thick film dashed, one colour per \
+                      (phi, N, d_c). The thick film cools slightly slower than the closed form (MODEL.md: 2.5 to 4 %)."
+                .into(),
+            x: Axis::lin("t / t0"),
+            y: Axis::log("T / T0"),
+            series,
+            heat: None,
+            footer: String::new(),
+        }
+    },
+};
 
 /// T(t) of the late law from (t1, T1) on a log-spaced grid up to t2 (the closed form the fit
 /// uses, [`crate::analysis::fit::late_law_temperature`]).
@@ -158,9 +190,8 @@ fn late_law(gamma: f64, t1: f64, temp1: f64, t2: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn late_cooling(d: &Data) -> Figure {
-    let mut series = vec![];
-    for p in &d.points {
+const LATE_COOLING: Plot = Plot {
+    point: |d, p, acc| {
         let rows: Vec<_> = average_by(p.done.iter().flat_map(|j| {
             d.samples(j)
                 .iter()
@@ -168,9 +199,10 @@ fn late_cooling(d: &Data) -> Figure {
                 .map(|s| (s.idx, s.t, s.temperature))
         }));
         if rows.is_empty() {
-            continue;
+            return;
         }
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
         // From where the fits' windows start (the earliest over seeds): the first sample with
         // T <= gamma_max_temperature, or t_c with `gamma_from_t_c`.
         let from = p
@@ -185,7 +217,7 @@ fn late_cooling(d: &Data) -> Figure {
         if let (Some((g, _, _)), Some(first)) = (d.fit_mean(p, "gamma"), first) {
             let last = rows.last().unwrap().0;
             if last > first.0 {
-                series.push(Series::new(
+                acc.series.push(Series::new(
                     format!("gamma fit, {}: gamma = {g:.3}", p.film),
                     late_law(g, first.0, first.1, last),
                     Style::Reference,
@@ -193,8 +225,9 @@ fn late_cooling(d: &Data) -> Figure {
                 ));
             }
         }
-    }
-    Figure {
+    },
+    finish: |acc| {
+        Figure {
         name: "late_cooling".into(),
         title: "Late cooling: T against t with the gamma fit".into(),
         caption: "T below 2 dE against time (units of the model), mean over seeds; black dashed: \
@@ -203,82 +236,90 @@ fn late_cooling(d: &Data) -> Figure {
             .into(),
         x: Axis::log("t"),
         y: Axis::log("T / dE"),
-        series,
+        series: acc.series,
         heat: None,
         footer: String::new(),
     }
+    },
+};
+
+/// The energy partition (`dof` false: each part's temperature) or its degrees of freedom, of
+/// the first finished point of each film.
+fn partition_point(d: &Data, p: &Point, acc: &mut Acc, dof: bool) {
+    if p.done.is_empty() || !acc.films.insert(p.film.clone()) {
+        return;
+    }
+    let style = p.style();
+    // (name, temperature of the part, its degrees of freedom)
+    type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
+    let parts: [Part; 3] = [
+        ("trans", |s| s.t_trans, |s| s.f_trans as f64),
+        ("rot", |s| s.t_rot, |s| s.f_rot as f64),
+        ("int", |s| s.t_int, |s| s.f_int as f64),
+    ];
+    for (k, (name, temp, f)) in parts.into_iter().enumerate() {
+        let n = p.n as f64;
+        let rows = if dof {
+            d.ensemble(p, |s| f(s) / (3.0 * n))
+        } else {
+            d.ensemble(p, |s| temp(s) / p.temperature0)
+        };
+        acc.series.push(series_with_band(
+            &format!("{name}, {}", p.label),
+            &rows,
+            style,
+            k,
+        ));
+    }
 }
 
-fn partition(d: &Data, dof: bool) -> Figure {
-    let mut series = vec![];
-    // One point per film: the first of each.
-    let mut seen = std::collections::HashSet::new();
-    for p in d
-        .points
-        .iter()
-        .filter(|p| !p.done.is_empty() && seen.insert(p.film.clone()))
-    {
-        let style = p.style();
-        // (name, temperature of the part, its degrees of freedom)
-        type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
-        let parts: [Part; 3] = [
-            ("trans", |s| s.t_trans, |s| s.f_trans as f64),
-            ("rot", |s| s.t_rot, |s| s.f_rot as f64),
-            ("int", |s| s.t_int, |s| s.f_int as f64),
-        ];
-        for (k, (name, temp, f)) in parts.into_iter().enumerate() {
-            let n = p.n as f64;
-            let rows = if dof {
-                d.ensemble(p, |s| f(s) / (3.0 * n))
-            } else {
-                d.ensemble(p, |s| temp(s) / p.temperature0)
-            };
-            series.push(series_with_band(
-                &format!("{name}, {}", p.label),
-                &rows,
-                style,
-                k,
-            ));
-        }
-    }
-    if dof {
+const ENERGY_PARTITION: Plot = Plot {
+    point: |d, p, acc| partition_point(d, p, acc, false),
+    finish: |acc| {
         Figure {
-            name: "degrees_of_freedom".into(),
-            title: "Degrees of freedom of the energy partition".into(),
-            caption: "Fractions f/(3N) of translational (3 per cluster), rotational (2 per dimer, 3 per larger \
-                      cluster) and internal degrees of freedom, the first point of each film, mean over seeds."
-                .into(),
-            x: Axis::log("t / t0"),
-            y: Axis::lin("f / 3N"),
-            series,
-            heat: None,
+        name: "energy_partition".into(),
+        title: "Energy partition: T_trans, T_rot, T_int".into(),
+        caption: "Temperatures of cluster translation, rotation and internal motion over T0, the first point \
+                  of each film (solid thin, dashed thick), mean over seeds."
+            .into(),
+        x: Axis::log("t / t0"),
+        y: Axis::log("T_part / T0"),
+        series: acc.series,
+        heat: None,
         footer: String::new(),
-        }
-    } else {
-        Figure {
-            name: "energy_partition".into(),
-            title: "Energy partition: T_trans, T_rot, T_int".into(),
-            caption: "Temperatures of cluster translation, rotation and internal motion over T0, the first point \
-                      of each film (solid thin, dashed thick), mean over seeds."
-                .into(),
-            x: Axis::log("t / t0"),
-            y: Axis::log("T_part / T0"),
-            series,
-            heat: None,
-        footer: String::new(),
-        }
     }
-}
+    },
+};
+
+const DEGREES_OF_FREEDOM: Plot = Plot {
+    point: |d, p, acc| partition_point(d, p, acc, true),
+    finish: |acc| {
+        Figure {
+        name: "degrees_of_freedom".into(),
+        title: "Degrees of freedom of the energy partition".into(),
+        caption: "Fractions f/(3N) of translational (3 per cluster), rotational (2 per dimer, 3 per larger \
+                  cluster) and internal degrees of freedom, the first point of each film, mean over seeds."
+            .into(),
+        x: Axis::log("t / t0"),
+        y: Axis::lin("f / 3N"),
+        series: acc.series,
+        heat: None,
+        footer: String::new(),
+    }
+    },
+};
 
 fn parse<T: serde::de::DeserializeOwned>(s: &str) -> Option<T> {
     serde_json::from_str(s).ok()
 }
 
-fn mass_map(d: &Data) -> Figure {
-    let p = d.points.iter().find(|p| !p.done.is_empty());
-    let mut cells = vec![];
-    let mut caption = "No finished job yet.".to_string();
-    if let Some(p) = p {
+/// N_m(t) of the first finished point.
+const MASS_MAP: Plot = Plot {
+    point: |d, p, acc| {
+        if acc.heat.is_some() || p.done.is_empty() {
+            return;
+        }
+        let mut cells = vec![];
         // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx, and the seeds that reached it
         // (a job ended by its stopping rule has fewer samples than its siblings).
         let mut sum: BTreeMap<(i64, i32), f64> = BTreeMap::new();
@@ -313,31 +354,54 @@ fn mass_map(d: &Data) -> Figure {
                 cells.push((lo, hi, m0, m1, v / seeds));
             }
         }
-        caption = format!(
+        let caption = format!(
             "Clusters per mass bin (bins a factor sqrt 2 wide), mean over the {} seeds of {} (at each time, over the seeds that reached it); colour: log10 of the count.",
             p.done.len(),
             p.label
         );
+        acc.heat = Some((cells, caption));
+    },
+    finish: |acc| {
+        let (cells, caption) = acc
+            .heat
+            .unwrap_or_else(|| (vec![], "No finished job yet.".to_string()));
+        Figure {
+            name: "mass_map".into(),
+            title: "Mass distribution N_m(t)".into(),
+            caption,
+            x: Axis::log("t / t0"),
+            y: Axis::log("cluster mass m"),
+            series: vec![],
+            heat: Some(Heat {
+                cells,
+                value_label: "clusters in bin".into(),
+            }),
+            footer: String::new(),
+        }
+    },
+};
+
+/// The series of `acc` and a reference power law of `slope` from the anchor's first row over
+/// its x range (at least a factor 2).
+fn with_guide(acc: Acc, label: &str, slope: f64) -> Vec<Series> {
+    let mut series = acc.series;
+    if let Some([x0, y0, x1, _]) = acc.anchor {
+        series.push(slope_line(label, slope, x0, y0, x0, x1.max(2.0 * x0)));
     }
-    Figure {
-        name: "mass_map".into(),
-        title: "Mass distribution N_m(t)".into(),
-        caption,
-        x: Axis::log("t / t0"),
-        y: Axis::log("cluster mass m"),
-        series: vec![],
-        heat: Some(Heat {
-            cells,
-            value_label: "clusters in bin".into(),
-        }),
-        footer: String::new(),
+    series
+}
+
+/// The first point's anchor of a reference line: its first row, and its last row's x.
+fn anchor_at_first_row(acc: &mut Acc, rows: &[(f64, f64, Option<f64>)]) {
+    if acc.anchor.is_none()
+        && let (Some(first), Some(last)) = (rows.first(), rows.last())
+    {
+        acc.anchor = Some([first.0, first.1, last.0, 0.0]);
     }
 }
 
-fn gyration(d: &Data) -> Figure {
-    let mut series = vec![];
-    let mut anchor = None;
-    for p in &d.points {
+const GYRATION: Plot = Plot {
+    point: |d, p, acc| {
         let mut bins: BTreeMap<i32, Vec<f64>> = BTreeMap::new();
         let mut raw = vec![];
         let jobs: HashMap<&str, f64> = p
@@ -367,42 +431,33 @@ fn gyration(d: &Data) -> Figure {
             .filter(|(_, v)| v.len() >= 3)
             .filter_map(|(&b, v)| mean_se(v).map(|(m, se)| (log_bin_centre(b), m, se)))
             .collect();
-        if anchor.is_none() {
-            anchor = rows.first().map(|r| (r.0, r.1, rows.last().unwrap().0));
+        anchor_at_first_row(acc, &rows);
+        acc.series.push(faint(&p.label, thin_out(raw), p));
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        let series = with_guide(acc, "slope 1/2 (D_f = 2)", 0.5);
+        Figure {
+            name: "gyration".into(),
+            title: "Radius of gyration against cluster mass".into(),
+            caption: format!(
+                "r_g of every cluster in t0 <= t < t_c, pooled over samples and seeds: means in log bins of m a factor \
+                 sqrt 2 wide with the standard error of each bin's mean as a band (bins of three clusters or more), the \
+                 raw values faint behind ({RAW_CAP} at most per point, every k-th); the reference slope 1/2 is D_f = 2. \
+                 Compare the paper's Fig. 13, which grows partial clusters of the largest one."
+            ),
+            x: Axis::log("m"),
+            y: Axis::log("r_g"),
+            series,
+            heat: None,
+            footer: String::new(),
         }
-        series.push(faint(&p.label, thin_out(raw), p));
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-    }
-    if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line(
-            "slope 1/2 (D_f = 2)",
-            0.5,
-            x0,
-            y0,
-            x0,
-            x1.max(x0 * 2.0),
-        ));
-    }
-    Figure {
-        name: "gyration".into(),
-        title: "Radius of gyration against cluster mass".into(),
-        caption: format!(
-            "r_g of every cluster in t0 <= t < t_c, pooled over samples and seeds: means in log bins of m a factor \
-             sqrt 2 wide with the standard error of each bin's mean as a band (bins of three clusters or more), the \
-             raw values faint behind ({RAW_CAP} at most per point, every k-th); the reference slope 1/2 is D_f = 2. \
-             Compare the paper's Fig. 13, which grows partial clusters of the largest one."
-        ),
-        x: Axis::log("m"),
-        y: Axis::log("r_g"),
-        series,
-        heat: None,
-        footer: String::new(),
-    }
-}
+    },
+};
 
-fn d_f_time(d: &Data) -> Figure {
-    let mut series = vec![];
-    for p in &d.points {
+const D_F_TIME: Plot = Plot {
+    point: |d, p, acc| {
         let rows = average_by(d.dists_of(p, "d_f_by_sample").flat_map(|(_, _, data)| {
             parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
                 .unwrap_or_default()
@@ -414,24 +469,26 @@ fn d_f_time(d: &Data) -> Figure {
                     v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
                 })
         }));
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-    }
-    Figure {
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        Figure {
         name: "d_f_time".into(),
         title: "D_f(t) from the clusters of each sample".into(),
         caption: "The gyration fit r_g ~ m^(1/D_f) on each sample alone, t0 < t < t_c, mean over seeds (paper: about 2)."
             .into(),
         x: Axis::log("t / t0"),
         y: Axis::lin("D_f"),
-        series,
+        series: acc.series,
         heat: None,
         footer: String::new(),
     }
-}
+    },
+};
 
-fn mass_collapse(d: &Data) -> Figure {
-    let mut series = vec![];
-    for p in &d.points {
+const MASS_COLLAPSE: Plot = Plot {
+    point: |d, p, acc| {
         let mbar: HashMap<(&str, i64), (f64, f64)> = p
             .done
             .iter()
@@ -456,9 +513,9 @@ fn mass_collapse(d: &Data) -> Figure {
                 }
             }
         }
-        series.extend(binned_with_raw(&p.label, pts, p));
-    }
-    Figure {
+        acc.series.extend(binned_with_raw(&p.label, pts, p));
+    },
+    finish: |acc| Figure {
         name: "mass_collapse".into(),
         title: "Scaling of the mass distribution: N_m m^2 against m / m_bar".into(),
         caption: format!(
@@ -469,18 +526,16 @@ fn mass_collapse(d: &Data) -> Figure {
         ),
         x: Axis::log("m / m_bar"),
         y: Axis::log("N_m m^2 / N"),
-        series,
+        series: acc.series,
         heat: None,
         footer: String::new(),
-    }
-}
+    },
+};
 
-fn n_clusters(d: &Data) -> Figure {
-    let mut series = vec![];
-    let mut anchor = None;
-    for p in &d.points {
+const N_CLUSTERS: Plot = Plot {
+    point: |d, p, acc| {
         let Some((t_star, _, _)) = d.fit_mean(p, "t_star") else {
-            continue;
+            return;
         };
         let rows: Vec<_> = d
             .ensemble(p, |s| s.n_clusters as f64 / p.n as f64)
@@ -490,34 +545,26 @@ fn n_clusters(d: &Data) -> Figure {
                 (dt > 0.0 && x >= 1.0).then_some((dt, y, se))
             })
             .collect();
-        if anchor.is_none() && !rows.is_empty() {
-            anchor = Some((rows[0].0, rows[0].1, rows.last().unwrap().0));
+        anchor_at_first_row(acc, &rows);
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        let series = with_guide(acc, "slope -2 (xi = 2)", -2.0);
+        Figure {
+            name: "n_clusters".into(),
+            title: "Cluster growth: n_cl against t - t*".into(),
+            caption: "Number of clusters per particle from t0 on, against (t - t*)/t0 with the point's mean fitted t*, \
+                      mean over seeds; the paper's law n_cl ~ (t - t*)^-xi with xi = 2."
+                .into(),
+            x: Axis::log("(t - t*) / t0"),
+            y: Axis::log("n_cl / N"),
+            series,
+            heat: None,
+            footer: String::new(),
         }
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-    }
-    if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line(
-            "slope -2 (xi = 2)",
-            -2.0,
-            x0,
-            y0,
-            x0,
-            x1.max(2.0 * x0),
-        ));
-    }
-    Figure {
-        name: "n_clusters".into(),
-        title: "Cluster growth: n_cl against t - t*".into(),
-        caption: "Number of clusters per particle from t0 on, against (t - t*)/t0 with the point's mean fitted t*, \
-                  mean over seeds; the paper's law n_cl ~ (t - t*)^-xi with xi = 2."
-            .into(),
-        x: Axis::log("(t - t*) / t0"),
-        y: Axis::log("n_cl / N"),
-        series,
-        heat: None,
-        footer: String::new(),
-    }
-}
+    },
+};
 
 fn per_job_rows<T: serde::de::DeserializeOwned>(d: &Data, p: &Point, kind: &str) -> Vec<Vec<T>> {
     d.dists_of(p, kind)
@@ -526,10 +573,8 @@ fn per_job_rows<T: serde::de::DeserializeOwned>(d: &Data, p: &Point, kind: &str)
         .collect()
 }
 
-fn partial(d: &Data) -> Figure {
-    let mut series = vec![];
-    let mut anchor = None;
-    for p in &d.points {
+const PARTIAL: Plot = Plot {
+    point: |d, p, acc| {
         let rows = average_by(
             per_job_rows::<(u32, f64, f64, u32)>(d, p, "partial_clusters")
                 .into_iter()
@@ -537,68 +582,64 @@ fn partial(d: &Data) -> Figure {
                 .filter(|r| r.1 >= 2.0)
                 .map(|(layer, m, rg, _)| (layer, m, rg)),
         );
-        if anchor.is_none() && !rows.is_empty() {
-            anchor = Some((rows[0].0, rows[0].1, rows.last().unwrap().0));
+        anchor_at_first_row(acc, &rows);
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        let series = with_guide(acc, "slope 1/2 (D_f = 2)", 0.5);
+        Figure {
+            name: "partial_clusters".into(),
+            title: "Partial clusters of the largest cluster".into(),
+            caption: "Breadth-first growth through neighbours from 100 random members of the final largest cluster: mean \
+                      mass and radius of gyration per layer, mean over seeds."
+                .into(),
+            x: Axis::log("m(i)"),
+            y: Axis::log("r_g(i)"),
+            series,
+            heat: None,
+            footer: String::new(),
         }
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+};
+
+/// The box counts of a point, rescaled by its volume fraction with `collapse`; the anchor of the
+/// guides is the first point's middle row and its range of sizes.
+fn boxes_point(d: &Data, p: &Point, acc: &mut Acc, collapse: bool) {
+    let rows = average_by(
+        per_job_rows::<(f64, u64)>(d, p, "box_counts")
+            .into_iter()
+            .flat_map(|v| {
+                v.into_iter()
+                    .enumerate()
+                    .map(|(k, (l, n))| (k, l, n as f64))
+            }),
+    );
+    let rows: Vec<_> = if collapse {
+        rows.into_iter()
+            .map(|(l, n, se)| {
+                (
+                    l * p.phi,
+                    n / (p.phi * p.phi),
+                    se.map(|s| s / (p.phi * p.phi)),
+                )
+            })
+            .collect()
+    } else {
+        rows
+    };
+    if acc.anchor.is_none() && rows.len() > 2 {
+        let mid = rows[rows.len() / 2];
+        acc.anchor = Some([mid.0, mid.1, rows[0].0, rows.last().unwrap().0]);
     }
-    if let Some((x0, y0, x1)) = anchor {
-        series.push(slope_line(
-            "slope 1/2 (D_f = 2)",
-            0.5,
-            x0,
-            y0,
-            x0,
-            x1.max(2.0 * x0),
-        ));
-    }
-    Figure {
-        name: "partial_clusters".into(),
-        title: "Partial clusters of the largest cluster".into(),
-        caption: "Breadth-first growth through neighbours from 100 random members of the final largest cluster: mean \
-                  mass and radius of gyration per layer, mean over seeds."
-            .into(),
-        x: Axis::log("m(i)"),
-        y: Axis::log("r_g(i)"),
-        series,
-        heat: None,
-        footer: String::new(),
-    }
+    acc.series
+        .push(series_with_band(&p.label, &rows, p.style(), p.color));
 }
 
-fn boxes(d: &Data, collapse: bool) -> Figure {
-    let mut series = vec![];
-    let mut anchor = None;
-    for p in &d.points {
-        let rows = average_by(
-            per_job_rows::<(f64, u64)>(d, p, "box_counts")
-                .into_iter()
-                .flat_map(|v| {
-                    v.into_iter()
-                        .enumerate()
-                        .map(|(k, (l, n))| (k, l, n as f64))
-                }),
-        );
-        let rows: Vec<_> = if collapse {
-            rows.into_iter()
-                .map(|(l, n, se)| {
-                    (
-                        l * p.phi,
-                        n / (p.phi * p.phi),
-                        se.map(|s| s / (p.phi * p.phi)),
-                    )
-                })
-                .collect()
-        } else {
-            rows
-        };
-        if anchor.is_none() && rows.len() > 2 {
-            let mid = rows[rows.len() / 2];
-            anchor = Some((mid.0, mid.1, rows[0].0, rows.last().unwrap().0));
-        }
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-    }
-    if let Some((x0, y0, lo, hi)) = anchor {
+/// The box counting guides, slopes -2 and -3 through the anchor.
+fn box_guides(acc: Acc) -> Vec<Series> {
+    let mut series = acc.series;
+    if let Some([x0, y0, lo, hi]) = acc.anchor {
         series.push(slope_line(
             "slope -2",
             -2.0,
@@ -609,61 +650,63 @@ fn boxes(d: &Data, collapse: bool) -> Figure {
         ));
         series.push(slope_line("slope -3", -3.0, x0, y0, x0, hi.min(x0 * 8.0)));
     }
-    if collapse {
-        Figure {
-            name: "box_collapse".into(),
-            title: "Box counting collapse: N_box phi^-2 against L_box phi".into(),
-            caption: "The box counts of every point rescaled by its volume fraction.".into(),
-            x: Axis::log("L_box phi"),
-            y: Axis::log("N_box phi^-2"),
-            series,
-            heat: None,
-            footer: String::new(),
-        }
-    } else {
-        Figure {
-            name: "box_counting".into(),
-            title: "Box counting of the final largest cluster".into(),
-            caption: "Boxes of side L_box needed to cover the particle centres of the final largest cluster, mean over \
-                      seeds; slope -D_f: about -2 on intermediate scales, -3 above the crossover L_co."
-                .into(),
-            x: Axis::log("L_box"),
-            y: Axis::log("N_box"),
-            series,
-            heat: None,
-        footer: String::new(),
-        }
-    }
+    series
 }
 
-fn coordination(d: &Data) -> Figure {
-    let series = d
-        .points
-        .iter()
-        .map(|p| {
-            series_with_band(
-                &p.label,
-                &d.ensemble(p, |s| s.coordination),
-                p.style(),
-                p.color,
-            )
-        })
-        .collect();
-    Figure {
+const BOX_COUNTING: Plot = Plot {
+    point: |d, p, acc| boxes_point(d, p, acc, false),
+    finish: |acc| {
+        Figure {
+        name: "box_counting".into(),
+        title: "Box counting of the final largest cluster".into(),
+        caption: "Boxes of side L_box needed to cover the particle centres of the final largest cluster, mean over \
+                  seeds; slope -D_f: about -2 on intermediate scales, -3 above the crossover L_co."
+            .into(),
+        x: Axis::log("L_box"),
+        y: Axis::log("N_box"),
+        series: box_guides(acc),
+        heat: None,
+        footer: String::new(),
+    }
+    },
+};
+
+const BOX_COLLAPSE: Plot = Plot {
+    point: |d, p, acc| boxes_point(d, p, acc, true),
+    finish: |acc| Figure {
+        name: "box_collapse".into(),
+        title: "Box counting collapse: N_box phi^-2 against L_box phi".into(),
+        caption: "The box counts of every point rescaled by its volume fraction.".into(),
+        x: Axis::log("L_box phi"),
+        y: Axis::log("N_box phi^-2"),
+        series: box_guides(acc),
+        heat: None,
+        footer: String::new(),
+    },
+};
+
+const COORDINATION: Plot = Plot {
+    point: |d, p, acc| {
+        let rows = d.ensemble(p, |s| s.coordination);
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| {
+        Figure {
         name: "coordination".into(),
         title: "Mean coordination number against time".into(),
         caption: "Neighbours per particle (bonded pairs with relative kinetic energy below dE), mean over seeds.".into(),
         x: Axis::log("t / t0"),
         y: Axis::lin("coordination"),
-        series,
+        series: acc.series,
         heat: None,
         footer: String::new(),
     }
-}
+    },
+};
 
-fn coordination_histogram(d: &Data) -> Figure {
-    let mut series = vec![];
-    for p in &d.points {
+const COORDINATION_HISTOGRAM: Plot = Plot {
+    point: |d, p, acc| {
         // The last sample of each job.
         // Ordered, so that the sums below run in one order on every run (bit-identical CSVs).
         let mut last: BTreeMap<&str, (i64, &str)> = BTreeMap::new();
@@ -680,9 +723,10 @@ fn coordination_histogram(d: &Data) -> Figure {
                 .enumerate()
                 .map(move |(k, c)| (k, k as f64, c as f64 / total))
         }));
-        series.push(series_with_band(&p.label, &rows, p.style(), p.color));
-    }
-    Figure {
+        acc.series
+            .push(series_with_band(&p.label, &rows, p.style(), p.color));
+    },
+    finish: |acc| Figure {
         name: "coordination_histogram".into(),
         title: "Coordination histogram at the end of the run".into(),
         caption:
@@ -690,12 +734,14 @@ fn coordination_histogram(d: &Data) -> Figure {
                 .into(),
         x: Axis::lin("neighbours k"),
         y: Axis::lin("fraction of particles"),
-        series,
+        series: acc.series,
         heat: None,
         footer: String::new(),
-    }
-}
+    },
+};
 
+/// The asymptotic coordination per point against d_c: fits only, so it is drawn from every
+/// point at once.
 fn asymptotic(d: &Data) -> Figure {
     let mut by_film: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
     for p in &d.points {
@@ -763,24 +809,80 @@ const PAPER_FIGURES: [(&str, &str); 16] = [
     ("trend", "Not in the paper: the sweep's own figure."),
 ];
 
-/// Every figure of the report, in page order, each caption ending with the paper's figure it
-/// reproduces.
-pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
-    let mut figs = paper_figures(d);
-    figs.extend(super::trends::trend_figures(d));
-    let footer = footer(d);
-    for f in &mut figs {
-        f.footer = footer.clone();
-        let key = if f.name.starts_with("trend_") {
-            "trend"
-        } else {
-            f.name.as_str()
-        };
-        if let Some((_, note)) = PAPER_FIGURES.iter().find(|(n, _)| *n == key) {
-            f.caption = format!("{} {note}", f.caption);
+/// The figures drawn from the points' rows, in page order (the asymptotic coordination, from
+/// fits alone, follows them).
+const PLOTS: [&Plot; 15] = [
+    &COOLING,
+    &COOLING_FILMS,
+    &LATE_COOLING,
+    &ENERGY_PARTITION,
+    &DEGREES_OF_FREEDOM,
+    &MASS_MAP,
+    &GYRATION,
+    &D_F_TIME,
+    &MASS_COLLAPSE,
+    &N_CLUSTERS,
+    &PARTIAL,
+    &BOX_COUNTING,
+    &BOX_COLLAPSE,
+    &COORDINATION,
+    &COORDINATION_HISTOGRAM,
+];
+
+/// Every figure of a report, gathered as the points come in: [`Figures::add`] the points of
+/// each chunk of rows in plan order, then [`Figures::finish`].
+pub(super) struct Figures {
+    accs: Vec<Acc>,
+}
+
+impl Figures {
+    pub(super) fn new() -> Figures {
+        Figures {
+            accs: PLOTS.iter().map(|_| Acc::default()).collect(),
         }
     }
-    figs
+
+    /// Takes in every point of `d`, with its rows.
+    pub(super) fn add(&mut self, d: &Data) {
+        for p in &d.points {
+            for (plot, acc) in PLOTS.iter().zip(&mut self.accs) {
+                (plot.point)(d, p, acc);
+            }
+        }
+    }
+
+    /// Every figure of the report, in page order, each caption ending with the paper's figure
+    /// it reproduces; `all` holds every point of the campaign and its fits (its rows are not
+    /// read).
+    pub(super) fn finish(self, all: &Data) -> Vec<Figure> {
+        let mut figs: Vec<Figure> = PLOTS
+            .iter()
+            .zip(self.accs)
+            .map(|(plot, acc)| (plot.finish)(acc))
+            .collect();
+        figs.push(asymptotic(all));
+        figs.extend(super::trends::trend_figures(all));
+        let footer = footer(all);
+        for f in &mut figs {
+            f.footer = footer.clone();
+            let key = if f.name.starts_with("trend_") {
+                "trend"
+            } else {
+                f.name.as_str()
+            };
+            if let Some((_, note)) = PAPER_FIGURES.iter().find(|(n, _)| *n == key) {
+                f.caption = format!("{} {note}", f.caption);
+            }
+        }
+        figs
+    }
+}
+
+/// Every figure of the report from one data holding every point's rows.
+pub(super) fn figures_of(d: &Data) -> Vec<Figure> {
+    let mut figs = Figures::new();
+    figs.add(d);
+    figs.finish(d)
 }
 
 /// What every figure carries: the command that drew it, the build, and the date of the newest
@@ -802,27 +904,6 @@ fn footer(d: &Data) -> String {
         env!("CARGO_PKG_VERSION"),
         option_env!("SWEEP_GIT_COMMIT").unwrap_or("unknown"),
     )
-}
-
-fn paper_figures(d: &Data) -> Vec<Figure> {
-    vec![
-        cooling(d),
-        cooling_films(d),
-        late_cooling(d),
-        partition(d, false),
-        partition(d, true),
-        mass_map(d),
-        gyration(d),
-        d_f_time(d),
-        mass_collapse(d),
-        n_clusters(d),
-        partial(d),
-        boxes(d, false),
-        boxes(d, true),
-        coordination(d),
-        coordination_histogram(d),
-        asymptotic(d),
-    ]
 }
 
 #[cfg(test)]
@@ -850,7 +931,7 @@ mod tests {
             ],
         );
         let data = Data::new(&input);
-        let heat = mass_map(&data).heat.unwrap();
+        let heat = whole(&MASS_MAP, &data).heat.unwrap();
         let at = |t: f64, m: f64| -> f64 {
             heat.cells
                 .iter()
@@ -914,12 +995,12 @@ mod tests {
             s.points[0].1
         };
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-        let dof = partition(&data, true);
+        let dof = whole(&DEGREES_OF_FREEDOM, &data);
         // ((30 + 90) / 2) / 300, ((60 + 120) / 2) / 300, ((210 + 90) / 2) / 300
         for (part, share) in [("trans,", 0.2), ("rot,", 0.3), ("int,", 0.5)] {
             assert!(close(at(&dof, part), share), "{part} {}", at(&dof, part));
         }
-        let temp = partition(&data, false);
+        let temp = whole(&ENERGY_PARTITION, &data);
         // ((9 + 27) / 2) / 45 = 0.4, and twice and three times that.
         for (part, ratio) in [("trans,", 0.4), ("rot,", 0.8), ("int,", 1.2)] {
             assert!(close(at(&temp, part), ratio), "{part} {}", at(&temp, part));
@@ -962,7 +1043,7 @@ mod tests {
                 ("a".into(), 2, "[[2, 7.0], [2, 7.0], [2, 7.0]]".into()),
             ],
         );
-        let f = gyration(&Data::new(&input));
+        let f = whole(&GYRATION, &Data::new(&input));
         let means = means_of(&f);
         assert_eq!(means.points.len(), 1, "{:?}", means.points);
         assert!(
@@ -982,7 +1063,7 @@ mod tests {
             "gyration",
             vec![("a".into(), 0, "[[8, 2.0], [8, 2.0], [8, 2.0]]".into())],
         );
-        let f = gyration(&Data::new(&input));
+        let f = whole(&GYRATION, &Data::new(&input));
         let means = means_of(&f);
         assert_eq!(means.points.len(), 1, "{:?}", means.points);
         let (m, r) = means.points[0];
@@ -1018,7 +1099,7 @@ mod tests {
             ("a".into(), count(2, 2.0, 20)),
         ];
         input.fits = vec![stored_fit("a", "t_star", 50.0)];
-        let f = n_clusters(&Data::new(&input));
+        let f = whole(&N_CLUSTERS, &Data::new(&input));
         assert_eq!(f.series[0].points, [(0.5, 0.5), (1.5, 0.2)]);
         // The guide of slope -2 from the first point to the last: 0.5 / 3^2 at 1.5.
         let guide = reference(&f);
@@ -1031,7 +1112,7 @@ mod tests {
         // With t* = 2 t0, the sample at t* itself is left out too: t - t* = 0 has no place on
         // the log axis.
         input.fits = vec![stored_fit("a", "t_star", 200.0)];
-        let f = n_clusters(&Data::new(&input));
+        let f = whole(&N_CLUSTERS, &Data::new(&input));
         assert!(f.series[0].points.is_empty(), "{:?}", f.series[0].points);
     }
 
@@ -1060,7 +1141,7 @@ mod tests {
     fn the_cooling_figure_draws_the_closed_form_over_one_t0() {
         let mut input = input_of(vec![job("a")]);
         input.samples = vec![("a".into(), sample(0, 0.5)), ("a".into(), sample(1, 1.0))];
-        let f = cooling_films(&Data::new(&input));
+        let f = whole(&COOLING_FILMS, &Data::new(&input));
         let closed = reference(&f);
         assert_eq!(closed.points.len(), 41);
         for (k, &(x, y)) in closed.points.iter().enumerate() {
@@ -1072,7 +1153,7 @@ mod tests {
         // 61 times spaced evenly in log from 0.01 to 0.99 t0.
         input.samples[0].1.temperature = 9.0;
         input.samples[1].1.temperature = 9.0;
-        let f = cooling(&Data::new(&input));
+        let f = whole(&COOLING, &Data::new(&input));
         assert_eq!(means_of(&f).points, [(0.5, 0.2), (1.0, 0.2)]);
         let closed = reference(&f);
         assert_eq!(closed.points.len(), 61);
@@ -1133,7 +1214,7 @@ mod tests {
                 ),
             ],
         );
-        let f = boxes(&Data::new(&input), false);
+        let f = whole(&BOX_COUNTING, &Data::new(&input));
         let guide = |label: &str| {
             f.series
                 .iter()
@@ -1195,7 +1276,7 @@ mod tests {
         let mut gamma = stored_fit("a", "gamma", 0.01);
         gamma.window_lo = Some(200.0);
         input.fits = vec![gamma];
-        let f = late_cooling(&Data::new(&input));
+        let f = whole(&LATE_COOLING, &Data::new(&input));
         let line = reference(&f);
         assert_eq!(
             line.points[0],
@@ -1214,12 +1295,12 @@ mod tests {
         }
         // Without a window, from the first sample with T <= 0.5.
         input.fits[0].window_lo = None;
-        let f = late_cooling(&Data::new(&input));
+        let f = whole(&LATE_COOLING, &Data::new(&input));
         let from = reference(&f).points[0];
         assert_eq!(from, (200.0, 0.5), "from the first sample at T <= 0.5");
         // A window that starts at the last sample leaves nothing to draw: no line, no legend.
         input.fits[0].window_lo = Some(400.0);
-        let f = late_cooling(&Data::new(&input));
+        let f = whole(&LATE_COOLING, &Data::new(&input));
         assert!(
             f.series.iter().all(|s| s.style != Style::Reference),
             "{:?}",
@@ -1244,7 +1325,7 @@ mod tests {
                 ("a".into(), 2, "[[1, 30], [8, 1]]".into()),
             ],
         );
-        let f = mass_collapse(&Data::new(&input));
+        let f = whole(&MASS_COLLAPSE, &Data::new(&input));
         let raw = f.series.iter().find(|s| s.faint).expect("the raw values");
         // m = 2: 10 * 4 / 100; m = 4: 5 * 16 / 100.
         assert_eq!(raw.points, [(1.0, 0.4), (2.0, 0.8)]);
@@ -1272,7 +1353,7 @@ mod tests {
                 ),
             ],
         );
-        let f = partial(&Data::new(&input));
+        let f = whole(&PARTIAL, &Data::new(&input));
         let guide = reference(&f);
         assert_eq!(guide.points[0], (3.0, 1.5));
         let (x, y) = *guide.points.last().unwrap();
@@ -1328,7 +1409,7 @@ mod tests {
             at(2, 3.0, 1.0),
             at(3, 4.0, 0.5),
         ];
-        let f = late_cooling(&Data::new(&input));
+        let f = whole(&LATE_COOLING, &Data::new(&input));
         let means = means_of(&f);
         assert_eq!(means.points, [(300.0, 1.0), (400.0, 0.5)]);
     }
@@ -1352,7 +1433,7 @@ mod tests {
                 ("a".into(), 0, "[[0, 30.0, 10.0, 100]]".into()),
             ],
         );
-        let f = partial(&Data::new(&input));
+        let f = whole(&PARTIAL, &Data::new(&input));
         let guide = reference(&f);
         let (first, last) = (guide.points[0], *guide.points.last().unwrap());
         assert_eq!(first, (3.0, 1.0));
@@ -1378,7 +1459,7 @@ mod tests {
             "box_counts",
             vec![("a".into(), -1, format!("[{}]", counts.join(", ")))],
         );
-        let f = boxes(&Data::new(&input), false);
+        let f = whole(&BOX_COUNTING, &Data::new(&input));
         let guide = f
             .series
             .iter()
@@ -1399,7 +1480,7 @@ mod tests {
         assert_eq!(first, (16.0, 1000.0));
         assert!((last.0 - 128.0).abs() < 1e-12 && (last.1 - 1000.0 / 512.0).abs() < 1e-9);
         // The collapse: L phi against N_box phi^-2 (phi = 0.0195).
-        let f = boxes(&Data::new(&input), true);
+        let f = whole(&BOX_COLLAPSE, &Data::new(&input));
         let (l, n) = means_of(&f).points[0];
         assert!((l / 0.0195 - 1.0).abs() < 1e-12, "L phi = {l}");
         assert!(
@@ -1456,7 +1537,7 @@ mod tests {
                 "[[100.0, 1.9, 0.1], [200.0, 2.0, 0.1], [300.0, 2.1, 0.1]]".into(),
             )],
         );
-        let f = d_f_time(&Data::new(&input));
+        let f = whole(&D_F_TIME, &Data::new(&input));
         assert_eq!(means_of(&f).points, [(1.0, 1.9), (2.0, 2.0)]);
         // Times are told apart to 10^-6 t0: 1 and 1.2 are two points.
         input.distributions.insert(
@@ -1467,7 +1548,7 @@ mod tests {
                 "[[100.0, 1.9, 0.1], [120.0, 2.0, 0.1]]".into(),
             )],
         );
-        let f = d_f_time(&Data::new(&input));
+        let f = whole(&D_F_TIME, &Data::new(&input));
         assert_eq!(means_of(&f).points, [(1.0, 1.9), (1.2, 2.0)]);
     }
 
@@ -1522,7 +1603,7 @@ mod tests {
             ],
         );
         let data = Data::new(&input);
-        let (raw, collapsed) = (boxes(&data, false), boxes(&data, true));
+        let (raw, collapsed) = (whole(&BOX_COUNTING, &data), whole(&BOX_COLLAPSE, &data));
         let (raw, collapsed) = (means_of(&raw), means_of(&collapsed));
         assert_eq!(raw.band.len(), 3);
         assert_eq!(collapsed.band.len(), 3);
@@ -1548,7 +1629,7 @@ mod tests {
                 ("a".into(), 0, "[4, 0]".into()),
             ],
         );
-        let f = coordination_histogram(&Data::new(&input));
+        let f = whole(&COORDINATION_HISTOGRAM, &Data::new(&input));
         assert_eq!(means_of(&f).points, [(0.0, 0.25), (1.0, 0.75)]);
     }
 
@@ -1564,7 +1645,7 @@ mod tests {
         b.phi = 0.039;
         let mut input = input_of(vec![pending, job("a"), b]);
         input.samples = vec![("a".into(), sample(0, 1.0)), ("b".into(), sample(0, 1.0))];
-        let f = partition(&Data::new(&input), true);
+        let f = whole(&DEGREES_OF_FREEDOM, &Data::new(&input));
         let labels: Vec<&str> = f.series.iter().map(|s| s.label.as_str()).collect();
         assert_eq!(labels.len(), 3, "{labels:?}");
         assert!(
@@ -1598,7 +1679,7 @@ mod tests {
                 ("a".to_string(), s)
             })
             .collect();
-        let f = cooling_films(&Data::new(&input));
+        let f = whole(&COOLING_FILMS, &Data::new(&input));
         assert_eq!(means_of(&f).points, [(1.0, 0.2), (2.0, 0.2)]);
     }
 }

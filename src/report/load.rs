@@ -1,8 +1,9 @@
 //! Reading a campaign's rows from the store: everything the report needs, as plain rows.
 
+use super::data::Rows;
 use super::points::points;
 use crate::analysis::schedule::SAME_TIME;
-use crate::store::{Damage, JobInfo, PlanInfo, SampleRow, Store, StoreError, StoredFit};
+use crate::store::{Damage, JobInfo, PlanInfo, SampleRow, Store, StoreError, StoredFit, Window};
 use std::collections::HashMap;
 
 /// Everything the report reads, as the store returns it.
@@ -35,9 +36,9 @@ pub const DISTRIBUTIONS: [(&str, f64, f64); 6] = [
     ("d_f_by_sample", 0.0, 0.0),
 ];
 
-/// Reads everything the report of `campaign` needs from the store.
+/// Reads everything the report of `campaign` needs from the store, every row at once.
 pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> {
-    store.require_campaign(campaign).await?;
+    let mut input = head(store, campaign).await?;
     let mut distributions = HashMap::new();
     for (kind, from, to) in DISTRIBUTIONS {
         distributions.insert(
@@ -47,17 +48,48 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
                 .await?,
         );
     }
+    input.distributions = distributions;
+    input.samples = store.campaign_samples(campaign, SAME_TIME).await?;
+    Ok(input)
+}
+
+/// Reads all but the rows: the campaign's jobs, fits, plans and description, and the frames to
+/// draw (samples and distributions are left empty, for [`rows`] to read a few points at a time).
+pub(super) async fn head(store: &Store, campaign: &str) -> crate::store::Result<Input> {
+    store.require_campaign(campaign).await?;
     let jobs = store.campaign_jobs(campaign).await?;
-    // The frames of the first finished job of each point: the first, middle and last stored.
-    let mut by_job: HashMap<String, Vec<(i64, f64)>> = HashMap::new();
-    for (j, idx, t, _) in store.campaign_frames(campaign, SAME_TIME).await? {
-        by_job.entry(j).or_default().push((idx, t));
+    // The frames of the first finished job of each point that has any: the first, middle and
+    // last stored. Asked of each point's first finished job, then of the next for the points
+    // still without, and so on.
+    let pts = points(&jobs);
+    // Per point: its job and that job's frames (sample index, time).
+    type Chosen<'a> = Option<(&'a String, Vec<(i64, f64)>)>;
+    let mut chosen: Vec<Chosen> = vec![None; pts.len()];
+    for k in 0.. {
+        let ask: Vec<String> = pts
+            .iter()
+            .zip(&chosen)
+            .filter(|(_, c)| c.is_none())
+            .filter_map(|(p, _)| p.done.get(k).cloned())
+            .collect();
+        if ask.is_empty() {
+            break;
+        }
+        let mut by_job: HashMap<String, Vec<(i64, f64)>> = HashMap::new();
+        for (j, idx, t, _) in store.campaign_frames_in(campaign, &ask, SAME_TIME).await? {
+            by_job.entry(j).or_default().push((idx, t));
+        }
+        for (p, c) in pts.iter().zip(&mut chosen) {
+            if c.is_none()
+                && let Some(j) = p.done.get(k)
+                && let Some(list) = by_job.remove(j)
+            {
+                *c = Some((j, list));
+            }
+        }
     }
     let (mut frames, mut damaged) = (vec![], vec![]);
-    for p in points(&jobs) {
-        let Some((job, list)) = p.done.iter().find_map(|j| by_job.get(j).map(|l| (j, l))) else {
-            continue;
-        };
+    for (job, list) in chosen.into_iter().flatten() {
         let mut pick: Vec<usize> = match list.len() {
             0 => vec![],
             n if n <= FRAMES_PER_POINT => (0..n).collect(),
@@ -80,11 +112,73 @@ pub async fn load(store: &Store, campaign: &str) -> crate::store::Result<Input> 
         frames,
         damaged,
         jobs,
-        samples: store.campaign_samples(campaign, SAME_TIME).await?,
+        samples: vec![],
         fits: store.campaign_fits(campaign).await?,
         plans: store.campaign_plans(campaign).await?,
-        distributions,
+        distributions: HashMap::new(),
     })
+}
+
+/// The samples and distributions of `jobs` (finished jobs of the campaign), in the order
+/// [`load`] reads them; of the distributions, those that the figures use: with `all_masses`
+/// the mass distribution of every sample, else only of the samples in [t0, 2 t0) (the mass
+/// collapse; the map is of the first finished point only), and the coordination histogram of
+/// the last sample alone (or of every sample of a job whose last has none).
+pub(super) async fn rows(
+    store: &Store,
+    campaign: &str,
+    jobs: &[String],
+    all_masses: bool,
+) -> crate::store::Result<Rows> {
+    let mut rows = Rows::default();
+    if jobs.is_empty() {
+        return Ok(rows);
+    }
+    let kinds: Vec<(&'static str, Window)> = DISTRIBUTIONS
+        .into_iter()
+        .map(|(kind, from, to)| {
+            let w = match kind {
+                "mass" if !all_masses => Window::Times(1.0, 2.0),
+                "coordination" => Window::Last,
+                _ => Window::Times(from, to),
+            };
+            (kind, w)
+        })
+        .collect();
+    // The two queries at once, on two of the store's connections.
+    let t = std::time::Instant::now();
+    let (lists, samples) = tokio::try_join!(
+        store.campaign_distributions_in(campaign, &kinds, jobs, SAME_TIME),
+        store.campaign_samples_in(campaign, jobs, SAME_TIME),
+    )?;
+    for ((kind, _), list) in kinds.into_iter().zip(lists) {
+        rows.distributions.insert(kind, list);
+    }
+    rows.samples = samples;
+    // A job without a histogram at its last sample (a row removed by `sweep doctor`) gets the
+    // latest it has, as when every sample's are read.
+    let coordination = rows.distributions.get_mut("coordination").unwrap();
+    let with: std::collections::HashSet<&str> =
+        coordination.iter().map(|(j, _, _)| j.as_str()).collect();
+    let without: Vec<String> = jobs
+        .iter()
+        .filter(|j| !with.contains(j.as_str()))
+        .cloned()
+        .collect();
+    if !without.is_empty() {
+        let all = Window::Times(0.0, f64::INFINITY);
+        let more = store
+            .campaign_distributions_in(campaign, &[("coordination", all)], &without, SAME_TIME)
+            .await?;
+        coordination.extend(more.into_iter().flatten());
+        coordination.sort_by(|a, b| (a.0.as_str(), a.1).cmp(&(b.0.as_str(), b.1)));
+    }
+    tracing::debug!(
+        jobs = jobs.len(),
+        seconds = t.elapsed().as_secs_f64(),
+        "report rows read"
+    );
+    Ok(rows)
 }
 
 #[cfg(test)]

@@ -31,8 +31,11 @@ pub use points::{Point, points};
 pub use table::{ExponentRow, Stat};
 pub use write::{Written, write};
 
-use crate::store::JobState;
+use crate::store::{JobState, StoredFit};
+use data::Data;
+use figures::Figures;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Every figure of a report of `input`, in page order (pure: nothing drawn or written).
@@ -86,23 +89,107 @@ pub struct Built {
     pub damaged: Vec<crate::store::Damage>,
 }
 
-/// The whole report of `campaign` from an open store into the folder `out`.
+/// Finished jobs whose rows are read together: the report holds the rows of about this many
+/// jobs at a time (two chunks: one read while the other is gathered into the figures).
+const CHUNK_JOBS: usize = 256;
+
+/// Consecutive points, in plan order, of about [`CHUNK_JOBS`] finished jobs each (a point is
+/// never split; every point is in one chunk, finished jobs or not).
+fn chunks(points: &[Point], chunk_jobs: usize) -> Vec<&[Point]> {
+    let mut out = vec![];
+    let (mut start, mut jobs) = (0, 0);
+    for (k, p) in points.iter().enumerate() {
+        jobs += p.done.len();
+        if jobs >= chunk_jobs {
+            out.push(&points[start..=k]);
+            (start, jobs) = (k + 1, 0);
+        }
+    }
+    if start < points.len() {
+        out.push(&points[start..]);
+    }
+    out
+}
+
+/// The fits of `jobs` among `fits` sorted by job.
+fn fits_of<'a>(fits: &'a [StoredFit], jobs: &'a [String]) -> impl Iterator<Item = &'a StoredFit> {
+    jobs.iter().flat_map(move |j| {
+        let lo = fits.partition_point(|f| f.job_id.as_str() < j.as_str());
+        fits[lo..].iter().take_while(move |f| f.job_id == *j)
+    })
+}
+
+/// The whole report of `campaign` from an open store into the folder `out`. The rows are read
+/// a chunk of points at a time and gathered into the figures as they come, so that what the
+/// report holds grows with its points, not with its jobs' rows.
 pub async fn build(
     store: &crate::store::Store,
     campaign: &str,
     out: &Path,
 ) -> Result<Built, ReportError> {
+    build_in_chunks(store, campaign, out, CHUNK_JOBS).await
+}
+
+/// [`build`], reading the rows of about `chunk_jobs` finished jobs at a time.
+async fn build_in_chunks(
+    store: &crate::store::Store,
+    campaign: &str,
+    out: &Path,
+    chunk_jobs: usize,
+) -> Result<Built, ReportError> {
     let t = Instant::now();
-    let input = load(store, campaign).await?;
-    let read_seconds = t.elapsed().as_secs_f64();
-    let done = input
+    let mut head = load::head(store, campaign).await?;
+    head.fits
+        .sort_by(|a, b| a.job_id.as_str().cmp(b.job_id.as_str()));
+    let head = Arc::new(head);
+    let mut read_seconds = t.elapsed().as_secs_f64();
+    let all = points(&head.jobs);
+    let mut gathering: Option<tokio::task::JoinHandle<Figures>> = None;
+    let mut figures = Some(Figures::new());
+    // The mass map is drawn of the first finished point: its chunk reads every mass.
+    let first = all.iter().position(|p| !p.done.is_empty());
+    let mut start = 0;
+    for chunk in chunks(&all, chunk_jobs) {
+        let all_masses = first.is_some_and(|f| (start..start + chunk.len()).contains(&f));
+        start += chunk.len();
+        let jobs: Vec<String> = chunk.iter().flat_map(|p| p.done.iter().cloned()).collect();
+        let r = Instant::now();
+        let rows = load::rows(store, campaign, &jobs, all_masses).await?;
+        read_seconds += r.elapsed().as_secs_f64();
+        if let Some(g) = gathering.take() {
+            figures = Some(g.await?);
+        }
+        let (mut figs, head, chunk) = (figures.take().unwrap(), head.clone(), chunk.to_vec());
+        gathering = Some(tokio::task::spawn_blocking(move || {
+            let fits = fits_of(&head.fits, &jobs);
+            figs.add(&Data::of(
+                &head,
+                fits,
+                &rows.samples,
+                &rows.distributions,
+                chunk,
+            ));
+            figs
+        }));
+    }
+    if let Some(g) = gathering.take() {
+        figures = Some(g.await?);
+    }
+    let figures = figures.unwrap();
+    let done = head
         .jobs
         .iter()
         .filter(|j| j.state == JobState::Done)
         .count();
-    let damaged = input.damaged.clone();
+    let damaged = head.damaged.clone();
     let dir = out.to_path_buf();
-    let written = tokio::task::spawn_blocking(move || write(&input, &dir)).await??;
+    let written = tokio::task::spawn_blocking(move || {
+        let none = Default::default();
+        let d = Data::of(&head, head.fits.iter(), &[], &none, all);
+        let figs = figures.finish(&d);
+        write::write_figures(&head, &d.points, figs, &table::table_of(&d), &dir)
+    })
+    .await??;
     Ok(Built {
         written,
         done,
@@ -111,4 +198,103 @@ pub async fn build(
         index: out.join("index.html"),
         damaged,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::store::tests::{on_a_new_store, plan_jobs, row};
+    use crate::store::{JobRow, SyntheticShape};
+
+    /// The report read a few points at a time is the report read at once, file by file: three
+    /// points of three seeds, one job's last coordination histogram removed, in chunks of one
+    /// job (a point each), two, four and all.
+    #[test]
+    fn a_report_read_in_chunks_is_the_report_read_at_once() {
+        on_a_new_store(|s, _| async move {
+            let jobs: Vec<JobRow> = [100, 200, 300]
+                .into_iter()
+                .flat_map(|n| {
+                    (1..=3).map(move |seed| JobRow {
+                        seed,
+                        ..row(&format!("j{n}-{seed}"), n)
+                    })
+                })
+                .collect();
+            plan_jobs(&s, &jobs).await;
+            s.fill_synthetic("k", &SyntheticShape::default())
+                .await
+                .unwrap();
+            let removed = sqlx::query(
+                "DELETE FROM distributions WHERE job_id = 'j200-2' AND kind = 'coordination'
+                 AND idx = (SELECT MAX(idx) FROM samples WHERE job_id = 'j200-2')",
+            )
+            .execute(s.pool())
+            .await
+            .unwrap();
+            assert_eq!(removed.rows_affected(), 1);
+            let dir = tempfile::tempdir().unwrap();
+            let once = dir.path().join("once");
+            let input = load(&s, "k").await.unwrap();
+            write(&input, &once).unwrap();
+            let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
+                let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+                    .unwrap()
+                    .map(|e| e.unwrap().path())
+                    .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "svg"))
+                    .map(|p| {
+                        let name = p.file_name().unwrap().to_string_lossy().to_string();
+                        (name, std::fs::read(&p).unwrap())
+                    })
+                    .collect();
+                v.sort();
+                v
+            };
+            let expected = files(&once);
+            assert!(expected.len() > 30, "{} files", expected.len());
+            let histogram = expected
+                .iter()
+                .find(|(n, _)| n == "coordination_histogram.csv")
+                .unwrap();
+            assert!(histogram.1.len() > 100, "the histogram has rows");
+            for chunk in [1, 2, 4, 1000] {
+                let out = dir.path().join(format!("chunk{chunk}"));
+                let built = build_in_chunks(&s, "k", &out, chunk).await.unwrap();
+                assert_eq!(built.done, 9);
+                let got = files(&out);
+                assert_eq!(got.len(), expected.len(), "chunks of {chunk}");
+                for (a, b) in expected.iter().zip(&got) {
+                    assert!(a == b, "chunks of {chunk}: {} differs", a.0);
+                }
+            }
+        });
+    }
+
+    /// Points are cut into chunks of at least the given number of finished jobs, in order,
+    /// never splitting a point and leaving none out.
+    #[test]
+    fn chunks_hold_whole_points_in_order() {
+        use crate::report::fixtures::job;
+        let mut jobs = vec![];
+        for (k, n) in [3, 1, 0, 2, 5].into_iter().enumerate() {
+            for seed in 0..n.max(1) {
+                let mut j = job(&format!("{k}-{seed}"));
+                j.n = 100 + k as i64;
+                if n == 0 {
+                    j.state = JobState::Pending;
+                }
+                jobs.push(j);
+            }
+        }
+        let pts = points(&jobs);
+        let sizes = |c: usize| -> Vec<Vec<usize>> {
+            chunks(&pts, c)
+                .iter()
+                .map(|ch| ch.iter().map(|p| p.done.len()).collect())
+                .collect()
+        };
+        assert_eq!(sizes(1), [vec![3], vec![1], vec![0, 2], vec![5]]);
+        assert_eq!(sizes(4), [vec![3, 1], vec![0, 2, 5]]);
+        assert_eq!(sizes(100), [vec![3, 1, 0, 2, 5]]);
+    }
 }

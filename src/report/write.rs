@@ -6,7 +6,8 @@ use super::data::Data;
 use super::figure::Figure;
 use super::figures::figures_of;
 use super::load::Input;
-use super::table::table_of;
+use super::points::Point;
+use super::table::{ExponentRow, table_of};
 use super::{html, picture};
 use std::collections::HashMap;
 use std::path::Path;
@@ -21,10 +22,22 @@ pub struct Written {
 
 /// Draws every figure (SVG, PNG, PDF, CSV) into `out` and writes `out/index.html`.
 pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
     // One index of the input (samples by job, fits by name, the points) for figures and table.
     let data = Data::new(input);
     let figs = figures_of(&data);
+    write_figures(input, &data.points, figs, &table_of(&data), out)
+}
+
+/// Draws `figs` (SVG, PNG, PDF, CSV) into `out`, with the pictures of the input's frames, and
+/// writes `out/index.html` with the exponent table of `points`.
+pub(super) fn write_figures(
+    input: &Input,
+    points: &[Point],
+    figs: Vec<Figure>,
+    table: &[ExponentRow],
+    out: &Path,
+) -> Result<Written, ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
     let mut files = vec![];
     let mut empty = vec![];
     let mut pngs = vec![];
@@ -67,7 +80,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
     // Pictures of the gas: gas_<job>_<k>.png.
     let mut pictures = vec![];
     let mut t0: HashMap<&str, (f64, String)> = HashMap::new();
-    for p in &data.points {
+    for p in points {
         for j in &p.done {
             t0.insert(j.as_str(), (p.t0_theory, p.label.clone()));
         }
@@ -101,14 +114,7 @@ pub fn write(input: &Input, out: &Path) -> Result<Written, ReportError> {
         files.push(p);
         pictures.push((name, caption, png));
     }
-    let page = html::page(
-        input,
-        &data.points,
-        &figs,
-        &pngs,
-        &table_of(&data),
-        &pictures,
-    );
+    let page = html::page(input, points, &figs, &pngs, table, &pictures);
     let p = out.join("index.html");
     std::fs::write(&p, page).map_err(|e| io(&p, e))?;
     files.push(p);

@@ -23,15 +23,28 @@ macro_rules! fitted_for_campaign {
 /// campaign's fits of it exist (a job being extended past the campaign's end).
 macro_rules! campaign_view {
     // `cut` is MATERIALIZED so that its stopping time (a subquery over the job's samples) is
-    // found once per job, not once per sample as an inlined view would.
+    // found once per job, not once per sample as an inlined view would. The places are numbered
+    // over the narrow rows of `place` and joined back to the whole rows: a window sorts every
+    // column it is given, and sorting 27 of them took the view twice as long.
     // `$tol`: the SQL parameter holding the relative tolerance within which a sample time is
     // the campaign's end (the analysis' `SAME_TIME`, bound by the caller).
+    // `$jobs` (optional): the SQL parameter holding a JSON array of job ids to keep to, looked up
+    // one by one in the campaign's key.
     ($tol:literal) => {
+        campaign_view!(@ $tol;)
+    };
+    ($tol:literal, $jobs:literal) => {
+        campaign_view!(@ $tol; " AND cj.job_id IN (SELECT value FROM json_each(", $jobs, "))")
+    };
+    (@ $tol:literal; $($filter:literal),*) => {
         concat!(
             "WITH cjobs AS (
            SELECT cj.job_id, cj.t_end, cj.stop_temperature FROM campaign_jobs cj
            JOIN jobs j ON j.job_id = cj.job_id
-           WHERE cj.campaign = ?1 AND (j.state = 'done' OR ?2 OR ",
+           WHERE cj.campaign = ?1",
+            $($filter,)*
+            "
+             AND (j.state = 'done' OR ?2 OR ",
             fitted_for_campaign!(),
             ")),
          cut AS MATERIALIZED (
@@ -43,12 +56,15 @@ macro_rules! campaign_view {
                   (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
                      AND s.temperature < c.stop_temperature) AS cold
            FROM cjobs c),
-         v AS (
-           SELECT s.*, ROW_NUMBER() OVER (PARTITION BY s.job_id ORDER BY s.t) - 1 AS pos,
+         place AS (
+           SELECT s.job_id, s.idx, ROW_NUMBER() OVER (PARTITION BY s.job_id ORDER BY s.t) - 1 AS pos,
                   COUNT(*) OVER (PARTITION BY s.job_id) - 1 AS last
            FROM cut JOIN samples s ON s.job_id = cut.job_id
            WHERE s.t <= cut.hi AND (s.idx >= 0 OR s.t >= cut.lo)
-             AND (cut.cold IS NULL OR s.t <= cut.cold))
+             AND (cut.cold IS NULL OR s.t <= cut.cold)),
+         v AS (
+           SELECT s.*, place.pos, place.last FROM place
+           JOIN samples s ON s.job_id = place.job_id AND s.idx = place.idx)
          "
         )
     };
@@ -76,7 +92,7 @@ pub use error::{Result, StoreError};
 pub use export::{Column, DIST_COLUMNS, FITS, Kind, Table};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
-pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit};
+pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit, Window};
 pub use rows::{
     CampaignRun, Claim, Claimed, ConfigId, Distribution, EndState, FitRow, JobId, JobRow, JobState,
     Place, PlanCounts, PointState, Provenance, Retarget, SampleRow, StoredJob, Usage, Write,

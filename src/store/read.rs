@@ -2,7 +2,7 @@
 
 use super::JobId;
 use super::checksum::{self, Blob};
-use super::{Result, SampleRow, Store, StoreError};
+use super::{Damage, Result, SampleRow, Store, StoreError};
 use sqlx::Row;
 
 /// A job of a campaign as the report needs it.
@@ -49,6 +49,20 @@ pub struct PlanInfo {
     pub jobs_new: i64,
 }
 
+/// Which of a job's samples a distribution is read at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Window {
+    /// The samples with from_t0 <= t / t0 < to_t0.
+    Times(f64, f64),
+    /// The last sample the campaign sees.
+    Last,
+}
+
+/// A list of job ids as the JSON array `campaign_view!` keeps to.
+fn job_list(jobs: &[String]) -> String {
+    serde_json::to_string(jobs).expect("strings serialise")
+}
+
 impl Store {
     pub async fn campaign_description(&self, campaign: &str) -> Result<Option<String>> {
         Ok(
@@ -84,7 +98,7 @@ impl Store {
         campaign: &str,
         same_time: f64,
     ) -> Result<Vec<(String, SampleRow)>> {
-        self.campaign_samples_of(campaign, false, same_time).await
+        self.samples_of(campaign, false, None, same_time).await
     }
 
     /// As [`Store::campaign_samples`]; with `unfinished_too`, also the samples stored so far of
@@ -95,20 +109,52 @@ impl Store {
         unfinished_too: bool,
         same_time: f64,
     ) -> Result<Vec<(String, SampleRow)>> {
-        let rows = sqlx::query(concat!(
-            campaign_view!("?3"),
-            "SELECT s.job_id AS job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int,
-                    s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
-                    s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
-                    s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
-                    s.wall_hits, s.cell_crossings, s.list_exits
-             FROM v s ORDER BY s.job_id, s.pos"
-        ))
-        .bind(campaign)
-        .bind(unfinished_too)
-        .bind(same_time)
-        .fetch_all(self.pool())
-        .await?;
+        self.samples_of(campaign, unfinished_too, None, same_time)
+            .await
+    }
+
+    /// As [`Store::campaign_samples`], of those of `jobs` only (the campaign's finished jobs
+    /// among them), in the same order.
+    pub async fn campaign_samples_in(
+        &self,
+        campaign: &str,
+        jobs: &[String],
+        same_time: f64,
+    ) -> Result<Vec<(String, SampleRow)>> {
+        self.samples_of(campaign, false, Some(jobs), same_time)
+            .await
+    }
+
+    async fn samples_of(
+        &self,
+        campaign: &str,
+        unfinished_too: bool,
+        jobs: Option<&[String]>,
+        same_time: f64,
+    ) -> Result<Vec<(String, SampleRow)>> {
+        macro_rules! select {
+            () => {
+                "SELECT s.job_id AS job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans,
+                        s.t_rot, s.t_int, s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass,
+                        s.largest_mass, s.largest_fraction, s.spanning, s.coordination,
+                        s.coordination_largest, s.events, s.core_collisions, s.bond_formations,
+                        s.captures, s.ruptures, s.dc_reflections, s.wall_hits, s.cell_crossings,
+                        s.list_exits
+                 FROM v s ORDER BY s.job_id, s.pos"
+            };
+        }
+        let sql = match jobs {
+            None => concat!(campaign_view!("?3"), select!()),
+            Some(_) => concat!(campaign_view!("?3", "?4"), select!()),
+        };
+        let mut q = sqlx::query(sql)
+            .bind(campaign)
+            .bind(unfinished_too)
+            .bind(same_time);
+        if let Some(jobs) = jobs {
+            q = q.bind(job_list(jobs));
+        }
+        let rows = q.fetch_all(self.pool()).await?;
         rows.iter()
             .map(|r| Ok((r.try_get("job_id")?, sqlx::FromRow::from_row(r)?)))
             .collect()
@@ -124,7 +170,8 @@ impl Store {
         to_t0: f64,
         same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
-        self.campaign_distributions_of(campaign, kind, from_t0, to_t0, false, same_time)
+        let window = (from_t0, to_t0);
+        self.distributions_of(campaign, kind, window, false, same_time)
             .await
     }
 
@@ -136,6 +183,103 @@ impl Store {
         kind: &str,
         from_t0: f64,
         to_t0: f64,
+        unfinished_too: bool,
+        same_time: f64,
+    ) -> Result<Vec<(String, i64, String)>> {
+        let window = (from_t0, to_t0);
+        self.distributions_of(campaign, kind, window, unfinished_too, same_time)
+            .await
+    }
+
+    /// As [`Store::campaign_distributions`] for each of `kinds` at its samples, of those of
+    /// `jobs` only (the campaign's finished jobs among them), in one query: one list per kind,
+    /// in the order of `kinds`, each in the order of `campaign_distributions`.
+    pub async fn campaign_distributions_in(
+        &self,
+        campaign: &str,
+        kinds: &[(&str, Window)],
+        jobs: &[String],
+        same_time: f64,
+    ) -> Result<Vec<Vec<(String, i64, String)>>> {
+        // Each kind's samples as {kind: [from, to, last]}, an infinite end as null.
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let windows: serde_json::Map<String, serde_json::Value> = kinds
+            .iter()
+            .map(|&(k, w)| {
+                let w = match w {
+                    Window::Times(lo, hi) => serde_json::json!([finite(lo), finite(hi), false]),
+                    Window::Last => serde_json::json!([null, null, true]),
+                };
+                (k.to_string(), w)
+            })
+            .collect();
+        // One row per job, its distributions packed as a JSON array of [kind, idx, crc32c,
+        // data] in (idx, kind) order: a few hundred rows a chunk instead of tens of thousands,
+        // each of which costs the driver far more than its bytes.
+        let rows = sqlx::query(concat!(
+            campaign_view!("?3", "?4"),
+            ", w AS MATERIALIZED (SELECT key AS kind, json_extract(value, '$[0]') AS lo,
+                          json_extract(value, '$[1]') AS hi, json_extract(value, '$[2]') AS last
+                   FROM json_each(?5))
+             SELECT job_id, json_group_array(json_array(kind, idx, crc32c, data)
+                                             ORDER BY idx, kind) AS packed FROM (
+               SELECT d.job_id, -1 AS idx, d.kind, d.data, d.crc32c FROM cjobs c
+               JOIN distributions d ON d.job_id = c.job_id AND d.idx = -1
+               JOIN w ON w.kind = d.kind
+               UNION ALL
+               SELECT d.job_id, CASE WHEN d.kind IN ('box_counts', 'partial_clusters') THEN -1
+                                     ELSE s.pos END, d.kind, d.data, d.crc32c
+               FROM v s JOIN distributions d ON d.job_id = s.job_id AND d.idx = s.idx
+               JOIN w ON w.kind = d.kind
+               WHERE CASE WHEN d.kind IN ('box_counts', 'partial_clusters') OR w.last
+                          THEN s.pos = s.last
+                          ELSE (w.lo IS NULL OR s.t_over_t0 >= w.lo)
+                               AND (w.hi IS NULL OR s.t_over_t0 < w.hi) END)
+             GROUP BY job_id ORDER BY job_id"
+        ))
+        .bind(campaign)
+        .bind(false)
+        .bind(same_time)
+        .bind(job_list(jobs))
+        .bind(serde_json::Value::Object(windows).to_string())
+        .fetch_all(self.pool())
+        .await?;
+        let mut out: Vec<Vec<(String, i64, String)>> = kinds.iter().map(|_| vec![]).collect();
+        for r in &rows {
+            let (job, packed): (String, String) = (r.try_get("job_id")?, r.try_get("packed")?);
+            let entries: Vec<(String, i64, Option<i64>, String)> = serde_json::from_str(&packed)
+                .map_err(|e| {
+                    StoreError::Damaged(Damage {
+                        job_id: job.as_str().into(),
+                        what: Blob::Distribution,
+                        idx: None,
+                        kind: None,
+                        detail: format!("its distributions cannot be read back: {e}"),
+                    })
+                })?;
+            for (kind, idx, crc, data) in entries {
+                checksum::verify(
+                    data.as_bytes(),
+                    crc,
+                    &job,
+                    Blob::Distribution,
+                    Some(idx),
+                    Some(&kind),
+                )
+                .map_err(StoreError::Damaged)?;
+                if let Some(k) = kinds.iter().position(|w| w.0 == kind) {
+                    out[k].push((job.clone(), idx, data));
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    async fn distributions_of(
+        &self,
+        campaign: &str,
+        kind: &str,
+        (from_t0, to_t0): (f64, f64),
         unfinished_too: bool,
         same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
@@ -204,6 +348,16 @@ impl Store {
         .fetch_all(self.pool())
         .await?)
     }
+}
+
+/// The frames a campaign sees, from its view `v`: at its samples, and at its end when kept aside.
+macro_rules! frames_select {
+    () => {
+        "SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
+         JOIN snapshots f ON f.job_id = s.job_id
+           AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
+         ORDER BY f.job_id, s.pos"
+    };
 }
 
 /// A stored frame's place: (job, sample index, time, particles).
@@ -275,18 +429,29 @@ impl Store {
     /// The frames of a campaign's finished jobs that it sees (without their bytes): those at its
     /// samples, and the frame of its end kept aside when a job was extended past it.
     pub async fn campaign_frames(&self, campaign: &str, same_time: f64) -> Result<Vec<FrameRef>> {
-        let rows = sqlx::query(concat!(
-            campaign_view!("?3"),
-            "SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
-             JOIN snapshots f ON f.job_id = s.job_id
-               AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
-             ORDER BY f.job_id, s.pos"
-        ))
-        .bind(campaign)
-        .bind(false)
-        .bind(same_time)
-        .fetch_all(self.pool())
-        .await?;
+        let rows = sqlx::query(concat!(campaign_view!("?3"), frames_select!()))
+            .bind(campaign)
+            .bind(false)
+            .bind(same_time)
+            .fetch_all(self.pool())
+            .await?;
+        rows.iter().map(frame_ref).collect()
+    }
+
+    /// As [`Store::campaign_frames`], of those of `jobs` only, in the same order.
+    pub async fn campaign_frames_in(
+        &self,
+        campaign: &str,
+        jobs: &[String],
+        same_time: f64,
+    ) -> Result<Vec<FrameRef>> {
+        let rows = sqlx::query(concat!(campaign_view!("?3", "?4"), frames_select!()))
+            .bind(campaign)
+            .bind(false)
+            .bind(same_time)
+            .bind(job_list(jobs))
+            .fetch_all(self.pool())
+            .await?;
         rows.iter().map(frame_ref).collect()
     }
 }
