@@ -1,7 +1,9 @@
 //! `cargo bench --bench report`: `sweep report` of a 1000-job campaign. The store is filled with
 //! synthetic finished jobs shaped like real ones (2 films x 5 phi x 100 seeds, N = 2000, 90
 //! samples each with mass, gyration and coordination distributions, 10 fits, box counts and
-//! partial clusters), then the report is read and written three times. Medians of 3.
+//! partial clusters), then the report is made three times each way, alternated: read at once
+//! (`load` then `write`) and as `sweep report` makes it (`build`, a chunk of points at a time).
+//! Medians of 3.
 mod common;
 use common::median;
 
@@ -176,8 +178,19 @@ fn main() {
     let fill = t_fill.elapsed().as_secs_f64();
     let size = std::fs::metadata(&db).unwrap().len()
         + std::fs::metadata(format!("{}-wal", db.display())).map_or(0, |m| m.len());
-    let (mut t_load, mut t_write) = (vec![], vec![]);
+    // Alternated: the report read at once (load, then write), and as `sweep report` builds
+    // it, a chunk of points at a time.
+    let (mut t_load, mut t_write, mut t_build) = (vec![], vec![], vec![]);
     for k in 0..3 {
+        let out = dir.path().join(format!("built{k}"));
+        let t = Instant::now();
+        let built = rt.block_on(async {
+            let store = sweep::store::open_read_only(&db).await.unwrap();
+            sweep::report::build(&store, "bench", &out).await.unwrap()
+        });
+        t_build.push(t.elapsed().as_secs_f64());
+        assert_eq!(built.done, 1000);
+        assert!(built.written.empty.is_empty(), "{:?}", built.written.empty);
         let out = dir.path().join(format!("report{k}"));
         let t = Instant::now();
         let input = rt.block_on(async {
@@ -200,5 +213,9 @@ fn main() {
     println!("|---|---|---|");
     println!("| read the campaign (samples, fits, distributions) | 1000 | {l:.3} |");
     println!("| figures (SVG, PNG, CSV) and index.html | 1000 | {w:.3} |");
-    println!("| report total | 1000 | {:.3} |", l + w);
+    println!("| report total, read at once | 1000 | {:.3} |", l + w);
+    println!(
+        "| report total, read a chunk of points at a time (`sweep report`) | 1000 | {:.3} |",
+        median(t_build)
+    );
 }

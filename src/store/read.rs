@@ -3,6 +3,7 @@
 use super::JobId;
 use super::checksum::{self, Blob};
 use super::{Damage, Result, SampleRow, Store, StoreError};
+use futures_util::TryStreamExt;
 use sqlx::Row;
 
 /// A job of a campaign as the report needs it.
@@ -154,10 +155,13 @@ impl Store {
         if let Some(jobs) = jobs {
             q = q.bind(job_list(jobs));
         }
-        let rows = q.fetch_all(self.pool()).await?;
-        rows.iter()
-            .map(|r| Ok((r.try_get("job_id")?, sqlx::FromRow::from_row(r)?)))
-            .collect()
+        // Each row made a sample as it comes: the driver's rows are not all held at once.
+        let mut rows = q.fetch(self.pool());
+        let mut out = vec![];
+        while let Some(r) = rows.try_next().await? {
+            out.push((r.try_get("job_id")?, sqlx::FromRow::from_row(&r)?));
+        }
+        Ok(out)
     }
 
     /// Distributions of one kind of the campaign's finished jobs whose sample time lies in
@@ -241,11 +245,10 @@ impl Store {
         .bind(false)
         .bind(same_time)
         .bind(job_list(jobs))
-        .bind(serde_json::Value::Object(windows).to_string())
-        .fetch_all(self.pool())
-        .await?;
+        .bind(serde_json::Value::Object(windows).to_string());
+        let mut rows = rows.fetch(self.pool());
         let mut out: Vec<Vec<(String, i64, String)>> = kinds.iter().map(|_| vec![]).collect();
-        for r in &rows {
+        while let Some(r) = rows.try_next().await? {
             let (job, packed): (String, String) = (r.try_get("job_id")?, r.try_get("packed")?);
             let entries: Vec<(String, i64, Option<i64>, String)> = serde_json::from_str(&packed)
                 .map_err(|e| {

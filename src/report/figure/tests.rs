@@ -674,7 +674,10 @@ fn the_legend_stops_above_the_footer_and_counts_the_rest() {
     let t = texts(&f.svg().unwrap());
     let plot = (Figure::SIZE.0 - Figure::PANEL) as i32;
     let entries: Vec<&(i32, i32, String)> = t.iter().filter(|t| t.0 == plot + 40).collect();
-    assert!(entries.len() >= 4 && entries.len().is_multiple_of(2), "{entries:?}");
+    assert!(
+        entries.len() >= 4 && entries.len().is_multiple_of(2),
+        "{entries:?}"
+    );
     let shown = entries.len() / 2;
     let more = t
         .iter()
