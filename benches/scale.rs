@@ -77,9 +77,13 @@ fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
 }
 
 /// Runs the binary and returns (wall seconds, peak resident bytes).
+///
+/// The peak is the child's `VmHWM` (its own address space's high-water mark), read every 10 ms
+/// until it exits: `ru_maxrss` will not do, as on Linux it counts from the resident size of the
+/// process a child was spawned from (kept across exec), here the bench with its fills.
 fn child(db: &Path, args: &[&str]) -> (f64, u64) {
     let t = Instant::now();
-    let c = std::process::Command::new(env!("CARGO_BIN_EXE_sweep"))
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_sweep"))
         .arg("--db")
         .arg(db)
         .args(args)
@@ -87,16 +91,24 @@ fn child(db: &Path, args: &[&str]) -> (f64, u64) {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let mut status = 0;
-    // SAFETY: rusage is plain data, and wait4 fills it for the child spawned just above.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(c.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, c.id() as i32);
-    assert!(
-        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
-        "sweep {args:?} failed"
-    );
-    (t.elapsed().as_secs_f64(), usage.ru_maxrss as u64 * 1024)
+    let status_file = format!("/proc/{}/status", c.id());
+    let mut peak = 0u64;
+    let status = loop {
+        if let Some(s) = c.try_wait().unwrap() {
+            break s;
+        }
+        if let Ok(text) = std::fs::read_to_string(&status_file)
+            && let Some(kb) = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        {
+            peak = peak.max(kb * 1024);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    };
+    assert!(status.success(), "sweep {args:?} failed");
+    (t.elapsed().as_secs_f64(), peak)
 }
 
 fn sample(idx: i64, t: f64) -> SampleRow {

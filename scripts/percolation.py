@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""The percolation time against N on a sweep store (VALIDATION.md, "The percolation time").
+"""The percolation time against N (VALIDATION.md, "The percolation time against N").
 
     python3 scripts/percolation.py finite-size.sqlite [campaign]
+    python3 scripts/percolation.py validation/finite-size     # a `sweep export --csv` of it
 
-Reads the store read-only (Python's standard library only) and prints, per film and N, over the
-campaign's finished jobs (default campaign: finite-size):
+Reads a store (read-only) or the CSV export of a campaign (`jobs.csv` and `samples.csv`, as
+`sweep export --campaign finite-size --csv --tables jobs,samples --out DIR` writes them), with
+Python's standard library only, and prints, per film and N, over the campaign's finished jobs
+(default campaign: finite-size):
   - how many jobs there are and how many spanned by their end;
   - t_c / t0 (the first sample with a spanning cluster, the `t_c` fit): mean, its standard
     error, the standard deviation between seeds, median, least and greatest;
@@ -16,7 +19,9 @@ not in the t_c statistics: its t_c lies beyond its end, so the means are a lower
 `spanned` < `jobs`.
 """
 
+import csv
 import math
+import os
 import sqlite3
 import statistics
 import sys
@@ -37,25 +42,54 @@ def fmt(x, digits=2):
     return "-" if x is None else f"{x:.{digits}f}"
 
 
-def main():
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    db = sqlite3.connect(f"file:{sys.argv[1]}?mode=ro", uri=True)
-    campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
-    jobs = db.execute(
+def from_store(path, campaign):
+    """[(film, n, t0_theory, t_c or None, [(t, largest_fraction, spanning)])] of a store."""
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    out = []
+    for job, film, n, t0, t_c in db.execute(
         """SELECT e.job_id, e.film, e.n, e.t0_theory, e.t_c FROM exponents e
            JOIN jobs j ON j.job_id = e.job_id
            WHERE e.campaign = ?1 AND j.state = 'done' ORDER BY e.film, e.n, e.seed""",
         (campaign,),
-    ).fetchall()
-    if not jobs:
-        sys.exit(f"{sys.argv[1]}: campaign {campaign!r} has no finished job")
-    groups = {}
-    for job, film, n, t0, t_c in jobs:
+    ):
         rows = db.execute(
             "SELECT t, largest_fraction, spanning FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY t",
             (job,),
         ).fetchall()
+        out.append((film, n, t0, t_c, rows))
+    return out
+
+
+def from_export(folder, campaign):
+    """As from_store, of the CSV export in `folder` (the samples are the campaign's own)."""
+    real = lambda x: float(x) if x != "" else None
+    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
+        jobs = [
+            j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"
+        ]
+    rows = {}
+    with open(os.path.join(folder, "samples.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["job_id"], []).append(
+                (float(r["t"]), float(r["largest_fraction"]), r["spanning"] in ("1", "true"))
+            )
+    out = []
+    for j in sorted(jobs, key=lambda j: (j["film"], int(j["n"]), int(j["seed"]))):
+        samples = sorted(rows.get(j["job_id"], []))
+        out.append((j["film"], int(j["n"]), float(j["t0_theory"]), real(j["t_c"]), samples))
+    return out
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
+    read = from_export if os.path.isdir(sys.argv[1]) else from_store
+    jobs = read(sys.argv[1], campaign)
+    if not jobs:
+        sys.exit(f"{sys.argv[1]}: campaign {campaign!r} has no finished job")
+    groups = {}
+    for film, n, t0, t_c, rows in jobs:
         first = lambda f: next((t / t0 for t, x, _ in rows if x >= f), None)
         at_tc = next((x for t, x, s in rows if s), None)
         g = groups.setdefault((film, n), {"jobs": 0, "tc": [], "t25": [], "t50": [], "at": []})
