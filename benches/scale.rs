@@ -5,12 +5,13 @@
 //! pending; `sweep submit --dry-run` in tasks of 1000 jobs (the shards written); the shards
 //! filled with results and merged back (`sweep merge`); claim-and-store of 200 jobs of a second
 //! campaign, one at a time as the runner does (claim, the samples in one batch, done), in the
-//! store holding all the others; 80 real jobs of N = 100 to 1 t0 run in it (`sweep run`: the
-//! process's CPU besides the simulation's, which is the store's and the engine's, and the
-//! writer's time in transactions, each against the simulation's CPU, and transactions per
-//! job; also in an empty store first); `sweep status` with every job done; `sweep doctor`; `sweep
-//! export` (each table timed); `sweep report`, as a child process with its peak memory. Then
-//! each step's growth exponent, d ln(time) / d ln(jobs), between the sizes.
+//! store holding all the others; 80 real jobs of N = 100 to 1 t0 (60 ms each), then 80 of
+//! N = 600 (a quarter of a second), run in it (`sweep run`: the process's CPU besides the
+//! simulation's, which is the store's and the engine's, and the writer's time in transactions,
+//! each against the simulation's CPU, and transactions per job; also in an empty store first);
+//! `sweep status` with every job done; `sweep doctor`; `sweep export` (each table timed);
+//! `sweep report`, as a child process with its peak memory. Then each step's growth exponent,
+//! d ln(time) / d ln(jobs), between the sizes.
 //!
 //! `SWEEP_BENCH_SCALE_SIZES` (default `1000,10000,100000`) picks the sizes, and
 //! `SWEEP_BENCH_SCALE_REPORT_MAX` (default: every size) the largest size the report is run at.
@@ -24,9 +25,20 @@ use sweep::store::{
     Distribution, EndState, FitRow, Place, SampleRow, SyntheticShape, Usage, Write,
 };
 
-/// Real jobs of N = 100 to 1 t0, about a quarter of a CPU-second each: 2 films x 40 seeds.
-const SMALL: &str = "name = \"small\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = 0.0195\nn = 100\n\
-                     d_c = 1.07\nseed = { first = 1, count = 40 }\n[run]\nt_end_t0 = 1\n";
+/// Real jobs to 1 t0, 2 films x 40 seeds: (campaign, N, what a row calls them). N = 100 takes
+/// about 60 ms of CPU here, N = 600 about a quarter of a second.
+const REAL: [(&str, u32, &str); 2] = [
+    ("small", 100, "80 real jobs"),
+    ("quarter", 600, "80 real 0.25-s jobs"),
+];
+
+/// The sweep file of one of [`REAL`].
+fn real_text(name: &str, n: u32) -> String {
+    format!(
+        "name = \"{name}\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = 0.0195\nn = {n}\n\
+         d_c = 1.07\nseed = {{ first = 1, count = 40 }}\n[run]\nt_end_t0 = 1\n"
+    )
+}
 
 /// This process's CPU seconds so far (every thread).
 fn process_cpu() -> f64 {
@@ -37,16 +49,16 @@ fn process_cpu() -> f64 {
     t(u.ru_utime) + t(u.ru_stime)
 }
 
-/// Runs the small campaign's 80 real jobs in the store at `db` (which may hold others) on every
-/// core, and returns (the CPU of everything but the simulation, as a share of the simulation's
-/// CPU; the writer's time in transactions, likewise; transactions per job).
-fn small_run(project: &Project, dir: &Path) -> (f64, f64, f64) {
-    let file = dir.join("small.toml");
-    std::fs::write(&file, SMALL).unwrap();
+/// Runs the 80 real jobs of campaign `name` (N = `n`) in the project's store (which may hold
+/// others) on every core, and returns (the CPU of everything but the simulation, as a share of
+/// the simulation's CPU; the writer's time in transactions, likewise; transactions per job).
+fn small_run(project: &Project, dir: &Path, name: &str, n: u32) -> (f64, f64, f64) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, real_text(name, n)).unwrap();
     project
         .plan(&sweep::load_sweep_file(&file).unwrap())
         .unwrap();
-    let opts = sweep::RunOptions::new(Some("small".into()));
+    let opts = sweep::RunOptions::new(Some(name.into()));
     let before = process_cpu();
     let s = project
         .run(&opts, &sweep::StopToken::new(), |_| {})
@@ -280,13 +292,12 @@ fn one_size(jobs: usize, report_max: usize) -> Vec<(String, f64)> {
     });
     out.push(("claim and store, per job (ms)".into(), t / 200.0 * 1e3));
 
-    let (cpu, wall, tx) = small_run(&project, dir.path());
-    out.push(("80 real jobs: other CPU / simulation CPU".into(), cpu));
-    out.push((
-        "80 real jobs: writer's transactions / simulation CPU".into(),
-        wall,
-    ));
-    out.push(("80 real jobs: transactions per job".into(), tx));
+    for (name, n, rows) in REAL {
+        let (cpu, wall, tx) = small_run(&project, dir.path(), name, n);
+        out.push((format!("{rows}: other CPU / simulation CPU"), cpu));
+        out.push((format!("{rows}: writer's transactions / simulation CPU"), wall));
+        out.push((format!("{rows}: transactions per job"), tx));
+    }
     let (t, s) = timed(|| project.status("scale").unwrap());
     assert!(!s.points.is_empty());
     out.push(("status, all done".into(), t));
@@ -364,13 +375,13 @@ fn main() {
     let report_max: usize = std::env::var("SWEEP_BENCH_SCALE_REPORT_MAX")
         .map(|s| s.parse().expect("SWEEP_BENCH_SCALE_REPORT_MAX: jobs"))
         .unwrap_or(usize::MAX);
-    // The small campaign alone in an empty store: what the store costs a job at all.
-    {
+    // The real jobs alone in an empty store: what the store costs a job at all.
+    for (name, n, _) in REAL {
         let dir = tempfile::tempdir().unwrap();
         let project = Project::create(dir.path().join("empty.sqlite")).unwrap();
-        let (cpu, wall, tx) = small_run(&project, dir.path());
+        let (cpu, wall, tx) = small_run(&project, dir.path(), name, n);
         println!(
-            "80 real jobs (N = 100 to 1 t0) in an empty store: other CPU / simulation CPU \
+            "80 real jobs (N = {n} to 1 t0) in an empty store: other CPU / simulation CPU \
              {cpu:.3}, the writer's time in transactions / simulation CPU {wall:.3}, {tx:.2} \
              transactions per job\n"
         );
