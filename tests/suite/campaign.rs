@@ -219,6 +219,44 @@ fn file_state(db: &Path) -> Vec<(String, Option<Vec<u8>>)> {
         .collect()
 }
 
+/// Every sweep file shipped in `sweeps/` loads, with jobs, and is listed in `sweeps/README.md`;
+/// files that share a campaign (the finite-size pair) share its run config, so that planning
+/// one never changes the other's jobs' ends or windows.
+#[test]
+fn every_shipped_sweep_file_loads_and_is_listed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 8, "{files:?}");
+    let mut runs: std::collections::BTreeMap<String, (PathBuf, String)> = Default::default();
+    for f in &files {
+        let c = sweep::load_sweep_file(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        assert!(!c.jobs.is_empty(), "{}: no jobs", f.display());
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            readme.contains(&format!("`{name}`")),
+            "sweeps/README.md does not list {name}"
+        );
+        let run = c.run.canonical();
+        if let Some((other, theirs)) = runs.get(&c.name) {
+            assert_eq!(
+                &run,
+                theirs,
+                "{} and {} share campaign {} with different runs",
+                f.display(),
+                other.display(),
+                c.name
+            );
+        }
+        runs.insert(c.name.clone(), (f.clone(), run));
+    }
+}
+
 #[test]
 fn bad_sweep_files_say_where_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
