@@ -295,7 +295,10 @@ fn one_size(jobs: usize, report_max: usize) -> Vec<(String, f64)> {
     for (name, n, rows) in REAL {
         let (cpu, wall, tx) = small_run(&project, dir.path(), name, n);
         out.push((format!("{rows}: other CPU / simulation CPU"), cpu));
-        out.push((format!("{rows}: writer's transactions / simulation CPU"), wall));
+        out.push((
+            format!("{rows}: writer's transactions / simulation CPU"),
+            wall,
+        ));
         out.push((format!("{rows}: transactions per job"), tx));
     }
     let (t, s) = timed(|| project.status("scale").unwrap());
