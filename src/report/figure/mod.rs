@@ -220,8 +220,10 @@ impl Figure {
     /// The plotted data: one row per point (`series,x,y,y_low,y_high`), in data units; heat map
     /// cells as `x0,x1,y0,y1,value`.
     pub fn csv(&self) -> String {
+        // RFC 4180, as `sweep export` writes its CSV: a field with a comma, a quote or a line
+        // break (either half of CRLF) is quoted.
         let q = |s: &str| {
-            if s.contains([',', '"', '\n']) {
+            if s.contains([',', '"', '\n', '\r']) {
                 format!("\"{}\"", s.replace('"', "\"\""))
             } else {
                 s.to_string()

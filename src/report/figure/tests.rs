@@ -113,6 +113,27 @@ fn svg_png_pdf_and_csv() {
     assert!(!f.is_empty());
 }
 
+/// A series label with a comma, a quote or either half of a line break is quoted in the CSV,
+/// its quotes doubled; a plain label is not.
+#[test]
+fn csv_labels_are_quoted_when_they_must_be() {
+    for (label, written) in [
+        ("plain", "plain"),
+        ("a, b", "\"a, b\""),
+        ("say \"hi\"", "\"say \"\"hi\"\"\""),
+        ("two\nlines", "\"two\nlines\""),
+        ("cr\r", "\"cr\r\""),
+    ] {
+        let mut f = fig();
+        f.series[0].label = label.into();
+        let csv = f.csv();
+        assert!(
+            csv.contains(&format!("\n{written},0.1,0.8,0.7,0.9\n")),
+            "{label:?}: {csv}"
+        );
+    }
+}
+
 /// The value of a tick label: plain decimals, `10ⁿ` or `m×10ⁿ`.
 fn value_of(label: &str) -> f64 {
     let (m, e) = match label.split_once("10") {
