@@ -174,8 +174,7 @@ impl Store {
         to_t0: f64,
         same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
-        let window = (from_t0, to_t0);
-        self.distributions_of(campaign, kind, window, false, same_time)
+        self.campaign_distributions_of(campaign, kind, from_t0, to_t0, false, same_time)
             .await
     }
 
@@ -190,9 +189,46 @@ impl Store {
         unfinished_too: bool,
         same_time: f64,
     ) -> Result<Vec<(String, i64, String)>> {
-        let window = (from_t0, to_t0);
-        self.distributions_of(campaign, kind, window, unfinished_too, same_time)
-            .await
+        // Per-job rows (-1) of the campaign's jobs, and the rows of the samples it sees (by
+        // their place in its view). The final state's kinds are kept at the last sample of each
+        // run: the campaign gets those of its own end, as per-job rows.
+        let rows = sqlx::query(concat!(
+            campaign_view!("?6"),
+            "SELECT job_id, idx, data, crc32c FROM (
+               SELECT d.job_id, -1 AS idx, d.data, d.crc32c FROM cjobs c
+               JOIN distributions d ON d.job_id = c.job_id AND d.kind = ?3 AND d.idx = -1
+               UNION ALL
+               SELECT d.job_id, CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN -1
+                                     ELSE s.pos END, d.data, d.crc32c
+               FROM v s JOIN distributions d ON d.job_id = s.job_id AND d.idx = s.idx AND d.kind = ?3
+               WHERE CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN s.pos = s.last
+                          ELSE s.t_over_t0 >= ?4 AND s.t_over_t0 < ?5 END)
+             ORDER BY job_id, idx"
+        ))
+        .bind(campaign)
+        .bind(unfinished_too)
+        .bind(kind)
+        .bind(from_t0)
+        .bind(to_t0)
+        .bind(same_time)
+        .fetch_all(self.pool())
+        .await?;
+        rows.iter()
+            .map(|r| {
+                let (job, idx, data): (String, i64, String) =
+                    (r.try_get("job_id")?, r.try_get("idx")?, r.try_get("data")?);
+                checksum::verify(
+                    data.as_bytes(),
+                    r.try_get("crc32c")?,
+                    &job,
+                    Blob::Distribution,
+                    Some(idx),
+                    Some(kind),
+                )
+                .map_err(StoreError::Damaged)?;
+                Ok((job, idx, data))
+            })
+            .collect()
     }
 
     /// As [`Store::campaign_distributions`] for each of `kinds` at its samples, of those of
@@ -276,56 +312,6 @@ impl Store {
             }
         }
         Ok(out)
-    }
-
-    async fn distributions_of(
-        &self,
-        campaign: &str,
-        kind: &str,
-        (from_t0, to_t0): (f64, f64),
-        unfinished_too: bool,
-        same_time: f64,
-    ) -> Result<Vec<(String, i64, String)>> {
-        // Per-job rows (-1) of the campaign's jobs, and the rows of the samples it sees (by
-        // their place in its view). The final state's kinds are kept at the last sample of each
-        // run: the campaign gets those of its own end, as per-job rows.
-        let rows = sqlx::query(concat!(
-            campaign_view!("?6"),
-            "SELECT job_id, idx, data, crc32c FROM (
-               SELECT d.job_id, -1 AS idx, d.data, d.crc32c FROM cjobs c
-               JOIN distributions d ON d.job_id = c.job_id AND d.kind = ?3 AND d.idx = -1
-               UNION ALL
-               SELECT d.job_id, CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN -1
-                                     ELSE s.pos END, d.data, d.crc32c
-               FROM v s JOIN distributions d ON d.job_id = s.job_id AND d.idx = s.idx AND d.kind = ?3
-               WHERE CASE WHEN ?3 IN ('box_counts', 'partial_clusters') THEN s.pos = s.last
-                          ELSE s.t_over_t0 >= ?4 AND s.t_over_t0 < ?5 END)
-             ORDER BY job_id, idx"
-        ))
-        .bind(campaign)
-        .bind(unfinished_too)
-        .bind(kind)
-        .bind(from_t0)
-        .bind(to_t0)
-        .bind(same_time)
-        .fetch_all(self.pool())
-        .await?;
-        rows.iter()
-            .map(|r| {
-                let (job, idx, data): (String, i64, String) =
-                    (r.try_get("job_id")?, r.try_get("idx")?, r.try_get("data")?);
-                checksum::verify(
-                    data.as_bytes(),
-                    r.try_get("crc32c")?,
-                    &job,
-                    Blob::Distribution,
-                    Some(idx),
-                    Some(kind),
-                )
-                .map_err(StoreError::Damaged)?;
-                Ok((job, idx, data))
-            })
-            .collect()
     }
 
     /// The campaign's own fits of its jobs: those made with its run config.
