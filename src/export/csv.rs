@@ -1,7 +1,7 @@
 //! CSV (RFC 4180): a header of the column names, then one line per row.
 
 use super::{ExportError, Sink, io};
-use crate::store::{Cell, Column};
+use crate::store::{Column, Value};
 use std::borrow::Cow;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -36,22 +36,17 @@ impl CsvSink {
         })
     }
 
-    fn write_row(&mut self, cells: &[Cell]) -> std::io::Result<()> {
-        for (k, c) in cells.iter().enumerate() {
+    fn write_row(&mut self, values: &[Value<'_>]) -> std::io::Result<()> {
+        for (k, v) in values.iter().enumerate() {
             if k > 0 {
                 self.out.write_all(b",")?;
             }
-            match c {
-                Cell::Null => {}
-                Cell::Integer(i) => write!(self.out, "{i}")?,
+            match *v {
+                Value::Null => {}
+                Value::Integer(i) => write!(self.out, "{i}")?,
                 // Debug is the shortest text that reads back to the same bits.
-                Cell::Real(x) => write!(self.out, "{x:?}")?,
-                Cell::Text(s) => self.out.write_all(field(s).as_bytes())?,
-                Cell::Blob(b) => {
-                    for x in b {
-                        write!(self.out, "{x:02x}")?;
-                    }
-                }
+                Value::Real(x) => write!(self.out, "{x:?}")?,
+                Value::Text(s) => self.out.write_all(field(s).as_bytes())?,
             }
         }
         self.out.write_all(b"\n")
@@ -59,8 +54,8 @@ impl CsvSink {
 }
 
 impl Sink for CsvSink {
-    fn row(&mut self, cells: &mut [Cell]) -> Result<(), ExportError> {
-        let r = self.write_row(cells);
+    fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError> {
+        let r = self.write_row(values);
         r.map_err(io(&self.path))
     }
 

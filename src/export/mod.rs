@@ -12,7 +12,7 @@ mod parquet;
 pub use csv::field as csv_field;
 
 use crate::analysis::schedule::SAME_TIME;
-use crate::store::{Cell, Column, Store, StoreError, Table};
+use crate::store::{Column, Store, StoreError, Table, Value};
 use std::path::{Path, PathBuf};
 
 /// The files' format.
@@ -90,7 +90,7 @@ pub enum ExportError {
 
 /// A table's writer: takes rows in the table's columns, then finishes the file.
 trait Sink {
-    fn row(&mut self, cells: &mut [Cell]) -> Result<(), ExportError>;
+    fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError>;
     /// Writes what is buffered and the file's footer, and syncs it to disk.
     fn finish(self: Box<Self>) -> Result<(), ExportError>;
 }

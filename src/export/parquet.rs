@@ -3,7 +3,7 @@
 //! definition level of 0 in an OPTIONAL column.
 
 use super::{ExportError, Sink};
-use crate::store::{Cell, Column, Kind};
+use crate::store::{Column, Kind, Value};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::errors::ParquetError;
@@ -146,15 +146,20 @@ impl ParquetSink {
 }
 
 impl Sink for ParquetSink {
-    fn row(&mut self, cells: &mut [Cell]) -> Result<(), ExportError> {
-        debug_assert_eq!(cells.len(), self.buffers.len());
-        for (b, cell) in self.buffers.iter_mut().zip(cells.iter_mut()) {
-            let present = !matches!(cell, Cell::Null);
-            match (&mut b.values, std::mem::replace(cell, Cell::Null)) {
-                (_, Cell::Null) if b.column.nullable => {}
-                (Values::Text(v), Cell::Text(s)) => v.push(ByteArray::from(s.into_bytes())),
-                (Values::Integer(v), Cell::Integer(i)) => v.push(i),
-                (Values::Real(v), Cell::Real(x)) => v.push(x),
+    fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError> {
+        debug_assert_eq!(values.len(), self.buffers.len());
+        for (b, &value) in self.buffers.iter_mut().zip(values) {
+            let present = !matches!(value, Value::Null);
+            match (&mut b.values, value) {
+                (_, Value::Null) if b.column.nullable => {}
+                (Values::Text(v), Value::Text(s)) => {
+                    // A text repeated from the row before (a job's id over its rows) shares
+                    // that row's bytes.
+                    let same = v.last().filter(|last| last.data() == s.as_bytes()).cloned();
+                    v.push(same.unwrap_or_else(|| ByteArray::from(s.as_bytes().to_vec())));
+                }
+                (Values::Integer(v), Value::Integer(i)) => v.push(i),
+                (Values::Real(v), Value::Real(x)) => v.push(x),
                 (_, other) => {
                     return Err(ExportError::Parquet {
                         path: self.path.clone(),

@@ -312,21 +312,26 @@ fn parquet_row_groups_hold_every_row() {
     let file = std::fs::File::create(&path).unwrap();
     let mut sink = parquet::ParquetSink::new(file, &path, columns, "k", 2).unwrap();
     for i in 0..5 {
-        let mut row = vec![
-            Cell::Text(format!("j{i}")),
-            Cell::Integer(i),
+        let job = format!("j{i}");
+        let row = [
+            Value::Text(&job),
+            Value::Integer(i),
             if i % 2 == 0 {
-                Cell::Null
+                Value::Null
             } else {
-                Cell::Real(i as f64)
+                Value::Real(i as f64)
             },
-            Cell::Text("mass".into()),
-            Cell::Real(0.5 * i as f64),
-            Cell::Real(1.0),
-            Cell::Null,
-            if i == 4 { Cell::Real(-1.0) } else { Cell::Null },
+            Value::Text("mass"),
+            Value::Real(0.5 * i as f64),
+            Value::Real(1.0),
+            Value::Null,
+            if i == 4 {
+                Value::Real(-1.0)
+            } else {
+                Value::Null
+            },
         ];
-        Sink::row(&mut sink, &mut row).unwrap();
+        Sink::row(&mut sink, &row).unwrap();
     }
     Box::new(sink).finish().unwrap();
     let reader = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
@@ -371,23 +376,23 @@ fn parquet_refuses_what_a_column_cannot_hold() {
     let file = std::fs::File::create(&path).unwrap();
     let columns = Table::Distributions.columns();
     let mut sink = parquet::ParquetSink::new(file, &path, columns, "k", 2).unwrap();
-    let mut row = vec![Cell::Null; 8];
-    let e = Sink::row(&mut sink, &mut row).unwrap_err().to_string();
+    let row = [Value::Null; 8];
+    let e = Sink::row(&mut sink, &row).unwrap_err().to_string();
     assert!(
         e.contains("column job_id") && e.contains("t.parquet"),
         "{e}"
     );
-    let mut row = vec![
-        Cell::Text("j".into()),
-        Cell::Integer(0),
-        Cell::Null,
-        Cell::Text("mass".into()),
-        Cell::Text("x".into()),
-        Cell::Null,
-        Cell::Null,
-        Cell::Null,
+    let row = [
+        Value::Text("j"),
+        Value::Integer(0),
+        Value::Null,
+        Value::Text("mass"),
+        Value::Text("x"),
+        Value::Null,
+        Value::Null,
+        Value::Null,
     ];
-    let e = Sink::row(&mut sink, &mut row).unwrap_err().to_string();
+    let e = Sink::row(&mut sink, &row).unwrap_err().to_string();
     assert!(e.contains("column x (Real)"), "{e}");
 }
 

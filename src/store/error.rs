@@ -37,6 +37,13 @@ pub enum StoreError {
     NoCampaign(String),
     #[error(transparent)]
     Sql(#[from] sqlx::Error),
+    /// A read through SQLite's C API failed (`code` is SQLite's result code).
+    #[error("SQLite error {code} in `{sql}`: {message}")]
+    Raw {
+        code: i32,
+        message: String,
+        sql: String,
+    },
     #[error(transparent)]
     Migrate(#[from] sqlx::migrate::MigrateError),
     /// The lock file beside the database could not be opened or locked.

@@ -3,9 +3,8 @@
 //! comes, so memory does not grow with the campaign.
 
 use super::checksum::{self, Blob};
-use super::{Cell, Result, Store, StoreError};
-use futures_util::TryStreamExt;
-use sqlx::Row;
+use super::raw::{Bind, Row};
+use super::{Result, Store, StoreError};
 
 /// A column's storage class, as the export writes it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -291,102 +290,329 @@ const POINTS_SQL: &str = "SELECT campaign, film, phi, n, d_c, temperature0, boun
     FROM exponents_mean WHERE campaign = ?1
     ORDER BY film, phi, n, d_c, temperature0, boundary, restitution, t_end_t0";
 
-const SAMPLES_SQL: &str = concat!(
+/// The samples the campaign sees (done jobs): job_id, stored idx, t, place and last place, by
+/// job and place. The rows are narrow: the sort of the view's window is all the sorting the
+/// export asks of SQLite.
+const PLACES_SQL: &str = concat!(
     campaign_view!("?3"),
-    "SELECT s.job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot,
+    "SELECT job_id, idx, t, pos, last FROM place ORDER BY job_id, pos"
+);
+
+/// Every sample of the campaign's done jobs, in the key's order (no sort).
+const SAMPLE_ROWS_SQL: &str = concat!(
+    campaign_view!("?3"),
+    "SELECT s.job_id, s.idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot,
             s.t_int, s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
             s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
             s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
             s.wall_hits, s.cell_crossings, s.list_exits
-     FROM v s ORDER BY s.job_id, s.pos"
+     FROM cjobs c JOIN samples s ON s.job_id = c.job_id ORDER BY c.job_id, s.idx"
 );
 
-/// The job's own distributions (idx -1), those of the samples the campaign sees, and the final
-/// state's kinds (box counts, partial clusters) at the campaign's last sample only.
-const DISTRIBUTIONS_SQL: &str = concat!(
+/// Every distribution of the campaign's done jobs, in the key's order (no sort).
+const DIST_ROWS_SQL: &str = concat!(
     campaign_view!("?3"),
-    "SELECT job_id, idx, t, kind, data, crc32c, stored_idx FROM (
-       SELECT d.job_id, -1 AS idx, NULL AS t, d.kind, d.data, d.crc32c, d.idx AS stored_idx
-       FROM cjobs c JOIN distributions d ON d.job_id = c.job_id AND d.idx = -1
-       UNION ALL
-       SELECT d.job_id, s.pos, s.t, d.kind, d.data, d.crc32c, d.idx
-       FROM v s JOIN distributions d ON d.job_id = s.job_id AND d.idx = s.idx
-       WHERE d.kind NOT IN ('box_counts', 'partial_clusters') OR s.pos = s.last)
-     ORDER BY job_id, idx, kind"
+    "SELECT d.job_id, d.idx, d.kind, d.data, d.crc32c
+     FROM cjobs c JOIN distributions d ON d.job_id = c.job_id ORDER BY c.job_id, d.idx, d.kind"
 );
 
-fn cell(row: &sqlx::sqlite::SqliteRow, i: usize, c: &Column) -> Result<Cell> {
-    Ok(match c.kind {
-        Kind::Text => row
-            .try_get::<Option<String>, _>(i)?
-            .map_or(Cell::Null, Cell::Text),
-        Kind::Integer => row
-            .try_get::<Option<i64>, _>(i)?
-            .map_or(Cell::Null, Cell::Integer),
-        Kind::Real => row
-            .try_get::<Option<f64>, _>(i)?
-            .map_or(Cell::Null, Cell::Real),
-    })
+/// The kinds of the final state, exported at the campaign's last sample only.
+const FINAL_KINDS: [&str; 2] = ["box_counts", "partial_clusters"];
+
+/// One value of an exported row, lent by the store for the time of the call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value<'a> {
+    Null,
+    Integer(i64),
+    Real(f64),
+    Text(&'a str),
 }
+
+/// The most columns a table has (the jobs' 45), for the row buffer on the stack.
+const MAX_COLUMNS: usize = 48;
 
 impl Store {
     /// Streams `table` of `campaign` to `each`, one row at a time in the columns of
-    /// [`Table::stored_columns`] (the cells may be taken), and returns the rows streamed.
-    /// Distributions are checked against their checksums on the way. `same_time` is the
-    /// analysis' tolerance within which a sample is the campaign's end.
+    /// [`Table::stored_columns`], and returns the rows streamed. The values are lent for the
+    /// call only. Distributions are checked against their checksums on the way. `same_time` is
+    /// the analysis' tolerance within which a sample is the campaign's end.
+    ///
+    /// The samples and distributions are the campaign's view of its done jobs: the view's
+    /// places are read in one statement, each job's rows in another in the table's own order,
+    /// and the two are joined here, job by job, so that SQLite never sorts whole rows.
     pub async fn export_rows<E: From<StoreError>>(
         &self,
         table: Table,
         campaign: &str,
         same_time: f64,
-        mut each: impl FnMut(&mut [Cell]) -> std::result::Result<(), E>,
+        mut each: impl FnMut(&[Value<'_>]) -> std::result::Result<(), E>,
     ) -> std::result::Result<u64, E> {
         self.require_campaign(campaign).await?;
-        let query = match table {
-            Table::Jobs => sqlx::query(JOBS_SQL.as_str()).bind(campaign),
-            Table::Points => sqlx::query(POINTS_SQL).bind(campaign),
-            // The campaign's view of its done jobs (`?2`: jobs not done do not count).
-            Table::Samples => sqlx::query(SAMPLES_SQL)
-                .bind(campaign)
-                .bind(false)
-                .bind(same_time),
-            Table::Distributions => sqlx::query(DISTRIBUTIONS_SQL)
-                .bind(campaign)
-                .bind(false)
-                .bind(same_time),
-        };
         let columns = table.stored_columns();
-        let mut rows = query.fetch(self.pool());
-        let mut cells = Vec::with_capacity(columns.len());
-        let mut count = 0u64;
-        while let Some(row) = rows.try_next().await.map_err(StoreError::from)? {
-            cells.clear();
-            for (i, c) in columns.iter().enumerate() {
-                cells.push(cell(&row, i, c)?);
+        assert!(columns.len() <= MAX_COLUMNS);
+        // `?2` false: jobs not done do not count.
+        let view = [
+            Bind::Text(campaign),
+            Bind::Integer(0),
+            Bind::Real(same_time),
+        ];
+        match table {
+            Table::Jobs | Table::Points => {
+                let sql = if table == Table::Jobs {
+                    JOBS_SQL.as_str()
+                } else {
+                    POINTS_SQL
+                };
+                self.each_raw_row(sql, &[Bind::Text(campaign)], |row| {
+                    let mut values = [Value::Null; MAX_COLUMNS];
+                    for (i, c) in columns.iter().enumerate() {
+                        values[i] = typed(row, i, c)?;
+                    }
+                    each(&values[..columns.len()])
+                })
+                .await
             }
-            if table == Table::Distributions {
-                verify_distribution(&row, &cells)?;
+            Table::Samples | Table::Distributions => {
+                self.with_raw(|h| {
+                    h.exec("BEGIN")?;
+                    let mut places = Places {
+                        cursor: h.prepare(PLACES_SQL, &view)?,
+                        ahead: None,
+                        job: vec![],
+                    };
+                    let n = if table == Table::Samples {
+                        let rows = h.prepare(SAMPLE_ROWS_SQL, &view)?;
+                        samples_by_place(rows, &mut places, &mut each)?
+                    } else {
+                        let rows = h.prepare(DIST_ROWS_SQL, &view)?;
+                        distributions_by_place(rows, &mut places, &mut each)?
+                    };
+                    drop(places);
+                    h.exec("COMMIT")?;
+                    Ok(n)
+                })
+                .await
             }
-            each(&mut cells)?;
-            count += 1;
         }
-        Ok(count)
     }
 }
 
-fn verify_distribution(row: &sqlx::sqlite::SqliteRow, cells: &[Cell]) -> Result<()> {
-    let (Cell::Text(job), Cell::Text(kind), Cell::Text(data)) = (&cells[0], &cells[3], &cells[4])
-    else {
-        unreachable!("the distributions' job, kind and data are NOT NULL text");
+/// A column's value read as its kind.
+fn typed<'r>(row: &'r Row<'_>, i: usize, c: &Column) -> Result<Value<'r>> {
+    Ok(match c.kind {
+        Kind::Text => row.text(i)?.map_or(Value::Null, Value::Text),
+        Kind::Integer => row.integer(i).map_or(Value::Null, Value::Integer),
+        Kind::Real => row.real(i).map_or(Value::Null, Value::Real),
+    })
+}
+
+/// A sample the campaign sees: its stored index, time, place and the job's last place.
+#[derive(Clone, Copy, Debug)]
+struct Place {
+    idx: i64,
+    t: f64,
+    pos: i64,
+    last: i64,
+}
+
+/// The places, read job by job alongside a table's rows (both in job order).
+struct Places<'h> {
+    cursor: super::raw::Cursor<'h>,
+    /// The first place of the next job, read ahead.
+    ahead: Option<(String, Place)>,
+    /// The places of the job at hand, by place.
+    job: Vec<Place>,
+}
+
+impl Places<'_> {
+    /// Loads the places of `job` into `self.job` (none: the campaign sees no sample of it).
+    fn load(&mut self, job: &str) -> Result<()> {
+        self.job.clear();
+        loop {
+            if self.ahead.is_none() {
+                let Some(row) = self.cursor.next()? else {
+                    return Ok(());
+                };
+                let id = row.text(0)?.unwrap_or_default().to_string();
+                let place = Place {
+                    idx: row.integer(1).unwrap_or_default(),
+                    t: row.real(2).unwrap_or_default(),
+                    pos: row.integer(3).unwrap_or_default(),
+                    last: row.integer(4).unwrap_or_default(),
+                };
+                self.ahead = Some((id, place));
+            }
+            let (id, place) = self.ahead.as_ref().expect("read ahead above");
+            match id.as_str().cmp(job) {
+                // A job of the view without rows in the table: passed over.
+                std::cmp::Ordering::Less => self.ahead = None,
+                std::cmp::Ordering::Equal => {
+                    self.job.push(*place);
+                    self.ahead = None;
+                }
+                std::cmp::Ordering::Greater => return Ok(()),
+            }
+        }
+    }
+}
+
+/// The number of sample columns after job_id and idx.
+const SAMPLE_VALUES: usize = 25;
+
+/// The samples, each job's rows gathered, then handed out in the order of its places, with the
+/// place as `idx`.
+fn samples_by_place<E: From<StoreError>>(
+    mut rows: super::raw::Cursor<'_>,
+    places: &mut Places<'_>,
+    each: &mut impl FnMut(&[Value<'_>]) -> std::result::Result<(), E>,
+) -> std::result::Result<u64, E> {
+    let columns = &SAMPLE_COLUMNS[2..];
+    debug_assert_eq!(columns.len(), SAMPLE_VALUES);
+    let mut job = String::new();
+    // The job's rows by stored index: (idx, values).
+    let mut held: Vec<(i64, [Value<'static>; SAMPLE_VALUES])> = vec![];
+    let mut count = 0u64;
+    let mut flush = |job: &str,
+                     held: &mut Vec<(i64, [Value<'static>; SAMPLE_VALUES])>,
+                     places: &mut Places<'_>|
+     -> std::result::Result<(), E> {
+        if job.is_empty() {
+            return Ok(());
+        }
+        places.load(job)?;
+        for p in &places.job {
+            let Ok(k) = held.binary_search_by_key(&p.idx, |(i, _)| *i) else {
+                continue;
+            };
+            let mut values = [Value::Null; 2 + SAMPLE_VALUES];
+            values[0] = Value::Text(job);
+            values[1] = Value::Integer(p.pos);
+            values[2..].copy_from_slice(&held[k].1);
+            each(&values)?;
+            count += 1;
+        }
+        held.clear();
+        Ok(())
     };
-    let stored_idx: i64 = row.try_get("stored_idx")?;
-    checksum::verify(
-        data.as_bytes(),
-        row.try_get("crc32c")?,
-        job,
-        Blob::Distribution,
-        Some(stored_idx),
-        Some(kind),
-    )
-    .map_err(StoreError::Damaged)
+    while let Some(row) = rows.next()? {
+        let id = row.text(0)?.unwrap_or_default();
+        if id != job {
+            flush(&job, &mut held, places)?;
+            job.clear();
+            job.push_str(id);
+        }
+        let mut values = [Value::Null; SAMPLE_VALUES];
+        for (k, c) in columns.iter().enumerate() {
+            values[k] = match c.kind {
+                Kind::Integer => row.integer(k + 2).map_or(Value::Null, Value::Integer),
+                Kind::Real => row.real(k + 2).map_or(Value::Null, Value::Real),
+                Kind::Text => unreachable!("a sample's values past its key are numbers"),
+            };
+        }
+        held.push((row.integer(1).unwrap_or_default(), values));
+    }
+    flush(&job, &mut held, places)?;
+    Ok(count)
+}
+
+/// A distribution row held: its stored index, and where its kind and data are in the job's
+/// text.
+struct HeldDist {
+    idx: i64,
+    kind: std::ops::Range<usize>,
+    data: std::ops::Range<usize>,
+    crc32c: Option<i64>,
+}
+
+/// The distributions, each job's rows gathered, then handed out as job_id, idx, t, kind, data:
+/// the job's own (idx -1, no t) first, then each place's in order, by kind, the final state's
+/// kinds at the last place only.
+fn distributions_by_place<E: From<StoreError>>(
+    mut rows: super::raw::Cursor<'_>,
+    places: &mut Places<'_>,
+    each: &mut impl FnMut(&[Value<'_>]) -> std::result::Result<(), E>,
+) -> std::result::Result<u64, E> {
+    let mut job = String::new();
+    let mut text = String::new();
+    let mut held: Vec<HeldDist> = vec![];
+    let mut count = 0u64;
+    let mut flush = |job: &str,
+                     held: &mut Vec<HeldDist>,
+                     text: &mut String,
+                     places: &mut Places<'_>|
+     -> std::result::Result<(), E> {
+        if job.is_empty() {
+            return Ok(());
+        }
+        places.load(job)?;
+        let mut emit = |d: &HeldDist, idx: i64, t: Option<f64>| -> std::result::Result<(), E> {
+            let kind = &text[d.kind.clone()];
+            let data = &text[d.data.clone()];
+            checksum::verify(
+                data.as_bytes(),
+                d.crc32c,
+                job,
+                Blob::Distribution,
+                Some(d.idx),
+                Some(kind),
+            )
+            .map_err(StoreError::Damaged)?;
+            let t = t.map_or(Value::Null, Value::Real);
+            each(&[
+                Value::Text(job),
+                Value::Integer(idx),
+                t,
+                Value::Text(kind),
+                Value::Text(data),
+            ])?;
+            count += 1;
+            Ok(())
+        };
+        // Rows by stored index, then kind: those of one index are a run.
+        let run = |idx: i64| {
+            let from = held.partition_point(|d| d.idx < idx);
+            let to = held.partition_point(|d| d.idx <= idx);
+            &held[from..to]
+        };
+        for d in run(-1) {
+            emit(d, -1, None)?;
+        }
+        for p in &places.job {
+            for d in run(p.idx) {
+                if p.pos == p.last || !FINAL_KINDS.contains(&&text[d.kind.clone()]) {
+                    emit(d, p.pos, Some(p.t))?;
+                }
+            }
+        }
+        held.clear();
+        text.clear();
+        Ok(())
+    };
+    while let Some(row) = rows.next()? {
+        let id = row.text(0)?.unwrap_or_default();
+        if id != job {
+            flush(&job, &mut held, &mut text, places)?;
+            job.clear();
+            job.push_str(id);
+        }
+        let kind = row.text(2)?.unwrap_or_default();
+        let from = text.len();
+        text.push_str(kind);
+        let kind = from..text.len();
+        let data = row.text(3)?.unwrap_or_default();
+        text.push_str(data);
+        held.push(HeldDist {
+            idx: row.integer(1).unwrap_or_default(),
+            kind,
+            data: last_bytes(&text, data.len()),
+            crc32c: row.integer(4),
+        });
+    }
+    flush(&job, &mut held, &mut text, places)?;
+    Ok(count)
+}
+
+/// The range of the last `len` bytes of `text`.
+fn last_bytes(text: &str, len: usize) -> std::ops::Range<usize> {
+    text.len() - len..text.len()
 }

@@ -23,9 +23,12 @@ macro_rules! fitted_for_campaign {
 /// campaign's fits of it exist (a job being extended past the campaign's end).
 macro_rules! campaign_view {
     // `cut` is MATERIALIZED so that its stopping time (a subquery over the job's samples) is
-    // found once per job, not once per sample as an inlined view would. The places are numbered
-    // over the narrow rows of `place` and joined back to the whole rows: a window sorts every
-    // column it is given, and sorting 27 of them took the view twice as long.
+    // found once per job, not once per sample as an inlined view would, and only for a campaign
+    // with a stopping temperature (the subquery reads every sample of the job). The places are
+    // numbered over the narrow rows of `place` and joined back to the whole rows: a window
+    // sorts every column it is given, and sorting 27 of them took the view twice as long. Both
+    // window functions take one window, so the places are sorted once. `place` (job_id, idx,
+    // t, pos, last) is also read on its own, by the export.
     // `$tol`: the SQL parameter holding the relative tolerance within which a sample time is
     // the campaign's end (the analysis' `SAME_TIME`, bound by the caller).
     // `$jobs` (optional): the SQL parameter holding a JSON array of job ids to keep to, looked up
@@ -53,15 +56,18 @@ macro_rules! campaign_view {
             ") AS hi, c.t_end * (1 - ",
             $tol,
             ") AS lo,
-                  (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
-                     AND s.temperature < c.stop_temperature) AS cold
+                  CASE WHEN c.stop_temperature IS NOT NULL THEN
+                    (SELECT MIN(s.t) FROM samples s WHERE s.job_id = c.job_id AND s.idx >= 0
+                       AND s.temperature < c.stop_temperature) END AS cold
            FROM cjobs c),
          place AS (
-           SELECT s.job_id, s.idx, ROW_NUMBER() OVER (PARTITION BY s.job_id ORDER BY s.t) - 1 AS pos,
-                  COUNT(*) OVER (PARTITION BY s.job_id) - 1 AS last
+           SELECT s.job_id, s.idx, s.t, ROW_NUMBER() OVER w - 1 AS pos,
+                  COUNT(*) OVER w - 1 AS last
            FROM cut JOIN samples s ON s.job_id = cut.job_id
            WHERE s.t <= cut.hi AND (s.idx >= 0 OR s.t >= cut.lo)
-             AND (cut.cold IS NULL OR s.t <= cut.cold)),
+             AND (cut.cold IS NULL OR s.t <= cut.cold)
+           WINDOW w AS (PARTITION BY s.job_id ORDER BY s.t
+                        ROWS BETWEEN UNBOUNDED PRECEDING AND UNBOUNDED FOLLOWING)),
          v AS (
            SELECT s.*, place.pos, place.last FROM place
            JOIN samples s ON s.job_id = place.job_id AND s.idx = place.idx)
@@ -78,6 +84,7 @@ mod export;
 mod open;
 mod plan;
 mod query;
+mod raw;
 mod read;
 mod refit;
 mod rows;
@@ -89,7 +96,7 @@ mod writer;
 pub use checksum::{Blob, Damage};
 pub use doctor::{Examined, Problem};
 pub use error::{Result, StoreError};
-pub use export::{Column, DIST_COLUMNS, FITS, Kind, Table};
+pub use export::{Column, DIST_COLUMNS, FITS, Kind, Table, Value};
 pub use open::{APPLICATION_ID, open, open_read_only};
 pub use query::{Cell, QueryResult, read_only_query};
 pub use read::{FrameRef, JobExponents, JobInfo, PlanInfo, StoredFit, Window};

@@ -67,6 +67,91 @@ async fn seen(store: &Store, campaign: &str) -> Vec<Vec<Cell>> {
     out
 }
 
+/// The export's samples and distributions of `campaign` are the campaign's own view of them,
+/// row for row (the export joins the view's places to the rows itself; the reads here take the
+/// view whole from SQLite).
+async fn export_is_the_view(store: &Store, campaign: &str) {
+    use sweep::store::{Table, Value};
+    let mut exported = vec![];
+    store
+        .export_rows::<sweep::store::StoreError>(Table::Samples, campaign, SAME_TIME, |r| {
+            let mut v = vec![];
+            for x in r {
+                v.push(match *x {
+                    Value::Text(s) => s.to_string(),
+                    Value::Integer(i) => format!("{i}"),
+                    Value::Real(x) => format!("{:x}", x.to_bits()),
+                    Value::Null => "null".into(),
+                });
+            }
+            exported.push(v.join(" "));
+            Ok(())
+        })
+        .await
+        .unwrap();
+    let viewed: Vec<String> = store
+        .campaign_samples(campaign, SAME_TIME)
+        .await
+        .unwrap()
+        .into_iter()
+        .map(|(job, s)| {
+            let mut v = vec![job, s.idx.to_string()];
+            for x in [s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot, s.t_int] {
+                v.push(format!("{:x}", x.to_bits()));
+            }
+            for i in [s.f_trans, s.f_rot, s.f_int, s.n_clusters] {
+                v.push(i.to_string());
+            }
+            v.push(format!("{:x}", s.mean_mass.to_bits()));
+            v.push(s.largest_mass.to_string());
+            v.push(format!("{:x}", s.largest_fraction.to_bits()));
+            v.push(i64::from(s.spanning).to_string());
+            v.push(format!("{:x}", s.coordination.to_bits()));
+            v.push(format!("{:x}", s.coordination_largest.to_bits()));
+            v.extend(s.counters.iter().map(|c| c.to_string()));
+            v.join(" ")
+        })
+        .collect();
+    assert!(!viewed.is_empty(), "{campaign}");
+    assert_eq!(exported, viewed, "{campaign}: samples");
+    // Distributions: (job, idx, kind, data) in the export's order; the view's reads give a
+    // final state's kind at the campaign's last sample as a per-job row (-1).
+    let mut exported = vec![];
+    store
+        .export_rows::<sweep::store::StoreError>(Table::Distributions, campaign, SAME_TIME, |r| {
+            let (Value::Text(job), Value::Integer(idx), Value::Text(kind), Value::Text(data)) =
+                (r[0], r[1], r[3], r[4])
+            else {
+                panic!("{r:?}")
+            };
+            exported.push((job.to_string(), idx, kind.to_string(), data.to_string()));
+            Ok(())
+        })
+        .await
+        .unwrap();
+    let kinds: std::collections::BTreeSet<String> =
+        exported.iter().map(|(_, _, k, _)| k.clone()).collect();
+    assert!(
+        kinds.contains("mass") && kinds.contains("box_counts"),
+        "{kinds:?}"
+    );
+    for kind in &kinds {
+        let final_kind = kind == "box_counts" || kind == "partial_clusters";
+        let mut mine: Vec<(String, i64, String)> = exported
+            .iter()
+            .filter(|(_, _, k, _)| k == kind)
+            .map(|(j, i, _, d)| (j.clone(), if final_kind { -1 } else { *i }, d.clone()))
+            .collect();
+        let mut theirs = store
+            .campaign_distributions(campaign, kind, f64::NEG_INFINITY, f64::INFINITY, SAME_TIME)
+            .await
+            .unwrap();
+        mine.sort();
+        theirs.sort();
+        assert_eq!(mine, theirs, "{campaign}: {kind}");
+    }
+}
+
 /// Equal row for row, naming the first row that differs.
 fn same(a: &[Vec<Cell>], b: &[Vec<Cell>], what: &str) {
     for (k, (x, y)) in a.iter().zip(b).enumerate() {
@@ -131,6 +216,7 @@ fn a_longer_end_extends_the_stored_jobs_and_equals_a_direct_run() {
                 straight.events
             );
             same(&seen(&grown, "g").await, &seen(&direct, "g").await, &tag);
+            export_is_the_view(&grown, "g").await;
             // The stored samples are those of the direct run, but for the first end's own
             // sample where it is no sample of the schedule: kept aside (negative index).
             let stored = "select * from samples where idx >= 0 order by job_id, idx";
@@ -230,6 +316,9 @@ fn a_campaign_with_an_earlier_end_keeps_its_own_view_of_shared_jobs() {
         same(&seen(&both, "short").await, &alone_seen, "waiting");
         run(&both, &RunOptions::new(None)).await;
         same(&seen(&both, "short").await, &alone_seen, "extended");
+        for c in ["short", "long"] {
+            export_is_the_view(&both, c).await;
+        }
         // A third campaign planned later with the short end simulates nothing and sees the
         // same (its end sample was kept aside when the jobs were extended).
         let again = sweep_file(dir.path(), "again", "\"thick\"", 1.63, "");
@@ -441,6 +530,9 @@ fn a_stopping_temperature_is_the_campaigns_own() {
             &seen(&alone, "cold").await,
             "cold",
         );
+        for c in ["cold", "full"] {
+            export_is_the_view(&both, c).await;
+        }
     });
 }
 
