@@ -11,13 +11,31 @@ pub async fn merge_all(
     store: &Store,
     shards: &[PathBuf],
 ) -> Result<Vec<(PathBuf, MergeCounts)>, ExecError> {
+    let failed = |shard: &PathBuf| {
+        let shard = shard.clone();
+        move |source| ExecError::Merge { shard, source }
+    };
     let mut out = Vec::with_capacity(shards.len());
-    for s in shards {
-        let c = store.merge(s).await.map_err(|source| ExecError::Merge {
-            shard: s.clone(),
-            source,
-        })?;
-        out.push((s.clone(), c));
+    let Some(first) = shards.first() else {
+        return Ok(out);
+    };
+    // Each shard is checked (it alone is read) while the one before it is merged (this
+    // database is written): two cores at work. The shards are merged in order, and the first
+    // that fails stops the merge, as one at a time would.
+    let mut checked = store.check_shard(first).await.map_err(failed(first))?;
+    for (k, s) in shards.iter().enumerate() {
+        let next = shards.get(k + 1);
+        let (merged, next_checked) = tokio::join!(store.merge_checked(checked), async {
+            match next {
+                Some(n) => Some(store.check_shard(n).await),
+                None => None,
+            }
+        });
+        out.push((s.clone(), merged.map_err(failed(s))?));
+        match (next, next_checked) {
+            (Some(n), Some(c)) => checked = c.map_err(failed(n))?,
+            _ => break,
+        }
     }
     Ok(out)
 }

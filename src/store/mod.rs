@@ -104,7 +104,7 @@ pub use rows::{
     CampaignRun, Claim, Claimed, ConfigId, Distribution, EndState, FitRow, JobId, JobRow, JobState,
     Place, PlanCounts, PointState, Provenance, Retarget, SampleRow, StoredJob, Usage, Write,
 };
-pub use shard::{MergeCounts, ShardJob, Submission};
+pub use shard::{CheckedShard, MergeCounts, ShardJob, Submission};
 pub use status::{
     CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, missing_fits,
     sample_times, status, stored_runs,

@@ -17,6 +17,13 @@ static MIGRATOR: Migrator = sqlx::migrate!("./migrations");
 /// How long a writer waits for the lock before giving up.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(60);
 
+/// The page cache of every connection, in KiB (negative, as SQLite takes it).
+macro_rules! cache_kib {
+    () => {
+        "-65536"
+    };
+}
+
 fn options(path: &Path) -> SqliteConnectOptions {
     SqliteConnectOptions::new()
         .filename(path)
@@ -26,8 +33,11 @@ fn options(path: &Path) -> SqliteConnectOptions {
         .foreign_keys(true)
         // 64 MiB of page cache (the default is 2 MiB): the job-id indexes of a 100000-job
         // campaign fit, and planning stays a sequential write.
-        .pragma("cache_size", "-65536")
+        .pragma("cache_size", cache_kib!())
 }
+
+/// Sets a connection's page cache back to what [`options`] gives it.
+pub(super) const CACHE_SIZE: &str = concat!("PRAGMA cache_size = ", cache_kib!());
 
 fn not_sqlite(path: &Path, e: &sqlx::Error) -> StoreError {
     StoreError::NotSqlite {

@@ -49,6 +49,12 @@ fn boundary(s: &str) -> &'static str {
     if s == "periodic" { "periodic" } else { "walls" }
 }
 
+/// A shard that passed the checks of [`Store::check_shard`], to be merged.
+#[derive(Debug)]
+pub struct CheckedShard {
+    path: String,
+}
+
 impl Store {
     /// The campaign's jobs that are not done (pending, failed, or running elsewhere), in plan
     /// order, with their run configs and last checkpoints.
@@ -222,6 +228,14 @@ impl Store {
     /// Folds a shard into this database. Refuses a file that is not a sweep database, one of
     /// another schema version, or one holding jobs this database's campaigns do not have.
     pub async fn merge(&self, shard: &Path) -> Result<MergeCounts> {
+        let checked = self.check_shard(shard).await?;
+        self.merge_checked(checked).await
+    }
+
+    /// The checks of [`Store::merge`] that read the shard alone: its schema version, SQLite's
+    /// own check, every checksum, done jobs complete. They write nothing here, so the next
+    /// shard can be checked while this one is merged.
+    pub async fn check_shard(&self, shard: &Path) -> Result<CheckedShard> {
         let path = shard.display().to_string();
         // Checks the shard on its own first (clear errors for junk and newer files).
         let s = super::open_read_only(shard).await?;
@@ -260,7 +274,20 @@ impl Store {
                 ),
             });
         }
+        Ok(CheckedShard { path })
+    }
+
+    /// Folds a shard that [`Store::check_shard`] passed into this database, in one
+    /// transaction.
+    pub async fn merge_checked(&self, shard: CheckedShard) -> Result<MergeCounts> {
+        let path = shard.path;
         let mut conn = self.pool().acquire().await?;
+        // Each shard's rows land all over this database's trees (job ids are hashes): a page
+        // cache of 512 MiB for the merge keeps the pages a merge revisits in memory (SQLite
+        // takes it as it needs it; the connection's own 64 MiB is restored after).
+        sqlx::query("PRAGMA cache_size = -524288")
+            .execute(&mut *conn)
+            .await?;
         sqlx::query("ATTACH DATABASE ?1 AS shard")
             .bind(&path)
             .execute(&mut *conn)
@@ -379,6 +406,9 @@ impl Store {
         }
         .await;
         let _ = sqlx::query("DETACH DATABASE shard")
+            .execute(&mut *conn)
+            .await;
+        let _ = sqlx::query(super::open::CACHE_SIZE)
             .execute(&mut *conn)
             .await;
         result
