@@ -378,6 +378,7 @@ impl Store {
                     let mut places = Places {
                         cursor: h.prepare(PLACES_SQL, &view)?,
                         ahead: None,
+                        ahead_job: String::new(),
                         job: vec![],
                     };
                     let n = if table == Table::Samples {
@@ -401,9 +402,17 @@ impl Store {
 fn typed<'r>(row: &'r Row<'_>, i: usize, c: &Column) -> Result<Value<'r>> {
     Ok(match c.kind {
         Kind::Text => row.text(i)?.map_or(Value::Null, Value::Text),
+        kind => number(row, i, kind),
+    })
+}
+
+/// A column of numbers read as its kind (borrowing nothing from the row).
+fn number(row: &Row<'_>, i: usize, kind: Kind) -> Value<'static> {
+    match kind {
         Kind::Integer => row.integer(i).map_or(Value::Null, Value::Integer),
         Kind::Real => row.real(i).map_or(Value::Null, Value::Real),
-    })
+        Kind::Text => unreachable!("column {i} is text, not a number"),
+    }
 }
 
 /// A sample the campaign sees: its stored index, time, place and the job's last place.
@@ -418,8 +427,10 @@ struct Place {
 /// The places, read job by job alongside a table's rows (both in job order).
 struct Places<'h> {
     cursor: super::raw::Cursor<'h>,
-    /// The first place of the next job, read ahead.
-    ahead: Option<(String, Place)>,
+    /// The place read ahead (of the job `ahead_job`), not yet taken.
+    ahead: Option<Place>,
+    /// The job of the place read ahead (kept to be refilled, not reallocated).
+    ahead_job: String,
     /// The places of the job at hand, by place.
     job: Vec<Place>,
 }
@@ -433,85 +444,104 @@ impl Places<'_> {
                 let Some(row) = self.cursor.next()? else {
                     return Ok(());
                 };
-                let id = row.text(0)?.unwrap_or_default().to_string();
-                let place = Place {
+                self.ahead_job.clear();
+                self.ahead_job.push_str(row.text(0)?.unwrap_or_default());
+                self.ahead = Some(Place {
                     idx: row.integer(1).unwrap_or_default(),
                     t: row.real(2).unwrap_or_default(),
                     pos: row.integer(3).unwrap_or_default(),
                     last: row.integer(4).unwrap_or_default(),
-                };
-                self.ahead = Some((id, place));
+                });
             }
-            let (id, place) = self.ahead.as_ref().expect("read ahead above");
-            match id.as_str().cmp(job) {
+            match self.ahead_job.as_str().cmp(job) {
                 // A job of the view without rows in the table: passed over.
                 std::cmp::Ordering::Less => self.ahead = None,
-                std::cmp::Ordering::Equal => {
-                    self.job.push(*place);
-                    self.ahead = None;
-                }
+                std::cmp::Ordering::Equal => self.job.extend(self.ahead.take()),
                 std::cmp::Ordering::Greater => return Ok(()),
             }
         }
     }
 }
 
+/// Reads `rows` (job_id first, in job order) job by job: `hold` takes each row into `held`;
+/// once a job's rows are all read, `flush` gets the job, its places and what was held (which
+/// it leaves empty for the next job).
+fn by_job<H, E: From<StoreError>>(
+    mut rows: super::raw::Cursor<'_>,
+    places: &mut Places<'_>,
+    held: &mut H,
+    mut hold: impl FnMut(&Row<'_>, &mut H) -> std::result::Result<(), E>,
+    mut flush: impl FnMut(&str, &[Place], &mut H) -> std::result::Result<(), E>,
+) -> std::result::Result<(), E> {
+    let mut end = |job: &str, held: &mut H| -> std::result::Result<(), E> {
+        places.load(job)?;
+        flush(job, &places.job, held)
+    };
+    let mut job = String::new();
+    while let Some(row) = rows.next()? {
+        let id = row.text(0)?.unwrap_or_default();
+        if id != job {
+            if !job.is_empty() {
+                end(&job, held)?;
+            }
+            job.clear();
+            job.push_str(id);
+        }
+        hold(&row, held)?;
+    }
+    if !job.is_empty() {
+        end(&job, held)?;
+    }
+    Ok(())
+}
+
 /// The number of sample columns after job_id and idx.
 const SAMPLE_VALUES: usize = 25;
+
+/// A sample row held: its stored index and its values past the key.
+type HeldSample = (i64, [Value<'static>; SAMPLE_VALUES]);
 
 /// The samples, each job's rows gathered, then handed out in the order of its places, with the
 /// place as `idx`.
 fn samples_by_place<E: From<StoreError>>(
-    mut rows: super::raw::Cursor<'_>,
+    rows: super::raw::Cursor<'_>,
     places: &mut Places<'_>,
     each: &mut impl FnMut(&[Value<'_>]) -> std::result::Result<(), E>,
 ) -> std::result::Result<u64, E> {
     let columns = &SAMPLE_COLUMNS[2..];
     debug_assert_eq!(columns.len(), SAMPLE_VALUES);
-    let mut job = String::new();
-    // The job's rows by stored index: (idx, values).
-    let mut held: Vec<(i64, [Value<'static>; SAMPLE_VALUES])> = vec![];
     let mut count = 0u64;
-    let mut flush = |job: &str,
-                     held: &mut Vec<(i64, [Value<'static>; SAMPLE_VALUES])>,
-                     places: &mut Places<'_>|
-     -> std::result::Result<(), E> {
-        if job.is_empty() {
-            return Ok(());
-        }
-        places.load(job)?;
-        for p in &places.job {
-            let Ok(k) = held.binary_search_by_key(&p.idx, |(i, _)| *i) else {
-                continue;
-            };
-            let mut values = [Value::Null; 2 + SAMPLE_VALUES];
-            values[0] = Value::Text(job);
-            values[1] = Value::Integer(p.pos);
-            values[2..].copy_from_slice(&held[k].1);
-            each(&values)?;
-            count += 1;
-        }
-        held.clear();
-        Ok(())
-    };
-    while let Some(row) = rows.next()? {
-        let id = row.text(0)?.unwrap_or_default();
-        if id != job {
-            flush(&job, &mut held, places)?;
-            job.clear();
-            job.push_str(id);
-        }
-        let mut values = [Value::Null; SAMPLE_VALUES];
-        for (k, c) in columns.iter().enumerate() {
-            values[k] = match c.kind {
-                Kind::Integer => row.integer(k + 2).map_or(Value::Null, Value::Integer),
-                Kind::Real => row.real(k + 2).map_or(Value::Null, Value::Real),
-                Kind::Text => unreachable!("a sample's values past its key are numbers"),
-            };
-        }
-        held.push((row.integer(1).unwrap_or_default(), values));
-    }
-    flush(&job, &mut held, places)?;
+    // The job's rows by stored index.
+    let mut held: Vec<HeldSample> = vec![];
+    by_job::<_, E>(
+        rows,
+        places,
+        &mut held,
+        |row, held| {
+            let mut values = [Value::Null; SAMPLE_VALUES];
+            for (k, c) in columns.iter().enumerate() {
+                // A sample's values past its key are numbers.
+                values[k] = number(row, k + 2, c.kind);
+            }
+            held.push((row.integer(1).unwrap_or_default(), values));
+            Ok(())
+        },
+        |job, places, held| {
+            for p in places {
+                let Ok(k) = held.binary_search_by_key(&p.idx, |(i, _)| *i) else {
+                    continue;
+                };
+                let mut values = [Value::Null; 2 + SAMPLE_VALUES];
+                values[0] = Value::Text(job);
+                values[1] = Value::Integer(p.pos);
+                values[2..].copy_from_slice(&held[k].1);
+                each(&values)?;
+                count += 1;
+            }
+            held.clear();
+            Ok(())
+        },
+    )?;
     Ok(count)
 }
 
@@ -528,91 +558,77 @@ struct HeldDist {
 /// the job's own (idx -1, no t) first, then each place's in order, by kind, the final state's
 /// kinds at the last place only.
 fn distributions_by_place<E: From<StoreError>>(
-    mut rows: super::raw::Cursor<'_>,
+    rows: super::raw::Cursor<'_>,
     places: &mut Places<'_>,
     each: &mut impl FnMut(&[Value<'_>]) -> std::result::Result<(), E>,
 ) -> std::result::Result<u64, E> {
-    let mut job = String::new();
-    let mut text = String::new();
-    let mut held: Vec<HeldDist> = vec![];
     let mut count = 0u64;
-    let mut flush = |job: &str,
-                     held: &mut Vec<HeldDist>,
-                     text: &mut String,
-                     places: &mut Places<'_>|
-     -> std::result::Result<(), E> {
-        if job.is_empty() {
-            return Ok(());
-        }
-        places.load(job)?;
-        let mut emit = |d: &HeldDist, idx: i64, t: Option<f64>| -> std::result::Result<(), E> {
-            let kind = &text[d.kind.clone()];
-            let data = &text[d.data.clone()];
-            checksum::verify(
-                data.as_bytes(),
-                d.crc32c,
-                job,
-                Blob::Distribution,
-                Some(d.idx),
-                Some(kind),
-            )
-            .map_err(StoreError::Damaged)?;
-            let t = t.map_or(Value::Null, Value::Real);
-            each(&[
-                Value::Text(job),
-                Value::Integer(idx),
-                t,
-                Value::Text(kind),
-                Value::Text(data),
-            ])?;
-            count += 1;
+    // The job's rows by stored index and kind, and the text they point into.
+    let mut held: (Vec<HeldDist>, String) = (vec![], String::new());
+    by_job::<_, E>(
+        rows,
+        places,
+        &mut held,
+        |row, (held, text)| {
+            let kind = append(text, row.text(2)?.unwrap_or_default());
+            let data = append(text, row.text(3)?.unwrap_or_default());
+            held.push(HeldDist {
+                idx: row.integer(1).unwrap_or_default(),
+                kind,
+                data,
+                crc32c: row.integer(4),
+            });
             Ok(())
-        };
-        // Rows by stored index, then kind: those of one index are a run.
-        let run = |idx: i64| {
-            let from = held.partition_point(|d| d.idx < idx);
-            let to = held.partition_point(|d| d.idx <= idx);
-            &held[from..to]
-        };
-        for d in run(-1) {
-            emit(d, -1, None)?;
-        }
-        for p in &places.job {
-            for d in run(p.idx) {
-                if p.pos == p.last || !FINAL_KINDS.contains(&&text[d.kind.clone()]) {
-                    emit(d, p.pos, Some(p.t))?;
+        },
+        |job, places, (held, text)| {
+            let mut emit = |d: &HeldDist, idx: i64, t: Option<f64>| -> std::result::Result<(), E> {
+                let kind = &text[d.kind.clone()];
+                let data = &text[d.data.clone()];
+                checksum::verify(
+                    data.as_bytes(),
+                    d.crc32c,
+                    job,
+                    Blob::Distribution,
+                    Some(d.idx),
+                    Some(kind),
+                )
+                .map_err(StoreError::Damaged)?;
+                count += 1;
+                each(&[
+                    Value::Text(job),
+                    Value::Integer(idx),
+                    t.map_or(Value::Null, Value::Real),
+                    Value::Text(kind),
+                    Value::Text(data),
+                ])
+            };
+            // Rows by stored index, then kind: those of one index are a run.
+            let run = |idx: i64| {
+                let from = held.partition_point(|d| d.idx < idx);
+                let to = held.partition_point(|d| d.idx <= idx);
+                &held[from..to]
+            };
+            for d in run(-1) {
+                emit(d, -1, None)?;
+            }
+            for p in places {
+                for d in run(p.idx) {
+                    if p.pos == p.last || !FINAL_KINDS.contains(&&text[d.kind.clone()]) {
+                        emit(d, p.pos, Some(p.t))?;
+                    }
                 }
             }
-        }
-        held.clear();
-        text.clear();
-        Ok(())
-    };
-    while let Some(row) = rows.next()? {
-        let id = row.text(0)?.unwrap_or_default();
-        if id != job {
-            flush(&job, &mut held, &mut text, places)?;
-            job.clear();
-            job.push_str(id);
-        }
-        let kind = row.text(2)?.unwrap_or_default();
-        let from = text.len();
-        text.push_str(kind);
-        let kind = from..text.len();
-        let data = row.text(3)?.unwrap_or_default();
-        text.push_str(data);
-        held.push(HeldDist {
-            idx: row.integer(1).unwrap_or_default(),
-            kind,
-            data: last_bytes(&text, data.len()),
-            crc32c: row.integer(4),
-        });
-    }
-    flush(&job, &mut held, &mut text, places)?;
+            held.clear();
+            text.clear();
+            Ok(())
+        },
+    )?;
     Ok(count)
 }
 
-/// The range of the last `len` bytes of `text`.
-fn last_bytes(text: &str, len: usize) -> std::ops::Range<usize> {
-    text.len() - len..text.len()
+/// Appends `s` to `text` and returns where it now stands.
+fn append(text: &mut String, s: &str) -> std::ops::Range<usize> {
+    let from = text.len();
+    text.push_str(s);
+    from..text.len()
 }

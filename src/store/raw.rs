@@ -55,12 +55,21 @@ impl Row<'_> {
         }
         // SAFETY: `sqlite3_column_text` then `sqlite3_column_bytes`, in this order, give the
         // value's UTF-8 bytes, which stay valid until the statement steps or is finalized: the
-        // borrow of `self` ends before either (`Row` lives inside one callback).
+        // borrow of `self` ends before either (a `Row` borrows the cursor that steps).
         let bytes = unsafe {
             let p = ffi::sqlite3_column_text(self.stmt.as_ptr(), i as c_int);
             let n = ffi::sqlite3_column_bytes(self.stmt.as_ptr(), i as c_int);
             if p.is_null() {
-                return Ok(Some(""));
+                // Not NULL yet no text: an empty value, unless SQLite ran out of memory.
+                let db = ffi::sqlite3_db_handle(self.stmt.as_ptr());
+                if ffi::sqlite3_errcode(db) != ffi::SQLITE_NOMEM {
+                    return Ok(Some(""));
+                }
+                return Err(StoreError::Raw {
+                    code: ffi::SQLITE_NOMEM,
+                    message: format!("column {i} could not be read as text (out of memory)"),
+                    sql: first_line(self.sql),
+                });
             }
             std::slice::from_raw_parts(p, n as usize)
         };
