@@ -282,17 +282,18 @@ impl Store {
     pub async fn merge_checked(&self, shard: CheckedShard) -> Result<MergeCounts> {
         let path = shard.path;
         let mut conn = self.pool().acquire().await?;
-        // Each shard's rows land all over this database's trees (job ids are hashes): a page
-        // cache of 512 MiB for the merge keeps the pages a merge revisits in memory (SQLite
-        // takes it as it needs it; the connection's own 64 MiB is restored after).
-        sqlx::query("PRAGMA cache_size = -524288")
-            .execute(&mut *conn)
-            .await?;
         sqlx::query("ATTACH DATABASE ?1 AS shard")
             .bind(&path)
             .execute(&mut *conn)
             .await?;
         let result = async {
+            // Each shard's rows land all over this database's trees (job ids are hashes): a
+            // page cache of 512 MiB for the merge keeps the pages a merge revisits in memory
+            // (SQLite takes it as it needs it; the connection's own 64 MiB is restored after,
+            // whatever the merge's outcome).
+            sqlx::query("PRAGMA cache_size = -524288")
+                .execute(&mut *conn)
+                .await?;
             let foreign: Option<String> = sqlx::query_scalar(
                 "SELECT scj.campaign FROM shard.campaign_jobs scj WHERE NOT EXISTS
                    (SELECT 1 FROM main.campaign_jobs cj WHERE cj.campaign = scj.campaign AND cj.job_id = scj.job_id)
