@@ -186,15 +186,26 @@ impl Cursor<'_> {
     fn number(&mut self) -> Option<f64> {
         self.skip_ws();
         let from = self.at;
-        if self.s.get(self.at) == Some(&b'-') {
+        let negative = self.s.get(self.at) == Some(&b'-');
+        if negative {
             self.at += 1;
         }
+        let whole = self.at;
         match self.s.get(self.at)? {
             b'0' => self.at += 1,
             b'1'..=b'9' => {
                 self.digits();
             }
             _ => return None,
+        }
+        if !matches!(self.s.get(self.at), Some(b'.' | b'e' | b'E')) && self.at - whole <= 15 {
+            // An integer below 10^15 < 2^53 is exact in f64: summed digit by digit, it is the
+            // value `f64::from_str` gives (and `-0` is -0.0, as there).
+            let n = self.s[whole..self.at]
+                .iter()
+                .fold(0u64, |n, d| n * 10 + u64::from(d - b'0'));
+            let v = n as f64;
+            return Some(if negative { -v } else { v });
         }
         if self.s.get(self.at) == Some(&b'.') {
             self.at += 1;
@@ -258,6 +269,8 @@ mod tests {
             "[[123456789012345678901234567890,1E+2,1e-2]]",
             "[[1.0,2.0,0.1],[2.0,2.05,0.08]]",
             "[18446744073709551617,9007199254740993]",
+            "[999999999999999,1000000000000001,-999999999999999,-0,0,-7]",
+            "[[12,345],[-6789,0]]",
         ];
         for c in cases {
             let mut fast = vec![];

@@ -367,6 +367,43 @@ fn parquet_row_groups_hold_every_row() {
     }
 }
 
+/// A file that cannot be written (a full disk, here `/dev/full`) fails the encoder thread; the
+/// sink then says why, naming the file, at its next row group or at its finish.
+#[test]
+fn a_failing_encoder_stops_the_sink_with_its_error() {
+    let path = std::path::Path::new("/dev/full");
+    let file = std::fs::OpenOptions::new().write(true).open(path).unwrap();
+    let columns = Table::Distributions.columns();
+    let mut sink = parquet::ParquetSink::new(file, path, columns, "k", 1000).unwrap();
+    let mut failed = None;
+    for i in 0..400_000 {
+        let job = format!("job-{i}");
+        let row = [
+            Value::Text(&job),
+            Value::Integer(i),
+            Value::Real(i as f64 * 0.1234567),
+            Value::Text("mass"),
+            Value::Real(i as f64 * 1.234567),
+            Value::Real(1.0 / (1 + i) as f64),
+            Value::Null,
+            Value::Null,
+        ];
+        if let Err(e) = Sink::row(&mut sink, &row) {
+            failed = Some(e);
+            break;
+        }
+    }
+    let e = match failed {
+        Some(e) => e,
+        None => Box::new(sink).finish().unwrap_err(),
+    };
+    let text = e.to_string();
+    assert!(
+        text.starts_with("/dev/full: writing Parquet") && text.contains("No space"),
+        "{text}"
+    );
+}
+
 /// A value a column cannot hold (none in a REQUIRED column, text in a real one) is refused,
 /// naming the column.
 #[test]
