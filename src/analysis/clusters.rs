@@ -133,6 +133,48 @@ pub fn clusters(s: &Snapshot, pairs: &[(u32, u32)]) -> Clusters {
     }
 }
 
+/// Whether each cluster reaches from wall to wall along z: it holds a particle whose surface is
+/// within `gap` of the wall at z = 0 and one within `gap` of the wall at z = L (centres range over
+/// [d/2, L - d/2]). Every cluster is `false` in a periodic box, which has no walls. A second
+/// spanning rule beside the wrap of [`Clusters::spans`], for comparing the two.
+pub fn wall_to_wall(s: &Snapshot, c: &Clusters, gap: f64) -> Vec<bool> {
+    let mut low = vec![false; c.mass.len()];
+    let mut high = vec![false; c.mass.len()];
+    if s.boundary.periodic(2) {
+        return low;
+    }
+    let half = crate::sim::D / 2.0;
+    for (i, r) in s.r.iter().enumerate() {
+        let k = c.label[i] as usize;
+        low[k] |= r[2] - half <= gap;
+        high[k] |= s.l - half - r[2] <= gap;
+    }
+    low.iter().zip(&high).map(|(&a, &b)| a && b).collect()
+}
+
+/// Whether each cluster, unwrapped through its bonds, is at least as long as the box along a
+/// periodic axis: the extent of its particles (centres' range plus one diameter) reaches L, so
+/// that it meets its own periodic image, bonded to it or not. A cluster that wraps
+/// ([`Clusters::spans`]) does; a fractal one may reach L long before one of its paths closes
+/// around the box. A third spanning rule, for comparing the others.
+pub fn box_long(s: &Snapshot, c: &Clusters) -> Vec<bool> {
+    let k = c.mass.len();
+    let mut lo = vec![[f64::INFINITY; 3]; k];
+    let mut hi = vec![[f64::NEG_INFINITY; 3]; k];
+    for (i, u) in c.unwrapped.iter().enumerate() {
+        let m = c.label[i] as usize;
+        for a in 0..3 {
+            lo[m][a] = lo[m][a].min(u[a]);
+            hi[m][a] = hi[m][a].max(u[a]);
+        }
+    }
+    (0..k)
+        .map(|m| {
+            (0..3).any(|a| s.boundary.periodic(a) && hi[m][a] - lo[m][a] + crate::sim::D >= s.l)
+        })
+        .collect()
+}
+
 /// Summary numbers of a cluster decomposition.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ClusterStats {
@@ -240,6 +282,49 @@ mod tests {
         );
         assert!((st.coordination - 1.8).abs() < 1e-12);
         assert_eq!(st.coordination_histogram, vec![0, 2, 8]);
+    }
+
+    /// A column of 12 bonded particles 4 apart (d = 4) in a box of side 50 reaches from z = 2
+    /// to z = 46: the low wall touched, the high one 2 away (surface at 48). A gap of 2 makes
+    /// it wall to wall, a gap below 2 does not; a single far from both walls never is, and in
+    /// a periodic box nothing is.
+    #[test]
+    fn a_column_from_wall_to_wall_is_found_by_its_gap() {
+        let mut r: Vec<[f64; 3]> = (0..12)
+            .map(|k| [10.0, 10.0, 2.0 + 4.0 * k as f64])
+            .collect();
+        r.push([30.0, 30.0, 25.0]);
+        let bonds = (0..11).map(|k| (k, k + 1)).collect();
+        let mut s = snap(50.0, r, bonds);
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(c.mass, vec![12, 1]);
+        assert_eq!(wall_to_wall(&s, &c, 2.0), vec![true, false]);
+        assert_eq!(wall_to_wall(&s, &c, 1.999), vec![false, false]);
+        assert_eq!(c.spans, vec![false, false]);
+        s.boundary = crate::sim::Boundary::Periodic;
+        assert_eq!(wall_to_wall(&s, &c, 2.0), vec![false, false]);
+    }
+
+    /// A chain along x of 25 links of 4 in a box of side 100 unwraps to 96 + d = 100 long: it
+    /// is box-long without wrapping; one link fewer is not. Along z, between walls, length does
+    /// not count.
+    #[test]
+    fn a_chain_as_long_as_the_box_is_box_long_without_wrapping() {
+        let s = chain(100.0, 25, 4.0, 50.0);
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(
+            (c.spans.clone(), box_long(&s, &c)),
+            (vec![false], vec![true])
+        );
+        let s = chain(100.0, 24, 4.0, 50.0);
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(box_long(&s, &c), vec![false]);
+        let r = (0..25)
+            .map(|k| [10.0, 10.0, 2.0 + 4.0 * k as f64])
+            .collect();
+        let s = snap(100.0, r, (0..24).map(|k| (k, k + 1)).collect());
+        let c = clusters(&s, &neighbour_pairs(&s));
+        assert_eq!(box_long(&s, &c), vec![false]);
     }
 
     /// Three particles bonded to a fourth of higher index: the centre is the second of each
