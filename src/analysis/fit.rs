@@ -102,6 +102,65 @@ pub fn line(x: &[f64], y: &[f64]) -> Line {
     }
 }
 
+/// A quantity extrapolated to N -> infinity: y(N) = a + b N^(-1/3) (MODEL.md, "Extrapolation in
+/// N").
+#[derive(Clone, Debug, PartialEq)]
+pub struct SizeLimit {
+    /// a, the value at N -> infinity, and its standard error.
+    pub value: f64,
+    pub stderr: f64,
+    /// b, the coefficient of N^(-1/3).
+    pub slope: f64,
+    /// chi^2 of the fit per degree of freedom (sizes - 2).
+    pub chi2_dof: f64,
+    pub sizes: usize,
+}
+
+/// Fits y = a + b N^(-1/3) to `(N, y, se)`, one row per size, weighted by 1 / se^2 (weighted
+/// least squares). At fixed phi the box side L grows as N^(1/3), so the term is a correction in
+/// 1 / L. The standard error of a is the fit's, scaled up by sqrt(chi^2 / dof) when the points
+/// scatter more than their errors say (never down). Needs three sizes with an error above 0.
+pub fn fit_size_limit(rows: &[(f64, f64, f64)]) -> Result<SizeLimit, FitError> {
+    let rows: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter(|r| r.0 > 0.0 && r.1.is_finite() && r.2 > 0.0 && r.2.is_finite())
+        .copied()
+        .collect();
+    if rows.len() < 3 {
+        return Err(FitError::TooFewPoints {
+            got: rows.len(),
+            need: 3,
+        });
+    }
+    let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(n, y, se) in &rows {
+        let (x, w) = (n.powf(-1.0 / 3.0), 1.0 / (se * se));
+        s += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    let det = s * sxx - sx * sx;
+    if !(det > 0.0) {
+        return Err(FitError::TooFewPoints { got: 1, need: 3 });
+    }
+    let a = (sxx * sy - sx * sxy) / det;
+    let b = (s * sxy - sx * sy) / det;
+    let chi2: f64 = rows
+        .iter()
+        .map(|&(n, y, se)| ((y - a - b * n.powf(-1.0 / 3.0)) / se).powi(2))
+        .sum();
+    let chi2_dof = chi2 / (rows.len() - 2) as f64;
+    Ok(SizeLimit {
+        value: a,
+        stderr: (sxx / det * chi2_dof.max(1.0)).sqrt(),
+        slope: b,
+        chi2_dof,
+        sizes: rows.len(),
+    })
+}
+
 /// Aggregation: r_g ~ m^(1/D_f). Fits log r_g against log m over the given clusters (mass,
 /// radius of gyration) with mass >= `m_min`; D_f = 1 / slope. The window is in mass.
 pub fn fit_fractal_dimension(clusters: &[(u32, f64)], m_min: u32) -> Result<Fit, FitError> {
@@ -335,6 +394,47 @@ pub fn fit_growth(
 
 #[cfg(test)]
 mod tests {
+
+    /// y = 2 + 3 N^(-1/3) at N = 1000, 8000, 64000 (x = 0.1, 0.05, 0.025), each +- 0.1: a = 2
+    /// exactly, with the standard error of the weighted fit, sqrt(Sxx / det) = sqrt(0.015), since
+    /// chi^2 = 0 does not scale it down.
+    #[test]
+    fn the_size_limit_of_exact_points_is_their_intercept() {
+        let rows: Vec<(f64, f64, f64)> = [1000.0, 8000.0, 64000.0]
+            .iter()
+            .map(|&n: &f64| (n, 2.0 + 3.0 * n.powf(-1.0 / 3.0), 0.1))
+            .collect();
+        let f = fit_size_limit(&rows).unwrap();
+        assert!((f.value - 2.0).abs() < 1e-12, "{f:?}");
+        assert!((f.slope - 3.0).abs() < 1e-10, "{f:?}");
+        assert!((f.stderr - 0.015f64.sqrt()).abs() < 1e-12, "{f:?}");
+        assert!(f.chi2_dof < 1e-20 && f.sizes == 3, "{f:?}");
+    }
+
+    /// Points that scatter by 5 times their errors widen the error of a by sqrt(chi^2 / dof);
+    /// a size without an error (one seed) does not count, and two sizes are too few.
+    #[test]
+    fn the_size_limit_widens_with_scatter_and_needs_three_sizes() {
+        let rows = [
+            (1000.0, 2.3 + 0.5, 0.1),
+            (8000.0, 2.15 - 0.5, 0.1),
+            (64000.0, 2.075 + 0.5, 0.1),
+            (512000.0, 2.0375 - 0.5, 0.1),
+        ];
+        let f = fit_size_limit(&rows).unwrap();
+        assert!(f.chi2_dof > 10.0, "{f:?}");
+        let unscaled =
+            fit_size_limit(&[rows[0], rows[1], rows[2], rows[3]].map(|r| (r.0, r.1, 1.0)))
+                .unwrap()
+                .stderr
+                / 10.0;
+        assert!(
+            (f.stderr / unscaled - f.chi2_dof.sqrt()).abs() < 1e-9,
+            "{f:?} {unscaled}"
+        );
+        let too_few = fit_size_limit(&[rows[0], rows[1], (64000.0, 2.0, 0.0)]);
+        assert_eq!(too_few, Err(FitError::TooFewPoints { got: 2, need: 3 }));
+    }
     use super::*;
     use rand::{RngExt, SeedableRng};
 

@@ -5,6 +5,7 @@
 use super::data::Data;
 use super::figure::{Axis, Figure, Marker, Series, Style};
 use super::points::{Point, percent};
+use crate::analysis::fit::fit_size_limit;
 use std::collections::BTreeMap;
 
 /// A swept parameter: its name in file names, its axis label, how to read it off a point, and
@@ -260,6 +261,11 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         .collect();
     // Order the legend as the points were planned; side by side where they share an x.
     series.sort_by_key(|s| s.color);
+    let limits = if axis.name == "n" {
+        size_limits(&mut series)
+    } else {
+        String::new()
+    };
     let n = series.len() as f64;
     for (k, s) in series.iter_mut().enumerate() {
         s.dodge = 0.015 * (k as f64 - (n - 1.0) / 2.0);
@@ -295,9 +301,14 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         _ => "no fitted job yet".to_string(),
     };
     let against = if axis.name == "n" {
-        " Finite-size convergence: the values should settle as N grows (log N axis)."
+        format!(
+            " Finite-size convergence: the values should settle as N grows (log N axis). Dashed: \
+             y = a + b N^(-1/3) fitted to the sizes with two or more seeds, weighted by their \
+             standard errors, with a, the value at N -> infinity, in the legend (MODEL.md, \
+             \"Extrapolation in N\").{limits}"
+        )
     } else {
-        ""
+        String::new()
     };
     let x = if axis.name == "film" || axis.name == "boundary" {
         Axis::categories(axis.label, names)
@@ -326,6 +337,64 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
         heat: None,
         footer: String::new(),
     }
+}
+
+/// Adds to a trend against N, for each series of points, the fit of y = a + b N^(-1/3)
+/// ([`fit_size_limit`]) drawn dashed in the series' colour from its least N to 10 times its
+/// largest, a and its error in the label. Returns what the caption says of the series that
+/// allow none.
+fn size_limits(series: &mut Vec<Series>) -> String {
+    let mut fits = vec![];
+    let mut none = vec![];
+    for s in series.iter().filter(|s| s.style == Style::Points) {
+        // The band holds (N, y - se, y + se) for the points with two or more seeds.
+        let rows: Vec<(f64, f64, f64)> = s
+            .band
+            .iter()
+            .map(|&(n, lo, hi)| (n, 0.5 * (lo + hi), 0.5 * (hi - lo)))
+            .collect();
+        match fit_size_limit(&rows) {
+            Ok(f) => {
+                let (lo, hi) = s.points.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+                    (a.min(p.0), b.max(p.0))
+                });
+                let curve = (0..=40)
+                    .map(|k| {
+                        let n = lo * (10.0 * hi / lo).powf(k as f64 / 40.0);
+                        (n, f.value + f.slope * n.powf(-1.0 / 3.0))
+                    })
+                    .collect();
+                let label = format!(
+                    "{}: N -> inf {} +- {} (chi2/dof {:.2})",
+                    s.label,
+                    significant(f.value, f.stderr),
+                    significant(f.stderr, f.stderr),
+                    f.chi2_dof
+                );
+                fits.push(Series::new(label, curve, Style::Dashed, s.color));
+            }
+            Err(_) => none.push(format!("{} ({} sizes)", s.label, rows.len())),
+        }
+    }
+    series.extend(fits);
+    if none.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " No extrapolation where fewer than three sizes have two or more seeds: {}.",
+            none.join(", ")
+        )
+    }
+}
+
+/// `x` to the decimal place of the second significant digit of its error `err`.
+fn significant(x: f64, err: f64) -> String {
+    let digits = if err > 0.0 && err.is_finite() {
+        (1.0 - err.log10().floor()).clamp(0.0, 8.0) as usize
+    } else {
+        3
+    };
+    format!("{x:.digits$}")
 }
 
 #[cfg(test)]
@@ -408,6 +477,65 @@ mod tests {
             x.hi
         );
         assert!(line.points.iter().all(|p| p.1 == 1.0), "{:?}", line.points);
+    }
+
+    /// Three sizes of two seeds each whose xi means follow 2 + 8 N^(-1/3) exactly get a dashed
+    /// extrapolation in their colour, labelled with the limit 2 and its error, drawn from the
+    /// least N to 10 times the largest. Two sizes allow none, and the caption says so.
+    #[test]
+    fn a_trend_against_n_extrapolates_to_infinite_n_when_three_sizes_allow() {
+        let figure = |sizes: &[f64]| {
+            let (mut jobs, mut fits) = (vec![], vec![]);
+            for &n in sizes {
+                let mean = 2.0 + 8.0 * n.powf(-1.0 / 3.0);
+                for (seed, dy) in [(1, -0.1), (2, 0.1)] {
+                    let id = format!("n{n}s{seed}");
+                    let mut j = job(&id);
+                    (j.n, j.seed) = (n as i64, seed);
+                    fits.push(stored_fit(&id, "xi", mean + dy));
+                    jobs.push(j);
+                }
+            }
+            let input = Input {
+                campaign: "c".into(),
+                jobs,
+                fits,
+                ..Input::default()
+            };
+            trend(&trend_figures(&Data::new(&input)), "trend_xi_n").clone()
+        };
+        let f = figure(&[1000.0, 8000.0, 64000.0]);
+        let dashed: Vec<&Series> = f
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Dashed)
+            .collect();
+        assert_eq!(dashed.len(), 1, "{:?}", f.series);
+        let points = f.series.iter().find(|s| s.style == Style::Points).unwrap();
+        assert_eq!(dashed[0].color, points.color);
+        // se of each mean 0.1; the weighted fit's error of a is sqrt(0.015) = 0.12.
+        assert!(
+            dashed[0]
+                .label
+                .ends_with("N -> inf 2.00 +- 0.12 (chi2/dof 0.00)"),
+            "{}",
+            dashed[0].label
+        );
+        let (first, last) = (dashed[0].points[0], *dashed[0].points.last().unwrap());
+        assert!((first.0 - 1000.0).abs() < 1e-9 && (last.0 - 640000.0).abs() < 1e-6);
+        assert!((first.1 - 2.8).abs() < 1e-9, "{first:?}");
+        assert!(!f.caption.contains("No extrapolation"), "{}", f.caption);
+
+        let f = figure(&[1000.0, 8000.0]);
+        assert!(f.series.iter().all(|s| s.style != Style::Dashed));
+        assert!(
+            f.caption.contains(
+                "No extrapolation where fewer than three sizes have two or more \
+                                seeds: mean over seeds (2 sizes)."
+            ),
+            "{}",
+            f.caption
+        );
     }
 
     /// The trend figures of t0 for two points that differ in film and phi.
