@@ -12,10 +12,15 @@ seeds with its standard error in brackets (none with one seed):
   - the growth of the mean cluster mass m_bar (weight-averaged, MODEL.md) from t0 to 2 t0,
     m_bar(2 t0) / m_bar(t0), each read at the sample nearest the time;
   - D_f by gyration, D_f by box counting below L_co and L_co itself, xi and t* / t0: the fits;
-  - the largest cluster's fraction of the gas at 2.5 t0 (nearest sample).
+  - the largest cluster's fraction of the gas at 2.5 t0 (nearest sample);
+  - where the folder has `d_f_by_sample.csv` (job_id, data: the job's `d_f_by_sample`
+    distribution, as `sweep query --csv "select job_id, data from distributions where kind =
+    'd_f_by_sample'"` prints it), the slope of D_f against log10 t over the growth window, per
+    job by weighted least squares, then averaged over seeds: D_f's drift per decade of time.
 """
 
 import csv
+import json
 import math
 import os
 import statistics
@@ -52,14 +57,31 @@ def main():
         rows = samples.get(job, [])
         return min(rows, key=lambda r: abs(float(r["t_over_t0"]) - x)) if rows else None
 
+    drift = {}
+    path = os.path.join(folder, "d_f_by_sample.csv")
+    if os.path.exists(path):
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                drift[r["job_id"]] = json.loads(r["data"])
+
+    def slope(job, t0):
+        """D_f's slope against log10 t, weighted by 1 / stderr^2; None with under 3 samples."""
+        pts = [(math.log10(t / t0), d, 1.0 / e**2) for t, d, e in drift.get(job, []) if e and e > 0]
+        if len(pts) < 3:
+            return None
+        s, sx, sy = (sum(w for _, _, w in pts), sum(w * x for x, _, w in pts),
+                     sum(w * y for _, y, w in pts))
+        sxx, sxy = sum(w * x * x for x, _, w in pts), sum(w * x * y for x, y, w in pts)
+        return (s * sxy - sx * sy) / (s * sxx - sx * sx)
+
     groups = {}
     for j in jobs:
         groups.setdefault((j["film"], int(j["n"])), []).append(j)
     print(
         "| film | N | jobs | t0 / t0_theory | m_bar(2 t0) / m_bar(t0) | D_f gyration "
-        "| D_f box | L_co | xi | t* / t0 | largest fraction at 2.5 t0 |"
+        "| D_f box | L_co | xi | t* / t0 | largest fraction at 2.5 t0 | D_f drift per decade of t |"
     )
-    print("|" + "---|" * 11)
+    print("|" + "---|" * 12)
     for (film, n), js in sorted(groups.items()):
         col = lambda name: [real(j[name]) for j in js]
         t0 = [real(j["t0"]) / float(j["t0_theory"]) if real(j["t0"]) else None for j in js]
@@ -86,6 +108,7 @@ def main():
             mean_se(col("xi")),
             mean_se(t_star),
             mean_se(late),
+            mean_se([slope(j["job_id"], float(j["t0_theory"])) for j in js]),
         ]
         print("| " + " | ".join(cells) + " |")
 
