@@ -23,19 +23,10 @@ import csv
 import json
 import math
 import os
-import statistics
 import sys
 
-
-def mean_se(v, digits=2):
-    """The mean of v, with its standard error in brackets, `digits` after the point."""
-    v = [x for x in v if x is not None]
-    if not v:
-        return "-"
-    m = sum(v) / len(v)
-    if len(v) < 2:
-        return f"{m:.{digits}f}"
-    return f"{m:.{digits}f} ({statistics.stdev(v) / math.sqrt(len(v)):.{digits}f})"
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
+from validation import mean_se  # noqa: E402
 
 
 def main():

@@ -17,19 +17,11 @@ its standard error over seeds; a job where it never does counts in `never`.
 """
 
 import csv
-import math
 import os
-import statistics
 import sys
 
-
-def mean_se(v):
-    if not v:
-        return "-"
-    m = sum(v) / len(v)
-    if len(v) < 2:
-        return f"{m:.2f}"
-    return f"{m:.2f} ({statistics.stdev(v) / math.sqrt(len(v)):.2f})"
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
+from validation import mean_se  # noqa: E402
 
 
 def emerged(rows, factor):
