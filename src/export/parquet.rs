@@ -1,16 +1,22 @@
-//! Apache Parquet through the `parquet` crate's column writers (no arrow): each column is
-//! buffered for a row group of [`ROW_GROUP`] rows, then written; a missing value is a
-//! definition level of 0 in an OPTIONAL column.
+//! Apache Parquet through the `parquet` crate's arrow writer: each column is buffered for a row
+//! group of [`ROW_GROUP`] rows, then handed over as an arrow array (texts as dictionary arrays
+//! of their runs, so no text is copied a row); a missing value is a null, an OPTIONAL column's
+//! definition level of 0. The file carries no arrow schema: readers see plain Parquet columns
+//! (texts as UTF-8 strings, dictionary-encoded as Parquet does anyway).
 
 use super::{ExportError, Sink};
 use crate::store::{Column, Kind, Value};
-use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use arrow_array::StringArray;
+use arrow_array::types::Int32Type;
+use arrow_array::{ArrayRef, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch};
+use arrow_buffer::{NullBuffer, ScalarBuffer};
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_writer::ArrowWriterOptions;
+use parquet::basic::Compression;
 use parquet::errors::ParquetError;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
-use parquet::file::writer::SerializedFileWriter;
-use parquet::schema::types::Type;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -21,10 +27,10 @@ use std::thread::JoinHandle;
 /// held at once (one filling, one encoding).
 pub(super) const ROW_GROUP: usize = 1 << 17;
 
+/// A column's present values, in row order (the missing ones are in `Buffer::defs`).
 enum Values {
-    /// Texts as runs of one value, so that a job's id over its rows is one entry here; the
-    /// encoder spreads them into one value a row.
-    Text(Vec<(ByteArray, usize)>, Vec<ByteArray>),
+    /// Texts as runs of one value, so that a job's id over its rows is one entry here.
+    Text(Vec<(String, usize)>),
     Integer(Vec<i64>),
     Real(Vec<f64>),
 }
@@ -36,7 +42,7 @@ struct Buffer {
     defs: Vec<i16>,
 }
 
-type FileWriter = SerializedFileWriter<BufWriter<std::fs::File>>;
+type FileWriter = ArrowWriter<BufWriter<std::fs::File>>;
 
 /// Writes a table's rows as Parquet. Rows are buffered here, a row group at a time; each full
 /// group is handed to an encoder thread, which owns the file, while the next group fills, so
@@ -57,29 +63,21 @@ pub(super) struct ParquetSink {
     encoder: Option<JoinHandle<Result<FileWriter, ParquetError>>>,
 }
 
-fn schema(columns: &[Column]) -> Result<Type, ParquetError> {
-    let mut fields = vec![];
-    for c in columns {
-        let (physical, logical) = match c.kind {
-            Kind::Text => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
-            Kind::Integer => (Physical::INT64, None),
-            Kind::Real => (Physical::DOUBLE, None),
-        };
-        let repetition = if c.nullable {
-            Repetition::OPTIONAL
-        } else {
-            Repetition::REQUIRED
-        };
-        fields.push(Arc::new(
-            Type::primitive_type_builder(c.name, physical)
-                .with_repetition(repetition)
-                .with_logical_type(logical)
-                .build()?,
-        ));
-    }
-    Type::group_type_builder("schema")
-        .with_fields(fields)
-        .build()
+fn schema(columns: &[Column]) -> SchemaRef {
+    let fields: Vec<Field> = columns
+        .iter()
+        .map(|c| {
+            let kind = match c.kind {
+                Kind::Text => {
+                    DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+                }
+                Kind::Integer => DataType::Int64,
+                Kind::Real => DataType::Float64,
+            };
+            Field::new(c.name, kind, c.nullable)
+        })
+        .collect();
+    Arc::new(Schema::new(fields))
 }
 
 impl ParquetSink {
@@ -101,18 +99,22 @@ impl ParquetSink {
                 "sweep.campaign".to_string(),
                 campaign.to_string(),
             )]))
+            .set_max_row_group_row_count(Some(group))
             .build();
-        let writer = SerializedFileWriter::new(
+        let schema = schema(columns);
+        let writer = ArrowWriter::try_new_with_options(
             BufWriter::with_capacity(1 << 20, file),
-            Arc::new(schema(columns).map_err(fail)?),
-            Arc::new(props),
+            schema.clone(),
+            ArrowWriterOptions::new()
+                .with_properties(props)
+                .with_skip_arrow_metadata(true),
         )
         .map_err(fail)?;
         let (to_encoder, groups) = sync_channel::<Vec<Buffer>>(0);
         let (give_back, spare) = sync_channel(1);
         let encoder = std::thread::Builder::new()
             .name("parquet-encoder".into())
-            .spawn(move || encode(writer, groups, give_back))
+            .spawn(move || encode(writer, schema, groups, give_back))
             .map_err(|e| ExportError::Io {
                 path: path.to_path_buf(),
                 source: e,
@@ -194,7 +196,7 @@ fn empty_buffers(columns: &[Column]) -> Vec<Buffer> {
         .map(|&column| Buffer {
             column,
             values: match column.kind {
-                Kind::Text => Values::Text(vec![], vec![]),
+                Kind::Text => Values::Text(vec![]),
                 Kind::Integer => Values::Integer(vec![]),
                 Kind::Real => Values::Real(vec![]),
             },
@@ -207,46 +209,77 @@ fn empty_buffers(columns: &[Column]) -> Vec<Buffer> {
 /// emptied buffers back; returns the writer when the groups end, or the first error.
 fn encode(
     mut writer: FileWriter,
+    schema: SchemaRef,
     groups: Receiver<Vec<Buffer>>,
     give_back: SyncSender<Vec<Buffer>>,
 ) -> Result<FileWriter, ParquetError> {
     for mut buffers in groups {
-        write_group(&mut writer, &mut buffers)?;
+        let columns: Vec<ArrayRef> = buffers.iter_mut().map(array).collect();
+        let batch = RecordBatch::try_new(schema.clone(), columns)?;
+        writer.write(&batch)?;
+        // One row group a group, the last one too.
+        writer.flush()?;
         // Once the sink has finished, nobody takes the set back: it is dropped.
         let _ = give_back.send(buffers);
     }
     Ok(writer)
 }
 
-fn write_group(writer: &mut FileWriter, buffers: &mut [Buffer]) -> Result<(), ParquetError> {
-    let mut group = writer.next_row_group()?;
-    for b in buffers.iter_mut() {
-        let mut col = group
-            .next_column()?
-            .ok_or_else(|| ParquetError::General("fewer columns than the schema".into()))?;
-        let defs = b.column.nullable.then_some(&b.defs[..]);
-        match &mut b.values {
-            Values::Text(runs, v) => {
-                for (value, n) in runs.drain(..) {
-                    v.extend(std::iter::repeat_n(value, n));
-                }
-                col.typed::<ByteArrayType>().write_batch(v, defs, None)?;
-                v.clear();
+/// A buffered column as an arrow array, one slot a row (a missing value a null), leaving the
+/// buffer empty to be filled again.
+fn array(b: &mut Buffer) -> ArrayRef {
+    // Which rows hold a value: every row of a REQUIRED column.
+    let present: Option<Vec<bool>> = b
+        .column
+        .nullable
+        .then(|| b.defs.iter().map(|&d| d == 1).collect());
+    let out: ArrayRef = match &mut b.values {
+        Values::Text(runs) => {
+            // One key a row, the index of its run (0 where a row has no value).
+            let mut keys: Vec<i32> = vec![];
+            for (k, &(_, n)) in runs.iter().enumerate() {
+                keys.extend(std::iter::repeat_n(k as i32, n));
             }
-            Values::Integer(v) => {
-                col.typed::<Int64Type>().write_batch(v, defs, None)?;
-                v.clear();
-            }
-            Values::Real(v) => {
-                col.typed::<DoubleType>().write_batch(v, defs, None)?;
-                v.clear();
-            }
+            let keys = spread(&present, &mut keys);
+            let values = StringArray::from_iter_values(runs.iter().map(|r| r.0.as_str()));
+            runs.clear();
+            let keys = Int32Array::new(keys, nulls(&present));
+            Arc::new(DictionaryArray::<Int32Type>::new(keys, Arc::new(values)))
         }
-        col.close()?;
-        b.defs.clear();
-    }
-    group.close()?;
-    Ok(())
+        Values::Integer(v) => Arc::new(Int64Array::new(spread(&present, v), nulls(&present))),
+        Values::Real(v) => Arc::new(Float64Array::new(spread(&present, v), nulls(&present))),
+    };
+    b.defs.clear();
+    out
+}
+
+/// The present values `v` spread over the rows that `present` marks (0 where a row has none),
+/// or all of `v` for a REQUIRED column, taken without a copy; `v` is left empty.
+fn spread<T: Copy + Default + arrow_buffer::ArrowNativeType>(
+    present: &Option<Vec<bool>>,
+    v: &mut Vec<T>,
+) -> ScalarBuffer<T> {
+    let Some(p) = present else {
+        return ScalarBuffer::from(std::mem::take(v));
+    };
+    let mut next = v.iter().copied();
+    let out: Vec<T> = p
+        .iter()
+        .map(|&here| {
+            if here {
+                next.next().unwrap_or_default()
+            } else {
+                T::default()
+            }
+        })
+        .collect();
+    v.clear();
+    ScalarBuffer::from(out)
+}
+
+/// The rows without a value, of a nullable column.
+fn nulls(present: &Option<Vec<bool>>) -> Option<NullBuffer> {
+    present.as_ref().map(|p| NullBuffer::from(p.as_slice()))
 }
 
 impl Sink for ParquetSink {
@@ -256,9 +289,9 @@ impl Sink for ParquetSink {
             let present = !matches!(value, Value::Null);
             match (&mut b.values, value) {
                 (_, Value::Null) if b.column.nullable => {}
-                (Values::Text(runs, _), Value::Text(s)) => match runs.last_mut() {
-                    Some((last, n)) if last.data() == s.as_bytes() => *n += 1,
-                    _ => runs.push((ByteArray::from(s.as_bytes().to_vec()), 1)),
+                (Values::Text(runs), Value::Text(s)) => match runs.last_mut() {
+                    Some((last, n)) if last == s => *n += 1,
+                    _ => runs.push((s.to_string(), 1)),
                 },
                 (Values::Integer(v), Value::Integer(i)) => v.push(i),
                 (Values::Real(v), Value::Real(x)) => v.push(x),
