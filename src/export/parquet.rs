@@ -1,7 +1,7 @@
 //! Apache Parquet through the `parquet` crate's arrow writer: each column is buffered for a row
 //! group of [`ROW_GROUP`] rows, then handed over as an arrow array (texts as dictionary arrays
-//! of their runs, so no text is copied a row); a missing value is a null, an OPTIONAL column's
-//! definition level of 0. The file carries no arrow schema: readers see plain Parquet columns
+//! of their runs, so no text is copied a row); a missing value is a null, which Parquet
+//! writes as an OPTIONAL column's definition level of 0. The file carries no arrow schema: readers see plain Parquet columns
 //! (texts as UTF-8 strings, dictionary-encoded as Parquet does anyway).
 
 use super::{ExportError, Sink};
@@ -27,7 +27,7 @@ use std::thread::JoinHandle;
 /// held at once (one filling, one encoding).
 pub(super) const ROW_GROUP: usize = 1 << 17;
 
-/// A column's present values, in row order (the missing ones are in `Buffer::defs`).
+/// A column's present values, in row order (which rows have none is in `Buffer::present`).
 enum Values {
     /// Texts as runs of one value, so that a job's id over its rows is one entry here.
     Text(Vec<(String, usize)>),
@@ -38,8 +38,8 @@ enum Values {
 struct Buffer {
     column: Column,
     values: Values,
-    /// Definition levels, for an OPTIONAL column only.
-    defs: Vec<i16>,
+    /// Whether each row has a value, for a nullable column only (the array's null mask).
+    present: Vec<bool>,
 }
 
 type FileWriter = ArrowWriter<BufWriter<std::fs::File>>;
@@ -54,12 +54,9 @@ pub(super) struct ParquetSink {
     /// Rows per row group.
     group: usize,
     path: PathBuf,
-    /// Full groups to the encoder; a rendezvous, so at most two groups are held at once.
+    /// Full groups to the encoder; a rendezvous, so at most two groups are held at once (one
+    /// filling here, one encoding).
     to_encoder: Option<SyncSender<Vec<Buffer>>>,
-    /// Emptied groups back from the encoder, to be filled again.
-    spare: Receiver<Vec<Buffer>>,
-    /// Whether the second set of buffers has been made.
-    second: bool,
     encoder: Option<JoinHandle<Result<FileWriter, ParquetError>>>,
 }
 
@@ -111,10 +108,9 @@ impl ParquetSink {
         )
         .map_err(fail)?;
         let (to_encoder, groups) = sync_channel::<Vec<Buffer>>(0);
-        let (give_back, spare) = sync_channel(1);
         let encoder = std::thread::Builder::new()
             .name("parquet-encoder".into())
-            .spawn(move || encode(writer, schema, groups, give_back))
+            .spawn(move || encode(writer, schema, groups))
             .map_err(|e| ExportError::Io {
                 path: path.to_path_buf(),
                 source: e,
@@ -125,31 +121,18 @@ impl ParquetSink {
             group,
             path: path.to_path_buf(),
             to_encoder: Some(to_encoder),
-            spare,
-            second: false,
             encoder: Some(encoder),
         })
     }
 
-    /// Hands the buffered rows to the encoder as one row group, and takes empty buffers back.
+    /// Hands the buffered rows to the encoder as one row group (the arrays take the buffers'
+    /// memory), and starts empty buffers.
     fn flush(&mut self) -> Result<(), ExportError> {
         if self.rows == 0 {
             return Ok(());
         }
-        // Two sets of buffers take turns: the first flush makes the second, and each later one
-        // waits for the encoder to empty the set it holds (a set's memory is reused, not
-        // allocated again). Should the encoder have stopped, the send below says why.
-        let next = if self.second {
-            self.spare.recv().ok()
-        } else {
-            self.second = true;
-            None
-        };
-        let next = next.unwrap_or_else(|| {
-            let columns: Vec<Column> = self.buffers.iter().map(|b| b.column).collect();
-            empty_buffers(&columns)
-        });
-        let full = std::mem::replace(&mut self.buffers, next);
+        let columns: Vec<Column> = self.buffers.iter().map(|b| b.column).collect();
+        let full = std::mem::replace(&mut self.buffers, empty_buffers(&columns));
         self.rows = 0;
         let sent = self.to_encoder.as_ref().map(|tx| tx.send(full));
         if !matches!(sent, Some(Ok(()))) {
@@ -200,69 +183,59 @@ fn empty_buffers(columns: &[Column]) -> Vec<Buffer> {
                 Kind::Integer => Values::Integer(vec![]),
                 Kind::Real => Values::Real(vec![]),
             },
-            defs: vec![],
+            present: vec![],
         })
         .collect()
 }
 
-/// The encoder thread: writes each group it is given as a row group, in order, and gives its
-/// emptied buffers back; returns the writer when the groups end, or the first error.
+/// The encoder thread: writes each group it is given as a row group, in order; returns the
+/// writer when the groups end, or the first error.
 fn encode(
     mut writer: FileWriter,
     schema: SchemaRef,
     groups: Receiver<Vec<Buffer>>,
-    give_back: SyncSender<Vec<Buffer>>,
 ) -> Result<FileWriter, ParquetError> {
-    for mut buffers in groups {
-        let columns: Vec<ArrayRef> = buffers.iter_mut().map(array).collect();
+    for buffers in groups {
+        let columns: Vec<ArrayRef> = buffers.into_iter().map(array).collect();
         let batch = RecordBatch::try_new(schema.clone(), columns)?;
         writer.write(&batch)?;
         // One row group a group, the last one too.
         writer.flush()?;
-        // Once the sink has finished, nobody takes the set back: it is dropped.
-        let _ = give_back.send(buffers);
     }
     Ok(writer)
 }
 
-/// A buffered column as an arrow array, one slot a row (a missing value a null), leaving the
-/// buffer empty to be filled again.
-fn array(b: &mut Buffer) -> ArrayRef {
+/// A buffered column as an arrow array, one slot a row (a missing value a null).
+fn array(b: Buffer) -> ArrayRef {
     // Which rows hold a value: every row of a REQUIRED column.
-    let present: Option<Vec<bool>> = b
-        .column
-        .nullable
-        .then(|| b.defs.iter().map(|&d| d == 1).collect());
-    let out: ArrayRef = match &mut b.values {
+    let present = b.column.nullable.then_some(b.present);
+    let nulls = present.as_deref().map(NullBuffer::from);
+    match b.values {
         Values::Text(runs) => {
             // One key a row, the index of its run (0 where a row has no value).
             let mut keys: Vec<i32> = vec![];
             for (k, &(_, n)) in runs.iter().enumerate() {
                 keys.extend(std::iter::repeat_n(k as i32, n));
             }
-            let keys = spread(&present, &mut keys);
             let values = StringArray::from_iter_values(runs.iter().map(|r| r.0.as_str()));
-            runs.clear();
-            let keys = Int32Array::new(keys, nulls(&present));
+            let keys = Int32Array::new(spread(present.as_deref(), keys), nulls);
             Arc::new(DictionaryArray::<Int32Type>::new(keys, Arc::new(values)))
         }
-        Values::Integer(v) => Arc::new(Int64Array::new(spread(&present, v), nulls(&present))),
-        Values::Real(v) => Arc::new(Float64Array::new(spread(&present, v), nulls(&present))),
-    };
-    b.defs.clear();
-    out
+        Values::Integer(v) => Arc::new(Int64Array::new(spread(present.as_deref(), v), nulls)),
+        Values::Real(v) => Arc::new(Float64Array::new(spread(present.as_deref(), v), nulls)),
+    }
 }
 
 /// The present values `v` spread over the rows that `present` marks (0 where a row has none),
-/// or all of `v` for a REQUIRED column, taken without a copy; `v` is left empty.
+/// or `v` itself, without a copy, for a REQUIRED column.
 fn spread<T: Copy + Default + arrow_buffer::ArrowNativeType>(
-    present: &Option<Vec<bool>>,
-    v: &mut Vec<T>,
+    present: Option<&[bool]>,
+    v: Vec<T>,
 ) -> ScalarBuffer<T> {
     let Some(p) = present else {
-        return ScalarBuffer::from(std::mem::take(v));
+        return ScalarBuffer::from(v);
     };
-    let mut next = v.iter().copied();
+    let mut next = v.into_iter();
     let out: Vec<T> = p
         .iter()
         .map(|&here| {
@@ -273,13 +246,7 @@ fn spread<T: Copy + Default + arrow_buffer::ArrowNativeType>(
             }
         })
         .collect();
-    v.clear();
     ScalarBuffer::from(out)
-}
-
-/// The rows without a value, of a nullable column.
-fn nulls(present: &Option<Vec<bool>>) -> Option<NullBuffer> {
-    present.as_ref().map(|p| NullBuffer::from(p.as_slice()))
 }
 
 impl Sink for ParquetSink {
@@ -308,7 +275,7 @@ impl Sink for ParquetSink {
                 }
             }
             if b.column.nullable {
-                b.defs.push(i16::from(present));
+                b.present.push(present);
             }
         }
         self.rows += 1;
