@@ -10,10 +10,10 @@
 //! - `either`: `wrap` or `walls_d`;
 //! - `half`: the largest cluster holds at least half the particles.
 //!
-//! For `wrap` and `walls_d` the interval before the first sample that has one is scanned again
-//! at 32 times as many samples (on a copy of the simulation; the job's own samples are
-//! untouched), which places the rule's first time to 1/32 of the schedule's spacing. Prints one
-//! CSV row per job (times in units of t0_theory, blank where the rule never held by the end).
+//! For `wrap`, `walls_d` and `long` the interval before the first sample that has one is
+//! scanned again at 32 times as many samples (on a copy of the simulation; the job's own
+//! samples are untouched), which places the rule's first time to 1/32 of the schedule's
+//! spacing. Prints one CSV row per job (times in units of t0_theory, blank where the rule never held by the end).
 //!
 //!     cargo run --release --example percolation -- sweeps/finite-size.toml \
 //!         [film=thick] [n=8192] [seeds=1-3] [jobs=2]
@@ -61,18 +61,21 @@ fn finer(sim: &Sim, from: f64, to: f64, d_c: f64, rule: impl Fn(&Verdict) -> boo
     to
 }
 
+/// Where a scanned rule first held: the sample, the time found at 32 times the density in
+/// the interval before it, and the largest cluster's fraction at the sample.
+#[derive(Clone, Copy)]
+struct First {
+    t: f64,
+    fine: f64,
+    fraction: f64,
+}
+
 #[derive(Default)]
 struct Firsts {
-    wrap: Option<f64>,
-    wrap_fine: Option<f64>,
-    wrap_fraction: Option<f64>,
+    wrap: Option<First>,
     walls: Option<f64>,
-    walls_d: Option<f64>,
-    walls_d_fine: Option<f64>,
-    walls_d_fraction: Option<f64>,
-    long: Option<f64>,
-    long_fine: Option<f64>,
-    long_fraction: Option<f64>,
+    walls_d: Option<First>,
+    long: Option<First>,
     either: Option<f64>,
     half: Option<f64>,
 }
@@ -85,30 +88,28 @@ fn run(spec: &JobSpec) -> Firsts {
     for t in spec.sample_times() {
         sim.advance_to(t);
         let v = judge(&sim.snapshot(), d_c);
-        if v.wrap && f.wrap.is_none() {
-            f.wrap = Some(t);
-            f.wrap_fraction = Some(v.fraction);
-            f.wrap_fine = Some(finer(&before.0, before.1, t, d_c, |v| v.wrap));
-        }
-        if v.walls && f.walls.is_none() {
-            f.walls = Some(t);
-        }
-        if v.walls_d && f.walls_d.is_none() {
-            f.walls_d = Some(t);
-            f.walls_d_fraction = Some(v.fraction);
-            f.walls_d_fine = Some(finer(&before.0, before.1, t, d_c, |v| v.walls_d));
-        }
-        if v.long && f.long.is_none() {
-            f.long = Some(t);
-            f.long_fraction = Some(v.fraction);
-            f.long_fine = Some(finer(&before.0, before.1, t, d_c, |v| v.long));
-        }
-        if (v.wrap || v.walls_d) && f.either.is_none() {
-            f.either = Some(t);
-        }
-        if v.fraction >= 0.5 && f.half.is_none() {
-            f.half = Some(t);
-        }
+        // The first sample at which `rule` holds, scanned again in the interval before it.
+        let scan = |slot: &mut Option<First>, rule: fn(&Verdict) -> bool| {
+            if rule(&v) && slot.is_none() {
+                let fine = finer(&before.0, before.1, t, d_c, rule);
+                *slot = Some(First {
+                    t,
+                    fine,
+                    fraction: v.fraction,
+                });
+            }
+        };
+        scan(&mut f.wrap, |v| v.wrap);
+        scan(&mut f.walls_d, |v| v.walls_d);
+        scan(&mut f.long, |v| v.long);
+        let first = |slot: &mut Option<f64>, holds: bool| {
+            if holds && slot.is_none() {
+                *slot = Some(t);
+            }
+        };
+        first(&mut f.walls, v.walls);
+        first(&mut f.either, v.wrap || v.walls_d);
+        first(&mut f.half, v.fraction >= 0.5);
         if f.wrap.is_some() && f.walls.is_some() && f.long.is_some() && f.half.is_some() {
             break;
         }
@@ -159,7 +160,12 @@ fn main() -> Result<(), sweep::Error> {
         .build()
         .expect("a thread pool");
     let cell = |x: Option<f64>, t0: f64| x.map_or(String::new(), |x| format!("{:.4}", x / t0));
-    let frac = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:.3}"));
+    // A scanned rule's three columns: its sample, its finer time and the largest fraction.
+    let scanned = |x: Option<First>, t0: f64| {
+        x.map_or(",,".to_string(), |x| {
+            format!("{:.4},{:.4},{:.3}", x.t / t0, x.fine / t0, x.fraction)
+        })
+    };
     println!(
         "film,n,seed,wrap,wrap_fine,wrap_fraction,walls,walls_d,walls_d_fine,walls_d_fraction,\
          long,long_fine,long_fraction,either,half"
@@ -170,20 +176,14 @@ fn main() -> Result<(), sweep::Error> {
             let t0 = spec.t0_theory();
             let p = &spec.params;
             println!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{}",
                 p.film,
                 p.n,
                 p.seed,
-                cell(f.wrap, t0),
-                cell(f.wrap_fine, t0),
-                frac(f.wrap_fraction),
+                scanned(f.wrap, t0),
                 cell(f.walls, t0),
-                cell(f.walls_d, t0),
-                cell(f.walls_d_fine, t0),
-                frac(f.walls_d_fraction),
-                cell(f.long, t0),
-                cell(f.long_fine, t0),
-                frac(f.long_fraction),
+                scanned(f.walls_d, t0),
+                scanned(f.long, t0),
                 cell(f.either, t0),
                 cell(f.half, t0),
             );
