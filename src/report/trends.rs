@@ -236,10 +236,18 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
             .or_insert_with(|| (next, vec![], p.film.clone()));
         g.1.push((x_of(p), m, se));
     }
+    // Each series' (x, mean, se) of its points with two or more seeds, by its colour.
+    let mut with_errors: BTreeMap<usize, Vec<(f64, f64, f64)>> = BTreeMap::new();
     let mut series: Vec<Series> = groups
         .into_iter()
         .map(|(label, (k, mut rows, film))| {
             rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+            with_errors.insert(
+                k,
+                rows.iter()
+                    .filter_map(|&(x, y, se)| se.map(|s| (x, y, s)))
+                    .collect(),
+            );
             Series {
                 band: rows
                     .iter()
@@ -262,7 +270,7 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
     // Order the legend as the points were planned; side by side where they share an x.
     series.sort_by_key(|s| s.color);
     let limits = if axis.name == "n" {
-        size_limits(&mut series)
+        size_limits(&mut series, &with_errors)
     } else {
         String::new()
     };
@@ -343,17 +351,15 @@ fn trend(d: &Data, axis: &Param, swept: &[&Param], e: &Exponent) -> Figure {
 /// ([`fit_size_limit`]) drawn dashed in the series' colour from its least N to 10 times its
 /// largest, a and its error in the label. Returns what the caption says of the series that
 /// allow none.
-fn size_limits(series: &mut Vec<Series>) -> String {
+fn size_limits(
+    series: &mut Vec<Series>,
+    with_errors: &BTreeMap<usize, Vec<(f64, f64, f64)>>,
+) -> String {
     let mut fits = vec![];
     let mut none = vec![];
     for s in series.iter().filter(|s| s.style == Style::Points) {
-        // The band holds (N, y - se, y + se) for the points with two or more seeds.
-        let rows: Vec<(f64, f64, f64)> = s
-            .band
-            .iter()
-            .map(|&(n, lo, hi)| (n, 0.5 * (lo + hi), 0.5 * (hi - lo)))
-            .collect();
-        match fit_size_limit(&rows) {
+        let rows = with_errors.get(&s.color).map_or(&[][..], Vec::as_slice);
+        match fit_size_limit(rows) {
             Ok(f) => {
                 let (lo, hi) = s.points.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
                     (a.min(p.0), b.max(p.0))
