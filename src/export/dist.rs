@@ -92,7 +92,8 @@ fn parse_json(data: &str, out: &mut Vec<Entry>) -> Result<(), String> {
 /// values: `[[n, ...], ...]` of 1 to 4 numbers or nulls each (the first a number), or
 /// `[n, ...]`, with JSON's whitespace and number syntax. `None` for anything else, which
 /// [`parse_json`] then reads or names. Each number is read by `f64::from_str`, which rounds
-/// correctly, as serde_json's `float_roundtrip` does.
+/// correctly, as serde_json's `float_roundtrip` does, or, an integer of at most 15 digits,
+/// summed digit by digit to the same value.
 fn parse_fast(data: &str, out: &mut Vec<Entry>) -> Option<()> {
     let mut p = Cursor {
         s: data.as_bytes(),
