@@ -140,6 +140,7 @@ fn sample(idx: i64, t: f64) -> SampleRow {
         largest_mass: 4,
         largest_fraction: 0.04,
         spanning: false,
+        box_long: Some(false),
         coordination: 0.2,
         coordination_largest: 1.5,
         counters: [1000 * (idx + 1), 1, 2, 3, 4, 5, 6, 7, 8],

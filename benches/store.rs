@@ -43,6 +43,7 @@ fn sample(idx: i64) -> SampleRow {
         largest_mass: 20,
         largest_fraction: 0.02,
         spanning: false,
+        box_long: Some(false),
         coordination: 0.4,
         coordination_largest: 2.1,
         counters: [idx * 1000, 1, 2, 3, 4, 5, 6, 7, 8],

@@ -34,7 +34,7 @@ struct Verdict {
 
 fn judge(s: &Snapshot, d_c: f64) -> Verdict {
     let c = clusters(s, &neighbour_pairs(s));
-    let stats = c.stats();
+    let stats = c.stats(s);
     let any = |v: Vec<bool>| v.into_iter().any(|b| b);
     Verdict {
         wrap: stats.spanning,

@@ -185,6 +185,11 @@ pub struct ClusterStats {
     pub largest_fraction: f64,
     /// Whether any cluster spans the box.
     pub spanning: bool,
+    /// Whether any cluster wraps or is [`box_long`]: the second spanning rule, whose first
+    /// sample is `t_c_long`. `None` in the observations of a checkpoint written before it was
+    /// recorded.
+    #[serde(default)]
+    pub box_long: Option<bool>,
     /// Mean neighbours per particle, overall and in the largest cluster.
     pub coordination: f64,
     pub coordination_largest: f64,
@@ -195,7 +200,8 @@ pub struct ClusterStats {
 }
 
 impl Clusters {
-    pub fn stats(&self) -> ClusterStats {
+    /// The summary numbers of this decomposition of `s`.
+    pub fn stats(&self, s: &Snapshot) -> ClusterStats {
         let n = self.label.len();
         let mut dist = std::collections::BTreeMap::new();
         for &m in &self.mass {
@@ -223,12 +229,14 @@ impl Clusters {
             }
             hist[z as usize] += 1;
         }
+        let spanning = self.spans.iter().any(|&w| w);
         ClusterStats {
             n_clusters: self.mass.len(),
             mean_mass: if s1 > 0.0 { s2 / s1 } else { 0.0 },
             largest_mass,
             largest_fraction: largest_mass as f64 / n.max(1) as f64,
-            spanning: self.spans.iter().any(|&s| s),
+            spanning,
+            box_long: Some(spanning || box_long(s, self).iter().any(|&b| b)),
             coordination: z_all as f64 / n.max(1) as f64,
             coordination_largest: z_big as f64 / largest_mass.max(1) as f64,
             mass_distribution: dist.into_iter().collect(),
@@ -275,7 +283,7 @@ mod tests {
                 c.unwrapped[k]
             );
         }
-        let st = c.stats();
+        let st = c.stats(&s);
         assert_eq!(
             (st.n_clusters, st.largest_mass, st.spanning),
             (1, 10, false)
@@ -316,9 +324,12 @@ mod tests {
             (c.spans.clone(), box_long(&s, &c)),
             (vec![false], vec![true])
         );
+        let st = c.stats(&s);
+        assert_eq!((st.spanning, st.box_long), (false, Some(true)));
         let s = chain(100.0, 24, 4.0, 50.0);
         let c = clusters(&s, &neighbour_pairs(&s));
         assert_eq!(box_long(&s, &c), vec![false]);
+        assert_eq!(c.stats(&s).box_long, Some(false));
         let r = (0..25)
             .map(|k| [10.0, 10.0, 2.0 + 4.0 * k as f64])
             .collect();
@@ -352,7 +363,9 @@ mod tests {
         s.bonds.push((0, 24));
         let c = clusters(&s, &neighbour_pairs(&s));
         assert_eq!(c.spans, vec![true]);
-        assert!(c.stats().spanning);
+        let st = c.stats(&s);
+        // A wrapping cluster counts as box-long, whatever its extent: t_c_long <= t_c.
+        assert_eq!((st.spanning, st.box_long), (true, Some(true)));
     }
 
     #[test]
@@ -370,7 +383,7 @@ mod tests {
         s.v[4] = [3.0, 0.0, 0.0]; // mu v^2 / 2 = 2.25 > dE
         let c = clusters(&s, &neighbour_pairs(&s));
         assert_eq!(c.mass, vec![3, 1, 1, 1]);
-        let st = c.stats();
+        let st = c.stats(&s);
         assert_eq!(st.mass_distribution, vec![(1, 3), (3, 1)]);
         assert!((st.mean_mass - 12.0 / 6.0).abs() < 1e-12);
         assert!((st.largest_fraction - 0.5).abs() < 1e-12);
@@ -502,7 +515,7 @@ mod gyration_tests {
     #[test]
     fn the_statistics_of_an_empty_gas() {
         let s = snap_at_rest(vec![], vec![]);
-        let st = clusters(&s, &[]).stats();
+        let st = clusters(&s, &[]).stats(&s);
         assert_eq!((st.n_clusters, st.largest_mass), (0, 0));
         assert_eq!(st.mean_mass, 0.0);
         assert_eq!(st.coordination, 0.0);

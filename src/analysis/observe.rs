@@ -43,7 +43,7 @@ pub fn observe(s: &Snapshot) -> Observation {
         t: s.t,
         temperature: temperature(s),
         partition: partition(s, &c),
-        clusters: c.stats(),
+        clusters: c.stats(s),
         gyration,
     }
 }
@@ -98,6 +98,9 @@ pub struct Exponents {
     pub t_star: Option<f64>,
     /// The first sample time with a spanning cluster.
     pub t_c: Option<f64>,
+    /// The first sample time with a cluster that wraps or is as long as the box (see
+    /// [`t_c_long`]), or why there is none.
+    pub t_c_long: Result<f64, String>,
     /// Mean coordination at the first sample with T < 0.06 dE.
     pub coordination_asymptotic: Option<f64>,
 }
@@ -149,6 +152,8 @@ pub struct FitSample {
     pub temperature: f64,
     pub n_clusters: usize,
     pub spanning: bool,
+    /// Whether a cluster wraps or is box-long; `None` where it was not recorded.
+    pub box_long: Option<bool>,
     pub coordination: f64,
     /// (mass, radius of gyration) of every cluster of mass >= 2.
     pub gyration: Vec<(u32, f64)>,
@@ -161,6 +166,7 @@ impl From<&Observation> for FitSample {
             temperature: o.temperature,
             n_clusters: o.clusters.n_clusters,
             spanning: o.clusters.spanning,
+            box_long: o.clusters.box_long,
             coordination: o.clusters.coordination,
             gyration: o.gyration.clone(),
         }
@@ -254,6 +260,7 @@ pub fn exponents_of(
         xi,
         t_star,
         t_c,
+        t_c_long: t_c_long(obs),
         coordination_asymptotic: obs
             .iter()
             .find(|o| o.temperature < w.asymptotic_temperature)
@@ -268,6 +275,25 @@ pub fn exponents_of(
 pub fn growth_window(t0_theory: f64, t_c: Option<f64>, w: &Windows) -> (f64, f64) {
     let from = w.growth_from_t0 * t0_theory * (1.0 - 1e-9);
     (from, t_c.unwrap_or(f64::INFINITY))
+}
+
+/// The second spanning time: the first sample at which a cluster wraps or is as long as the
+/// box along a periodic axis ([`super::clusters::box_long`]). It is never after t_c. Missing
+/// when no sample has such a cluster, or when a sample before the first one has the rule
+/// unrecorded (taken before it was kept: rerun the job to have it).
+pub fn t_c_long(obs: &[FitSample]) -> Result<f64, String> {
+    for (k, o) in obs.iter().enumerate() {
+        match o.box_long {
+            Some(true) => return Ok(o.t),
+            Some(false) => {}
+            None => {
+                return Err(format!(
+                    "box length not recorded from sample {k} on (stored before it was kept)"
+                ));
+            }
+        }
+    }
+    Err("no box-long cluster by the end of the run".into())
 }
 
 /// gamma on its window: from the first sample with T <= gamma_max_temperature, and with
@@ -345,6 +371,7 @@ mod tests {
                     largest_mass: 1,
                     largest_fraction: 0.0,
                     spanning: t >= 4.0 * t0,
+                    box_long: Some(t >= 3.0 * t0),
                     coordination: 2.5,
                     coordination_largest: 3.0,
                     mass_distribution: vec![],
@@ -378,12 +405,47 @@ mod tests {
         );
         let t_c = e.t_c.unwrap();
         assert!(t_c >= 4.0 * t0 && t_c < 4.1 * t0);
+        let t_c_long = e.t_c_long.unwrap();
+        assert!(t_c_long >= 3.0 * t0 && t_c_long < 3.1 * t0);
         assert!((v(&e.gamma) / 0.5 - 1.0).abs() < 0.05, "{:?}", e.gamma);
         assert!(!e.d_f_by_sample.is_empty());
         // Too little data: a reason, not a number.
         let e = exponents(&obs[..2], &[], t0, 45.0, &Windows::default());
         assert!(
             matches!(e.t0, Fitted::Missing { .. }) && matches!(e.d_f_box, Fitted::Missing { .. })
+        );
+    }
+
+    /// t_c_long is the first box-long sample; a sample before it without the rule recorded
+    /// leaves it unknown (and says from where), one after it does not matter.
+    #[test]
+    fn t_c_long_is_the_first_box_long_sample_when_every_earlier_one_is_known() {
+        let at = |flags: &[Option<bool>]| {
+            let s: Vec<FitSample> = flags
+                .iter()
+                .enumerate()
+                .map(|(k, &b)| FitSample {
+                    t: 10.0 * (k + 1) as f64,
+                    temperature: 1.0,
+                    n_clusters: 1,
+                    spanning: false,
+                    box_long: b,
+                    coordination: 0.0,
+                    gyration: vec![],
+                })
+                .collect();
+            t_c_long(&s)
+        };
+        let (f, t) = (Some(false), Some(true));
+        assert_eq!(at(&[f, f, t, f]), Ok(30.0));
+        assert_eq!(at(&[f, t, None]), Ok(20.0));
+        assert_eq!(
+            at(&[f, None, t]),
+            Err("box length not recorded from sample 1 on (stored before it was kept)".into())
+        );
+        assert_eq!(
+            at(&[f, f]),
+            Err("no box-long cluster by the end of the run".into())
         );
     }
 
@@ -408,6 +470,7 @@ mod tests {
                     temperature,
                     n_clusters: 10,
                     spanning: t >= t_c,
+                    box_long: None,
                     coordination: 6.0,
                     gyration: vec![],
                 }
@@ -436,6 +499,7 @@ mod tests {
             .cloned()
             .map(|s| FitSample {
                 spanning: false,
+                box_long: None,
                 ..s
             })
             .collect();
@@ -532,6 +596,7 @@ mod tests {
                 temperature,
                 n_clusters: 100,
                 spanning: false,
+                box_long: None,
                 coordination: k as f64,
                 gyration: vec![],
             })
@@ -562,6 +627,7 @@ mod tests {
                     temperature: 1.0,
                     n_clusters: (1e9 * (t - 0.3 * t0).powi(-2)).round() as usize,
                     spanning: false,
+                    box_long: None,
                     coordination: 1.0,
                     gyration: vec![],
                 }
@@ -604,6 +670,7 @@ mod tests {
                 temperature: 1.0,
                 n_clusters: (1e8 * (t - 0.8 * t0).powi(-2)) as usize,
                 spanning: k >= t_c_at,
+                box_long: None,
                 coordination: 2.0,
                 gyration: (0..=k)
                     .map(|i| (4 + i as u32 % 2, 2.0 + 0.1 * i as f64))
@@ -631,6 +698,7 @@ mod tests {
             .cloned()
             .map(|o| FitSample {
                 spanning: false,
+                box_long: None,
                 ..o
             })
             .collect();

@@ -119,6 +119,7 @@ pub async fn refit(store: &Store, campaign: &str, mode: Mode) -> Result<Refitted
             temperature: s.temperature,
             n_clusters: s.n_clusters as usize,
             spanning: s.spanning,
+            box_long: s.box_long,
             coordination: s.coordination,
             gyration: vec![],
         });

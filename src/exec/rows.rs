@@ -96,6 +96,7 @@ pub fn sample_row(idx: usize, o: &Observation, c: &EventCounts, t0: f64) -> Samp
         largest_mass: k.largest_mass as i64,
         largest_fraction: k.largest_fraction,
         spanning: k.spanning,
+        box_long: k.box_long,
         coordination: k.coordination,
         coordination_largest: k.coordination_largest,
         counters: [
@@ -175,6 +176,15 @@ pub fn exponent_rows(e: &Exponents) -> Vec<FitRow> {
         fit_row("xi", &e.xi),
         scalar("t_star", e.t_star, "no growth fit"),
         scalar("t_c", e.t_c, "no spanning cluster by the end of the run"),
+        FitRow {
+            name: "t_c_long",
+            value: e.t_c_long.as_ref().ok().copied(),
+            stderr: None,
+            window: None,
+            points: None,
+            rms: None,
+            reason: e.t_c_long.as_ref().err().cloned(),
+        },
         scalar("l_co", e.l_co, "no box-counting fit"),
         scalar(
             "coordination_asymptotic",

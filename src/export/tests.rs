@@ -23,6 +23,8 @@ fn sample(idx: i64, t: f64) -> SampleRow {
         largest_mass: 3 + idx,
         largest_fraction: 0.03,
         spanning: idx == 2,
+        // Not recorded in the first sample (a row stored before it was kept).
+        box_long: (idx > 0).then_some(idx >= 1),
         coordination: 0.5,
         coordination_largest: 1.0 / 3.0,
         // events, then core collisions ... list exits.
@@ -211,6 +213,7 @@ fn the_tables_hold_the_campaign_row_for_row() {
             ("t", "1000.0"),
             ("t_over_t0", "2.0"),
             ("spanning", "1"),
+            ("box_long", "1"),
             ("coordination_largest", "0.3333333333333333"),
             ("events", "3000"),
             ("list_exits", "17"),

@@ -62,6 +62,7 @@ pub(crate) fn sample(idx: i64, t_over_t0: f64) -> SampleRow {
         largest_mass: 4,
         largest_fraction: 0.04,
         spanning: false,
+        box_long: Some(false),
         coordination: 1.0,
         coordination_largest: 2.0,
         counters: [0; 9],

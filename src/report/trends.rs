@@ -89,7 +89,7 @@ struct Exponent {
     source: &'static str,
 }
 
-const EXPONENTS: [Exponent; 8] = [
+const EXPONENTS: [Exponent; 9] = [
     Exponent {
         name: "t0",
         fit: "t0",
@@ -142,6 +142,14 @@ const EXPONENTS: [Exponent; 8] = [
         name: "t_c",
         fit: "t_c",
         label: "t_c / t0",
+        scale: |p| p.t0_theory,
+        expected: &[],
+        source: "",
+    },
+    Exponent {
+        name: "t_c_long",
+        fit: "t_c_long",
+        label: "t_c (box-long) / t0",
         scale: |p| p.t0_theory,
         expected: &[],
         source: "",

@@ -67,7 +67,7 @@ pub enum Table {
 }
 
 /// The fits of the `fits` table, each exported as `name` and `name_err`.
-pub const FITS: [&str; 10] = [
+pub const FITS: [&str; 11] = [
     "t0",
     "gamma",
     "d_f",
@@ -76,6 +76,7 @@ pub const FITS: [&str; 10] = [
     "xi",
     "t_star",
     "t_c",
+    "t_c_long",
     "l_co",
     "coordination_asymptotic",
 ];
@@ -122,6 +123,8 @@ const JOB_COLUMNS: &[Column] = &[
     opt(real("t_star_err")),
     opt(real("t_c")),
     opt(real("t_c_err")),
+    opt(real("t_c_long")),
+    opt(real("t_c_long_err")),
     opt(real("l_co")),
     opt(real("l_co_err")),
     opt(real("coordination_asymptotic")),
@@ -154,6 +157,8 @@ const POINT_COLUMNS: &[Column] = &[
     opt(real("t_star_se")),
     opt(real("t_c")),
     opt(real("t_c_se")),
+    opt(real("t_c_long")),
+    opt(real("t_c_long_se")),
     opt(real("coordination_asymptotic")),
 ];
 
@@ -174,6 +179,7 @@ const SAMPLE_COLUMNS: &[Column] = &[
     int("largest_mass"),
     real("largest_fraction"),
     int("spanning"),
+    opt(int("box_long")),
     real("coordination"),
     real("coordination_largest"),
     int("events"),
@@ -286,7 +292,8 @@ static JOBS_SQL: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
 
 const POINTS_SQL: &str = "SELECT campaign, film, phi, n, d_c, temperature0, boundary, restitution,
         t_end_t0, seeds, t0_theory, t0_ratio, t0_ratio_se, gamma, gamma_se, d_f, d_f_se,
-        d_f_box, d_f_box_se, xi, xi_se, t_star, t_star_se, t_c, t_c_se, coordination_asymptotic
+        d_f_box, d_f_box_se, xi, xi_se, t_star, t_star_se, t_c, t_c_se, t_c_long,
+        t_c_long_se, coordination_asymptotic
     FROM exponents_mean WHERE campaign = ?1
     ORDER BY film, phi, n, d_c, temperature0, boundary, restitution, t_end_t0";
 
@@ -303,8 +310,8 @@ const SAMPLE_ROWS_SQL: &str = concat!(
     campaign_view!("?3"),
     "SELECT s.job_id, s.idx, s.t, s.t_over_t0, s.temperature, s.t_trans, s.t_rot,
             s.t_int, s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass, s.largest_mass,
-            s.largest_fraction, s.spanning, s.coordination, s.coordination_largest, s.events,
-            s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
+            s.largest_fraction, s.spanning, s.box_long, s.coordination, s.coordination_largest,
+            s.events, s.core_collisions, s.bond_formations, s.captures, s.ruptures, s.dc_reflections,
             s.wall_hits, s.cell_crossings, s.list_exits
      FROM cjobs c JOIN samples s ON s.job_id = c.job_id ORDER BY c.job_id, s.idx"
 );
@@ -496,7 +503,7 @@ fn by_job<H, E: From<StoreError>>(
 }
 
 /// The number of sample columns after job_id and idx.
-const SAMPLE_VALUES: usize = 25;
+const SAMPLE_VALUES: usize = 26;
 
 /// A sample row held: its stored index and its values past the key.
 type HeldSample = (i64, [Value<'static>; SAMPLE_VALUES]);

@@ -137,8 +137,8 @@ impl Store {
             () => {
                 "SELECT s.job_id AS job_id, s.pos AS idx, s.t, s.t_over_t0, s.temperature, s.t_trans,
                         s.t_rot, s.t_int, s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass,
-                        s.largest_mass, s.largest_fraction, s.spanning, s.coordination,
-                        s.coordination_largest, s.events, s.core_collisions, s.bond_formations,
+                        s.largest_mass, s.largest_fraction, s.spanning, s.box_long,
+                        s.coordination, s.coordination_largest, s.events, s.core_collisions, s.bond_formations,
                         s.captures, s.ruptures, s.dc_reflections, s.wall_hits, s.cell_crossings,
                         s.list_exits
                  FROM v s ORDER BY s.job_id, s.pos"
@@ -476,6 +476,7 @@ pub struct JobExponents {
     pub xi_err: Option<f64>,
     pub t_star: Option<f64>,
     pub t_c: Option<f64>,
+    pub t_c_long: Option<f64>,
     pub coordination_asymptotic: Option<f64>,
 }
 

@@ -90,6 +90,8 @@ pub struct SampleRow {
     pub largest_mass: i64,
     pub largest_fraction: f64,
     pub spanning: bool,
+    /// Whether a cluster wraps or is box-long; `None` in rows stored before it was recorded.
+    pub box_long: Option<bool>,
     pub coordination: f64,
     pub coordination_largest: f64,
     /// events, core_collisions, bond_formations, captures, ruptures, dc_reflections, wall_hits,
@@ -133,6 +135,7 @@ impl<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> for SampleRow {
             largest_mass: r.try_get("largest_mass")?,
             largest_fraction: r.try_get("largest_fraction")?,
             spanning: r.try_get("spanning")?,
+            box_long: r.try_get("box_long")?,
             coordination: r.try_get("coordination")?,
             coordination_largest: r.try_get("coordination_largest")?,
             counters,

@@ -64,13 +64,14 @@ impl Store {
             "{series}
              INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
                  f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction,
-                 spanning, coordination, coordination_largest, events, core_collisions,
+                 spanning, box_long, coordination, coordination_largest, events,
+                 core_collisions,
                  bond_formations, captures, ruptures, dc_reflections, wall_hits,
                  cell_crossings, list_exits)
              SELECT f.job_id, k, f.t_end * (k + 1) / ?1, f.t_end * (k + 1) / ?1 / f.t0_theory,
                     45.0 / (1 + k + f.u), 45.0 / (1 + k), 1.0 / (1 + k), 0.5 / (1 + k),
                     300, 20, 10, 100 - 2 * k, 1.0 + 0.1 * k, 2 + k, 0.01 * (2 + k),
-                    k + 1 = ?1, 0.1 * k, 1.5, 1000 * (k + 1), 900 * (k + 1), 50 * k, 10 * k,
+                    k + 1 = ?1, k + 2 >= ?1, 0.1 * k, 1.5, 1000 * (k + 1), 900 * (k + 1), 50 * k, 10 * k,
                     40 * k, 5 * k, 30 * k, 100 * k, 0
              FROM fill f CROSS JOIN seq"
         )))
@@ -121,6 +122,7 @@ impl Store {
             ("xi", "1.8 + 0.4 * f.u", "0.1"),
             ("t_star", "f.t0_theory * (0.8 + 0.4 * f.u)", "NULL"),
             ("t_c", "4 + 2 * f.u", "NULL"),
+            ("t_c_long", "3 + 2 * f.u", "NULL"),
             ("l_co", "20 + 10 * f.u", "NULL"),
             ("coordination_asymptotic", "2 + f.u", "NULL"),
         ] {

@@ -61,9 +61,9 @@ async fn insert_samples(tx: &mut Transaction<'static, Sqlite>, writes: &[Write])
         let sql = insert_sql(
             "INSERT INTO samples (job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int,
                f_trans, f_rot, f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
-               coordination, coordination_largest, events, core_collisions, bond_formations, captures,
+               box_long, coordination, coordination_largest, events, core_collisions, bond_formations, captures,
                ruptures, dc_reflections, wall_hits, cell_crossings, list_exits)",
-            27,
+            28,
             chunk.len(),
             "ON CONFLICT (job_id, idx) DO NOTHING",
         );
@@ -86,6 +86,7 @@ async fn insert_samples(tx: &mut Transaction<'static, Sqlite>, writes: &[Write])
                 .bind(s.largest_mass)
                 .bind(s.largest_fraction)
                 .bind(s.spanning)
+                .bind(s.box_long)
                 .bind(s.coordination)
                 .bind(s.coordination_largest);
             for c in s.counters {

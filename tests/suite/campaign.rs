@@ -432,7 +432,22 @@ fn a_campaign_runs_stores_everything_and_is_not_run_again() {
         ),
         "8"
     );
-    assert_eq!(scalar(&db, "select count(*) from fits"), "40");
+    assert_eq!(scalar(&db, "select count(*) from fits"), "44");
+    // Every sample is judged by both spanning rules, and a wrapping cluster is box-long.
+    assert_eq!(
+        scalar(
+            &db,
+            "select count(*) from samples where box_long is null or (spanning and not box_long)"
+        ),
+        "0"
+    );
+    assert_eq!(
+        scalar(
+            &db,
+            "select count(*) from exponents where t_c_long > t_c or (t_c is not null and t_c_long is null)"
+        ),
+        "0"
+    );
     assert_eq!(scalar(&db, "select count(*) from checkpoints"), "0");
     assert_eq!(
         scalar(&db, "select count(*) from exponents where t0 > 0"),

@@ -106,6 +106,10 @@ async fn export_is_the_view(store: &Store, campaign: &str) {
             v.push(s.largest_mass.to_string());
             v.push(format!("{:x}", s.largest_fraction.to_bits()));
             v.push(i64::from(s.spanning).to_string());
+            v.push(
+                s.box_long
+                    .map_or("null".into(), |b| i64::from(b).to_string()),
+            );
             v.push(format!("{:x}", s.coordination.to_bits()));
             v.push(format!("{:x}", s.coordination_largest.to_bits()));
             v.extend(s.counters.iter().map(|c| c.to_string()));

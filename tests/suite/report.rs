@@ -61,6 +61,7 @@ fn trends() -> Vec<String> {
         "xi",
         "t_star",
         "t_c",
+        "t_c_long",
         "coordination",
     ];
     ["phi", "film"]

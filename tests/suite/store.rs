@@ -27,7 +27,12 @@ async fn results(store: &Store) -> Vec<Vec<Cell>> {
         "select job_id, film, phi, n, d_c, seed, temperature0, boundary, restitution, t_end_t0,
                 t0_theory, config_id, state, attempts, events, cpu_seconds, wall_seconds,
                 started_at, finished_at, host from jobs order by job_id",
-        "select * from samples order by job_id, idx",
+        // The columns of schema 4 (schema 8 adds box_long, NULL in the rows before it).
+        "select job_id, idx, t, t_over_t0, temperature, t_trans, t_rot, t_int, f_trans, f_rot,
+                f_int, n_clusters, mean_mass, largest_mass, largest_fraction, spanning,
+                coordination, coordination_largest, events, core_collisions, bond_formations,
+                captures, ruptures, dc_reflections, wall_hits, cell_crossings, list_exits
+         from samples order by job_id, idx",
         "select job_id, name, value, stderr, window_lo, window_hi, points, rms, reason
          from fits order by job_id, name",
         // The final state's distributions moved from -1 to the last sample in schema 7.
@@ -146,6 +151,15 @@ fn a_database_of_schema_4_migrates_forward_and_keeps_every_result() {
             results(&store).await,
             before,
             "a migration changes no stored row"
+        );
+        assert_eq!(
+            scalar(
+                &store,
+                "select count(*) from samples where box_long is not null"
+            )
+            .await,
+            Cell::Integer(0),
+            "a rule the old rows were not judged by is unknown in them, not false"
         );
         // The views of the new schema: 2 films x 2 seeds of one point each.
         check_means(&store, 2, 2).await;
@@ -285,7 +299,7 @@ fn merging_a_shard_that_holds_part_of_the_work() {
         // Fits: j2's came over; none of j3 or j4 (not done in the shard); j1's stayed.
         let fits_after = rows(&store, "select * from fits order by job_id, name").await;
         let of = |fits: &[Vec<Cell>], j: &str| fits.iter().filter(|r| r[0] == Cell::Text(j.to_string())).count();
-        assert_eq!((of(&fits_before, j2), of(&fits_after, j2)), (0, 10));
+        assert_eq!((of(&fits_before, j2), of(&fits_after, j2)), (0, 11));
         assert_eq!(of(&fits_after, j3) + of(&fits_after, j4), 0);
         assert_eq!(of(&fits_after, j1), of(&fits_before, j1));
         // Merging again adds nothing.
@@ -335,7 +349,7 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         old.close().await;
 
         let store = exec::open_store(&db, false).await.unwrap();
-        assert_eq!(store.schema_version().await.unwrap(), 7);
+        assert_eq!(store.schema_version().await.unwrap(), 8);
         // Each job has the id of today of its spec, and had that spec's legacy id.
         let mut want = vec![];
         let mut legacy = vec![];
@@ -347,7 +361,10 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         }
         want.sort_by_key(|r| format!("{r:?}"));
         legacy.sort_by_key(|r| format!("{r:?}"));
-        assert_eq!(rows(&store, "select job_id from jobs order by job_id").await, want);
+        assert_eq!(
+            rows(&store, "select job_id from jobs order by job_id").await,
+            want
+        );
         assert_eq!(old_ids, legacy);
         assert_eq!(rows(&store, by_point).await, samples, "every sample kept");
         assert_eq!(rows(&store, fits).await, fitted, "every fit kept");
@@ -364,15 +381,53 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         let s = run(&store, &RunOptions::new(None)).await;
         assert_eq!((s.done, s.failed, s.resumed), (1, 0, 1));
         let damage = rows(&store, "select count(*) from damage").await;
-        assert_eq!(damage, vec![vec![Cell::Integer(0)]], "the old checkpoint was trusted");
+        assert_eq!(
+            damage,
+            vec![vec![Cell::Integer(0)]],
+            "the old checkpoint was trusted"
+        );
         let direct = open(&dir.path().join("direct.sqlite"), true).await.unwrap();
         plan(&direct, &partial).await;
         run(&direct, &RunOptions::new(None)).await;
-        let one = "select s.* from samples s join campaign_jobs cj using (job_id)
-                   where cj.campaign = 'partial' order by idx";
-        assert_eq!(rows(&store, one).await, rows(&direct, one).await);
-        let q = "select name, value from exponents e join fits using (job_id) where e.campaign = 'partial' order by name";
+        let one = |columns: &str| {
+            format!(
+                "select {columns} from samples s join campaign_jobs cj using (job_id)
+                 where cj.campaign = 'partial' order by idx"
+            )
+        };
+        let all_but_box_long = "s.job_id, s.idx, s.t, s.t_over_t0, s.temperature, s.t_trans,
+            s.t_rot, s.t_int, s.f_trans, s.f_rot, s.f_int, s.n_clusters, s.mean_mass,
+            s.largest_mass, s.largest_fraction, s.spanning, s.coordination,
+            s.coordination_largest, s.events, s.core_collisions, s.bond_formations, s.captures,
+            s.ruptures, s.dc_reflections, s.wall_hits, s.cell_crossings, s.list_exits";
+        assert_eq!(
+            rows(&store, &one(all_but_box_long)).await,
+            rows(&direct, &one(all_but_box_long)).await
+        );
+        // The samples before 0.1.0's checkpoint were not judged box-long; those after it are,
+        // as in the direct run.
+        let judged = rows(&store, &one("s.box_long is not null")).await;
+        let from = judged
+            .iter()
+            .position(|r| r[0] == Cell::Integer(1))
+            .unwrap();
+        assert!(from > 0 && judged[from..].iter().all(|r| r[0] == Cell::Integer(1)));
+        let both = rows(&store, &one("s.box_long")).await;
+        assert_eq!(
+            both[from..],
+            rows(&direct, &one("s.box_long")).await[from..]
+        );
+        let q = "select name, value from exponents e join fits using (job_id)
+                 where e.campaign = 'partial' and name <> 't_c_long' order by name";
         assert_eq!(rows(&store, q).await, rows(&direct, q).await);
+        let q = "select f.reason from exponents e join fits f using (job_id)
+                 where e.campaign = 'partial' and f.name = 't_c_long'";
+        assert_eq!(
+            rows(&store, q).await,
+            vec![vec![Cell::Text(
+                "box length not recorded from sample 0 on (stored before it was kept)".into()
+            )]]
+        );
         // Finished by 0.1.0, the jobs kept no end state: a later end cannot extend them.
         let longer = dir.path().join("longer.toml");
         let text = std::fs::read_to_string(&release).unwrap();
