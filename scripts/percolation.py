@@ -12,7 +12,10 @@ Python's standard library only, and prints, per film and N, over the campaign's 
   - t_c / t0 (the first sample with a spanning cluster, the `t_c` fit): mean, its standard
     error, the standard deviation between seeds, median, least and greatest;
   - the first sample time at which the largest cluster holds a quarter and a half of the
-    particles (`largest_fraction`), mean and standard deviation, and the largest fraction at t_c.
+    particles (`largest_fraction`), mean and standard deviation, and the largest fraction at t_c;
+  - then, where the jobs have it (schema 8 on), a second table of t_c_long / t0, the first
+    sample with a box-long cluster: the same statistics, the largest fraction there, and how
+    long before t_c it comes in the jobs that have both.
 
 t0 here is t0_theory, as in the `exponents` view. A job that never spanned counts in `jobs` and
 not in the t_c statistics: its t_c lies beyond its end, so the means are a lower bound whenever
@@ -43,11 +46,14 @@ def fmt(x, digits=2):
 
 
 def from_store(path, campaign):
-    """[(film, n, t0_theory, t_c or None, [(t, largest_fraction, spanning)])] of a store."""
+    """[(film, n, t0_theory, t_c or None, t_c_long or None, [(t, largest_fraction,
+    spanning)])] of a store (t_c_long None before schema 8)."""
     db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    columns = [r[1] for r in db.execute("PRAGMA table_info(exponents)")]
+    long = "e.t_c_long" if "t_c_long" in columns else "NULL"
     out = []
-    for job, film, n, t0, t_c in db.execute(
-        """SELECT e.job_id, e.film, e.n, e.t0_theory, e.t_c FROM exponents e
+    for job, film, n, t0, t_c, t_c_long in db.execute(
+        f"""SELECT e.job_id, e.film, e.n, e.t0_theory, e.t_c, {long} FROM exponents e
            JOIN jobs j ON j.job_id = e.job_id
            WHERE e.campaign = ?1 AND j.state = 'done' ORDER BY e.film, e.n, e.seed""",
         (campaign,),
@@ -56,7 +62,7 @@ def from_store(path, campaign):
             "SELECT t, largest_fraction, spanning FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY t",
             (job,),
         ).fetchall()
-        out.append((film, n, t0, t_c, rows))
+        out.append((film, n, t0, t_c, t_c_long, rows))
     return out
 
 
@@ -76,7 +82,16 @@ def from_export(folder, campaign):
     out = []
     for j in sorted(jobs, key=lambda j: (j["film"], int(j["n"]), int(j["seed"]))):
         samples = sorted(rows.get(j["job_id"], []))
-        out.append((j["film"], int(j["n"]), float(j["t0_theory"]), real(j["t_c"]), samples))
+        out.append(
+            (
+                j["film"],
+                int(j["n"]),
+                float(j["t0_theory"]),
+                real(j["t_c"]),
+                real(j.get("t_c_long", "")),
+                samples,
+            )
+        )
     return out
 
 
@@ -89,7 +104,7 @@ def main():
     if not jobs:
         sys.exit(f"{sys.argv[1]}: campaign {campaign!r} has no finished job")
     groups = {}
-    for film, n, t0, t_c, rows in jobs:
+    for film, n, t0, t_c, _, rows in jobs:
         first = lambda f: next((t / t0 for t, x, _ in rows if x >= f), None)
         at_tc = next((x for t, x, s in rows if s), None)
         g = groups.setdefault((film, n), {"jobs": 0, "tc": [], "t25": [], "t50": [], "at": []})
@@ -116,6 +131,39 @@ def main():
             f"| {fmt(statistics.median(tc) if tc else None)} | {fmt(min(tc) if tc else None)} "
             f"| {fmt(max(tc) if tc else None)} | {fmt(q[0])} | {fmt(q[2])} | {fmt(h[0])} "
             f"| {fmt(h[2])} | {fmt(a[0])} |"
+        )
+    if any(j[4] is not None for j in jobs):
+        box_long_table(jobs)
+
+
+def box_long_table(jobs):
+    """t_c_long / t0 per film and N: the jobs that have one, its statistics, the largest
+    fraction at that sample, and t_c - t_c_long over the jobs with both."""
+    groups = {}
+    for film, n, t0, t_c, t_long, rows in jobs:
+        g = groups.setdefault((film, n), {"jobs": 0, "long": [], "at": [], "lead": []})
+        g["jobs"] += 1
+        if t_long is None:
+            continue
+        g["long"].append(t_long / t0)
+        g["at"].append(min(rows, key=lambda r: abs(r[0] - t_long))[1])
+        if t_c is not None:
+            g["lead"].append((t_c - t_long) / t0)
+    print()
+    print(
+        "| film | N | jobs | box-long | t_c_long/t0 mean | se | sd | min | max "
+        "| largest fraction at t_c_long | (t_c - t_c_long)/t0 mean | sd |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for (film, n), g in sorted(groups.items()):
+        m, se, sd = stats(g["long"])
+        a = stats(g["at"])
+        d = stats(g["lead"])
+        v = g["long"]
+        print(
+            f"| {film} | {n} | {g['jobs']} | {len(v)} | {fmt(m)} | {fmt(se)} | {fmt(sd)} "
+            f"| {fmt(min(v) if v else None)} | {fmt(max(v) if v else None)} | {fmt(a[0])} "
+            f"| {fmt(d[0])} | {fmt(d[2])} |"
         )
 
 
