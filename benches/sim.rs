@@ -510,6 +510,9 @@ struct Touch {
     cells: [[u16; 3]; 4],
     /// Cells per axis when it ran (the grid adapts now and then).
     dims: [u32; 3],
+    /// Whether this step's particle was the queue's runner-up before the step before it ran:
+    /// the next step was known while the last one ran.
+    foreseen: bool,
 }
 
 /// Records the next `events` steps of `sim` (executed events and discarded stale ones, each a
@@ -517,10 +520,13 @@ struct Touch {
 fn record(sim: &mut Sim, events: u64) -> Vec<Touch> {
     let mut out = Vec::with_capacity(events as usize);
     let none = [u16::MAX; 3];
+    let mut runner_up = None;
     while (out.len() as u64) < events {
         let Some((_, i, partner, stale)) = sim.peek_event() else {
             break;
         };
+        let foreseen = runner_up == Some(i);
+        runner_up = sim.peek_runner_up();
         // A stale pair event re-predicts its particle alone.
         let j = if stale { None } else { partner };
         let before = [sim.cell_of(i), j.map_or(none, |j| sim.cell_of(j))];
@@ -536,6 +542,7 @@ fn record(sim: &mut Sim, events: u64) -> Vec<Touch> {
                 j.map_or(none, |j| sim.cell_of(j)),
             ],
             dims: sim.grid_shape().0,
+            foreseen,
         });
     }
     out
@@ -588,8 +595,19 @@ fn independence(steps: &[Touch], w: usize, periodic: [bool; 3]) -> (f64, f64) {
 /// warm-up) and the tiled N = 1048576, each film: SWEEP_BENCH_PAR_EVENTS steps recorded (after
 /// N / 4 steps from the start of the hot gas), then for windows of W = 2 to 64 steps the mean
 /// independent leading run and the share of independent steps (see [`independence`]). This
-/// bounds what any scheme that keeps the serial order can run at once at K threads.
+/// bounds what any scheme that keeps the serial order can run at once at K threads. A second
+/// table gives, per state, the share of steps whose particle was the queue's runner-up before
+/// the step before them ran (the next step known one step ahead), and of those the share
+/// independent of that step. SWEEP_BENCH_PAR_STATES (default "hot,clustered,tiled") picks the
+/// states (the clustered ones need the warm-ups).
 fn parallelism_table(events: u64, warm: f64) {
+    let pick: Vec<String> = std::env::var("SWEEP_BENCH_PAR_STATES")
+        .unwrap_or_else(|_| "hot,clustered,tiled".into())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    let want = |s: &str| pick.iter().any(|p| p == s);
+    let mut ahead = vec![];
     println!(
         "| N | film | state | cells | W | independent leading run (steps) | independent share of the window |"
     );
@@ -597,7 +615,10 @@ fn parallelism_table(events: u64, warm: f64) {
     let windows = [2usize, 4, 8, 16, 32, 64];
     for film in films() {
         let mut states: Vec<(String, Sim)> = vec![];
-        for n in [32768u32, 262_144, 1_048_576] {
+        for n in [32768u32, 262_144, 1_048_576]
+            .into_iter()
+            .filter(|_| want("hot"))
+        {
             let p = Params {
                 film,
                 n,
@@ -607,30 +628,45 @@ fn parallelism_table(events: u64, warm: f64) {
             sim.advance_events(n as u64 / 4);
             states.push(("hot (T0 = 45)".into(), sim));
         }
-        let p = Params {
-            film,
-            n: 32768,
-            ..Params::default()
-        };
-        let (mut sim, _) = warmed_up(&p, warm, Sim::new(&p).unwrap());
-        assert!(sim.use_neighbour_lists());
-        states.push((format!("clustered ({warm} t0), lists"), sim));
-        let small = Params {
-            film,
-            n: 16384,
-            ..Params::default()
-        };
-        let (sim, _) = warmed_up(&small, warm, Sim::new(&small).unwrap());
-        let (mut big, _) = tiled(&small, &sim);
-        assert!(big.use_neighbour_lists());
-        states.push((
-            format!("clustered ({warm} t0), tiled 4 x 4 x 4 from N = 16384, lists"),
-            big,
-        ));
+        if want("clustered") {
+            let p = Params {
+                film,
+                n: 32768,
+                ..Params::default()
+            };
+            let (mut sim, _) = warmed_up(&p, warm, Sim::new(&p).unwrap());
+            assert!(sim.use_neighbour_lists());
+            states.push((format!("clustered ({warm} t0), lists"), sim));
+        }
+        if want("tiled") {
+            let small = Params {
+                film,
+                n: 16384,
+                ..Params::default()
+            };
+            let (sim, _) = warmed_up(&small, warm, Sim::new(&small).unwrap());
+            let (mut big, _) = tiled(&small, &sim);
+            assert!(big.use_neighbour_lists());
+            states.push((
+                format!("clustered ({warm} t0), tiled 4 x 4 x 4 from N = 16384, lists"),
+                big,
+            ));
+        }
         for (state, mut sim) in states {
             let periodic = [0, 1, 2].map(|k| sim.params().boundary.periodic(k));
             let steps = record(&mut sim, events);
             let dims = sim.grid_shape().0;
+            let foreseen: Vec<usize> = (1..steps.len()).filter(|&k| steps[k].foreseen).collect();
+            let free = foreseen
+                .iter()
+                .filter(|&&k| !depends(&steps[k - 1], &steps[k], periodic))
+                .count();
+            ahead.push(format!(
+                "| {} | {film} | {state} | {:.3} | {:.3} |",
+                sim.len(),
+                foreseen.len() as f64 / (steps.len().max(2) - 1) as f64,
+                free as f64 / foreseen.len().max(1) as f64
+            ));
             for &w in &windows {
                 let (run, share) = independence(&steps, w, periodic);
                 println!(
@@ -642,6 +678,14 @@ fn parallelism_table(events: u64, warm: f64) {
                 );
             }
         }
+    }
+    println!();
+    println!(
+        "| N | film | state | steps whose particle was the runner-up one step before | of those, independent of the step between |"
+    );
+    println!("|---|---|---|---|---|");
+    for line in ahead {
+        println!("{line}");
     }
 }
 

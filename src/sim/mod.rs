@@ -578,6 +578,14 @@ impl Sim {
         }
     }
 
+    /// The slot whose event is the next earliest after [`Sim::peek_event`]'s, as the queue
+    /// holds them now (before that event runs and re-predicts its particles). For the
+    /// parallelism bench: how often the step after next is known before the next one runs.
+    #[doc(hidden)]
+    pub fn peek_runner_up(&self) -> Option<u32> {
+        self.queue.runner_up()
+    }
+
     /// The coordinates of the cell that slot `i`'s particle is filed in (see
     /// [`Sim::grid_shape`] for the grid).
     #[doc(hidden)]
