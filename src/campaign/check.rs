@@ -191,7 +191,11 @@ impl CheckRun {
                     ),
                     Check::TC => (
                         e.t_c.is_some(),
-                        format!("t_c = {:?}", e.t_c.map(|t| t / t0)),
+                        format!(
+                            "t_c = {:?}, box-long from {:?} (in t0)",
+                            e.t_c.map(|t| t / t0),
+                            e.t_c_long.as_ref().ok().map(|t| t / t0)
+                        ),
                     ),
                     Check::Late => (corr.is_some_and(|c| c > 0.95), format!("{corr:?}")),
                 };
@@ -247,6 +251,9 @@ mod tests {
         let v = run.verdicts();
         assert_eq!(v.iter().map(|v| v.check).collect::<Vec<_>>(), ALL_CHECKS);
         let tc = &v[3];
-        assert!(!tc.passed && tc.got == "t_c = None", "{tc:?}");
+        assert!(
+            !tc.passed && tc.got == "t_c = None, box-long from None (in t0)",
+            "{tc:?}"
+        );
     }
 }
