@@ -6,11 +6,8 @@ paper's statements, side by side").
 
 Reads `jobs.csv` (a `sweep export --csv` of the campaign) and `largest_two.csv` (job_id, t, m1,
 m2 at every sample: the largest cluster mass m1 and the next largest mass present m2, or m1
-when two clusters share it, empty when the gas is one cluster), as this query prints it:
-
-    sweep query --csv "$(cat scripts/largest_two.sql)"
-
-with the campaign's name in the query's `cj.campaign = '...'`. Prints, per film, phi and N, over
+when two clusters share it, empty when the gas is one cluster), as `scripts/validation-export.sh`
+writes them (`scripts/largest_two.sql` with the campaign's name for CAMPAIGN). Prints, per film, phi and N, over
 the finished jobs: the first sample time from which on the largest cluster stays at least
 `factor` times as heavy as any other (factors 2 and 4), in units of t0_theory, as the mean with
 its standard error over seeds; a job where it never does counts in `never`.
