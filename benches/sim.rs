@@ -596,9 +596,11 @@ fn independence(steps: &[Touch], w: usize, periodic: [bool; 3]) -> (f64, f64) {
 /// N / 4 steps from the start of the hot gas), then for windows of W = 2 to 64 steps the mean
 /// independent leading run and the share of independent steps (see [`independence`]). This
 /// bounds what any scheme that keeps the serial order can run at once at K threads. A second
-/// table gives, per state, the share of steps whose particle was the queue's runner-up before
-/// the step before them ran (the next step known one step ahead), and of those the share
-/// independent of that step. SWEEP_BENCH_PAR_STATES (default "hot,clustered,tiled") picks the
+/// table gives, per state, how often the next step is known while the one before it runs: the
+/// share of steps whose particle was the queue's runner-up before the step before them ran (the
+/// queue's prefetch hint), and the share whose particle is not one of the step before's (then
+/// it was the earliest entry of the queue other than that step's particles before that step
+/// ran: only their keys change). SWEEP_BENCH_PAR_STATES (default "hot,clustered,tiled") picks the
 /// states (the clustered ones need the warm-ups).
 fn parallelism_table(events: u64, warm: f64) {
     let pick: Vec<String> = std::env::var("SWEEP_BENCH_PAR_STATES")
@@ -656,16 +658,16 @@ fn parallelism_table(events: u64, warm: f64) {
             let periodic = [0, 1, 2].map(|k| sim.params().boundary.periodic(k));
             let steps = record(&mut sim, events);
             let dims = sim.grid_shape().0;
-            let foreseen: Vec<usize> = (1..steps.len()).filter(|&k| steps[k].foreseen).collect();
-            let free = foreseen
-                .iter()
-                .filter(|&&k| !depends(&steps[k - 1], &steps[k], periodic))
+            let pairs = steps.len().max(2) - 1;
+            let hinted = (1..steps.len()).filter(|&k| steps[k].foreseen).count();
+            let other = (1..steps.len())
+                .filter(|&k| !steps[k - 1].slots.contains(&steps[k].slots[0]))
                 .count();
             ahead.push(format!(
-                "| {} | {film} | {state} | {:.3} | {:.3} |",
+                "| {} | {film} | {state} | {:.3} | {:.4} |",
                 sim.len(),
-                foreseen.len() as f64 / (steps.len().max(2) - 1) as f64,
-                free as f64 / foreseen.len().max(1) as f64
+                hinted as f64 / pairs as f64,
+                other as f64 / pairs as f64
             ));
             for &w in &windows {
                 let (run, share) = independence(&steps, w, periodic);
@@ -681,7 +683,7 @@ fn parallelism_table(events: u64, warm: f64) {
     }
     println!();
     println!(
-        "| N | film | state | steps whose particle was the runner-up one step before | of those, independent of the step between |"
+        "| N | film | state | next step = the queue's runner-up hint one step before | next step = the earliest entry other than the step before's particles |"
     );
     println!("|---|---|---|---|---|");
     for line in ahead {
