@@ -150,14 +150,23 @@ fn fit_row(name: &'static str, f: &Fitted) -> FitRow {
 }
 
 fn scalar(name: &'static str, v: Option<f64>, missing: &str) -> FitRow {
+    scalar_or_reason(name, v.ok_or_else(|| missing.to_string()))
+}
+
+/// A fit row of a bare value, or of the reason there is none.
+fn scalar_or_reason(name: &'static str, v: Result<f64, String>) -> FitRow {
+    let (value, reason) = match v {
+        Ok(x) => (Some(x), None),
+        Err(why) => (None, Some(why)),
+    };
     FitRow {
         name,
-        value: v,
+        value,
         stderr: None,
         window: None,
         points: None,
         rms: None,
-        reason: v.is_none().then(|| missing.to_string()),
+        reason,
     }
 }
 
@@ -176,15 +185,7 @@ pub fn exponent_rows(e: &Exponents) -> Vec<FitRow> {
         fit_row("xi", &e.xi),
         scalar("t_star", e.t_star, "no growth fit"),
         scalar("t_c", e.t_c, "no spanning cluster by the end of the run"),
-        FitRow {
-            name: "t_c_long",
-            value: e.t_c_long.as_ref().ok().copied(),
-            stderr: None,
-            window: None,
-            points: None,
-            rms: None,
-            reason: e.t_c_long.as_ref().err().cloned(),
-        },
+        scalar_or_reason("t_c_long", e.t_c_long.clone()),
         scalar("l_co", e.l_co, "no box-counting fit"),
         scalar(
             "coordination_asymptotic",
