@@ -49,6 +49,10 @@ pub struct Args {
     /// Run untimed to this many t0 first; the end and the rates count from there.
     #[arg(long, default_value_t = 0.0)]
     warmup_t0: f64,
+    /// Threads to run the simulation on; the trajectory is the same to the last bit for every
+    /// value, only the wall time changes.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -116,6 +120,7 @@ pub fn run(a: Args) -> Result<()> {
         warmup_t0: a.warmup_t0,
         sampled: a.series.is_some(),
         validate: a.validate,
+        threads: a.threads,
         tuning: Tuning {
             cell_factor: a.cell_factor,
             resort_every: a.resort_every,

@@ -53,6 +53,9 @@ pub struct SimOptions {
     pub sampled: bool,
     /// Check every invariant at every sample (slow).
     pub validate: bool,
+    /// Threads the simulation runs on (1: the serial loop). Changes the wall time only, never a
+    /// bit of the trajectory.
+    pub threads: usize,
     #[doc(hidden)]
     pub tuning: Tuning,
 }
@@ -68,6 +71,7 @@ impl SimOptions {
             warmup_t0: 0.0,
             sampled: false,
             validate: false,
+            threads: 1,
             tuning: Tuning::default(),
         }
     }
@@ -88,6 +92,13 @@ impl SimOptions {
             {
                 return bad(format!("invalid {name} {v}: the end time must be positive"));
             }
+        }
+        if !(1..=crate::sim::MAX_THREADS).contains(&self.threads) {
+            return bad(format!(
+                "invalid --threads {}: give 1 to {}",
+                self.threads,
+                crate::sim::MAX_THREADS
+            ));
         }
         if !(self.warmup_t0.is_finite() && self.warmup_t0 >= 0.0) {
             return bad(format!(
@@ -121,6 +132,8 @@ pub struct SimRun {
     /// Every event since t = 0, by kind.
     pub events_by_kind: EventCounts,
     pub wall_seconds: f64,
+    /// What the threads did (all zero on one thread).
+    pub parallel: crate::sim::ParallelStats,
     pub cpu_seconds: f64,
     pub warmup_seconds: f64,
     pub events_per_second: f64,
@@ -169,6 +182,7 @@ pub fn simulate(
     if let Some(s) = tuning.list_skin {
         sim.set_list_skin(s);
     }
+    sim.set_threads(o.threads);
     tracing::info!(
         seconds = setup.elapsed().as_secs_f64(),
         n = params.n,
@@ -231,6 +245,7 @@ pub fn simulate(
         pair_events,
         events_by_kind: c,
         wall_seconds,
+        parallel: sim.parallel_stats(),
         cpu_seconds,
         warmup_seconds,
         events_per_second: events as f64 / wall_seconds,

@@ -168,6 +168,39 @@ impl CalendarQueue {
         Some(int_of(m))
     }
 
+    /// See [`super::queue::Queue::earliest_excluding`]: searched in `near` only.
+    #[inline]
+    pub fn earliest_excluding(&self, skip: &[u32]) -> Option<u128> {
+        let h = &self.near;
+        let found =
+            super::queue::best_first(h.len(), |p| h[p], |p| (2 * p + 1)..(2 * p + 3).min(h.len()), skip);
+        if found.is_some() {
+            return found;
+        }
+        // Every entry of `near` skipped (or none there): the earliest past them is in the
+        // first of the next few buckets that holds one not skipped. Each bucket holds the
+        // entries of one bucket time, all later than `near`'s and earlier than the next
+        // bucket's.
+        for b in self.cur + 1..self.cur + 4 {
+            if b - self.cur > self.mask {
+                break;
+            }
+            let mut best = None;
+            let mut i = self.head[(b & self.mask) as usize];
+            while i != NONE {
+                if !skip.contains(&i) {
+                    let e = self.entry(i);
+                    best = Some(best.map_or(e, |m: u128| m.min(e)));
+                }
+                i = self.s[i as usize].link;
+            }
+            if best.is_some() {
+                return best;
+            }
+        }
+        None
+    }
+
     /// The key of internal index `i`.
     pub fn key(&self, i: u32) -> f64 {
         self.s[i as usize].time

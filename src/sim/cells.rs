@@ -9,6 +9,7 @@
 //! and the minimum image of a neighbour is the adjacent one.
 
 use super::mem::Big;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use super::params::MIN_CELLS;
 
 pub const NONE: u32 = u32::MAX;
@@ -123,9 +124,51 @@ impl Grid {
         self.next[i as usize]
     }
 
+    /// The bitmap's word of `cell`. Read and written as an atomic (relaxed: a plain load or
+    /// store on x86-64 and aarch64), because while steps are run ahead (`parallel.rs`) a thread
+    /// predicting one event reads the word of a cell whose neighbour in the word another event
+    /// fills or empties on the thread that runs the events.
+    #[inline]
+    fn word(&self, cell: u32) -> &AtomicU64 {
+        // SAFETY: the pointer is to a live, aligned u64 of the bitmap; through `&self` it is
+        // only loaded. Stores go through `set_word` with `&mut self`.
+        unsafe { AtomicU64::from_ptr((&raw const self.occupied[cell as usize / 64]).cast_mut()) }
+    }
+
+    #[inline]
+    fn set_word(&mut self, cell: u32, f: impl Fn(u64) -> u64) {
+        let w = &mut self.occupied[cell as usize / 64];
+        // SAFETY: as in `word`; the one thread that writes the bitmap holds `&mut self`.
+        let a = unsafe { AtomicU64::from_ptr(w) };
+        a.store(f(a.load(Relaxed)), Relaxed);
+    }
+
     #[inline]
     pub fn is_occupied(&self, cell: u32) -> bool {
-        self.occupied[cell as usize / 64] >> (cell % 64) & 1 == 1
+        self.word(cell).load(Relaxed) >> (cell % 64) & 1 == 1
+    }
+
+    /// The particles before and after i in its cell's list (for [`Grid::restore`]).
+    #[inline]
+    pub fn links(&self, i: u32) -> (u32, u32) {
+        (self.prev[i as usize], self.next[i as usize])
+    }
+
+    /// Puts i back into `cell`'s list between the particles `links` names, where it was before
+    /// it was removed (the list unchanged since), as if it had never left.
+    pub fn restore(&mut self, i: u32, cell: u32, links: (u32, u32)) {
+        let (p, n) = links;
+        self.set_word(cell, |w| w | 1 << (cell % 64));
+        self.prev[i as usize] = p;
+        self.next[i as usize] = n;
+        if p == NONE {
+            self.head[cell as usize] = i;
+        } else {
+            self.next[p as usize] = i;
+        }
+        if n != NONE {
+            self.prev[n as usize] = i;
+        }
     }
 
     /// Empties every cell (the particles' links are overwritten as they are inserted again).
@@ -135,7 +178,7 @@ impl Grid {
     }
 
     pub fn insert(&mut self, i: u32, cell: u32) {
-        self.occupied[cell as usize / 64] |= 1 << (cell % 64);
+        self.set_word(cell, |w| w | 1 << (cell % 64));
         let h = self.head[cell as usize];
         self.next[i as usize] = h;
         self.prev[i as usize] = NONE;
@@ -150,7 +193,7 @@ impl Grid {
         if p == NONE {
             self.head[cell as usize] = n;
             if n == NONE {
-                self.occupied[cell as usize / 64] &= !(1 << (cell % 64));
+                self.set_word(cell, |w| w & !(1 << (cell % 64)));
             }
         } else {
             self.next[p as usize] = n;
@@ -234,6 +277,36 @@ mod tests {
     use super::*;
 
     /// The interior fast path visits exactly the cells the general path does.
+    /// A removal undone by `restore` leaves every list, link and occupancy bit as it was.
+    #[test]
+    fn restore_undoes_a_move() {
+        let mut g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 8);
+        for i in 0..6 {
+            g.insert(i, i % 2);
+        }
+        g.insert(6, 7);
+        let list = |g: &Grid, c: u32| {
+            let mut v = vec![];
+            let mut j = g.first(c);
+            while j != NONE {
+                v.push(j);
+                j = g.next(j);
+            }
+            v
+        };
+        let before: Vec<_> = (0..8).map(|c| (list(&g, c), g.is_occupied(c))).collect();
+        for (i, to) in [(2, 7), (4, 3), (0, 1), (6, 0)] {
+            let from = if i == 6 { 7 } else { i % 2 };
+            let links = g.links(i);
+            g.remove(i, from);
+            g.insert(i, to);
+            g.remove(i, to);
+            g.restore(i, from, links);
+            let after: Vec<_> = (0..8).map(|c| (list(&g, c), g.is_occupied(c))).collect();
+            assert_eq!(after, before, "moving {i} to {to} and back");
+        }
+    }
+
     #[test]
     fn interior_offsets_match_the_general_path() {
         let mut g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 11 * 11 * 11);

@@ -368,6 +368,9 @@ impl Sim {
             until_look: 0,
             lists: None,
             skin,
+            threads: 1,
+            deferred: None,
+            pstats: super::ParallelStats::default(),
         };
         if let Some(mut l) = lists {
             sim.link_all(&mut l);

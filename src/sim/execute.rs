@@ -1,6 +1,7 @@
 //! Execution: what an event does to the particles it names (`apply_pair`, `apply_single`),
 //! the bond book-keeping, and the energy account of ruptures and restitution.
 
+use super::parallel::{BondUndo, GridUndo, Job, Work};
 use super::*;
 
 impl Sim {
@@ -33,6 +34,9 @@ impl Sim {
     }
 
     pub(super) fn bond(&mut self, i: u32, j: u32) {
+        if let Some(d) = &mut self.deferred {
+            d.bond = BondUndo::Formed(i, j);
+        }
         if let Some(l) = &mut self.lists {
             l.set_bonded(i, j, true);
             return;
@@ -43,21 +47,27 @@ impl Sim {
 
     pub(super) fn unbond(&mut self, i: u32, j: u32) {
         if let Some(l) = &mut self.lists {
+            if let Some(d) = &mut self.deferred {
+                d.bond = BondUndo::Broken(i, j, 0, 0);
+            }
             l.set_bonded(i, j, false);
             return;
         }
         let bi = &mut self.bonds[i as usize];
-        let p = bi
+        let pi = bi
             .iter()
             .position(|&x| x == j)
             .expect("bond to break exists");
-        bi.swap_remove(p);
+        bi.swap_remove(pi);
         let bj = &mut self.bonds[j as usize];
-        let p = bj
+        let pj = bj
             .iter()
             .position(|&x| x == i)
             .expect("bond to break exists");
-        bj.swap_remove(p);
+        bj.swap_remove(pj);
+        if let Some(d) = &mut self.deferred {
+            d.bond = BondUndo::Broken(i, j, pi as u32, pj as u32);
+        }
     }
 
     pub(super) fn apply_single(&mut self, i: u32, kind: u8, t: f64) {
@@ -98,15 +108,23 @@ impl Sim {
             c[axis] = (c[axis] as i32 + offset) as u32;
         }
         let new = self.grid.index(c);
+        let links = self.grid.links(i);
         self.grid.remove(i, old);
         self.grid.insert(i, new);
         self.slots[i as usize].cc = c.map(|x| x as u16);
-        let mut p = self.slots[i as usize].pend;
-        self.scan(i, Some((axis, offset)), &mut p);
-        (p.other_t, p.other_kind) = self.next_single(i);
-        self.slots[i as usize].pend = p;
-        let ext = self.slots[i as usize].kin.ext;
-        self.queue.update(i, ext, p.key());
+        if let Some(d) = &mut self.deferred {
+            d.grid = Some(GridUndo {
+                i,
+                old,
+                new,
+                links,
+            });
+        }
+        let seed = self.slots[i as usize].pend;
+        self.schedule(Job {
+            i,
+            what: Work::Face(axis as u8, offset as i8, seed),
+        });
     }
 
     pub(super) fn apply_pair(&mut self, i: u32, j: u32, kind: PairKind, t: f64) {
@@ -203,5 +221,30 @@ impl Sim {
         }
         self.repredict(i);
         self.repredict(j);
+    }
+}
+
+impl Sim {
+    /// Undoes the bond change of a step run ahead (`parallel.rs`), as if it had not run: a bond
+    /// formed is dropped from the end of both lists it was pushed to, a bond broken goes back to
+    /// the places it was swapped out of.
+    pub(super) fn undo_bond(&mut self, b: BondUndo) {
+        match (b, &mut self.lists) {
+            (BondUndo::None, _) => {}
+            (BondUndo::Formed(i, j), Some(l)) => l.set_bonded(i, j, false),
+            (BondUndo::Broken(i, j, _, _), Some(l)) => l.set_bonded(i, j, true),
+            (BondUndo::Formed(i, j), None) => {
+                assert_eq!(self.bonds[i as usize].pop(), Some(j), "the bond formed last");
+                assert_eq!(self.bonds[j as usize].pop(), Some(i), "the bond formed last");
+            }
+            (BondUndo::Broken(i, j, pi, pj), None) => {
+                for (a, b, p) in [(i, j, pi), (j, i, pj)] {
+                    let list = &mut self.bonds[a as usize];
+                    list.push(b);
+                    let last = list.len() - 1;
+                    list.swap(p as usize, last);
+                }
+            }
+        }
     }
 }

@@ -41,6 +41,7 @@ pub mod kinematics;
 mod lists;
 mod mem;
 mod modes;
+mod parallel;
 pub mod params;
 mod predict;
 pub mod queue;
@@ -48,6 +49,7 @@ mod record;
 mod validate;
 
 pub use checkpoint::CheckpointError;
+pub use parallel::{MAX_THREADS, ParallelStats};
 pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 pub use validate::Violation;
 
@@ -191,6 +193,12 @@ pub struct Sim {
     e_initial: f64,
     /// Kinetic energy removed by restitution < 1 (the only loss besides ruptures).
     e_restitution: f64,
+    /// Threads an `advance` runs on (`parallel.rs`; 1: the serial loop). How a run is computed,
+    /// not what: a checkpoint does not keep it.
+    threads: usize,
+    /// While a step is run ahead of its turn: its prediction jobs and what it changed.
+    deferred: Option<parallel::Deferred>,
+    pstats: ParallelStats,
 }
 
 /// Default cell side, in units of the mean interparticle distance density^(-1/3), when that is
@@ -351,6 +359,9 @@ impl Sim {
             skin: LIST_SKIN,
             e_initial: 0.0,
             e_restitution: 0.0,
+            threads: 1,
+            deferred: None,
+            pstats: ParallelStats::default(),
         };
         sim.e_initial = sim.kinetic_energy();
         for i in 0..n as u32 {
@@ -523,6 +534,9 @@ impl Sim {
     /// do not count), and returns how many it executed. When all were done the clock is set to
     /// `t`; when the budget ran out first it stays at the last event.
     pub fn advance(&mut self, t: f64, max_events: u64) -> u64 {
+        if self.threads > 1 {
+            return self.advance_parallel(t, max_events, true);
+        }
         let mut done = 0;
         while done < max_events {
             match self.next_event_time() {
@@ -547,6 +561,9 @@ impl Sim {
     /// Executes `events` events (stale pops do not count). Returns how many were executed (fewer
     /// only if nothing moves any more).
     pub fn advance_events(&mut self, events: u64) -> u64 {
+        if self.threads > 1 {
+            return self.advance_parallel(f64::INFINITY, events, false);
+        }
         let mut done = 0;
         while done < events {
             match self.step() {
@@ -634,20 +651,16 @@ impl Sim {
                 prefetch(&l.centre[p.partner as usize]);
             }
         }
+        self.run_event(t, i, p)
+    }
+
+    /// Executes particle i's earliest pending event `p`, at time t, or discards it if stale.
+    #[inline]
+    fn run_event(&mut self, t: f64, i: u32, p: Pending) -> Step {
         if p.pair_t <= p.other_t {
             let j = p.partner;
             if self.slots[j as usize].kin.count != p.partner_count {
-                self.counts.stale += 1;
-                self.now = t;
-                let pend = &mut self.slots[i as usize].pend;
-                if pend.pop_pair() {
-                    let key = pend.key();
-                    let ext = self.slots[i as usize].kin.ext;
-                    self.queue.update(i, ext, key);
-                } else {
-                    self.counts.rescans += 1;
-                    self.repredict(i);
-                }
+                self.stale_pop(i, p, t);
                 return Step::Stale;
             }
             self.now = t;
@@ -657,6 +670,23 @@ impl Sim {
             self.apply_single(i, p.other_kind, t);
         }
         Step::Event
+    }
+
+    /// A stale pair event of i (its partner moved on): the second kept prediction takes its
+    /// place if it can be trusted, or i rescans.
+    fn stale_pop(&mut self, i: u32, p: Pending, t: f64) {
+        self.counts.stale += 1;
+        self.now = t;
+        let mut q = p;
+        if q.pop_pair() {
+            self.schedule(parallel::Job {
+                i,
+                what: parallel::Work::Ready(q),
+            });
+        } else {
+            self.counts.rescans += 1;
+            self.repredict(i);
+        }
     }
 }
 

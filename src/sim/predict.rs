@@ -12,6 +12,7 @@
 //! hot gas stay scalar: there half the candidates recede and leave before any root, and the
 //! lanes measured slower.
 
+use super::parallel::{Job, Work};
 use super::*;
 
 impl Sim {
@@ -48,9 +49,9 @@ impl Sim {
         ri: [f64; 3],
         vi: [f64; 3],
         j: u32,
+        tr: f64,
     ) -> Option<(f64, PairKind)> {
         let b = &self.slots[j as usize].kin;
-        let tr = self.now;
         let dr = self.separation(ri, add_scaled(b.r, b.v, tr - b.t));
         let dv = sub(b.v, vi);
         let r2 = dot(dr, dr);
@@ -96,8 +97,16 @@ impl Sim {
     /// Offers the pair (i, j) to i's pending pair events (the two earliest are kept, ties to the
     /// lower id).
     #[inline]
-    pub(super) fn offer(&self, i: u32, ri: [f64; 3], vi: [f64; 3], j: u32, best: &mut Pending) {
-        if let Some((t, kind)) = self.predict_pair(i, ri, vi, j) {
+    pub(super) fn offer(
+        &self,
+        i: u32,
+        ri: [f64; 3],
+        vi: [f64; 3],
+        j: u32,
+        now: f64,
+        best: &mut Pending,
+    ) {
+        if let Some((t, kind)) = self.predict_pair(i, ri, vi, j, now) {
             self.keep(t, j, kind, best);
         }
     }
@@ -112,15 +121,15 @@ impl Sim {
     }
 
     /// Scans the cells around i (all 27, or the 9 of one face) for pair events.
-    pub(super) fn scan(&self, i: u32, slab: Option<(usize, i32)>, best: &mut Pending) {
+    pub(super) fn scan(&self, i: u32, slab: Option<(usize, i32)>, now: f64, best: &mut Pending) {
         let c = self.slots[i as usize].cc.map(u32::from);
         let a = &self.slots[i as usize].kin;
-        let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
+        let (ri, vi) = (add_scaled(a.r, a.v, now - a.t), a.v);
         self.grid.for_each_neighbour_cell(c, slab, |cell| {
             let mut j = self.grid.first(cell);
             while j != NONE {
                 if j != i {
-                    self.offer(i, ri, vi, j, best);
+                    self.offer(i, ri, vi, j, now, best);
                 }
                 j = self.grid.next(j);
             }
@@ -130,11 +139,11 @@ impl Sim {
     /// Scans i's listed partners for pair events, [`LANES`] partners at a time: their states are
     /// gathered into lanes, predicted without branches ([`predict_lanes`], the same operations
     /// in the same order as [`Sim::predict_with`], so the same bits), then offered in list order.
-    pub(super) fn scan_list(&self, i: u32, lists: &Lists, best: &mut Pending) {
+    pub(super) fn scan_list(&self, i: u32, lists: &Lists, now: f64, best: &mut Pending) {
         let a = &self.slots[i as usize].kin;
-        let (ri, vi) = (add_scaled(a.r, a.v, self.now - a.t), a.v);
+        let (ri, vi) = (add_scaled(a.r, a.v, now - a.t), a.v);
         let nbr = lists.of(i);
-        let tr = self.now;
+        let tr = now;
         let well = Well {
             core2: D * D,
             dc2: self.dc * self.dc,
@@ -180,7 +189,7 @@ impl Sim {
     }
 
     /// On neighbour lists: the next wall hit or sphere exit of particle i.
-    pub(super) fn next_single_listed(&self, i: u32, lists: &Lists) -> (f64, u8) {
+    pub(super) fn next_single_listed(&self, i: u32, lists: &Lists, now: f64) -> (f64, u8) {
         let k = &self.slots[i as usize].kin;
         let mut best = (f64::INFINITY, NO_EVENT);
         if !self.grid.periodic[2] && k.v[2] != 0.0 {
@@ -189,14 +198,14 @@ impl Sim {
             } else {
                 (self.zmin, WALL_LOW)
             };
-            best = ((k.t + (target - k.r[2]) / k.v[2]).max(self.now), kind);
+            best = ((k.t + (target - k.r[2]) / k.v[2]).max(now), kind);
         }
         let p = sub(
-            add_scaled(k.r, k.v, self.now - k.t),
+            add_scaled(k.r, k.v, now - k.t),
             lists.centre[i as usize],
         );
         if let Some(dt) = time_to_exit(dot(p, p), dot(p, k.v), dot(k.v, k.v), lists.half.powi(2)) {
-            let t = self.now + dt;
+            let t = now + dt;
             if t < best.0 {
                 best = (t, SPHERE_EXIT);
             }
@@ -205,9 +214,9 @@ impl Sim {
     }
 
     /// The next cell crossing or wall hit of particle i (on lists: wall hit or sphere exit).
-    pub(super) fn next_single(&self, i: u32) -> (f64, u8) {
+    pub(super) fn next_single(&self, i: u32, now: f64) -> (f64, u8) {
         if let Some(lists) = &self.lists {
-            return self.next_single_listed(i, lists);
+            return self.next_single_listed(i, lists, now);
         }
         let k = &self.slots[i as usize].kin;
         let c = self.slots[i as usize].cc.map(u32::from);
@@ -228,7 +237,7 @@ impl Sim {
                 let face = if up { c[a] + 1 } else { c[a] };
                 (face as f64 * self.grid.side, 2 * a as u8 + up as u8)
             };
-            let t = (k.t + (target - k.r[a]) / v).max(self.now);
+            let t = (k.t + (target - k.r[a]) / v).max(now);
             if t < best.0 {
                 best = (t, kind);
             }
@@ -238,15 +247,52 @@ impl Sim {
 
     /// Re-predicts every event of particle i from scratch and re-keys it in the queue.
     pub(super) fn repredict(&mut self, i: u32) {
-        let mut p = Pending::EMPTY;
-        match &self.lists {
-            Some(lists) => self.scan_list(i, lists, &mut p),
-            None => self.scan(i, None, &mut p),
+        self.schedule(Job {
+            i,
+            what: Work::Full,
+        });
+    }
+
+    /// The pending events that `job` gives at time `now` (the time of the event that asked for
+    /// it). Reads the records of the particles within reach of the job's particle, the cells
+    /// and the lists, and writes nothing: jobs of independent events can run on other threads
+    /// (`parallel.rs`).
+    pub(super) fn predict_job(&self, job: &Job, now: f64) -> Pending {
+        let i = job.i;
+        let mut p = match job.what {
+            Work::Ready(p) => return p,
+            Work::Full => Pending::EMPTY,
+            Work::Face(_, _, seed) => seed,
+        };
+        match (&self.lists, job.what) {
+            (Some(lists), _) => self.scan_list(i, lists, now, &mut p),
+            (None, Work::Face(axis, offset, _)) => {
+                self.scan(i, Some((axis as usize, offset as i32)), now, &mut p)
+            }
+            (None, _) => self.scan(i, None, now, &mut p),
         }
-        (p.other_t, p.other_kind) = self.next_single(i);
+        (p.other_t, p.other_kind) = self.next_single(i, now);
+        p
+    }
+
+    /// Keeps particle i's new pending events and re-keys it in the queue.
+    #[inline]
+    pub(super) fn commit(&mut self, i: u32, p: Pending) {
         self.slots[i as usize].pend = p;
         let ext = self.slots[i as usize].kin.ext;
         self.queue.update(i, ext, p.key());
+    }
+
+    /// Runs `job` now and commits it, or, while a step is run ahead of its turn
+    /// (`parallel.rs`), files it with that step, to be predicted on another thread.
+    #[inline]
+    pub(super) fn schedule(&mut self, job: Job) {
+        if let Some(d) = &mut self.deferred {
+            d.push(job);
+            return;
+        }
+        let p = self.predict_job(&job, self.now);
+        self.commit(job.i, p);
     }
 }
 

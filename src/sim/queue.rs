@@ -89,6 +89,17 @@ impl Queue {
             Queue::Calendar(q) => q.runner_up(),
         }
     }
+    /// The earliest entry whose internal index is not in `skip`, as the queue holds it now:
+    /// what would be the earliest if `skip`'s keys were all later. `None` when it is not among
+    /// the entries the search reaches (the calendar's earliest bucket, a few dozen entries of
+    /// the heap's top); then the caller waits for `skip`'s keys.
+    #[inline]
+    pub fn earliest_excluding(&self, skip: &[u32]) -> Option<u128> {
+        match self {
+            Queue::Heap(q) => q.earliest_excluding(skip),
+            Queue::Calendar(q) => q.earliest_excluding(skip),
+        }
+    }
     pub fn key(&self, i: u32) -> f64 {
         match self {
             Queue::Heap(q) => q.key(i),
@@ -114,6 +125,46 @@ impl Queue {
             Queue::Calendar(q) => q.heap_bytes(),
         }
     }
+}
+
+/// The earliest entry of a min-heap (`len` places, `get` an entry, `children` a place's
+/// children) whose internal index is not in `skip`: best first from the root, since no entry
+/// of a subtree is earlier than its root. Gives up (`None`) when the search would hold more
+/// than a few dozen places, or reaches an empty one.
+#[inline]
+pub(crate) fn best_first(
+    len: usize,
+    get: impl Fn(usize) -> u128,
+    children: impl Fn(usize) -> std::ops::Range<usize>,
+    skip: &[u32],
+) -> Option<u128> {
+    const ROOM: usize = 48;
+    if len == 0 {
+        return None;
+    }
+    let mut open = [(0u128, 0usize); ROOM];
+    open[0] = (get(0), 0);
+    let mut n = 1;
+    while n > 0 {
+        let k = (0..n).min_by_key(|&k| open[k].0).expect("an open place");
+        let (e, p) = open[k];
+        n -= 1;
+        open[k] = open[n];
+        if e == u128::MAX {
+            return None;
+        }
+        if !skip.contains(&int_of(e)) {
+            return Some(e);
+        }
+        for c in children(p) {
+            if n == ROOM {
+                return None;
+            }
+            open[n] = (get(c), c);
+            n += 1;
+        }
+    }
+    None
 }
 
 /// Four siblings, one cache line.
@@ -185,6 +236,17 @@ impl EventQueue {
         let c = self.lines[1].0;
         let m = c[0].min(c[1]).min(c[2].min(c[3]));
         (m != u128::MAX).then(|| int_of(m))
+    }
+
+    /// See [`Queue::earliest_excluding`].
+    #[inline]
+    pub fn earliest_excluding(&self, skip: &[u32]) -> Option<u128> {
+        best_first(
+            self.len,
+            |p| self.get(p),
+            |p| (4 * p + 1)..(4 * p + 5).min(self.len),
+            skip,
+        )
     }
 
     /// The key of internal index `i`.
@@ -310,6 +372,9 @@ mod tests {
                 (0..n).map(|x| (bits(keys_by_ext[x]), x as u32)).collect();
             // Steps with two finite entries or more, and those of them with a hint.
             let (mut could, mut named) = (0usize, 0usize);
+            let mut excluded = 0usize;
+            // Its own stream, so that the steps above it draw what they drew without it.
+            let mut other = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
             for step in 0..20000 {
                 if step % 5000 == 4999 {
                     // Re-sort: a random permutation of the internal indices.
@@ -350,6 +415,27 @@ mod tests {
                     }
                     None => assert!(n < 2 || matches!(q, Queue::Calendar(_)), "n {n}"),
                 }
+                // Past a few of the earliest internal indices, the earliest of the rest, when
+                // the queue names one, is the reference's.
+                let skip: Vec<u32> = (0..other.random_range(0..6usize))
+                    .map(|_| other.random_range(0..n as u32))
+                    .chain([id])
+                    .collect();
+                if let Some(e) = q.earliest_excluding(&skip) {
+                    let want = set
+                        .iter()
+                        .find(|&&(_, x)| !skip.iter().any(|&k| ext[k as usize] == x))
+                        .expect("an entry past the skipped ones");
+                    let got = (bits(time_of(e)), ext[int_of(e) as usize]);
+                    assert_eq!(got, *want, "past {skip:?}, n {n} step {step}");
+                    excluded += 1;
+                } else {
+                    let distinct: BTreeSet<u32> = skip.iter().copied().collect();
+                    assert!(
+                        matches!(q, Queue::Calendar(_)) || distinct.len() >= n,
+                        "the heap gave up past {skip:?}, n {n}"
+                    );
+                }
                 // Re-key the top (like an executed event) and a random one (like a partner).
                 for who in [id, rng.random_range(0..n as u32)] {
                     let nt = if rng.random_bool(0.05) {
@@ -369,6 +455,7 @@ mod tests {
                     assert_eq!(q.key(who), nt);
                 }
             }
+            assert!(excluded > 0 || n < 3, "no entry past the skipped ones, n {n}");
             // The heap names the runner-up whenever there is one; the calendar whenever its
             // current bucket holds two entries: in 78 to 100 % of these steps.
             let share = named as f64 / could.max(1) as f64;

@@ -165,7 +165,7 @@ impl Sim {
         let key = |i: u32| self.slots[i as usize].pend.key();
         let slack = |t: f64| 1e-6 * (t - self.now).abs().max(1.0);
         for i in 0..n {
-            let (ts, _) = self.next_single(i);
+            let (ts, _) = self.next_single(i, self.now);
             if key(i) > ts + slack(ts) {
                 return Err(format!(
                     "particle {i}'s next crossing or wall hit at {ts} is before its scheduled event at {}",
@@ -174,8 +174,8 @@ impl Sim {
             }
             let mut fresh = Pending::EMPTY;
             match &self.lists {
-                Some(l) => self.scan_list(i, l, &mut fresh),
-                None => self.scan(i, None, &mut fresh),
+                Some(l) => self.scan_list(i, l, self.now, &mut fresh),
+                None => self.scan(i, None, self.now, &mut fresh),
             }
             let (t, j) = (fresh.pair_t, fresh.partner);
             if t.is_finite() && key(i).min(key(j)) > t + slack(t) {
