@@ -99,6 +99,25 @@ fn sim_max_events_and_bad_parameters() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("too high to place"));
 
+    // Threads: the same events on two as on one; none, or more than the engine takes, refused.
+    let two = sweep()
+        .args(["sim", "--n", "300", "--max-events", "5000", "--json", "--threads", "2"])
+        .output()
+        .unwrap();
+    assert!(two.status.success());
+    let w: serde_json::Value = serde_json::from_slice(&two.stdout).unwrap();
+    assert_eq!(w["e_kin_final"], v["e_kin_final"]);
+    assert!(w["parallel"]["piped"].as_u64().unwrap() > 0, "{}", w["parallel"]);
+    for k in ["0", "257"] {
+        let out = sweep()
+            .args(["sim", "--max-events", "10", "--threads", k])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&format!("invalid --threads {k}")), "{err}");
+    }
+
     // No end given: a usage error from clap.
     let out = sweep().args(["sim"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));

@@ -453,3 +453,29 @@ fn the_lists_hold_the_bonds_and_give_them_back() {
         assert!((lost - (sim.counts().ruptures - r0) as f64).abs() <= 1e-9 * sim.initial_energy());
     }
 }
+
+/// A known defect, kept as a test to run by hand (`cargo test --release --test suite --
+/// --ignored lists_forced`): a hot thick-film gas put on neighbour lists by hand at t = 0
+/// (`use_neighbour_lists`, a measurement knob) goes back to cells at the first look, and about
+/// 10^5 events later a pair meets with neither particle holding the event (the checkpoint's
+/// prediction check finds it after event 118501, t = 9.06), so the pair overlaps. The lists
+/// state reached by the gas itself (bonded fraction above one half) has not shown it.
+#[test]
+#[ignore = "known defect: a pair event is lost after lists forced on a hot gas"]
+fn lists_forced_on_a_hot_gas_keep_every_event() {
+    let p = Params {
+        film: Film::Thick,
+        boundary: sweep::sim::Boundary::Periodic,
+        n: 2048,
+        phi: 0.05,
+        seed: 5,
+        ..Params::default()
+    };
+    let mut sim = Sim::new(&p).unwrap();
+    assert!(sim.use_neighbour_lists());
+    let mut done = 0;
+    while done < 130_000 {
+        done += sim.advance_events(100);
+        Sim::restore(&sim.checkpoint()).unwrap_or_else(|e| panic!("after {done} events: {e}"));
+    }
+}

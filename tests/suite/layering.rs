@@ -38,7 +38,16 @@ const STABLE: &[&str] = &["project", "campaign", "sim", "analysis"];
 const INTERNAL: &[&str] = &["exec", "store", "report", "export", "sched"];
 
 /// Paths a pure module must not name: it computes, and the caller does the I/O.
+///
+/// Threads are allowed in one form: `std::thread::scope`, which `sim::parallel` uses to run one
+/// simulation on several cores. Scoped threads end before the call that made them returns, so
+/// a call is still a function of its inputs (the serial bits at any thread count, tested in
+/// `parallel.rs`), and nothing outlives it. A detached thread, a sleep (the clock) or a thread
+/// pool of its own (rayon's, shared with the caller's) are not.
 const IMPURE: &[&str] = &[
+    "thread::spawn",
+    "thread::sleep",
+    "thread::Builder",
     "tokio::",
     "sqlx::",
     "std::fs",

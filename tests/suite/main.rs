@@ -11,6 +11,7 @@ mod fuzz;
 mod grow;
 mod invariants;
 mod layering;
+mod parallel;
 mod physics;
 mod report;
 mod slurm;
