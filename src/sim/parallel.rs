@@ -369,8 +369,12 @@ impl Sim {
         // The earliest queue entry past every step in flight, when known.
         let mut next: Option<u128> = None;
         loop {
-            // The first step in flight lands once the pipeline is full, not as soon as it is
-            // done: asking a line another core writes costs a transfer each time.
+            // The first step in flight lands as soon as its task is done: the sooner its
+            // particles are free, the fewer steps wait for them.
+            if flights.front().is_some_and(|f| ring.is_done(f.seq)) {
+                done -= self.land(ring, &mut flights, &mut next);
+                continue;
+            }
             let span = flights
                 .iter()
                 .find_map(|f| f.seq)
