@@ -39,10 +39,10 @@ impl Sim {
     /// cells per axis the minimum image is then the adjacent one, and the straight relative path
     /// to the event stays within half a box, so the image is right for the whole flight. (Taken
     /// at an older clock instead, the image can be wrong: a pair may close in by more than L/2.)
-    #[inline]
     ///
-    /// `ri` and `vi` are i's position at the current time and its velocity (the caller computes
+    /// `ri` and `vi` are i's position at the time `tr` and its velocity (the caller computes
     /// them once for a whole scan).
+    #[inline]
     pub(super) fn predict_pair(
         &self,
         i: u32,
