@@ -172,8 +172,12 @@ impl CalendarQueue {
     #[inline]
     pub fn earliest_excluding(&self, skip: &[u32]) -> Option<u128> {
         let h = &self.near;
-        let found =
-            super::queue::best_first(h.len(), |p| h[p], |p| (2 * p + 1)..(2 * p + 3).min(h.len()), skip);
+        let found = super::queue::best_first(
+            h.len(),
+            |p| h[p],
+            |p| (2 * p + 1)..(2 * p + 3).min(h.len()),
+            skip,
+        );
         if found.is_some() {
             return found;
         }

@@ -9,8 +9,8 @@
 //! and the minimum image of a neighbour is the adjacent one.
 
 use super::mem::Big;
-use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use super::params::MIN_CELLS;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
 pub const NONE: u32 = u32::MAX;
 
@@ -276,7 +276,6 @@ impl Grid {
 mod tests {
     use super::*;
 
-    /// The interior fast path visits exactly the cells the general path does.
     /// A removal undone by `restore` leaves every list, link and occupancy bit as it was.
     #[test]
     fn restore_undoes_a_move() {
@@ -307,6 +306,7 @@ mod tests {
         }
     }
 
+    /// The interior fast path visits exactly the cells the general path does.
     #[test]
     fn interior_offsets_match_the_general_path() {
         let mut g = Grid::new(50.0, 4.28, 4.28, [true, true, false], 11 * 11 * 11);

@@ -113,12 +113,7 @@ impl Sim {
         self.grid.insert(i, new);
         self.slots[i as usize].cc = c.map(|x| x as u16);
         if let Some(d) = &mut self.deferred {
-            d.grid = Some(GridUndo {
-                i,
-                old,
-                new,
-                links,
-            });
+            d.grid = Some(GridUndo { i, old, new, links });
         }
         let seed = self.slots[i as usize].pend;
         self.schedule(Job {
@@ -234,8 +229,16 @@ impl Sim {
             (BondUndo::Formed(i, j), Some(l)) => l.set_bonded(i, j, false),
             (BondUndo::Broken(i, j, _, _), Some(l)) => l.set_bonded(i, j, true),
             (BondUndo::Formed(i, j), None) => {
-                assert_eq!(self.bonds[i as usize].pop(), Some(j), "the bond formed last");
-                assert_eq!(self.bonds[j as usize].pop(), Some(i), "the bond formed last");
+                assert_eq!(
+                    self.bonds[i as usize].pop(),
+                    Some(j),
+                    "the bond formed last"
+                );
+                assert_eq!(
+                    self.bonds[j as usize].pop(),
+                    Some(i),
+                    "the bond formed last"
+                );
             }
             (BondUndo::Broken(i, j, pi, pj), None) => {
                 for (a, b, p) in [(i, j, pi), (j, i, pj)] {

@@ -274,7 +274,13 @@ impl Ring {
     }
 
     fn is_done(&self, seq: Option<u64>) -> bool {
-        seq.is_none_or(|s| self.places[s as usize % RING].done.0.load(Ordering::Acquire) > s)
+        seq.is_none_or(|s| {
+            self.places[s as usize % RING]
+                .done
+                .0
+                .load(Ordering::Acquire)
+                > s
+        })
     }
 }
 
@@ -438,7 +444,11 @@ impl Sim {
     ) -> Result<Flight, Wait> {
         let global = self.until_look == 1 || (self.resort_every > 0 && self.until_resort == 1);
         if global {
-            return Err(if flights.is_empty() { Wait::Out } else { Wait::Global });
+            return Err(if flights.is_empty() {
+                Wait::Out
+            } else {
+                Wait::Global
+            });
         }
         let mut skip = [NONE; 2 * DEPTH];
         for (k, f) in flights.iter().enumerate() {
@@ -452,7 +462,11 @@ impl Sim {
         };
         let (t, i) = (queue::time_of(entry), queue::int_of(entry));
         if !(t <= t_end) {
-            return Err(if flights.is_empty() { Wait::Out } else { Wait::Queue });
+            return Err(if flights.is_empty() {
+                Wait::Out
+            } else {
+                Wait::Queue
+            });
         }
         let p = self.slots[i as usize].pend;
         let pair = p.pair_t <= p.other_t;
@@ -474,7 +488,11 @@ impl Sim {
                 nw = 2;
             }
         } else if p.other_kind == SPHERE_EXIT {
-            return Err(if flights.is_empty() { Wait::Out } else { Wait::Global });
+            return Err(if flights.is_empty() {
+                Wait::Out
+            } else {
+                Wait::Global
+            });
         } else {
             let c = self.slots[i as usize].cc;
             writes[0] = c;
@@ -529,7 +547,6 @@ impl Sim {
         f.event = self.run_event(t, i, p) == Step::Event;
         let d = self.deferred.take().expect("the step's jobs");
         (f.grid, f.bond) = (d.grid, d.bond);
-        f.at = self.now;
         self.pstats.piped += 1;
         if !flights.is_empty() {
             self.pstats.ahead += 1;
@@ -554,7 +571,10 @@ impl Sim {
     /// Posts a step's jobs as the ring's next task and returns its number; jobs with nothing
     /// to predict (a stale event's second prediction) are done here, and nothing is posted.
     fn post(&mut self, ring: &Ring, d: &Deferred) -> Option<u64> {
-        if d.jobs[..d.n].iter().all(|j| matches!(j.what, Work::Ready(_))) {
+        if d.jobs[..d.n]
+            .iter()
+            .all(|j| matches!(j.what, Work::Ready(_)))
+        {
             return None;
         }
         let seq = ring.posted.0.load(Ordering::Relaxed);
@@ -575,7 +595,12 @@ impl Sim {
     ///
     /// `next`, the earliest entry past the steps in flight, is kept up to date: the landed
     /// step's new entries join it, and after an undo it is unknown.
-    fn land(&mut self, ring: &Ring, flights: &mut VecDeque<Flight>, next: &mut Option<u128>) -> u64 {
+    fn land(
+        &mut self,
+        ring: &Ring,
+        flights: &mut VecDeque<Flight>,
+        next: &mut Option<u128>,
+    ) -> u64 {
         let f = flights.pop_front().expect("a step in flight");
         let out = match f.seq {
             Some(seq) => {
@@ -595,10 +620,18 @@ impl Sim {
         };
         // In debug builds (the test suite): the step was the earliest, and each prediction is
         // what the serial step makes (nothing within reach changed while it was in flight).
-        debug_assert_eq!(self.queue.peek(), (queue::time_of(f.entry), queue::int_of(f.entry)));
+        debug_assert_eq!(
+            self.queue.peek(),
+            (queue::time_of(f.entry), queue::int_of(f.entry))
+        );
         #[cfg(debug_assertions)]
         for (job, &p) in f.jobs[..f.nj].iter().zip(&out) {
-            assert_eq!(self.predict_job(job, f.at), p, "particle {}'s prediction", job.i);
+            assert_eq!(
+                self.predict_job(job, f.at),
+                p,
+                "particle {}'s prediction",
+                job.i
+            );
         }
         let mut first = u128::MAX;
         for (job, &p) in f.jobs[..f.nj].iter().zip(&out) {

@@ -143,7 +143,6 @@ impl Sim {
         let a = &self.slots[i as usize].kin;
         let (ri, vi) = (add_scaled(a.r, a.v, now - a.t), a.v);
         let nbr = lists.of(i);
-        let tr = now;
         let well = Well {
             core2: D * D,
             dc2: self.dc * self.dc,
@@ -159,7 +158,7 @@ impl Sim {
             let mut bonded = [false; LANES];
             for (k, &e) in chunk.iter().enumerate() {
                 let b = &self.slots[(e & !BONDED) as usize].kin;
-                let rj = add_scaled(b.r, b.v, tr - b.t);
+                let rj = add_scaled(b.r, b.v, now - b.t);
                 for x in 0..3 {
                     dr[x][k] = rj[x] - ri[x];
                     dv[x][k] = b.v[x] - vi[x];
@@ -171,7 +170,7 @@ impl Sim {
                     minimum_image(d, self.l);
                 }
             }
-            let (t, kind) = predict_lanes(tr, &dr, &dv, &bonded, well);
+            let (t, kind) = predict_lanes(now, &dr, &dv, &bonded, well);
             for (k, &e) in chunk.iter().enumerate() {
                 if kind[k] != NO_EVENT {
                     self.keep(t[k], e & !BONDED, PAIR_KINDS[kind[k] as usize], best);
@@ -200,10 +199,7 @@ impl Sim {
             };
             best = ((k.t + (target - k.r[2]) / k.v[2]).max(now), kind);
         }
-        let p = sub(
-            add_scaled(k.r, k.v, now - k.t),
-            lists.centre[i as usize],
-        );
+        let p = sub(add_scaled(k.r, k.v, now - k.t), lists.centre[i as usize]);
         if let Some(dt) = time_to_exit(dot(p, p), dot(p, k.v), dot(k.v, k.v), lists.half.powi(2)) {
             let t = now + dt;
             if t < best.0 {

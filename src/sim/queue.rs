@@ -455,7 +455,10 @@ mod tests {
                     assert_eq!(q.key(who), nt);
                 }
             }
-            assert!(excluded > 0 || n < 3, "no entry past the skipped ones, n {n}");
+            assert!(
+                excluded > 0 || n < 3,
+                "no entry past the skipped ones, n {n}"
+            );
             // The heap names the runner-up whenever there is one; the calendar whenever its
             // current bucket holds two entries: in 78 to 100 % of these steps.
             let share = named as f64 / could.max(1) as f64;

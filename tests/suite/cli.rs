@@ -101,13 +101,26 @@ fn sim_max_events_and_bad_parameters() {
 
     // Threads: the same events on two as on one; none, or more than the engine takes, refused.
     let two = sweep()
-        .args(["sim", "--n", "300", "--max-events", "5000", "--json", "--threads", "2"])
+        .args([
+            "sim",
+            "--n",
+            "300",
+            "--max-events",
+            "5000",
+            "--json",
+            "--threads",
+            "2",
+        ])
         .output()
         .unwrap();
     assert!(two.status.success());
     let w: serde_json::Value = serde_json::from_slice(&two.stdout).unwrap();
     assert_eq!(w["e_kin_final"], v["e_kin_final"]);
-    assert!(w["parallel"]["piped"].as_u64().unwrap() > 0, "{}", w["parallel"]);
+    assert!(
+        w["parallel"]["piped"].as_u64().unwrap() > 0,
+        "{}",
+        w["parallel"]
+    );
     for k in ["0", "257"] {
         let out = sweep()
             .args(["sim", "--max-events", "10", "--threads", k])
