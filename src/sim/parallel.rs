@@ -250,9 +250,13 @@ impl Ring {
         // SAFETY: see the module's documentation: the records this task reads are not written
         // while it is in flight.
         let sim = unsafe { &*self.sim };
+        #[cfg(debug_assertions)]
+        super::predict::SPECULATING.with(|s| s.set(true));
         for k in 0..task.n {
             task.out.0[k] = sim.predict_job(&task.jobs[k], task.now);
         }
+        #[cfg(debug_assertions)]
+        super::predict::SPECULATING.with(|s| s.set(false));
         place.done.0.store(t + 1, Ordering::Release);
         true
     }

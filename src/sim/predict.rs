@@ -15,6 +15,25 @@
 use super::parallel::{Job, Work};
 use super::*;
 
+// A task made ahead of a step that it will be undone for may see a neighbour carried past its
+// next event (one of the steps in flight, whose new predictions are not committed yet), and so a
+// bonded pair beyond d_c. Its predictions are never used: the step is undone when the one
+// before it lands. So the debug check of a bond's reach holds for the predictions the runner
+// makes and checks when a step lands (`Sim::land`), not for the tasks themselves.
+#[cfg(debug_assertions)]
+thread_local! {
+    pub(super) static SPECULATING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is making a task's predictions (debug builds; always false otherwise).
+#[inline]
+fn speculating() -> bool {
+    #[cfg(debug_assertions)]
+    return SPECULATING.with(|s| s.get());
+    #[cfg(not(debug_assertions))]
+    false
+}
+
 impl Sim {
     /// Minimum-image separation r_j - r_i of two positions at one time.
     #[inline]
@@ -58,7 +77,10 @@ impl Sim {
         // A bonded pair is never further apart than d_c (up to rounding, far below this margin),
         // so the bond list is searched only for pairs that close.
         let bonded = r2 <= self.bond_reach2 && self.is_bonded(i, j);
-        debug_assert!(bonded == self.is_bonded(i, j), "bonded pair beyond d_c");
+        debug_assert!(
+            bonded == self.is_bonded(i, j) || speculating(),
+            "bonded pair beyond d_c"
+        );
         self.predict_with(tr, dr, dv, bonded)
     }
 
