@@ -60,6 +60,7 @@ fn main() {
                     config_id: config_id.clone().into(),
                     t_end_t0: c.run.t_end_t0,
                     stop_temperature: c.run.stop_temperature,
+                    threads: 1,
                 },
                 &[],
                 &prov,
@@ -172,6 +173,7 @@ fn main() {
                     events: 1,
                     cpu_seconds: 1.0,
                     wall_seconds: 1.0,
+                    threads: 1,
                 },
             });
             store.apply(&batch).await.unwrap();

@@ -194,6 +194,7 @@ fn job_writes(job: &str, worker: &str, config: &str) -> Vec<Write> {
             events: 30_000,
             cpu_seconds: 0.25,
             wall_seconds: 0.25,
+            threads: 1,
         },
     });
     w

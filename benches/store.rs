@@ -79,6 +79,7 @@ fn main() {
                 config_id: c.run.id().into(),
                 t_end_t0: c.run.t_end_t0,
                 stop_temperature: c.run.stop_temperature,
+                threads: 1,
             };
             let counts = store
                 .plan("bench", None, &configs, &r, &run, &[], &prov)

@@ -141,10 +141,21 @@ pub enum CheckError<E: std::error::Error + 'static> {
 pub fn check<E: std::error::Error + 'static>(
     params: &Params,
     t_end_t0: f64,
+    on_sample: impl FnMut(&Observation) -> Result<(), E>,
+) -> Result<CheckRun, CheckError<E>> {
+    check_on(params, t_end_t0, 1, on_sample)
+}
+
+/// [`check`] with the simulation on `threads` threads: the same run to the last bit.
+pub fn check_on<E: std::error::Error + 'static>(
+    params: &Params,
+    t_end_t0: f64,
+    threads: usize,
     mut on_sample: impl FnMut(&Observation) -> Result<(), E>,
 ) -> Result<CheckRun, CheckError<E>> {
     let t0 = params.t0_theory();
     let mut sim = Sim::new(params).map_err(CheckError::Params)?;
+    sim.set_threads(threads);
     let mut obs = vec![];
     for ts in Schedule::default().times(t0, t_end_t0 * t0) {
         sim.advance_to(ts);
@@ -254,6 +265,13 @@ mod tests {
         assert!(
             !tc.passed && tc.got == "t_c = None, box-long from None (in t0)",
             "{tc:?}"
+        );
+        // On two threads: the same run.
+        let two = check_on(&p, 0.05, 2, |_| Ok::<(), std::io::Error>(())).unwrap();
+        assert_eq!(two.events, run.events);
+        assert_eq!(
+            two.temperature_final.to_bits(),
+            run.temperature_final.to_bits()
         );
     }
 }

@@ -65,6 +65,54 @@ pub enum Source {
 pub struct CostModel {
     /// One law per film with finished jobs.
     pub films: Vec<(String, Law)>,
+    /// Speedups measured on the store's finished jobs of several threads: (threads, speedup,
+    /// jobs), by threads.
+    pub speedups: Vec<(usize, f64, i64)>,
+}
+
+/// Finished work of one (film, phi, n) run on `threads` threads: its jobs, their wall seconds
+/// and their work (as in [`Done`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DoneThreaded {
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub threads: usize,
+    pub jobs: i64,
+    pub wall_seconds: f64,
+    pub work: f64,
+}
+
+/// Wall-time speedups of one job on K threads over one thread, measured with
+/// `scripts/threads-bench.sh` on the 2-core machine of BENCHMARKS.md ("One simulation on
+/// several threads"), hot gas at N = 262144: K = 2 the mean of the two films' medians (thin
+/// 0.87, thick 0.68, five alternated runs each); K = 4, 8 and 16 the thick film oversubscribed
+/// (one run each). Between them the speedup is interpolated in K, past 16 held.
+pub const DEFAULT_SPEEDUPS: [(usize, f64); 5] =
+    [(1, 1.0), (2, 0.78), (4, 1.16), (8, 1.22), (16, 1.15)];
+
+/// Where a speedup comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SpeedupSource {
+    /// One thread: 1 by definition.
+    One,
+    /// Measured on this many of the store's finished jobs of the same thread count.
+    Store(i64),
+    /// [`DEFAULT_SPEEDUPS`].
+    Default,
+}
+
+/// The default speedup at `threads`: [`DEFAULT_SPEEDUPS`] interpolated.
+pub fn default_speedup(threads: usize) -> f64 {
+    let k = threads.max(1);
+    let t = &DEFAULT_SPEEDUPS;
+    for w in t.windows(2) {
+        let ((k0, s0), (k1, s1)) = (w[0], w[1]);
+        if k <= k1 {
+            return s0 + (s1 - s0) * (k - k0) as f64 / (k1 - k0) as f64;
+        }
+    }
+    t[t.len() - 1].1
 }
 
 /// The weighted least-squares law through (phi, n, cost, jobs) points. A slope is fitted only
@@ -136,6 +184,64 @@ impl CostModel {
                     fit_law(&pts).map(|l| (f, l))
                 })
                 .collect(),
+            speedups: vec![],
+        }
+    }
+
+    /// With the speedups of the jobs in `threaded` measured: for each thread count, the CPU
+    /// seconds this model gives their work on one thread over their wall seconds. Only the
+    /// work of films whose law is fitted to one-thread jobs is used (a default law would make
+    /// the speedup the default's error).
+    pub fn with_threaded(mut self, threaded: &[DoneThreaded]) -> CostModel {
+        let mut ks: Vec<usize> = threaded.iter().map(|d| d.threads).collect();
+        ks.sort();
+        ks.dedup();
+        self.speedups = ks
+            .into_iter()
+            .filter_map(|k| {
+                let (mut serial, mut wall, mut jobs) = (0.0, 0.0, 0i64);
+                for d in threaded.iter().filter(|d| d.threads == k && d.work > 0.0) {
+                    let (per, source) = self.per_particle_t0(&d.film, d.phi, d.n as f64);
+                    if matches!(source, Source::Film(_)) && d.wall_seconds > 0.0 {
+                        serial += per * d.work;
+                        wall += d.wall_seconds;
+                        jobs += d.jobs;
+                    }
+                }
+                (jobs > 0 && serial > 0.0).then(|| (k, serial / wall, jobs))
+            })
+            .collect();
+        self
+    }
+
+    /// How many times as fast as on one thread a job runs on `threads` threads, and where the
+    /// figure comes from.
+    pub fn speedup(&self, threads: usize) -> (f64, SpeedupSource) {
+        if threads <= 1 {
+            return (1.0, SpeedupSource::One);
+        }
+        match self.speedups.iter().find(|s| s.0 == threads) {
+            Some(&(_, s, jobs)) => (s, SpeedupSource::Store(jobs)),
+            None => (default_speedup(threads), SpeedupSource::Default),
+        }
+    }
+
+    /// Wall seconds of a job of `n` particles over `t0s` t0 run on `threads` threads: its CPU
+    /// seconds on one thread over the speedup at `threads`.
+    pub fn wall_seconds(&self, film: &str, phi: f64, n: f64, t0s: f64, threads: usize) -> f64 {
+        self.seconds(film, phi, n, t0s) / self.speedup(threads).0
+    }
+
+    /// The speedup at `threads`, in words (empty for one thread).
+    pub fn describe_speedup(&self, threads: usize) -> String {
+        match self.speedup(threads) {
+            (_, SpeedupSource::One) => String::new(),
+            (s, SpeedupSource::Store(jobs)) => format!(
+                "{threads} threads per job at {s:.2} times the speed of one, as measured on {jobs} of the store's jobs"
+            ),
+            (s, SpeedupSource::Default) => format!(
+                "{threads} threads per job at {s:.2} times the speed of one (the default speedup: no job of the store ran on {threads})"
+            ),
         }
     }
 
@@ -186,6 +292,52 @@ impl CostModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The default speedups are the measured ones at their K, interpolated between, held
+    /// past 16; one thread is 1.
+    #[test]
+    fn default_speedups_interpolate_the_measured_ones() {
+        assert_eq!(default_speedup(1), 1.0);
+        assert_eq!(default_speedup(2), 0.78);
+        assert!((default_speedup(3) - (0.78 + 1.16) / 2.0).abs() < 1e-12);
+        assert_eq!(default_speedup(8), 1.22);
+        assert_eq!(default_speedup(200), 1.15);
+        let m = CostModel::default();
+        assert_eq!(m.speedup(1), (1.0, SpeedupSource::One));
+        assert_eq!(m.speedup(2), (0.78, SpeedupSource::Default));
+        assert!(m.describe_speedup(1).is_empty());
+        assert!(m.describe_speedup(2).contains("default"));
+    }
+
+    /// A store's jobs of two threads give the speedup at two: the one-thread law's CPU for
+    /// their work over their wall time. A wall time is that CPU over the speedup.
+    #[test]
+    fn speedups_are_measured_on_the_stores_threaded_jobs() {
+        // 2e-4 CPU-s per particle per t0 at phi = 0.02, N = 1000.
+        let m = CostModel::fit(&[done("thin", 0.02, 4, 2e-4)]);
+        let serial = m.seconds("thin", 0.02, 1000.0, 5.0);
+        let threaded = |film: &str, wall: f64| DoneThreaded {
+            film: film.into(),
+            phi: 0.02,
+            n: 1000,
+            threads: 2,
+            jobs: 2,
+            wall_seconds: wall,
+            work: 2.0 * 1000.0 * 5.0,
+        };
+        // Two jobs of `serial` CPU each took 1.6 x serial of wall together: 1.25 times as fast.
+        let m = m.with_threaded(&[threaded("thin", 1.6 * serial)]);
+        let (s, source) = m.speedup(2);
+        assert!((s - 1.25).abs() < 1e-9, "{s}");
+        assert_eq!(source, SpeedupSource::Store(2));
+        assert!((m.wall_seconds("thin", 0.02, 1000.0, 5.0, 2) - serial / 1.25).abs() < 1e-9);
+        assert_eq!(m.speedup(4).1, SpeedupSource::Default);
+        assert!(m.describe_speedup(2).contains("measured on 2"));
+        // A film with no one-thread law of its own measures nothing.
+        let m =
+            CostModel::fit(&[done("thin", 0.02, 4, 2e-4)]).with_threaded(&[threaded("thick", 1.0)]);
+        assert_eq!(m.speedup(2).1, SpeedupSource::Default);
+    }
 
     fn done(film: &str, phi: f64, jobs: i64, per: f64) -> Done {
         Done {

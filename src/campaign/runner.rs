@@ -223,6 +223,17 @@ pub fn run(
     resume: Option<&[u8]>,
     sink: &mut dyn Sink,
 ) -> Result<Outcome, JobError> {
+    run_on(spec, resume, sink, 1)
+}
+
+/// [`run`] with the simulation on `threads` threads ([`Sim::set_threads`]): the same samples,
+/// checkpoints, end state and fits to the last bit, in another wall time.
+pub fn run_on(
+    spec: &JobSpec,
+    resume: Option<&[u8]>,
+    sink: &mut dyn Sink,
+    threads: usize,
+) -> Result<Outcome, JobError> {
     let id = spec.id();
     let (mut state, mut sim) = match resume {
         Some(bytes) => {
@@ -239,6 +250,7 @@ pub fn run(
             Sim::new(&spec.params)?,
         ),
     };
+    sim.set_threads(threads);
     sink.started(&sim.counts());
     let times = spec.sample_times();
     let t0 = spec.t0_theory();

@@ -5,7 +5,7 @@
 use super::job::{JobSpec, RunConfig};
 use crate::analysis::observe::Windows;
 use crate::analysis::schedule::Schedule;
-use crate::sim::{Boundary, Film, ParamError, Params};
+use crate::sim::{Boundary, Film, MAX_THREADS, ParamError, Params};
 use serde::Deserialize;
 use std::fmt;
 use std::ops::Range;
@@ -56,6 +56,9 @@ pub struct Campaign {
     pub text: String,
     /// The file's `[run]` table: every job's run config.
     pub run: RunConfig,
+    /// Threads each job runs on (`[run] threads`, 1 by default): how a job runs, not what it
+    /// computes, so it is no part of a job's id or run config.
+    pub threads: usize,
     /// The jobs of the grid, in grid order (film, phi, n, d_c, temperature0, restitution, boundary, seed; the last varies fastest).
     pub jobs: Vec<JobSpec>,
 }
@@ -127,9 +130,24 @@ pub enum BuildError {
     },
     #[error("campaign {origin}: more than {MAX_JOBS} jobs")]
     TooMany { origin: String },
+    #[error("campaign {origin}: threads = {threads}: threads per job must be 1 to {MAX_THREADS}")]
+    Threads { origin: String, threads: usize },
 }
 
 impl Campaign {
+    /// The same campaign with each job run on `threads` threads (what `[run] threads` sets in
+    /// a sweep file): 1 to [`MAX_THREADS`]. The jobs, their ids and results do not change.
+    pub fn with_threads(mut self, threads: usize) -> Result<Campaign, BuildError> {
+        if !(1..=MAX_THREADS).contains(&threads) {
+            return Err(BuildError::Threads {
+                origin: self.source,
+                threads,
+            });
+        }
+        self.threads = threads;
+        Ok(self)
+    }
+
     /// A campaign built in code, without a sweep file: every job of `params` run with `run`.
     /// The checks are those of a sweep file ([`parse`]): a name, an end in (0, 1e6] t0, a
     /// valid schedule, snapshot times within the run, and valid parameters with a finite end
@@ -214,6 +232,7 @@ impl Campaign {
             source: origin,
             text,
             run,
+            threads: 1,
             jobs,
         })
     }
@@ -254,6 +273,7 @@ struct Run {
     schedule: Option<Spanned<Schedule>>,
     #[serde(default)]
     windows: Option<Spanned<Windows>>,
+    threads: Option<Spanned<i64>>,
 }
 
 /// Locates byte offsets of one file's text.
@@ -597,6 +617,21 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         snapshots_t0.sort_by(f64::total_cmp);
         snapshots_t0.dedup();
     }
+    let threads = match &r.threads {
+        None => 1,
+        Some(t) => {
+            let k = *t.get_ref();
+            if !(1..=MAX_THREADS as i64).contains(&k) {
+                return Err(src.error(
+                    t.span(),
+                    Some("run.threads"),
+                    Some(k.to_string()),
+                    format!("threads per job must be 1 to {MAX_THREADS}"),
+                ));
+            }
+            k as usize
+        }
+    };
     let run = RunConfig {
         snapshots_t0,
         t_end_t0,
@@ -668,6 +703,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         source: file.to_string(),
         text: text.to_string(),
         run,
+        threads,
         jobs,
     })
 }
@@ -885,6 +921,40 @@ seed = { first = 3, count = 2 }
 [run]
 t_end_t0 = 2
 "#;
+
+    /// `[run] threads` is how the jobs run: the jobs and their ids are those of one thread.
+    /// Out of range it is refused with its line, key and value.
+    #[test]
+    fn threads_per_job_leave_the_jobs_as_they_are() {
+        let one = parse("t.toml", GOOD).unwrap();
+        assert_eq!(one.threads, 1);
+        let four = parse(
+            "t.toml",
+            &GOOD.replace("t_end_t0 = 2\n", "t_end_t0 = 2\nthreads = 4\n"),
+        )
+        .unwrap();
+        assert_eq!(four.threads, 4);
+        let ids = |c: &Campaign| {
+            c.jobs
+                .iter()
+                .map(|j| (j.id(), j.run.id()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(ids(&one), ids(&four));
+        for bad in ["0", "257", "-1"] {
+            let e = err(&GOOD.replace(
+                "t_end_t0 = 2\n",
+                &format!("t_end_t0 = 2\nthreads = {bad}\n"),
+            ));
+            assert_eq!(e.key.as_deref(), Some("run.threads"), "{e}");
+            assert_eq!(e.value.as_deref(), Some(bad), "{e}");
+            assert_eq!(e.line, 10, "{e}");
+            assert!(e.message.contains("1 to 256"), "{e}");
+        }
+        assert_eq!(one.clone().with_threads(8).unwrap().threads, 8);
+        let e = one.with_threads(0).unwrap_err().to_string();
+        assert!(e.contains("threads = 0") && e.contains("1 to 256"), "{e}");
+    }
 
     #[test]
     fn temperature_restitution_and_boundary_are_grid_axes() {

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
-use sweep::campaign::check::{Check, check};
+use sweep::campaign::check::{Check, check_on};
 use sweep::{Boundary, Film, Params};
 
 #[derive(clap::Args, Debug)]
@@ -35,6 +35,9 @@ pub struct Args {
     /// The checks that decide the exit status (all are printed): t0, d_f, xi, t_c, late.
     #[arg(long, value_delimiter = ',', default_value = "t0,d_f,xi,t_c,late", value_parser = clap::value_parser!(Check))]
     checks: Vec<Check>,
+    /// Threads of the simulation, 1 to 256: the same run to the last bit, in another wall time.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    threads: u16,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -64,7 +67,7 @@ pub fn run(a: Args) -> Result<()> {
         None => None,
     };
     let t0 = p.t0_theory();
-    let run = check(&p, a.t_end_t0, |o| {
+    let run = check_on(&p, a.t_end_t0, a.threads as usize, |o| {
         if let Some(w) = csv.as_mut() {
             writeln!(
                 w,

@@ -10,7 +10,7 @@ use sweep::{Project, load_sweep_file};
 
 #[derive(clap::Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sweep run sweeps/quick.toml\n  sweep run --campaign quick --workers 2\n  sweep run --retry-failed"
+    after_help = "Examples:\n  sweep run sweeps/quick.toml\n  sweep run --campaign quick --workers 2\n  sweep run --workers 8 --threads-per-job 4   (two jobs at a time, four threads each)\n  sweep run --retry-failed"
 )]
 pub struct Args {
     /// A sweep file: planned first (only new jobs are added), then its campaign is run.
@@ -18,9 +18,13 @@ pub struct Args {
     /// Run only this campaign's jobs (default: the file's campaign, or every campaign).
     #[arg(long)]
     pub campaign: Option<String>,
-    /// Worker threads, one simulation each (default: all cores).
+    /// Cores to use (default: all); jobs run side by side, each on its threads.
     #[arg(long, short = 'j')]
     pub workers: Option<usize>,
+    /// Threads per job, 1 to 256 (default: the campaign's `[run] threads`, else 1). The results
+    /// are the same bits for every value; workers / threads jobs run at a time.
+    #[arg(long, value_name = "K")]
+    pub threads_per_job: Option<usize>,
     /// Put failed jobs back in the queue first.
     #[arg(long)]
     pub retry_failed: bool,
@@ -61,6 +65,7 @@ fn options(a: &Args, campaign: Option<String>) -> Result<RunOptions> {
     if let Some(w) = a.workers {
         o.workers = w;
     }
+    o.threads_per_job = a.threads_per_job;
     o.retry_failed = a.retry_failed;
     o.checkpoint_every = seconds("--checkpoint-every", a.checkpoint_every)?;
     o.stale_after = seconds("--stale-after", a.stale_after)?;
@@ -227,6 +232,16 @@ impl Bar {
                 self.bar.set_position(finished);
                 self.bar.reset_eta();
             }
+            Progress::Threads {
+                threads,
+                at_once,
+                lowered_from,
+            } => self.say(match lowered_from {
+                Some(k) => format!(
+                    "the campaign asks for {k} threads per job, more than the {threads} cores asked for (--workers): {threads} threads, one job at a time"
+                ),
+                None => format!("{threads} threads per job, {at_once} jobs at a time"),
+            }),
             Progress::Claimed { job_id, resumed } => tracing::info!(%job_id, resumed, "claimed"),
             Progress::JobEnded { job_id, ended } => {
                 if ended != Ended::Released {

@@ -80,7 +80,12 @@ pub fn render(c: &sweep::project::CampaignStatus, model: &CostModel) -> String {
         },
         match running {
             r if r > 0 && left > 0.0 => {
-                format!("ETA about {} at {r} running jobs", hours(left / r as f64))
+                // A job on K threads takes its CPU on one thread over the speedup at K.
+                let speedup = model.speedup(c.threads as usize).0;
+                format!(
+                    "ETA about {} at {r} running jobs",
+                    hours(left / speedup / r as f64)
+                )
             }
             _ if left > 0.0 => "ETA unknown: no job is running".into(),
             _ => "nothing left to run".into(),
@@ -88,6 +93,12 @@ pub fn render(c: &sweep::project::CampaignStatus, model: &CostModel) -> String {
     );
     if left > 0.0 {
         out += &format!("  (CPU left by {})\n", model.describe());
+        if c.threads > 1 {
+            out += &format!(
+                "  (wall time left with {})\n",
+                model.describe_speedup(c.threads as usize)
+            );
+        }
     }
     // The grid: one table per film, phi down, n across.
     let mut films: BTreeMap<&str, BTreeMap<u64, BTreeMap<i64, [i64; 4]>>> = BTreeMap::new();
@@ -249,11 +260,33 @@ mod tests {
             &sweep::project::CampaignStatus {
                 name: "c".into(),
                 points: vec![point(PointState::Pending, 0.0, 1e5, 1e5)],
+                threads: 1,
             },
             &CostModel::default(),
         );
         // 3.8e-5 / 0.0195 x (400 / 2000)^0.2 x 1e5 = 141 s.
         assert!(text.contains("about 2.4 min left"), "{text}");
         assert!(text.contains("the default cost model"), "{text}");
+        assert!(!text.contains("threads per job"), "{text}");
+        // Two jobs running on two threads each: the wall time left is the CPU left over the
+        // speedup at two threads (0.78 by default), shared by the two.
+        let text = render(
+            &sweep::project::CampaignStatus {
+                name: "c".into(),
+                points: vec![
+                    point(PointState::Pending, 0.0, 1e5, 1e5),
+                    point(PointState::Running, 0.0, 1e5, 0.0),
+                    point(PointState::Running, 0.0, 1e5, 0.0),
+                ],
+                threads: 2,
+            },
+            &CostModel::default(),
+        );
+        // 141 s / 0.78 / 2 = 90.6 s.
+        assert!(
+            text.contains("ETA about 1.5 min at 2 running jobs"),
+            "{text}"
+        );
+        assert!(text.contains("2 threads per job at 0.78 times"), "{text}");
     }
 }

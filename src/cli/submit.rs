@@ -27,9 +27,13 @@ pub struct Args {
     /// before it.
     #[arg(long, default_value = "01:00:00")]
     pub time: String,
-    /// CPUs per task (worker threads of its `sweep run`).
-    #[arg(long, default_value_t = 1)]
-    pub cpus_per_task: usize,
+    /// CPUs per task, the cores of its `sweep run` (default: the threads per job).
+    #[arg(long)]
+    pub cpus_per_task: Option<usize>,
+    /// Threads per job (default: the campaign's `[run] threads`, else 1); each task runs
+    /// cpus-per-task / threads-per-job jobs at a time.
+    #[arg(long, value_name = "K")]
+    pub threads_per_job: Option<usize>,
     /// The cluster's MaxArraySize (Slurm's default is 1001: task ids 0..=1000).
     #[arg(long, default_value_t = 1000)]
     pub max_array_size: usize,
@@ -56,6 +60,7 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         partition: a.partition,
         time: a.time,
         cpus_per_task: a.cpus_per_task,
+        threads_per_job: a.threads_per_job,
         max_array_size: a.max_array_size,
         checkpoint_every: a.checkpoint_every,
         missing: a.missing,
@@ -90,6 +95,14 @@ pub fn run(a: Args, db: &Path) -> Result<()> {
         super::status::hours(s.estimate),
         s.model
     );
+    if s.threads > 1 {
+        eprintln!(
+            "{}; {} CPUs per task, {} jobs at a time",
+            s.speedup,
+            s.cpus_per_task,
+            s.cpus_per_task / s.threads
+        );
+    }
     if s.long_jobs > 0 {
         eprintln!(
             "{} jobs are estimated to run longer than a task of {} may: each continues from its checkpoints \

@@ -32,8 +32,12 @@ use tokio::sync::mpsc;
 pub struct RunOptions {
     /// Only this campaign's jobs (None: every campaign's).
     pub campaign: Option<String>,
-    /// Worker threads, one simulation each.
+    /// Cores to use: jobs run side by side on them, `workers / threads` at a time.
     pub workers: usize,
+    /// Threads per job (None: the campaign's `[run] threads`; every campaign's most when no
+    /// campaign is named). Workers times threads never exceeds `workers`: a campaign's value
+    /// above it is lowered to it.
+    pub threads_per_job: Option<usize>,
     /// Put failed jobs back in the queue first.
     pub retry_failed: bool,
     /// Time between checkpoints of each running job.
@@ -55,6 +59,7 @@ impl RunOptions {
         RunOptions {
             campaign,
             workers: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            threads_per_job: None,
             retry_failed: false,
             checkpoint_every: Duration::from_secs(60),
             stale_after: Duration::from_secs(120),
@@ -69,6 +74,20 @@ impl RunOptions {
         let bad = |m: String| Err(ExecError::Options(m));
         if self.workers == 0 {
             return bad("workers must be at least 1".into());
+        }
+        if let Some(k) = self.threads_per_job {
+            if !(1..=crate::sim::MAX_THREADS).contains(&k) {
+                return bad(format!(
+                    "threads per job {k}: give 1 to {}",
+                    crate::sim::MAX_THREADS
+                ));
+            }
+            if k > self.workers {
+                return bad(format!(
+                    "threads per job {k} exceed the {} cores asked for (--workers): one job would use more cores than the run may",
+                    self.workers
+                ));
+            }
         }
         if self.checkpoint_every.is_zero() || self.heartbeat.is_zero() {
             return bad("the checkpoint and heartbeat intervals must be positive".into());
@@ -119,6 +138,13 @@ pub enum Progress {
     TookOver { job_id: JobId, claimed_by: String },
     /// Before the first claim: the jobs in scope, and how many of them had finished.
     Started { jobs: u64, finished: u64 },
+    /// Jobs run on `threads` threads each, `at_once` side by side; `lowered_from`: the
+    /// campaign's threads per job, when the cores asked for are fewer.
+    Threads {
+        threads: usize,
+        at_once: usize,
+        lowered_from: Option<usize>,
+    },
     /// A job claimed by this process.
     Claimed { job_id: JobId, resumed: bool },
     /// A job's attempt ended here.
@@ -284,6 +310,8 @@ struct Finished {
 type Live = Arc<Mutex<HashMap<String, Arc<AtomicU64>>>>;
 
 struct Shared {
+    /// Threads per job.
+    threads: usize,
     tx: mpsc::Sender<Write>,
     done: mpsc::UnboundedSender<Finished>,
     stop: StopToken,
@@ -354,13 +382,13 @@ fn work(claimed: Claimed, sh: &Shared) {
                 last: Instant::now(),
             };
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                match runner::run(&spec, checkpoint.as_deref(), &mut sink) {
+                match runner::run_on(&spec, checkpoint.as_deref(), &mut sink, sh.threads) {
                     // A checkpoint that decodes to a state the simulator cannot trust (or to
                     // another job's) is damage the checksum did not see, or a row written
                     // before checksums: the same remedy.
                     Err(e @ (JobError::Checkpoint(_) | JobError::ForeignCheckpoint)) => {
                         start_over(damaged(e.to_string()), &mut notes);
-                        runner::run(&spec, None, &mut sink)
+                        runner::run_on(&spec, None, &mut sink, sh.threads)
                     }
                     other => other,
                 }
@@ -373,10 +401,18 @@ fn work(claimed: Claimed, sh: &Shared) {
             }
         }
     };
+    let wall_seconds = wall0.elapsed().as_secs_f64();
     let usage = Usage {
         events: events.load(Ordering::Relaxed) as i64,
-        cpu_seconds: thread_cpu_seconds() - cpu0,
-        wall_seconds: wall0.elapsed().as_secs_f64(),
+        // On several threads the helpers spin while they wait: each holds a core the whole
+        // time, and the thread clock sees only this one.
+        cpu_seconds: if sh.threads > 1 {
+            sh.threads as f64 * wall_seconds
+        } else {
+            thread_cpu_seconds() - cpu0
+        },
+        wall_seconds,
+        threads: sh.threads as i64,
     };
     let (write, ended) = match outcome {
         Ok((Outcome::Done(mut r), config_id)) => (
@@ -557,7 +593,20 @@ pub async fn run_campaign(
         finished: finished_before,
     });
 
-    let workers = opts.workers;
+    let asked = match opts.threads_per_job {
+        Some(k) => k,
+        None => store.campaign_threads(campaign).await?.max(1) as usize,
+    };
+    let threads = asked.min(opts.workers);
+    // Jobs side by side: workers x threads never exceeds the cores asked for.
+    let workers = opts.workers / threads;
+    if threads > 1 || asked > threads {
+        progress(Progress::Threads {
+            threads,
+            at_once: workers,
+            lowered_from: (asked > threads).then_some(asked),
+        });
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
         .thread_name(|i| format!("sweep-worker-{i}"))
@@ -575,6 +624,7 @@ pub async fn run_campaign(
         stats.clone(),
     ));
     let shared = Arc::new(Shared {
+        threads,
         tx,
         done: done_tx,
         stop: stop.clone(),
@@ -713,7 +763,20 @@ mod tests {
         assert!(o.check().is_ok());
         o.workers = 0;
         assert!(o.check().unwrap_err().to_string().contains("workers"));
+        o.workers = 2;
+        o.threads_per_job = Some(3);
+        assert!(
+            o.check()
+                .unwrap_err()
+                .to_string()
+                .contains("exceed the 2 cores")
+        );
+        o.threads_per_job = Some(0);
+        assert!(o.check().unwrap_err().to_string().contains("1 to 256"));
+        o.threads_per_job = Some(2);
+        assert!(o.check().is_ok());
         o.workers = 1;
+        o.threads_per_job = None;
         o.heartbeat = o.stale_after;
         assert!(o.check().unwrap_err().to_string().contains("heartbeat"));
     }

@@ -2,7 +2,7 @@
 
 use super::{ExecError, clock::host, rows::job_row};
 use crate::analysis::schedule::same_time;
-use crate::campaign::cost::{CostModel, Done, Source};
+use crate::campaign::cost::{CostModel, Done, DoneThreaded, Source};
 use crate::campaign::{Campaign, parse};
 use crate::campaign::{JobSpec, RunConfig};
 use crate::store::{CampaignRun, JobState, PlanCounts, Provenance, Retarget, Store};
@@ -232,6 +232,7 @@ pub async fn plan_with(store: &Store, c: &Campaign, opts: Options) -> Result<Pla
         config_id: config_id.clone().into(),
         t_end_t0: c.run.t_end_t0,
         stop_temperature: c.run.stop_temperature,
+        threads: c.threads as i64,
     };
     let rows: Vec<_> = c.jobs.iter().map(|j| job_row(j, &config_id)).collect();
     out.counts = store
@@ -266,7 +267,20 @@ pub async fn cost_model(store: &Store) -> Result<CostModel, ExecError> {
             work: p.work,
         })
         .collect();
-    Ok(CostModel::fit(&done))
+    let threaded: Vec<DoneThreaded> = crate::store::threaded_work(store)
+        .await?
+        .into_iter()
+        .map(|p| DoneThreaded {
+            film: p.film,
+            phi: p.phi,
+            n: p.n,
+            threads: p.threads as usize,
+            jobs: p.jobs,
+            wall_seconds: p.wall_seconds,
+            work: p.work,
+        })
+        .collect();
+    Ok(CostModel::fit(&done).with_threaded(&threaded))
 }
 
 /// New jobs of one (film, phi, n) that planning would add, and their estimated CPU seconds.

@@ -21,7 +21,10 @@ pub struct SubmitOptions {
     pub partition: Option<String>,
     /// Each task's time limit, HH:MM:SS (or D-HH:MM:SS).
     pub time: String,
-    pub cpus_per_task: usize,
+    /// CPUs per task (None: the threads per job, so one job at a time).
+    pub cpus_per_task: Option<usize>,
+    /// Threads per job (None: the campaign's `[run] threads`).
+    pub threads_per_job: Option<usize>,
     pub max_array_size: usize,
     pub checkpoint_every: f64,
     /// Merge the finished shards first, then submit only what is neither done nor in a task
@@ -53,9 +56,14 @@ pub struct Submitted {
     pub script: String,
     /// The scheduler's id of the array (None for a dry run or nothing to submit).
     pub job_id: Option<String>,
-    /// Estimated CPU seconds of the submitted jobs, and the cost model's words.
+    /// Estimated CPU seconds of the submitted jobs (on one thread), and the cost model's words.
     pub estimate: f64,
     pub model: String,
+    /// Threads per job and CPUs per task asked of the scheduler; the speedup assumed at those
+    /// threads, in words (empty on one thread).
+    pub threads: usize,
+    pub cpus_per_task: usize,
+    pub speedup: String,
     /// Jobs estimated to take longer than a task may run: each continues from its checkpoints
     /// over resubmissions (`sweep merge && sweep submit --missing`), at most `resubmissions`.
     pub long_jobs: usize,
@@ -117,19 +125,37 @@ pub async fn submit(
     sched: &dyn Scheduler,
 ) -> Result<Submitted, ExecError> {
     let limit = parse_time(&o.time)?;
-    if o.cpus_per_task == 0
+    if o.cpus_per_task == Some(0)
+        || o.threads_per_job == Some(0)
         || o.max_array_size == 0
         || o.tasks == Some(0)
         || o.jobs_per_task == Some(0)
     {
         return Err(ExecError::Options(
-            "--cpus-per-task, --max-array-size, --tasks and --jobs-per-task must be at least 1"
+            "--cpus-per-task, --threads-per-job, --max-array-size, --tasks and --jobs-per-task must be at least 1"
                 .into(),
         ));
     }
     let campaign = super::campaign_or_newest(store, o.campaign.as_deref())
         .await?
         .name;
+    let threads = match o.threads_per_job {
+        Some(k) => k,
+        None => store.campaign_threads(Some(&campaign)).await? as usize,
+    };
+    if threads > crate::sim::MAX_THREADS {
+        return Err(ExecError::Options(format!(
+            "--threads-per-job {threads}: give 1 to {}",
+            crate::sim::MAX_THREADS
+        )));
+    }
+    let cpus = o.cpus_per_task.unwrap_or(threads);
+    if cpus < threads {
+        return Err(ExecError::Options(format!(
+            "--cpus-per-task {cpus} is fewer than the {threads} threads per job of campaign {campaign}: \
+             give at least {threads} (or --threads-per-job {cpus})"
+        )));
+    }
     let subs = store.submissions(&campaign).await?;
     if !o.missing && subs.iter().any(|s| s.slurm_job_id.is_some()) {
         return Err(ExecError::Options(format!(
@@ -152,6 +178,9 @@ pub async fn submit(
         damaged: vec![],
         estimate: 0.0,
         model: String::new(),
+        threads,
+        cpus_per_task: cpus,
+        speedup: String::new(),
         long_jobs: 0,
         resubmissions: 0,
     };
@@ -215,9 +244,15 @@ pub async fn submit(
         .collect();
     out.estimate = costs.iter().sum();
     out.model = model.describe();
+    out.speedup = model.describe_speedup(threads);
+    // Tasks are packed by wall time: a job's CPU on one thread over the speedup at its threads,
+    // cpus / threads of them side by side.
+    let speedup = model.speedup(threads).0;
+    let walls: Vec<f64> = costs.iter().map(|c| c / speedup).collect();
+    let slots = cpus / threads;
     let per_worker = claim_time(limit) as f64;
-    out.long_jobs = costs.iter().filter(|&&c| c > per_worker).count();
-    out.resubmissions = costs
+    out.long_jobs = walls.iter().filter(|&&c| c > per_worker).count();
+    out.resubmissions = walls
         .iter()
         .map(|&c| ((c / per_worker).ceil() as usize).saturating_sub(1))
         .max()
@@ -225,17 +260,12 @@ pub async fn submit(
     // `--tasks K` deals over K tasks (no more than there are jobs); otherwise pack by cost.
     // Either way, more tasks than the array allows are dealt over the array's size.
     let tasks = match o.tasks {
-        Some(t) => deal(&costs, t.min(jobs.len())),
-        None => pack(
-            &costs,
-            per_worker,
-            o.cpus_per_task,
-            o.jobs_per_task.unwrap_or(1),
-        ),
+        Some(t) => deal(&walls, t.min(jobs.len())),
+        None => pack(&walls, per_worker, slots, o.jobs_per_task.unwrap_or(1)),
     };
     let tasks = if tasks.len() > o.max_array_size {
         out.capped_from = Some(tasks.len());
-        deal(&costs, o.max_array_size)
+        deal(&walls, o.max_array_size)
     } else {
         tasks
     };
@@ -264,8 +294,14 @@ pub async fn submit(
         }
         let s: Store = open(&shard, true).await?;
         let slice: Vec<_> = idx.iter().map(|&i| jobs[i].clone()).collect();
-        s.fill_shard(&campaign, description.as_deref(), &slice, &prov)
-            .await?;
+        s.fill_shard(
+            &campaign,
+            description.as_deref(),
+            &slice,
+            threads as i64,
+            &prov,
+        )
+        .await?;
         s.close().await;
         recorded.push((shard.display().to_string(), slice.len() as i64));
     }
@@ -274,7 +310,8 @@ pub async fn submit(
         jobs: jobs.len(),
         tasks: tasks.len(),
         time: o.time.clone(),
-        cpus_per_task: o.cpus_per_task,
+        cpus_per_task: cpus,
+        threads_per_job: threads,
         partition: o.partition.clone(),
         dir: dir.clone(),
         exe: o.exe.clone(),

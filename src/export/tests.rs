@@ -82,6 +82,7 @@ async fn fill(s: &Store, mass: &str) {
             events: 3000,
             cpu_seconds: 1.25,
             wall_seconds: 1.5,
+            threads: 1,
         },
     }])
     .await

@@ -17,6 +17,8 @@ pub struct TaskArray {
     /// The task time limit as the user wrote it (HH:MM:SS, ...).
     pub time: String,
     pub cpus_per_task: usize,
+    /// Threads each job runs on (`cpus_per_task / threads_per_job` jobs at a time).
+    pub threads_per_job: usize,
     pub partition: Option<String>,
     /// Where the shards, the script and the task logs are.
     pub dir: PathBuf,

@@ -66,10 +66,14 @@ pub fn script(a: &TaskArray) -> String {
     }
     s += &format!(
         "set -euo pipefail\nexec {} --db {}/task-\"$SLURM_ARRAY_TASK_ID\".sqlite run --campaign {} \\\n  \
-         --workers \"${{SLURM_CPUS_PER_TASK:-1}}\" --no-progress --stop-after {} --checkpoint-every {}\n",
+         --workers \"${{SLURM_CPUS_PER_TASK:-1}}\"{} --no-progress --stop-after {} --checkpoint-every {}\n",
         shq(&a.exe.display().to_string()),
         shq(&a.dir.display().to_string()),
         shq(&a.campaign),
+        match a.threads_per_job {
+            k if k > 1 => format!(" --threads-per-job {k}"),
+            _ => String::new(),
+        },
         a.stop_after,
         a.checkpoint_every
     );
@@ -172,6 +176,7 @@ mod tests {
             tasks: 3,
             time: "04:00:00".into(),
             cpus_per_task: 2,
+            threads_per_job: 1,
             partition: partition.map(str::to_string),
             dir: PathBuf::from("/scratch/it's/s1"),
             exe: PathBuf::from("/opt/sweep"),
@@ -195,6 +200,17 @@ mod tests {
         );
         assert_eq!(s, expect);
         assert!(!script(&array(None)).contains("--partition"));
+        // Jobs of two threads: the task's sweep run is told so.
+        let two = script(&TaskArray {
+            threads_per_job: 2,
+            ..array(None)
+        });
+        assert!(
+            two.contains(
+                "--workers \"${SLURM_CPUS_PER_TASK:-1}\" --threads-per-job 2 --no-progress"
+            ),
+            "{two}"
+        );
         assert_eq!(Slurm.make_script(&array(None)), script(&array(None)));
     }
 

@@ -106,8 +106,8 @@ pub use rows::{
 };
 pub use shard::{CheckedShard, MergeCounts, ShardJob, Submission};
 pub use status::{
-    CampaignStatus, Dropped, PointStatus, StoredRun, done_work, drop_end_states, missing_fits,
-    sample_times, status, stored_runs,
+    CampaignStatus, Dropped, PointStatus, StoredRun, ThreadedWork, done_work, drop_end_states,
+    missing_fits, sample_times, status, stored_runs, threaded_work,
 };
 pub use synthetic::Shape as SyntheticShape;
 pub(crate) use writer::{record_damage, upsert_fits};

@@ -30,12 +30,14 @@ impl Store {
             .await?;
         }
         sqlx::query(
-            "INSERT INTO campaigns (name, description, created_at)
-             VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
-             ON CONFLICT (name) DO UPDATE SET description = COALESCE(excluded.description, description)",
+            "INSERT INTO campaigns (name, description, created_at, threads)
+             VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?3)
+             ON CONFLICT (name) DO UPDATE SET description = COALESCE(excluded.description, description),
+                                              threads = excluded.threads",
         )
         .bind(campaign)
         .bind(description)
+        .bind(run.threads)
         .execute(&mut *tx)
         .await?;
         let (start, links_before): (i64, i64) = sqlx::query_as(

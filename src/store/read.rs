@@ -65,6 +65,16 @@ fn job_list(jobs: &[String]) -> String {
 }
 
 impl Store {
+    /// Threads per job of `campaign`, or the most of any campaign's (1 without campaigns).
+    pub async fn campaign_threads(&self, campaign: Option<&str>) -> Result<i64> {
+        Ok(sqlx::query_scalar(
+            "SELECT COALESCE(MAX(threads), 1) FROM campaigns WHERE ?1 IS NULL OR name = ?1",
+        )
+        .bind(campaign)
+        .fetch_one(&self.pool)
+        .await?)
+    }
+
     pub async fn campaign_description(&self, campaign: &str) -> Result<Option<String>> {
         Ok(
             sqlx::query_scalar("SELECT description FROM campaigns WHERE name = ?1")

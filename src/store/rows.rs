@@ -27,6 +27,8 @@ pub struct CampaignRun {
     pub config_id: ConfigId,
     pub t_end_t0: f64,
     pub stop_temperature: Option<f64>,
+    /// Threads each of the campaign's jobs runs on (1 to 256).
+    pub threads: i64,
 }
 
 /// A stored job given a new run by a plan: see `Store::plan`.
@@ -282,8 +284,12 @@ pub enum Write {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Usage {
     pub events: i64,
+    /// CPU of the simulation: of its one thread, or threads x wall time on several (their
+    /// helpers wait by spinning, so that is the CPU they hold).
     pub cpu_seconds: f64,
     pub wall_seconds: f64,
+    /// Threads the attempt ran on (the job keeps the most of its attempts).
+    pub threads: i64,
 }
 
 /// A job's state as stored (the `jobs.state` column, checked by the schema).

@@ -130,6 +130,7 @@ impl Store {
         campaign: &str,
         description: Option<&str>,
         jobs: &[ShardJob],
+        threads: i64,
         prov: &Provenance,
     ) -> Result<()> {
         // The shard's campaign runs each job to the job's own run (fits made there are those
@@ -150,6 +151,7 @@ impl Store {
                 config_id: config_id.as_str().into(),
                 t_end_t0: group[0].row.t_end_t0,
                 stop_temperature: group[0].stop_temperature,
+                threads,
             };
             self.plan(campaign, description, &configs, &rows, &run, &[], prov)
                 .await?;

@@ -25,6 +25,8 @@ pub struct PointStatus {
 pub struct CampaignStatus {
     pub name: String,
     pub points: Vec<PointStatus>,
+    /// Threads each of its jobs runs on.
+    pub threads: i64,
 }
 
 pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
@@ -57,23 +59,59 @@ pub async fn status(store: &Store, campaign: &str) -> Result<CampaignStatus> {
     Ok(CampaignStatus {
         name: campaign.to_string(),
         points,
+        threads: store.campaign_threads(Some(campaign)).await?,
     })
 }
 
-/// The finished jobs of the whole store by (film, phi, n), what a cost model is fitted to:
-/// `work` is the sum of n x the simulated time in t0 (to the last stored sample, so that a job
-/// ended early by its stopping rule counts what it ran), `work_left` is 0.
+/// The last stored sample's t / t0 of job `j`, or its end: how far a finished job ran.
+macro_rules! reached_t0 {
+    () => {
+        "COALESCE((SELECT s.t_over_t0 FROM samples s
+                    WHERE s.job_id = j.job_id ORDER BY s.idx DESC LIMIT 1), j.t_end_t0)"
+    };
+}
+
+/// The finished jobs of the whole store run on one thread, by (film, phi, n), what a cost
+/// model is fitted to: `work` is the sum of n x the simulated time in t0 (to the last stored
+/// sample, so that a job ended early by its stopping rule counts what it ran), `work_left` is 0.
 pub async fn done_work(store: &Store) -> Result<Vec<PointStatus>> {
-    Ok(sqlx::query_as::<_, PointStatus>(
+    Ok(sqlx::query_as::<_, PointStatus>(concat!(
         "SELECT j.film AS film, j.phi AS phi, j.n AS n, 'done' AS state, COUNT(*) AS jobs,
                 COALESCE(SUM(j.events), 0) AS events,
                 COALESCE(SUM(j.cpu_seconds), 0.0) AS cpu_seconds,
-                COALESCE(SUM(j.n * COALESCE((SELECT s.t_over_t0 FROM samples s
-                    WHERE s.job_id = j.job_id ORDER BY s.idx DESC LIMIT 1), j.t_end_t0)), 0.0) AS work,
+                COALESCE(SUM(j.n * ",
+        reached_t0!(),
+        "), 0.0) AS work,
                 0.0 AS work_left
-         FROM jobs j WHERE j.state = 'done' AND j.cpu_seconds > 0
-         GROUP BY j.film, j.phi, j.n ORDER BY j.film, j.phi, j.n",
-    )
+         FROM jobs j WHERE j.state = 'done' AND j.cpu_seconds > 0 AND COALESCE(j.threads, 1) = 1
+         GROUP BY j.film, j.phi, j.n ORDER BY j.film, j.phi, j.n"
+    ))
+    .fetch_all(store.pool())
+    .await?)
+}
+
+/// Finished jobs run on several threads, by (film, phi, n, threads): their wall time and work
+/// (as in [`done_work`]), what a speedup is measured from.
+#[derive(Clone, Debug, PartialEq, sqlx::FromRow)]
+pub struct ThreadedWork {
+    pub film: String,
+    pub phi: f64,
+    pub n: i64,
+    pub threads: i64,
+    pub jobs: i64,
+    pub wall_seconds: f64,
+    pub work: f64,
+}
+
+pub async fn threaded_work(store: &Store) -> Result<Vec<ThreadedWork>> {
+    Ok(sqlx::query_as::<_, ThreadedWork>(concat!(
+        "SELECT j.film AS film, j.phi AS phi, j.n AS n, j.threads AS threads, COUNT(*) AS jobs,
+                SUM(j.wall_seconds) AS wall_seconds, SUM(j.n * ",
+        reached_t0!(),
+        ") AS work
+         FROM jobs j WHERE j.state = 'done' AND j.wall_seconds > 0 AND j.threads > 1
+         GROUP BY j.film, j.phi, j.n, j.threads ORDER BY j.film, j.phi, j.n, j.threads"
+    ))
     .fetch_all(store.pool())
     .await?)
 }

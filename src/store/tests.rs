@@ -25,6 +25,7 @@ pub(crate) fn run() -> CampaignRun {
         config_id: "c".into(),
         t_end_t0: 2.0,
         stop_temperature: None,
+        threads: 1,
     }
 }
 
@@ -382,9 +383,11 @@ fn a_shard_is_filled_with_its_jobs_and_their_checkpoints() {
             .await
             .unwrap();
         shard
-            .fill_shard("k", Some("a shard"), &jobs, &provenance())
+            .fill_shard("k", Some("a shard"), &jobs, 3, &provenance())
             .await
             .unwrap();
+        // The shard's campaign runs its jobs on the threads the main store's does.
+        assert_eq!(shard.campaign_threads(Some("k")).await.unwrap(), 3);
         let planned: Vec<String> = sqlx::query_scalar(
             "SELECT job_id FROM campaign_jobs WHERE campaign = 'k' ORDER BY position",
         )

@@ -207,7 +207,8 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             let n = sqlx::query(
                 "UPDATE jobs SET state = 'done', claimed_by = NULL, error = NULL,
                    finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'),
-                   events = ?3, cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                   events = ?3, cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5,
+                   threads = MAX(COALESCE(threads, 1), ?6)
                  WHERE job_id = ?1 AND claimed_by = ?2 AND state = 'running'",
             )
             .bind(job_id)
@@ -215,6 +216,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .bind(usage.events)
             .bind(usage.cpu_seconds)
             .bind(usage.wall_seconds)
+            .bind(usage.threads)
             .execute(&mut **tx)
             .await?
             .rows_affected();
@@ -257,7 +259,8 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
         } => {
             sqlx::query(
                 "UPDATE jobs SET state = 'failed', claimed_by = NULL, error = ?3,
-                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5,
+                   threads = MAX(COALESCE(threads, 1), ?6)
                  WHERE job_id = ?1 AND claimed_by = ?2",
             )
             .bind(job_id)
@@ -265,6 +268,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .bind(error)
             .bind(usage.cpu_seconds)
             .bind(usage.wall_seconds)
+            .bind(usage.threads)
             .execute(&mut **tx)
             .await?;
         }
@@ -280,7 +284,8 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
         } => {
             sqlx::query(
                 "UPDATE jobs SET state = 'pending', claimed_by = NULL, events = ?3,
-                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5
+                   cpu_seconds = cpu_seconds + ?4, wall_seconds = wall_seconds + ?5,
+                   threads = MAX(COALESCE(threads, 1), ?6)
                  WHERE job_id = ?1 AND claimed_by = ?2 AND state = 'running'",
             )
             .bind(job_id)
@@ -288,6 +293,7 @@ async fn apply_one(tx: &mut Transaction<'static, Sqlite>, w: &Write) -> Result<(
             .bind(usage.events)
             .bind(usage.cpu_seconds)
             .bind(usage.wall_seconds)
+            .bind(usage.threads)
             .execute(&mut **tx)
             .await?;
         }

@@ -670,3 +670,114 @@ fn summary_events(e: &str) -> u64 {
         .parse()
         .unwrap_or_else(|_| panic!("{digits:?} in {e}"))
 }
+
+/// A campaign of `[run] threads = 2` runs each job on two threads, one job at a time on two
+/// cores, and stores the rows of one thread to the last bit: the same job ids, samples, fits
+/// and distributions. The job records its threads and the CPU it held. Planned into the store
+/// of the one-thread campaign it adds no job; more threads than cores asked for are refused.
+#[test]
+fn a_campaign_on_two_threads_per_job_stores_the_rows_of_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("1.sqlite"), dir.path().join("2.sqlite"));
+    let text = "name = \"t\"\n[grid]\nfilm = [\"thin\", \"thick\"]\nphi = \"1.95%\"\nn = 500\n\
+                seed = 3\n[run]\nt_end_t0 = 2\n";
+    let f1 = dir.path().join("t1.toml");
+    let f2 = dir.path().join("t2.toml");
+    std::fs::write(&f1, text).unwrap();
+    std::fs::write(
+        &f2,
+        text.replace("t_end_t0 = 2\n", "t_end_t0 = 2\nthreads = 2\n"),
+    )
+    .unwrap();
+    ok(sweep(&one)
+        .arg("run")
+        .arg(&f1)
+        .args(["--workers", "2", "--no-progress"]));
+    let e = stderr(&ok(sweep(&two).arg("run").arg(&f2).args([
+        "--workers",
+        "2",
+        "--no-progress",
+    ])));
+    assert!(e.contains("2 threads per job, 1 jobs at a time"), "{e}");
+    assert_eq!(
+        results(&one),
+        results(&two),
+        "two threads changed the results"
+    );
+    assert_eq!(
+        scalar(
+            &two,
+            "select group_concat(threads, ' ') from (select threads from jobs order by job_id)"
+        ),
+        "2 2"
+    );
+    assert_eq!(scalar(&two, "select threads from campaigns"), "2");
+    // The CPU held: two threads for the wall time of each job.
+    assert_eq!(
+        scalar(
+            &two,
+            "select count(*) from jobs where abs(cpu_seconds - 2 * wall_seconds) > 1e-9"
+        ),
+        "0"
+    );
+    // The one-thread store has none of its jobs marked.
+    assert_eq!(
+        scalar(&one, "select count(*) from jobs where threads > 1"),
+        "0"
+    );
+    // Planning the two-thread file into the one-thread store: the same jobs, nothing to run.
+    let p = stderr(&ok(sweep(&one).arg("plan").arg(&f2)));
+    assert!(p.contains("0 new"), "{p}");
+    assert_eq!(scalar(&one, "select threads from campaigns"), "2");
+    // More threads per job than cores asked for: refused before anything runs.
+    let bad = sweep(&one)
+        .args([
+            "run",
+            "--workers",
+            "2",
+            "--threads-per-job",
+            "3",
+            "--no-progress",
+        ])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad).contains("threads per job 3 exceed the 2 cores"),
+        "{}",
+        stderr(&bad)
+    );
+    // A campaign asking for more than the cores: lowered, with a word.
+    let e = stderr(&ok(sweep(&two).arg("run").arg(&f2).args([
+        "--workers",
+        "1",
+        "--no-progress",
+    ])));
+    assert!(
+        e.contains("asks for 2 threads per job, more than the 1 cores"),
+        "{e}"
+    );
+    // On Slurm: two CPUs per task by default, the task's run told the threads, tasks packed
+    // by wall time at the speedup of two threads; fewer CPUs than threads are refused.
+    let planned = dir.path().join("3.sqlite");
+    ok(sweep(&planned).arg("plan").arg(&f2));
+    let bad = sweep(&planned)
+        .args(["submit", "--dry-run", "--cpus-per-task", "1"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad).contains("--cpus-per-task 1 is fewer than the 2 threads per job"),
+        "{}",
+        stderr(&bad)
+    );
+    let s = ok(sweep(&planned).args(["submit", "--dry-run"]));
+    let script = String::from_utf8(s.stdout.clone()).unwrap();
+    assert!(script.contains("#SBATCH --cpus-per-task=2\n"), "{script}");
+    assert!(script.contains(" --threads-per-job 2 "), "{script}");
+    assert!(
+        stderr(&s).contains("2 threads per job at 0.78 times the speed of one"),
+        "{}",
+        stderr(&s)
+    );
+}

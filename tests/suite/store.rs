@@ -39,7 +39,8 @@ async fn results(store: &Store) -> Vec<Vec<Cell>> {
         "select job_id, case when kind in ('box_counts', 'partial_clusters') then -1 else idx end,
                 kind, data from distributions order by job_id, 2, kind",
         "select job_id, idx, t, n, frame from snapshots order by job_id, idx",
-        "select * from campaigns",
+        // Schema 9 adds `threads`, 1 for the campaigns before it.
+        "select name, description, created_at from campaigns",
         "select * from plans",
     ] {
         all.extend(rows(store, q).await);
@@ -151,6 +152,20 @@ fn a_database_of_schema_4_migrates_forward_and_keeps_every_result() {
             results(&store).await,
             before,
             "a migration changes no stored row"
+        );
+        // Schema 9's new columns: one thread per job for the campaigns before it, and the
+        // jobs' threads not recorded.
+        assert_eq!(
+            rows(&store, "select distinct threads from campaigns").await,
+            [[Cell::Integer(1)]]
+        );
+        assert_eq!(
+            rows(
+                &store,
+                "select count(*) from jobs where threads is not null"
+            )
+            .await,
+            [[Cell::Integer(0)]]
         );
         assert_eq!(
             scalar(
@@ -349,7 +364,7 @@ fn a_database_of_release_0_1_0_migrates_and_its_campaigns_go_on() {
         old.close().await;
 
         let store = exec::open_store(&db, false).await.unwrap();
-        assert_eq!(store.schema_version().await.unwrap(), 8);
+        assert_eq!(store.schema_version().await.unwrap(), 9);
         // Each job has the id of today of its spec, and had that spec's legacy id.
         let mut want = vec![];
         let mut legacy = vec![];
