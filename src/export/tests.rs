@@ -175,6 +175,7 @@ fn the_tables_hold_the_campaign_row_for_row() {
             ("events", "3000"),
             ("cpu_seconds", "1.25"),
             ("wall_seconds", "1.5"),
+            ("threads", "1"),
             ("t0_theory", "500.0"),
             ("t0", "499.5"),
             ("t0_err", "0.5"),

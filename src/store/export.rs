@@ -102,6 +102,7 @@ const JOB_COLUMNS: &[Column] = &[
     int("events"),
     real("cpu_seconds"),
     real("wall_seconds"),
+    int("threads"),
     opt(text("started_at")),
     opt(text("finished_at")),
     opt(text("host")),
@@ -276,7 +277,8 @@ static JOBS_SQL: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
                     CASE WHEN j.state <> 'done' AND ",
             fitted_for_campaign!(),
             " THEN 'done' ELSE j.state END AS state,
-                    j.attempts, j.events, j.cpu_seconds, j.wall_seconds, j.started_at,
+                    j.attempts, j.events, j.cpu_seconds, j.wall_seconds,
+                    COALESCE(j.threads, 1) AS threads, j.started_at,
                     j.finished_at, j.host, j.error, j.t0_theory{fits}
              FROM campaign_jobs cj
              JOIN jobs j ON j.job_id = cj.job_id
