@@ -5,7 +5,7 @@
 use super::job::{JobSpec, RunConfig};
 use crate::analysis::observe::Windows;
 use crate::analysis::schedule::Schedule;
-use crate::sim::{Boundary, Film, MAX_THREADS, ParamError, Params};
+use crate::sim::{Boundary, Film, MAX_THREADS, ParamError, Params, threads_ok};
 use serde::Deserialize;
 use std::fmt;
 use std::ops::Range;
@@ -138,7 +138,7 @@ impl Campaign {
     /// The same campaign with each job run on `threads` threads (what `[run] threads` sets in
     /// a sweep file): 1 to [`MAX_THREADS`]. The jobs, their ids and results do not change.
     pub fn with_threads(mut self, threads: usize) -> Result<Campaign, BuildError> {
-        if !(1..=MAX_THREADS).contains(&threads) {
+        if !threads_ok(threads) {
             return Err(BuildError::Threads {
                 origin: self.source,
                 threads,
@@ -621,7 +621,7 @@ pub fn parse(file: &str, text: &str) -> Result<Campaign, SpecError> {
         None => 1,
         Some(t) => {
             let k = *t.get_ref();
-            if !(1..=MAX_THREADS as i64).contains(&k) {
+            if !usize::try_from(k).is_ok_and(threads_ok) {
                 return Err(src.error(
                     t.span(),
                     Some("run.threads"),

@@ -76,7 +76,7 @@ impl RunOptions {
             return bad("workers must be at least 1".into());
         }
         if let Some(k) = self.threads_per_job {
-            if !(1..=crate::sim::MAX_THREADS).contains(&k) {
+            if !crate::sim::threads_ok(k) {
                 return bad(format!(
                     "threads per job {k}: give 1 to {}",
                     crate::sim::MAX_THREADS

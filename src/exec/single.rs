@@ -93,7 +93,7 @@ impl SimOptions {
                 return bad(format!("invalid {name} {v}: the end time must be positive"));
             }
         }
-        if !(1..=crate::sim::MAX_THREADS).contains(&self.threads) {
+        if !crate::sim::threads_ok(self.threads) {
             return bad(format!(
                 "invalid --threads {}: give 1 to {}",
                 self.threads,

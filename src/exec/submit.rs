@@ -143,7 +143,7 @@ pub async fn submit(
         Some(k) => k,
         None => store.campaign_threads(Some(&campaign)).await? as usize,
     };
-    if threads > crate::sim::MAX_THREADS {
+    if !crate::sim::threads_ok(threads) {
         return Err(ExecError::Options(format!(
             "--threads-per-job {threads}: give 1 to {}",
             crate::sim::MAX_THREADS

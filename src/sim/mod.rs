@@ -49,7 +49,7 @@ mod record;
 mod validate;
 
 pub use checkpoint::CheckpointError;
-pub use parallel::{MAX_THREADS, ParallelStats};
+pub use parallel::{MAX_THREADS, ParallelStats, threads_ok};
 pub use params::{Boundary, D, DE, Film, Geometry, MASS, MU, ParamError, Params};
 pub use validate::Violation;
 

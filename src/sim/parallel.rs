@@ -111,6 +111,12 @@ impl Deferred {
 /// The most threads one simulation runs on.
 pub const MAX_THREADS: usize = 256;
 
+/// Whether one simulation can run on `threads` threads: 1 to [`MAX_THREADS`]. Every command
+/// and file that takes a thread count checks it with this.
+pub fn threads_ok(threads: usize) -> bool {
+    (1..=MAX_THREADS).contains(&threads)
+}
+
 /// Steps in flight at most.
 pub const DEPTH: usize = 6;
 /// Places in the ring. A task's place is reused `RING` tasks later, so the tasks of the steps
