@@ -1,7 +1,7 @@
 //! Indexed views of a report's input: samples by job, fits by (job, name), the points, and the
 //! ensemble averages over a point's seeds that the figures and the table read.
 
-use super::curves::{average_by, mean_se};
+use super::curves::mean_se;
 use super::load::Input;
 use super::points::{Point, points};
 use crate::store::{SampleRow, StoredFit};
@@ -14,7 +14,8 @@ pub(super) struct Data<'a> {
     pub(super) fits: HashMap<(&'a str, &'a str), &'a StoredFit>,
     /// The points whose rows are here, in plan order.
     pub(super) points: Vec<Point>,
-    distributions: &'a HashMap<&'static str, Vec<(String, i64, String)>>,
+    /// The distributions by kind and job: (idx, data) in the order stored.
+    by_job: HashMap<&'a str, HashMap<&'a str, Vec<(i64, &'a str)>>>,
 }
 
 /// Samples and distributions of some points' finished jobs, as the store returns them.
@@ -48,12 +49,22 @@ impl<'a> Data<'a> {
         for (j, s) in samples {
             by_job.entry(j.as_str()).or_default().push(s);
         }
+        let mut dists: HashMap<&str, HashMap<&str, Vec<(i64, &str)>>> = HashMap::new();
+        for (kind, list) in distributions {
+            let of_kind = dists.entry(kind).or_default();
+            for (j, idx, data) in list {
+                of_kind
+                    .entry(j.as_str())
+                    .or_default()
+                    .push((*idx, data.as_str()));
+            }
+        }
         Data {
             input,
             samples: by_job,
             fits: fits.map(|f| ((&*f.job_id, f.name.as_str()), f)).collect(),
             points,
-            distributions,
+            by_job: dists,
         }
     }
 
@@ -71,32 +82,11 @@ impl<'a> Data<'a> {
         self.samples.get(job).map_or(&[], |v| v.as_slice())
     }
 
-    /// A per-sample quantity averaged over a point's seeds at each sample index: (t/t0, mean, se).
-    pub(super) fn ensemble(
-        &self,
-        p: &Point,
-        f: impl Fn(&SampleRow) -> f64,
-    ) -> Vec<(f64, f64, Option<f64>)> {
-        average_by(
-            p.done
-                .iter()
-                .flat_map(|j| self.samples(j).iter().map(|s| (s.idx, s.t_over_t0, f(s)))),
-        )
-    }
-
-    pub(super) fn dists(&self, kind: &str) -> &[(String, i64, String)] {
-        self.distributions.get(kind).map_or(&[], |v| v.as_slice())
-    }
-
-    /// The distributions of one kind of a point's finished jobs.
-    pub(super) fn dists_of<'b>(
-        &'b self,
-        p: &'b Point,
-        kind: &str,
-    ) -> impl Iterator<Item = &'b (String, i64, String)> + 'b {
-        let jobs: std::collections::HashSet<&str> = p.done.iter().map(String::as_str).collect();
-        self.dists(kind)
-            .iter()
-            .filter(move |(j, _, _)| jobs.contains(j.as_str()))
+    /// The distributions of one kind of one job: (idx, data) in the order stored.
+    pub(super) fn dists_of_job(&self, kind: &str, job: &str) -> &[(i64, &'a str)] {
+        self.by_job
+            .get(kind)
+            .and_then(|m| m.get(job))
+            .map_or(&[], |v| v.as_slice())
     }
 }

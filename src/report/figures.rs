@@ -2,7 +2,7 @@
 //! reference lines, a heat map). To add one: a function here returning a [`Figure`], listed in
 //! [`figures_of`]; the page, PNG, SVG and CSV follow.
 
-use super::curves::{average_by, log_bin, log_bin_centre, mean_se};
+use super::curves::{Averages, log_bin, log_bin_centre};
 use super::data::Data;
 use super::figure::{Axis, Figure, Heat, Series, Style};
 use super::points::Point;
@@ -40,6 +40,48 @@ fn thin_out(pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     pts.into_iter().step_by(k).collect()
 }
 
+/// A point's raw values as they come in. Kept whole, they are thinned out at the end as they
+/// always were; folded (a point of many seeds), every `stride`-th is kept, and the stride
+/// doubles whenever twice [`RAW_CAP`] are held, so that what is held stays bounded.
+#[derive(Clone, Debug)]
+struct Raw {
+    keep: bool,
+    pts: Vec<(f64, f64)>,
+    stride: usize,
+    seen: usize,
+}
+
+impl Raw {
+    fn new(keep: bool) -> Raw {
+        Raw {
+            keep,
+            pts: vec![],
+            stride: 1,
+            seen: 0,
+        }
+    }
+
+    fn push(&mut self, q: (f64, f64)) {
+        if self.keep {
+            self.pts.push(q);
+            return;
+        }
+        if self.seen % self.stride == 0 {
+            self.pts.push(q);
+            if self.pts.len() >= 2 * RAW_CAP {
+                self.pts = self.pts.iter().copied().step_by(2).collect();
+                self.stride *= 2;
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// At most [`RAW_CAP`] of the values, spread evenly over them.
+    fn finish(self) -> Vec<(f64, f64)> {
+        thin_out(self.pts)
+    }
+}
+
 /// Raw values of a point, pale behind the means, out of the legend.
 fn faint(label: &str, pts: Vec<(f64, f64)>, p: &Point) -> Series {
     Series {
@@ -49,26 +91,21 @@ fn faint(label: &str, pts: Vec<(f64, f64)>, p: &Point) -> Series {
     }
 }
 
-/// Log-binned means of (x, y) with the standard error of each bin's mean (bins of three values
-/// or more), drawn as the point's line, over the raw values (thinned out) drawn faint.
-fn binned_with_raw(label: &str, pts: Vec<(f64, f64)>, p: &Point) -> [Series; 2] {
-    let mut bins: BTreeMap<i32, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
-    for &(x, y) in pts.iter().filter(|q| q.0 > 0.0) {
-        let b = bins.entry(log_bin(x)).or_default();
-        b.0.push(x);
-        b.1.push(y);
+/// Takes in one raw value of a binned figure: the raw values, and the log bins of positive x.
+fn bin_raw(fold: &mut Fold, q: (f64, f64)) {
+    fold.raw.push(q);
+    if q.0 > 0.0 {
+        fold.bins.push(log_bin(q.0), q.0, q.1);
     }
-    let rows: Vec<(f64, f64, Option<f64>)> = bins
-        .values()
-        .filter(|(xs, _)| xs.len() >= 3)
-        .filter_map(|(xs, ys)| {
-            let (mx, _) = mean_se(xs)?;
-            let (my, se) = mean_se(ys)?;
-            Some((mx, my, se))
-        })
-        .collect();
+}
+
+/// Log-binned means of (x, y) with the standard error of each bin's mean (bins of three values
+/// or more), drawn as the point's line, over the raw values (thinned out) drawn faint: what
+/// [`bin_raw`] took in.
+fn binned_with_raw(label: &str, fold: Fold, p: &Point) -> [Series; 2] {
+    let rows = fold.bins.rows_of(3);
     [
-        faint(label, thin_out(pts), p),
+        faint(label, fold.raw.finish(), p),
         series_with_band(label, &rows, p.style(), p.color),
     ]
 }
@@ -97,13 +134,81 @@ pub(super) struct Acc {
 /// A heat map's cell: (x_lo, x_hi, y_lo, y_hi, value).
 type Cell = (f64, f64, f64, f64, f64);
 
-/// A figure built point by point: `point` takes in one point with its rows in the data (the
-/// rows of the point's finished jobs; other points' rows may be there or not), `finish` makes
-/// the figure once every point is in. A figure is the same whether its points come in all at
-/// once or a few at a time.
+/// What a figure gathers of one point as its finished jobs come in: means by key (a sample,
+/// a layer, a box size; one set per part of the energy partition), log bins and raw values,
+/// and the mass map's sums. Each keeps its values for a point of few seeds, or folds them in
+/// one pass for a point of many ([`super::curves::Tally`]).
+#[derive(Clone, Debug)]
+pub(super) struct Fold {
+    avg: [Averages<i64>; 3],
+    bins: Averages<i32>,
+    raw: Raw,
+    /// The mass map: (idx, bin) -> N_m summed over seeds, t/t0 of each idx, the seeds that
+    /// reached it.
+    sum: BTreeMap<(i64, i32), f64>,
+    times: BTreeMap<i64, f64>,
+    reached: BTreeMap<i64, usize>,
+}
+
+impl Fold {
+    pub(super) fn new(keep: bool) -> Fold {
+        Fold {
+            avg: std::array::from_fn(|_| Averages::new(keep)),
+            bins: Averages::new(keep),
+            raw: Raw::new(keep),
+            sum: BTreeMap::new(),
+            times: BTreeMap::new(),
+            reached: BTreeMap::new(),
+        }
+    }
+}
+
+/// In which order a figure takes in a point's jobs: their plan order (what the samples are
+/// averaged in), or their ids' (the store's order of the distributions).
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Order {
+    Plan,
+    Id,
+}
+
+/// A figure built point by point and, within a point, job by job: `job` takes in one finished
+/// job's rows (in the data) into the point's fold, `point` turns the fold into the point's
+/// series once its last job is in, `finish` makes the figure once every point is in. Both see
+/// the figure's gathering so far, to skip a point the figure will not draw. A figure is the
+/// same whether its points come in all at once or a few at a time, and whether a point's jobs
+/// come at once or a few at a time.
 pub(super) struct Plot {
-    point: fn(&Data, &Point, &mut Acc),
+    order: Order,
+    job: fn(&Data, &Point, &str, &Acc, &mut Fold),
+    point: fn(&Data, &Point, Fold, &mut Acc),
     finish: fn(Acc) -> Figure,
+}
+
+impl Plot {
+    /// Takes the finished jobs `jobs` of `p` (a run of them in plan order) into `fold`.
+    fn take(&self, d: &Data, p: &Point, jobs: &[String], acc: &Acc, fold: &mut Fold) {
+        match self.order {
+            Order::Plan => {
+                for j in jobs {
+                    (self.job)(d, p, j, acc, fold);
+                }
+            }
+            Order::Id => {
+                let mut ids: Vec<&String> = jobs.iter().collect();
+                ids.sort();
+                for j in ids {
+                    (self.job)(d, p, j, acc, fold);
+                }
+            }
+        }
+    }
+
+    /// Every job of a point whose rows are all in `d`, kept, into the figure.
+    fn whole_point(&self, d: &Data, p: &Point, acc: &mut Acc) {
+        let mut fold = Fold::new(true);
+        self.take(d, p, &p.done, acc, &mut fold);
+        (self.point)(d, p, fold, acc);
+    }
 }
 
 /// A plot over every point of `d` at once.
@@ -111,14 +216,24 @@ pub(super) struct Plot {
 fn whole(plot: &Plot, d: &Data) -> Figure {
     let mut acc = Acc::default();
     for p in &d.points {
-        (plot.point)(d, p, &mut acc);
+        plot.whole_point(d, p, &mut acc);
     }
     (plot.finish)(acc)
 }
 
+/// Takes a per-sample quantity of job `j` into the fold's first means, by sample index: its
+/// mean over a point's seeds at each sample.
+fn by_sample(d: &Data, j: &str, fold: &mut Fold, f: impl Fn(&SampleRow) -> f64) {
+    for s in d.samples(j) {
+        fold.avg[0].push(s.idx, s.t_over_t0, f(s));
+    }
+}
+
 const COOLING: Plot = Plot {
-    point: |d, p, acc| {
-        let rows = d.ensemble(p, |s| s.temperature / p.temperature0);
+    order: Order::Plan,
+    job: |d, p, j, _, fold| by_sample(d, j, fold, |s| s.temperature / p.temperature0),
+    point: |_, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
     },
@@ -147,9 +262,11 @@ const COOLING: Plot = Plot {
 };
 
 const COOLING_FILMS: Plot = Plot {
-    point: |d, p, acc| {
-        let rows: Vec<_> = d
-            .ensemble(p, |s| s.temperature / p.temperature0)
+    order: Order::Plan,
+    job: |d, p, j, _, fold| by_sample(d, j, fold, |s| s.temperature / p.temperature0),
+    point: |_, p, fold, acc| {
+        let rows: Vec<_> = fold.avg[0]
+            .rows()
             .into_iter()
             .filter(|r| r.0 <= 2.0)
             .collect();
@@ -191,13 +308,14 @@ fn late_law(gamma: f64, t1: f64, temp1: f64, t2: f64) -> Vec<(f64, f64)> {
 }
 
 const LATE_COOLING: Plot = Plot {
-    point: |d, p, acc| {
-        let rows: Vec<_> = average_by(p.done.iter().flat_map(|j| {
-            d.samples(j)
-                .iter()
-                .filter(|s| s.temperature < 2.0)
-                .map(|s| (s.idx, s.t, s.temperature))
-        }));
+    order: Order::Plan,
+    job: |d, _, j, _, fold| {
+        for s in d.samples(j).iter().filter(|s| s.temperature < 2.0) {
+            fold.avg[0].push(s.idx, s.t, s.temperature);
+        }
+    },
+    point: |d, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         if rows.is_empty() {
             return;
         }
@@ -243,30 +361,43 @@ const LATE_COOLING: Plot = Plot {
     },
 };
 
-/// The energy partition (`dof` false: each part's temperature) or its degrees of freedom, of
-/// the first finished point of each film.
-fn partition_point(d: &Data, p: &Point, acc: &mut Acc, dof: bool) {
+/// The parts of the energy partition: (name, temperature of the part, its degrees of freedom).
+type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
+const PARTS: [Part; 3] = [
+    ("trans", |s| s.t_trans, |s| s.f_trans as f64),
+    ("rot", |s| s.t_rot, |s| s.f_rot as f64),
+    ("int", |s| s.t_int, |s| s.f_int as f64),
+];
+
+/// Takes job `j` into the energy partition (`dof` false: each part's temperature) or its
+/// degrees of freedom, one set of means per part, for the first finished point of each film.
+fn partition_job(d: &Data, p: &Point, j: &str, acc: &Acc, fold: &mut Fold, dof: bool) {
+    if acc.films.contains(&p.film) {
+        return;
+    }
+    let n = p.n as f64;
+    for s in d.samples(j) {
+        for (k, (_, temp, f)) in PARTS.iter().enumerate() {
+            let y = if dof {
+                f(s) / (3.0 * n)
+            } else {
+                temp(s) / p.temperature0
+            };
+            fold.avg[k].push(s.idx, s.t_over_t0, y);
+        }
+    }
+}
+
+/// The partition's series of the first finished point of each film.
+fn partition_point(p: &Point, fold: Fold, acc: &mut Acc) {
     if p.done.is_empty() || !acc.films.insert(p.film.clone()) {
         return;
     }
     let style = p.style();
-    // (name, temperature of the part, its degrees of freedom)
-    type Part = (&'static str, fn(&SampleRow) -> f64, fn(&SampleRow) -> f64);
-    let parts: [Part; 3] = [
-        ("trans", |s| s.t_trans, |s| s.f_trans as f64),
-        ("rot", |s| s.t_rot, |s| s.f_rot as f64),
-        ("int", |s| s.t_int, |s| s.f_int as f64),
-    ];
-    for (k, (name, temp, f)) in parts.into_iter().enumerate() {
-        let n = p.n as f64;
-        let rows = if dof {
-            d.ensemble(p, |s| f(s) / (3.0 * n))
-        } else {
-            d.ensemble(p, |s| temp(s) / p.temperature0)
-        };
+    for (k, (name, _, _)) in PARTS.iter().enumerate() {
         acc.series.push(series_with_band(
             &format!("{name}, {}", p.label),
-            &rows,
+            &fold.avg[k].rows(),
             style,
             k,
         ));
@@ -274,7 +405,9 @@ fn partition_point(d: &Data, p: &Point, acc: &mut Acc, dof: bool) {
 }
 
 const ENERGY_PARTITION: Plot = Plot {
-    point: |d, p, acc| partition_point(d, p, acc, false),
+    order: Order::Plan,
+    job: |d, p, j, acc, fold| partition_job(d, p, j, acc, fold, false),
+    point: |_, p, fold, acc| partition_point(p, fold, acc),
     finish: |acc| {
         Figure {
         name: "energy_partition".into(),
@@ -292,7 +425,9 @@ const ENERGY_PARTITION: Plot = Plot {
 };
 
 const DEGREES_OF_FREEDOM: Plot = Plot {
-    point: |d, p, acc| partition_point(d, p, acc, true),
+    order: Order::Plan,
+    job: |d, p, j, acc, fold| partition_job(d, p, j, acc, fold, true),
+    point: |_, p, fold, acc| partition_point(p, fold, acc),
     finish: |acc| {
         Figure {
         name: "degrees_of_freedom".into(),
@@ -315,27 +450,35 @@ fn parse<T: serde::de::DeserializeOwned>(s: &str) -> Option<T> {
 
 /// N_m(t) of the first finished point.
 const MASS_MAP: Plot = Plot {
-    point: |d, p, acc| {
+    order: Order::Plan,
+    job: |d, _, j, acc, fold| {
+        if acc.heat.is_some() {
+            return;
+        }
+        // (idx, bin) -> sum of N_m over seeds (whole counts: exact in any order); t/t0 of each
+        // idx, and the seeds that reached it (a job ended by its stopping rule has fewer
+        // samples than its siblings).
+        for s in d.samples(j) {
+            fold.times.insert(s.idx, s.t_over_t0);
+            *fold.reached.entry(s.idx).or_default() += 1;
+        }
+        for (idx, data) in d.dists_of_job("mass", j) {
+            for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
+                *fold.sum.entry((*idx, log_bin(m as f64))).or_default() += count as f64;
+            }
+        }
+    },
+    point: |_, p, fold, acc| {
         if acc.heat.is_some() || p.done.is_empty() {
             return;
         }
         let mut cells = vec![];
-        // (idx, bin) -> sum of N_m over seeds; t/t0 of each idx, and the seeds that reached it
-        // (a job ended by its stopping rule has fewer samples than its siblings).
-        let mut sum: BTreeMap<(i64, i32), f64> = BTreeMap::new();
-        let mut times: BTreeMap<i64, f64> = BTreeMap::new();
-        let mut reached: BTreeMap<i64, usize> = BTreeMap::new();
-        for j in &p.done {
-            for s in d.samples(j) {
-                times.insert(s.idx, s.t_over_t0);
-                *reached.entry(s.idx).or_default() += 1;
-            }
-        }
-        for (_, idx, data) in d.dists_of(p, "mass") {
-            for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
-                *sum.entry((*idx, log_bin(m as f64))).or_default() += count as f64;
-            }
-        }
+        let Fold {
+            sum,
+            times,
+            reached,
+            ..
+        } = fold;
         let t: Vec<(i64, f64)> = times.into_iter().collect();
         for (k, &(idx, tt)) in t.iter().enumerate() {
             let lo = if k > 0 {
@@ -401,38 +544,29 @@ fn anchor_at_first_row(acc: &mut Acc, rows: &[(f64, f64, Option<f64>)]) {
 }
 
 const GYRATION: Plot = Plot {
-    point: |d, p, acc| {
-        let mut bins: BTreeMap<i32, Vec<f64>> = BTreeMap::new();
-        let mut raw = vec![];
-        let jobs: HashMap<&str, f64> = p
-            .done
-            .iter()
-            .map(|j| (j.as_str(), d.fit(j, "t_c").unwrap_or(f64::INFINITY)))
-            .collect();
-        let times: HashMap<(&str, i64), f64> = p
-            .done
-            .iter()
-            .flat_map(|j| d.samples(j).iter().map(move |s| ((j.as_str(), s.idx), s.t)))
-            .collect();
-        for (j, idx, data) in d.dists("gyration") {
-            let Some(&t_c) = jobs.get(j.as_str()) else {
-                continue;
-            };
-            if times.get(&(j.as_str(), *idx)).is_none_or(|&t| t >= t_c) {
+    order: Order::Id,
+    job: |d, _, j, _, fold| {
+        let t_c = d.fit(j, "t_c").unwrap_or(f64::INFINITY);
+        let times: HashMap<i64, f64> = d.samples(j).iter().map(|s| (s.idx, s.t)).collect();
+        for (idx, data) in d.dists_of_job("gyration", j) {
+            if times.get(idx).is_none_or(|&t| t >= t_c) {
                 continue;
             }
             for (m, rg) in parse::<Vec<(u32, f64)>>(data).unwrap_or_default() {
-                bins.entry(log_bin(m as f64)).or_default().push(rg);
-                raw.push((m as f64, rg));
+                fold.bins.push(log_bin(m as f64), m as f64, rg);
+                fold.raw.push((m as f64, rg));
             }
         }
-        let rows: Vec<(f64, f64, Option<f64>)> = bins
-            .iter()
+    },
+    point: |_, p, fold, acc| {
+        let rows: Vec<(f64, f64, Option<f64>)> = fold
+            .bins
+            .ys()
             .filter(|(_, v)| v.len() >= 3)
-            .filter_map(|(&b, v)| mean_se(v).map(|(m, se)| (log_bin_centre(b), m, se)))
+            .filter_map(|(&b, v)| v.mean_se().map(|(m, se)| (log_bin_centre(b), m, se)))
             .collect();
         anchor_at_first_row(acc, &rows);
-        acc.series.push(faint(&p.label, thin_out(raw), p));
+        acc.series.push(faint(&p.label, fold.raw.finish(), p));
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
     },
@@ -457,18 +591,24 @@ const GYRATION: Plot = Plot {
 };
 
 const D_F_TIME: Plot = Plot {
-    point: |d, p, acc| {
-        let rows = average_by(d.dists_of(p, "d_f_by_sample").flat_map(|(_, _, data)| {
-            parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data)
-                .unwrap_or_default()
-                .into_iter()
-                // A job shared with a campaign that runs it further has rows past this
-                // campaign's end: they are not this campaign's.
-                .filter(|(t, _, _)| t / p.t0_theory <= p.t_end_t0 * (1.0 + SAME_TIME))
-                .filter_map(|(t, v, _)| {
-                    v.map(|v| ((t / p.t0_theory * 1e6).round() as i64, t / p.t0_theory, v))
-                })
-        }));
+    order: Order::Id,
+    job: |d, p, j, _, fold| {
+        for (_, data) in d.dists_of_job("d_f_by_sample", j) {
+            let rows = parse::<Vec<(f64, Option<f64>, Option<f64>)>>(data).unwrap_or_default();
+            // A job shared with a campaign that runs it further has rows past this campaign's
+            // end: they are not this campaign's.
+            for (t, v, _) in rows {
+                if let Some(v) = v
+                    && t / p.t0_theory <= p.t_end_t0 * (1.0 + SAME_TIME)
+                {
+                    let key = (t / p.t0_theory * 1e6).round() as i64;
+                    fold.avg[0].push(key, t / p.t0_theory, v);
+                }
+            }
+        }
+    },
+    point: |_, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
     },
@@ -488,19 +628,15 @@ const D_F_TIME: Plot = Plot {
 };
 
 const MASS_COLLAPSE: Plot = Plot {
-    point: |d, p, acc| {
-        let mbar: HashMap<(&str, i64), (f64, f64)> = p
-            .done
+    order: Order::Id,
+    job: |d, p, j, _, fold| {
+        let mbar: HashMap<i64, (f64, f64)> = d
+            .samples(j)
             .iter()
-            .flat_map(|j| {
-                d.samples(j)
-                    .iter()
-                    .map(move |s| ((j.as_str(), s.idx), (s.mean_mass, s.t_over_t0)))
-            })
+            .map(|s| (s.idx, (s.mean_mass, s.t_over_t0)))
             .collect();
-        let mut pts = vec![];
-        for (j, idx, data) in d.dists_of(p, "mass") {
-            let Some(&(mb, tt)) = mbar.get(&(j.as_str(), *idx)) else {
+        for (idx, data) in d.dists_of_job("mass", j) {
+            let Some(&(mb, tt)) = mbar.get(idx) else {
                 continue;
             };
             if !(tt > 1.0 && tt < 2.0) {
@@ -509,12 +645,12 @@ const MASS_COLLAPSE: Plot = Plot {
             for (m, count) in parse::<Vec<(u32, u32)>>(data).unwrap_or_default() {
                 if m >= 2 {
                     let m = m as f64;
-                    pts.push((m / mb, count as f64 * m * m / p.n as f64));
+                    bin_raw(fold, (m / mb, count as f64 * m * m / p.n as f64));
                 }
             }
         }
-        acc.series.extend(binned_with_raw(&p.label, pts, p));
     },
+    point: |_, p, fold, acc| acc.series.extend(binned_with_raw(&p.label, fold, p)),
     finish: |acc| Figure {
         name: "mass_collapse".into(),
         title: "Scaling of the mass distribution: N_m m^2 against m / m_bar".into(),
@@ -533,12 +669,14 @@ const MASS_COLLAPSE: Plot = Plot {
 };
 
 const N_CLUSTERS: Plot = Plot {
-    point: |d, p, acc| {
+    order: Order::Plan,
+    job: |d, p, j, _, fold| by_sample(d, j, fold, |s| s.n_clusters as f64 / p.n as f64),
+    point: |d, p, fold, acc| {
         let Some((t_star, _, _)) = d.fit_mean(p, "t_star") else {
             return;
         };
-        let rows: Vec<_> = d
-            .ensemble(p, |s| s.n_clusters as f64 / p.n as f64)
+        let rows: Vec<_> = fold.avg[0]
+            .rows()
             .into_iter()
             .filter_map(|(x, y, se)| {
                 let dt = x - t_star / p.t0_theory;
@@ -566,22 +704,25 @@ const N_CLUSTERS: Plot = Plot {
     },
 };
 
-fn per_job_rows<T: serde::de::DeserializeOwned>(d: &Data, p: &Point, kind: &str) -> Vec<Vec<T>> {
-    d.dists_of(p, kind)
-        .filter(|(_, idx, _)| *idx < 0)
-        .filter_map(|(_, _, data)| parse::<Vec<T>>(data))
+/// The rows of job `j`'s final distribution of `kind` (stored at idx < 0), each that parses.
+fn final_rows<T: serde::de::DeserializeOwned>(d: &Data, j: &str, kind: &str) -> Vec<Vec<T>> {
+    d.dists_of_job(kind, j)
+        .iter()
+        .filter(|(idx, _)| *idx < 0)
+        .filter_map(|(_, data)| parse::<Vec<T>>(data))
         .collect()
 }
 
 const PARTIAL: Plot = Plot {
-    point: |d, p, acc| {
-        let rows = average_by(
-            per_job_rows::<(u32, f64, f64, u32)>(d, p, "partial_clusters")
-                .into_iter()
-                .flatten()
-                .filter(|r| r.1 >= 2.0)
-                .map(|(layer, m, rg, _)| (layer, m, rg)),
-        );
+    order: Order::Id,
+    job: |d, _, j, _, fold| {
+        let rows = final_rows::<(u32, f64, f64, u32)>(d, j, "partial_clusters");
+        for (layer, m, rg, _) in rows.into_iter().flatten().filter(|r| r.1 >= 2.0) {
+            fold.avg[0].push(layer as i64, m, rg);
+        }
+    },
+    point: |_, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         anchor_at_first_row(acc, &rows);
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
@@ -603,18 +744,19 @@ const PARTIAL: Plot = Plot {
     },
 };
 
+/// Takes job `j`'s box counts in, by box size.
+fn boxes_job(d: &Data, j: &str, fold: &mut Fold) {
+    for v in final_rows::<(f64, u64)>(d, j, "box_counts") {
+        for (k, (l, n)) in v.into_iter().enumerate() {
+            fold.avg[0].push(k as i64, l, n as f64);
+        }
+    }
+}
+
 /// The box counts of a point, rescaled by its volume fraction with `collapse`; the anchor of the
 /// guides is the first point's middle row and its range of sizes.
-fn boxes_point(d: &Data, p: &Point, acc: &mut Acc, collapse: bool) {
-    let rows = average_by(
-        per_job_rows::<(f64, u64)>(d, p, "box_counts")
-            .into_iter()
-            .flat_map(|v| {
-                v.into_iter()
-                    .enumerate()
-                    .map(|(k, (l, n))| (k, l, n as f64))
-            }),
-    );
+fn boxes_point(p: &Point, fold: Fold, acc: &mut Acc, collapse: bool) {
+    let rows = fold.avg[0].rows();
     let rows: Vec<_> = if collapse {
         rows.into_iter()
             .map(|(l, n, se)| {
@@ -654,7 +796,9 @@ fn box_guides(acc: Acc) -> Vec<Series> {
 }
 
 const BOX_COUNTING: Plot = Plot {
-    point: |d, p, acc| boxes_point(d, p, acc, false),
+    order: Order::Id,
+    job: |d, _, j, _, fold| boxes_job(d, j, fold),
+    point: |_, p, fold, acc| boxes_point(p, fold, acc, false),
     finish: |acc| {
         Figure {
         name: "box_counting".into(),
@@ -672,7 +816,9 @@ const BOX_COUNTING: Plot = Plot {
 };
 
 const BOX_COLLAPSE: Plot = Plot {
-    point: |d, p, acc| boxes_point(d, p, acc, true),
+    order: Order::Id,
+    job: |d, _, j, _, fold| boxes_job(d, j, fold),
+    point: |_, p, fold, acc| boxes_point(p, fold, acc, true),
     finish: |acc| Figure {
         name: "box_collapse".into(),
         title: "Box counting collapse: N_box phi^-2 against L_box phi".into(),
@@ -686,8 +832,10 @@ const BOX_COLLAPSE: Plot = Plot {
 };
 
 const COORDINATION: Plot = Plot {
-    point: |d, p, acc| {
-        let rows = d.ensemble(p, |s| s.coordination);
+    order: Order::Plan,
+    job: |d, _, j, _, fold| by_sample(d, j, fold, |s| s.coordination),
+    point: |_, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
     },
@@ -706,23 +854,27 @@ const COORDINATION: Plot = Plot {
 };
 
 const COORDINATION_HISTOGRAM: Plot = Plot {
-    point: |d, p, acc| {
-        // The last sample of each job.
-        // Ordered, so that the sums below run in one order on every run (bit-identical CSVs).
-        let mut last: BTreeMap<&str, (i64, &str)> = BTreeMap::new();
-        for (j, idx, data) in d.dists_of(p, "coordination") {
-            let e = last.entry(j.as_str()).or_insert((*idx, data.as_str()));
-            if *idx >= e.0 {
-                *e = (*idx, data.as_str());
+    // In job order, so that the sums run in one order on every run (bit-identical CSVs).
+    order: Order::Id,
+    job: |d, _, j, _, fold| {
+        // The job's last sample (the last read of its latest index).
+        let mut last: Option<(i64, &str)> = None;
+        for &(idx, data) in d.dists_of_job("coordination", j) {
+            if last.is_none_or(|(l, _)| idx >= l) {
+                last = Some((idx, data));
             }
         }
-        let rows = average_by(last.values().flat_map(|(_, data)| {
-            let h: Vec<u32> = parse(data).unwrap_or_default();
-            let total: f64 = h.iter().map(|&c| c as f64).sum::<f64>().max(1.0);
-            h.into_iter()
-                .enumerate()
-                .map(move |(k, c)| (k, k as f64, c as f64 / total))
-        }));
+        let Some((_, data)) = last else {
+            return;
+        };
+        let h: Vec<u32> = parse(data).unwrap_or_default();
+        let total: f64 = h.iter().map(|&c| c as f64).sum::<f64>().max(1.0);
+        for (k, c) in h.into_iter().enumerate() {
+            fold.avg[0].push(k as i64, k as f64, c as f64 / total);
+        }
+    },
+    point: |_, p, fold, acc| {
+        let rows = fold.avg[0].rows();
         acc.series
             .push(series_with_band(&p.label, &rows, p.style(), p.color));
     },
@@ -830,24 +982,49 @@ const PLOTS: [&Plot; 15] = [
 ];
 
 /// Every figure of a report, gathered as the points come in: [`Figures::add`] the points of
-/// each chunk of rows in plan order, then [`Figures::finish`].
+/// each chunk of rows in plan order, or [`Figures::add_part`] a point of many seeds a run of
+/// its jobs at a time, then [`Figures::finish`].
 pub(super) struct Figures {
     accs: Vec<Acc>,
+    /// The folds of the point taken in part by part, until its last part is in.
+    open: Option<Vec<Fold>>,
 }
 
 impl Figures {
     pub(super) fn new() -> Figures {
         Figures {
             accs: PLOTS.iter().map(|_| Acc::default()).collect(),
+            open: None,
         }
     }
 
-    /// Takes in every point of `d`, with its rows.
+    /// Takes in every point of `d`, with all its rows, each value kept.
     pub(super) fn add(&mut self, d: &Data) {
+        assert!(self.open.is_none(), "a point is taken in part by part");
         for p in &d.points {
             for (plot, acc) in PLOTS.iter().zip(&mut self.accs) {
-                (plot.point)(d, p, acc);
+                plot.whole_point(d, p, acc);
             }
+        }
+    }
+
+    /// Takes in `jobs`, the next run of finished jobs of `p` in plan order, with their rows in
+    /// `d`, folded in one pass (the point's first run opens its folds); `last` closes the point
+    /// into the figures. What is held between runs does not grow with the point's jobs.
+    pub(super) fn add_part(&mut self, d: &Data, p: &Point, jobs: &[String], last: bool) {
+        let mut folds = self
+            .open
+            .take()
+            .unwrap_or_else(|| PLOTS.iter().map(|_| Fold::new(false)).collect());
+        for ((plot, acc), fold) in PLOTS.iter().zip(&self.accs).zip(&mut folds) {
+            plot.take(d, p, jobs, acc, fold);
+        }
+        if last {
+            for ((plot, acc), fold) in PLOTS.iter().zip(&mut self.accs).zip(folds) {
+                (plot.point)(d, p, fold, acc);
+            }
+        } else {
+            self.open = Some(folds);
         }
     }
 
@@ -910,6 +1087,15 @@ fn footer(d: &Data) -> String {
 mod tests {
     use super::*;
     use crate::report::fixtures::*;
+
+    /// A fold that keeps its values, holding `pts` as a binned figure takes them in.
+    fn kept(pts: Vec<(f64, f64)>) -> Fold {
+        let mut fold = Fold::new(true);
+        for q in pts {
+            bin_raw(&mut fold, q);
+        }
+        fold
+    }
 
     /// Two seeds of one point, one of them stopped after its first sample: the map's second
     /// time is the mean over the one seed that reached it, not half of it. Each time is a
@@ -1180,6 +1366,36 @@ mod tests {
         assert!(thin_out(vec![]).is_empty());
     }
 
+    /// Raw values folded (a point of many seeds) are held at most twice the cap at any time
+    /// and come out at most the cap, evenly spread from the first; kept, they are thinned out
+    /// as they always were.
+    #[test]
+    fn folded_raw_values_stay_bounded_and_evenly_spread() {
+        for total in [10, RAW_CAP, 2 * RAW_CAP + 1, 100_003] {
+            let (mut kept, mut folded) = (Raw::new(true), Raw::new(false));
+            for k in 0..total {
+                let q = (k as f64, 0.0);
+                kept.push(q);
+                folded.push(q);
+                assert!(
+                    folded.pts.len() < 2 * RAW_CAP,
+                    "{total}: {}",
+                    folded.pts.len()
+                );
+            }
+            let all: Vec<(f64, f64)> = (0..total).map(|k| (k as f64, 0.0)).collect();
+            assert_eq!(kept.finish(), thin_out(all), "{total}");
+            let out = folded.finish();
+            assert!(
+                out.len() <= RAW_CAP && out.len() >= RAW_CAP.min(total) / 2,
+                "{total}"
+            );
+            assert_eq!(out[0].0, 0.0);
+            let step = out[1].0 - out[0].0;
+            assert!(out.windows(2).all(|w| w[1].0 - w[0].0 == step), "{total}");
+        }
+    }
+
     /// Behind the binned means the raw values are drawn faint, in the film's marker, and the
     /// means are not.
     #[test]
@@ -1188,7 +1404,7 @@ mod tests {
         thick.film = "thick".into();
         let p = &crate::report::points(&[thick])[0];
         let pts: Vec<(f64, f64)> = (1..=30).map(|k| (k as f64, 1.0)).collect();
-        let [raw, means] = binned_with_raw("m", pts, p);
+        let [raw, means] = binned_with_raw("m", kept(pts), p);
         assert!(raw.faint && !means.faint);
         assert_eq!(raw.label, "m (raw)");
         assert_eq!(raw.marker, super::super::figure::Marker::Triangle);
@@ -1568,7 +1784,7 @@ mod tests {
             (0.0, 100.0),
             (0.0, 100.0),
         ];
-        let [raw, line] = binned_with_raw("a", pts, p);
+        let [raw, line] = binned_with_raw("a", kept(pts), p);
         assert!(raw.faint);
         assert_eq!(line.points.len(), 1, "{:?}", line.points);
         let (x, y) = line.points[0];

@@ -93,20 +93,54 @@ pub struct Built {
 /// jobs at a time (two chunks: one read while the other is gathered into the figures).
 const CHUNK_JOBS: usize = 256;
 
-/// Consecutive points, in plan order, of about [`CHUNK_JOBS`] finished jobs each (a point is
-/// never split; every point is in one chunk, finished jobs or not).
-fn chunks(points: &[Point], chunk_jobs: usize) -> Vec<&[Point]> {
+/// A point of at most this many finished jobs is read whole and its values kept, so that its
+/// figures are what they always were to the bit; a point of more is read [`CHUNK_JOBS`] jobs
+/// at a time and folded in one pass ([`curves::Tally`]), so that the report's memory does not
+/// grow with the seeds of a point.
+const WHOLE_POINT_JOBS: usize = 1024;
+
+/// What one read of rows covers.
+#[derive(Clone, Debug, PartialEq)]
+enum Piece {
+    /// Consecutive whole points (indices into the campaign's points).
+    Points(std::ops::Range<usize>),
+    /// A run of one point's finished jobs (indices into its `done`).
+    Part {
+        point: usize,
+        jobs: std::ops::Range<usize>,
+    },
+}
+
+/// The reads of a report, in plan order: consecutive whole points of about `chunk_jobs`
+/// finished jobs each (every point of at most `whole_point_jobs` finished jobs is in one,
+/// finished jobs or not), and each point of more in parts of `chunk_jobs` of its jobs.
+fn chunks(points: &[Point], chunk_jobs: usize, whole_point_jobs: usize) -> Vec<Piece> {
+    let chunk_jobs = chunk_jobs.max(1);
     let mut out = vec![];
     let (mut start, mut jobs) = (0, 0);
     for (k, p) in points.iter().enumerate() {
+        if p.done.len() > whole_point_jobs {
+            if start < k {
+                out.push(Piece::Points(start..k));
+            }
+            let n = p.done.len();
+            for lo in (0..n).step_by(chunk_jobs) {
+                out.push(Piece::Part {
+                    point: k,
+                    jobs: lo..(lo + chunk_jobs).min(n),
+                });
+            }
+            (start, jobs) = (k + 1, 0);
+            continue;
+        }
         jobs += p.done.len();
         if jobs >= chunk_jobs {
-            out.push(&points[start..=k]);
+            out.push(Piece::Points(start..k + 1));
             (start, jobs) = (k + 1, 0);
         }
     }
     if start < points.len() {
-        out.push(&points[start..]);
+        out.push(Piece::Points(start..points.len()));
     }
     out
 }
@@ -127,15 +161,17 @@ pub async fn build(
     campaign: &str,
     out: &Path,
 ) -> Result<Built, ReportError> {
-    build_in_chunks(store, campaign, out, CHUNK_JOBS).await
+    build_in_chunks(store, campaign, out, CHUNK_JOBS, WHOLE_POINT_JOBS).await
 }
 
-/// [`build`], reading the rows of about `chunk_jobs` finished jobs at a time.
+/// [`build`], reading the rows of about `chunk_jobs` finished jobs at a time, and points of
+/// more than `whole_point_jobs` in parts.
 async fn build_in_chunks(
     store: &crate::store::Store,
     campaign: &str,
     out: &Path,
     chunk_jobs: usize,
+    whole_point_jobs: usize,
 ) -> Result<Built, ReportError> {
     let t = Instant::now();
     let mut head = load::head(store, campaign).await?;
@@ -143,32 +179,55 @@ async fn build_in_chunks(
         .sort_by(|a, b| a.job_id.as_str().cmp(b.job_id.as_str()));
     let head = Arc::new(head);
     let mut read_seconds = t.elapsed().as_secs_f64();
-    let all = points(&head.jobs);
+    let all = Arc::new(points(&head.jobs));
     let mut gathering: Option<tokio::task::JoinHandle<Figures>> = None;
     let mut figures = Some(Figures::new());
-    // The mass map is drawn of the first finished point: its chunk reads every mass.
+    // The mass map is drawn of the first finished point: its reads take every mass.
     let first = all.iter().position(|p| !p.done.is_empty());
-    let mut start = 0;
-    for chunk in chunks(&all, chunk_jobs) {
-        let all_masses = first.is_some_and(|f| (start..start + chunk.len()).contains(&f));
-        start += chunk.len();
-        let jobs: Vec<String> = chunk.iter().flat_map(|p| p.done.iter().cloned()).collect();
+    for piece in chunks(&all, chunk_jobs, whole_point_jobs) {
+        let (all_masses, jobs): (bool, Vec<String>) = match &piece {
+            Piece::Points(r) => (
+                first.is_some_and(|f| r.contains(&f)),
+                all[r.clone()]
+                    .iter()
+                    .flat_map(|p| p.done.iter().cloned())
+                    .collect(),
+            ),
+            Piece::Part { point, jobs } => (
+                first == Some(*point),
+                all[*point].done[jobs.clone()].to_vec(),
+            ),
+        };
         let r = Instant::now();
         let rows = load::rows(store, campaign, &jobs, all_masses).await?;
         read_seconds += r.elapsed().as_secs_f64();
         if let Some(g) = gathering.take() {
             figures = Some(g.await?);
         }
-        let (mut figs, head, chunk) = (figures.take().unwrap(), head.clone(), chunk.to_vec());
+        let (mut figs, head, all) = (figures.take().unwrap(), head.clone(), all.clone());
         gathering = Some(tokio::task::spawn_blocking(move || {
-            let fits = fits_of(&head.fits, &jobs);
-            figs.add(&Data::of(
-                &head,
-                fits,
-                &rows.samples,
-                &rows.distributions,
-                chunk,
-            ));
+            match piece {
+                Piece::Points(r) => {
+                    let fits = fits_of(&head.fits, &jobs);
+                    let d = Data::of(
+                        &head,
+                        fits,
+                        &rows.samples,
+                        &rows.distributions,
+                        all[r].to_vec(),
+                    );
+                    figs.add(&d);
+                }
+                Piece::Part { point, jobs: run } => {
+                    let p = &all[point];
+                    let last = run.end == p.done.len();
+                    // The point's last part sees the fits of all its jobs, for their means.
+                    let of = if last { &p.done[..] } else { &jobs[..] };
+                    let fits = fits_of(&head.fits, of);
+                    let d = Data::of(&head, fits, &rows.samples, &rows.distributions, vec![]);
+                    figs.add_part(&d, p, &jobs, last);
+                }
+            }
             figs
         }));
     }
@@ -185,6 +244,7 @@ async fn build_in_chunks(
     let dir = out.to_path_buf();
     let written = tokio::task::spawn_blocking(move || {
         let none = Default::default();
+        let all = Arc::unwrap_or_clone(all);
         let d = Data::of(&head, head.fits.iter(), &[], &none, all);
         let figs = figures.finish(&d);
         write::write_figures(&head, &d.points, figs, &table::table_of(&d), &dir)
@@ -259,13 +319,83 @@ mod tests {
             assert!(histogram.1.len() > 100, "the histogram has rows");
             for chunk in [1, 2, 4, 1000] {
                 let out = dir.path().join(format!("chunk{chunk}"));
-                let built = build_in_chunks(&s, "k", &out, chunk).await.unwrap();
+                let built = build_in_chunks(&s, "k", &out, chunk, WHOLE_POINT_JOBS)
+                    .await
+                    .unwrap();
                 assert_eq!(built.done, 9);
                 let got = files(&out);
                 assert_eq!(got.len(), expected.len(), "chunks of {chunk}");
                 for (a, b) in expected.iter().zip(&got) {
                     assert!(a == b, "chunks of {chunk}: {} differs", a.0);
                 }
+            }
+        });
+    }
+
+    /// A point of more seeds than are read whole is folded in one pass, a few jobs at a time:
+    /// its figures' values are those of the report read at once to rounding (the same rows,
+    /// the same lines, every number within 1e-9 of the other), in parts of one job, two, and
+    /// the whole point.
+    #[test]
+    fn a_point_of_many_seeds_folded_in_parts_draws_the_figures_read_at_once() {
+        on_a_new_store(|s, _| async move {
+            let jobs: Vec<JobRow> = [100, 200]
+                .into_iter()
+                .flat_map(|n| {
+                    (1..=5).map(move |seed| JobRow {
+                        seed,
+                        ..row(&format!("j{n}-{seed}"), n)
+                    })
+                })
+                .collect();
+            plan_jobs(&s, &jobs).await;
+            s.fill_synthetic("k", &SyntheticShape::default())
+                .await
+                .unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            let once = dir.path().join("once");
+            write(&load(&s, "k").await.unwrap(), &once).unwrap();
+            let csvs = |d: &Path| -> Vec<(String, String)> {
+                let mut v: Vec<(String, String)> = std::fs::read_dir(d)
+                    .unwrap()
+                    .map(|e| e.unwrap().path())
+                    .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+                    .map(|p| {
+                        let name = p.file_name().unwrap().to_string_lossy().to_string();
+                        (name, std::fs::read_to_string(&p).unwrap())
+                    })
+                    .collect();
+                v.sort();
+                v
+            };
+            let expected = csvs(&once);
+            assert!(expected.len() > 15, "{} files", expected.len());
+            let close = |a: &str, b: &str| match (a.parse::<f64>(), b.parse::<f64>()) {
+                (Ok(x), Ok(y)) => x == y || (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
+                _ => a == b,
+            };
+            for part in [1, 2, 5] {
+                let out = dir.path().join(format!("part{part}"));
+                let built = build_in_chunks(&s, "k", &out, part, 4).await.unwrap();
+                assert_eq!(built.done, 10);
+                let got = csvs(&out);
+                assert_eq!(got.len(), expected.len(), "parts of {part}");
+                let mut numbers = 0;
+                for ((name, a), (_, b)) in expected.iter().zip(&got) {
+                    let (la, lb): (Vec<&str>, Vec<&str>) =
+                        (a.lines().collect(), b.lines().collect());
+                    assert_eq!(la.len(), lb.len(), "parts of {part}: {name}");
+                    for (x, y) in la.iter().zip(&lb) {
+                        let (fx, fy): (Vec<&str>, Vec<&str>) =
+                            (x.split(',').collect(), y.split(',').collect());
+                        assert_eq!(fx.len(), fy.len(), "parts of {part}: {name}: {x} / {y}");
+                        for (u, v) in fx.iter().zip(&fy) {
+                            assert!(close(u, v), "parts of {part}: {name}: {x} / {y}");
+                            numbers += u.parse::<f64>().is_ok() as usize;
+                        }
+                    }
+                }
+                assert!(numbers > 1000, "{numbers} numbers compared");
             }
         });
     }
@@ -288,13 +418,45 @@ mod tests {
         }
         let pts = points(&jobs);
         let sizes = |c: usize| -> Vec<Vec<usize>> {
-            chunks(&pts, c)
+            chunks(&pts, c, 100)
                 .iter()
-                .map(|ch| ch.iter().map(|p| p.done.len()).collect())
+                .map(|ch| match ch {
+                    Piece::Points(r) => pts[r.clone()].iter().map(|p| p.done.len()).collect(),
+                    Piece::Part { .. } => panic!("no point has more than 100 jobs"),
+                })
                 .collect()
         };
         assert_eq!(sizes(1), [vec![3], vec![1], vec![0, 2], vec![5]]);
         assert_eq!(sizes(4), [vec![3, 1], vec![0, 2, 5]]);
         assert_eq!(sizes(100), [vec![3, 1, 0, 2, 5]]);
+        // Points of more than 2 jobs come in parts of the chunk's size, between the others.
+        use Piece::{Part, Points};
+        assert_eq!(
+            chunks(&pts, 2, 2),
+            [
+                Part {
+                    point: 0,
+                    jobs: 0..2
+                },
+                Part {
+                    point: 0,
+                    jobs: 2..3
+                },
+                Points(1..4),
+                Part {
+                    point: 4,
+                    jobs: 0..2
+                },
+                Part {
+                    point: 4,
+                    jobs: 2..4
+                },
+                Part {
+                    point: 4,
+                    jobs: 4..5
+                },
+            ]
+        );
+        assert_eq!(chunks(&pts, 100, 2).len(), 3);
     }
 }
