@@ -26,7 +26,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import mean_se  # noqa: E402
+from validation import done_jobs, mean_se  # noqa: E402
 
 
 def main():
@@ -35,8 +35,7 @@ def main():
     folder = sys.argv[1]
     campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
     real = lambda x: float(x) if x not in ("", None) else None
-    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
-        jobs = [j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"]
+    jobs = done_jobs(folder, campaign)
     if not jobs:
         sys.exit(f"{folder}: campaign {campaign!r} has no finished job")
     samples = {}

@@ -19,7 +19,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import mean_se  # noqa: E402
+from validation import done_jobs, mean_se  # noqa: E402
 
 
 def nearest(rows, t_over_t0):
@@ -34,12 +34,7 @@ def main():
         sys.exit(__doc__)
     folder = sys.argv[1]
     campaign = sys.argv[2] if len(sys.argv) > 2 else "dilute"
-    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
-        jobs = [
-            j
-            for j in csv.DictReader(f)
-            if j["campaign"] == campaign and j["state"] == "done"
-        ]
+    jobs = done_jobs(folder, campaign)
     if not jobs:
         sys.exit(f"{folder}/jobs.csv: no finished job of campaign {campaign!r}")
     ids = {j["job_id"] for j in jobs}

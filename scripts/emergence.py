@@ -18,7 +18,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import mean_se  # noqa: E402
+from validation import done_jobs, mean_se  # noqa: E402
 
 
 def emerged(rows, factor):
@@ -37,8 +37,7 @@ def main():
         sys.exit(__doc__)
     folder = sys.argv[1]
     campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
-    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
-        jobs = [j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"]
+    jobs = done_jobs(folder, campaign)
     rows = {}
     with open(os.path.join(folder, "largest_two.csv"), newline="") as f:
         for r in csv.DictReader(f):

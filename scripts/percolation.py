@@ -29,6 +29,9 @@ import sqlite3
 import statistics
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
+from validation import done_jobs  # noqa: E402
+
 
 def stats(v):
     """(mean, standard error, standard deviation) of v; None entries when too short."""
@@ -69,10 +72,7 @@ def from_store(path, campaign):
 def from_export(folder, campaign):
     """As from_store, of the CSV export in `folder` (the samples are the campaign's own)."""
     real = lambda x: float(x) if x != "" else None
-    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
-        jobs = [
-            j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"
-        ]
+    jobs = done_jobs(folder, campaign)
     rows = {}
     with open(os.path.join(folder, "samples.csv"), newline="") as f:
         for r in csv.DictReader(f):

@@ -1,6 +1,8 @@
 """What the validation scripts share (Python's standard library only)."""
 
+import csv
 import math
+import os
 import statistics
 
 
@@ -14,3 +16,9 @@ def mean_se(v, digits=2):
     if len(v) < 2:
         return f"{m:.{digits}f}"
     return f"{m:.{digits}f} ({statistics.stdev(v) / math.sqrt(len(v)):.{digits}f})"
+
+
+def done_jobs(folder, campaign):
+    """The rows of `folder`/jobs.csv (a `sweep export --csv`) of the campaign's finished jobs."""
+    with open(os.path.join(folder, "jobs.csv"), newline="") as f:
+        return [j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"]
