@@ -264,7 +264,40 @@ async fn build_in_chunks(
 mod tests {
     use super::*;
     use crate::store::tests::{on_a_new_store, plan_jobs, row};
-    use crate::store::{JobRow, SyntheticShape};
+    use crate::store::{JobRow, Store, SyntheticShape};
+
+    /// Campaign "k": a point of `seeds` seeds at each N of `ns`, planned and filled with
+    /// synthetic results.
+    async fn synthetic_points(s: &Store, ns: &[u32], seeds: u64) {
+        let jobs: Vec<JobRow> = ns
+            .iter()
+            .flat_map(|&n| {
+                (1..=seeds).map(move |seed| JobRow {
+                    seed,
+                    ..row(&format!("j{n}-{seed}"), n)
+                })
+            })
+            .collect();
+        plan_jobs(s, &jobs).await;
+        s.fill_synthetic("k", &SyntheticShape::default())
+            .await
+            .unwrap();
+    }
+
+    /// The files of a report folder with one of the extensions `ext`, by name.
+    fn report_files(d: &Path, ext: &[&str]) -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| ext.iter().any(|e| x == *e)))
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().to_string();
+                (name, std::fs::read(&p).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    }
 
     /// The report read a few points at a time is the report read at once, file by file: three
     /// points of three seeds, one job's last coordination histogram removed, in chunks of one
@@ -272,19 +305,7 @@ mod tests {
     #[test]
     fn a_report_read_in_chunks_is_the_report_read_at_once() {
         on_a_new_store(|s, _| async move {
-            let jobs: Vec<JobRow> = [100, 200, 300]
-                .into_iter()
-                .flat_map(|n| {
-                    (1..=3).map(move |seed| JobRow {
-                        seed,
-                        ..row(&format!("j{n}-{seed}"), n)
-                    })
-                })
-                .collect();
-            plan_jobs(&s, &jobs).await;
-            s.fill_synthetic("k", &SyntheticShape::default())
-                .await
-                .unwrap();
+            synthetic_points(&s, &[100, 200, 300], 3).await;
             let removed = sqlx::query(
                 "DELETE FROM distributions WHERE job_id = 'j200-2' AND kind = 'coordination'
                  AND idx = (SELECT MAX(idx) FROM samples WHERE job_id = 'j200-2')",
@@ -297,19 +318,7 @@ mod tests {
             let once = dir.path().join("once");
             let input = load(&s, "k").await.unwrap();
             write(&input, &once).unwrap();
-            let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
-                let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
-                    .unwrap()
-                    .map(|e| e.unwrap().path())
-                    .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "svg"))
-                    .map(|p| {
-                        let name = p.file_name().unwrap().to_string_lossy().to_string();
-                        (name, std::fs::read(&p).unwrap())
-                    })
-                    .collect();
-                v.sort();
-                v
-            };
+            let files = |d: &Path| report_files(d, &["csv", "svg"]);
             let expected = files(&once);
             assert!(expected.len() > 30, "{} files", expected.len());
             let histogram = expected
@@ -339,34 +348,15 @@ mod tests {
     #[test]
     fn a_point_of_many_seeds_folded_in_parts_draws_the_figures_read_at_once() {
         on_a_new_store(|s, _| async move {
-            let jobs: Vec<JobRow> = [100, 200]
-                .into_iter()
-                .flat_map(|n| {
-                    (1..=5).map(move |seed| JobRow {
-                        seed,
-                        ..row(&format!("j{n}-{seed}"), n)
-                    })
-                })
-                .collect();
-            plan_jobs(&s, &jobs).await;
-            s.fill_synthetic("k", &SyntheticShape::default())
-                .await
-                .unwrap();
+            synthetic_points(&s, &[100, 200], 5).await;
             let dir = tempfile::tempdir().unwrap();
             let once = dir.path().join("once");
             write(&load(&s, "k").await.unwrap(), &once).unwrap();
             let csvs = |d: &Path| -> Vec<(String, String)> {
-                let mut v: Vec<(String, String)> = std::fs::read_dir(d)
-                    .unwrap()
-                    .map(|e| e.unwrap().path())
-                    .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-                    .map(|p| {
-                        let name = p.file_name().unwrap().to_string_lossy().to_string();
-                        (name, std::fs::read_to_string(&p).unwrap())
-                    })
-                    .collect();
-                v.sort();
-                v
+                report_files(d, &["csv"])
+                    .into_iter()
+                    .map(|(n, b)| (n, String::from_utf8(b).unwrap()))
+                    .collect()
             };
             let expected = csvs(&once);
             assert!(expected.len() > 15, "{} files", expected.len());
