@@ -184,29 +184,40 @@ pub(super) struct Plot {
     finish: fn(Acc) -> Figure,
 }
 
+/// A run of a point's finished jobs in each order a figure takes them in, sorted once for
+/// every figure.
+struct Run<'a> {
+    plan: Vec<&'a String>,
+    by_id: Vec<&'a String>,
+}
+
+impl<'a> Run<'a> {
+    /// `plan`, a run of a point's finished jobs in plan order.
+    fn new(plan: &'a [String]) -> Run<'a> {
+        let plan: Vec<&String> = plan.iter().collect();
+        let mut by_id = plan.clone();
+        by_id.sort();
+        Run { plan, by_id }
+    }
+}
+
 impl Plot {
-    /// Takes the finished jobs `jobs` of `p` (a run of them in plan order) into `fold`.
-    fn take(&self, d: &Data, p: &Point, jobs: &[String], acc: &Acc, fold: &mut Fold) {
-        match self.order {
-            Order::Plan => {
-                for j in jobs {
-                    (self.job)(d, p, j, acc, fold);
-                }
-            }
-            Order::Id => {
-                let mut ids: Vec<&String> = jobs.iter().collect();
-                ids.sort();
-                for j in ids {
-                    (self.job)(d, p, j, acc, fold);
-                }
-            }
+    /// Takes the jobs of `run` (finished jobs of `p`) into `fold`, in the plot's order.
+    fn take(&self, d: &Data, p: &Point, run: &Run, acc: &Acc, fold: &mut Fold) {
+        let jobs = match self.order {
+            Order::Plan => &run.plan,
+            Order::Id => &run.by_id,
+        };
+        for j in jobs {
+            (self.job)(d, p, j, acc, fold);
         }
     }
 
-    /// Every job of a point whose rows are all in `d`, kept, into the figure.
-    fn whole_point(&self, d: &Data, p: &Point, acc: &mut Acc) {
+    /// Every job of a point whose rows are all in `d` (`run`: all of them), kept, into the
+    /// figure.
+    fn whole_point(&self, d: &Data, p: &Point, run: &Run, acc: &mut Acc) {
         let mut fold = Fold::new(true);
-        self.take(d, p, &p.done, acc, &mut fold);
+        self.take(d, p, run, acc, &mut fold);
         (self.point)(d, p, fold, acc);
     }
 }
@@ -216,7 +227,7 @@ impl Plot {
 fn whole(plot: &Plot, d: &Data) -> Figure {
     let mut acc = Acc::default();
     for p in &d.points {
-        plot.whole_point(d, p, &mut acc);
+        plot.whole_point(d, p, &Run::new(&p.done), &mut acc);
     }
     (plot.finish)(acc)
 }
@@ -1002,8 +1013,9 @@ impl Figures {
     pub(super) fn add(&mut self, d: &Data) {
         assert!(self.open.is_none(), "a point is taken in part by part");
         for p in &d.points {
+            let run = Run::new(&p.done);
             for (plot, acc) in PLOTS.iter().zip(&mut self.accs) {
-                plot.whole_point(d, p, acc);
+                plot.whole_point(d, p, &run, acc);
             }
         }
     }
@@ -1016,8 +1028,9 @@ impl Figures {
             .open
             .take()
             .unwrap_or_else(|| PLOTS.iter().map(|_| Fold::new(false)).collect());
+        let run = Run::new(jobs);
         for ((plot, acc), fold) in PLOTS.iter().zip(&self.accs).zip(&mut folds) {
-            plot.take(d, p, jobs, acc, fold);
+            plot.take(d, p, &run, acc, fold);
         }
         if last {
             for ((plot, acc), fold) in PLOTS.iter().zip(&mut self.accs).zip(folds) {
