@@ -590,6 +590,181 @@ fn independence(steps: &[Touch], w: usize, periodic: [bool; 3]) -> (f64, f64) {
     (prefix as f64 / m, free as f64 / m / w as f64)
 }
 
+/// The blocks of cells one thread each owns when a region-decomposed engine runs on `k` threads:
+/// the grid cut in kx x ky x kz boxes, as near cubes as the powers of two allow.
+fn blocks(k: usize) -> [u32; 3] {
+    let mut b = [1u32; 3];
+    let mut axis = 0;
+    let mut left = k;
+    while left > 1 {
+        assert!(left % 2 == 0, "K = {k}: a power of two");
+        b[axis] *= 2;
+        axis = (axis + 1) % 3;
+        left /= 2;
+    }
+    b
+}
+
+/// What a region-decomposed engine on `k` threads could reach on the recorded steps: each
+/// thread runs its block's steps in their serial order (a step belongs to the block of its
+/// particle's cell before it), one unit of time each.
+struct RegionBound {
+    /// The share of steps within reach of another block: their cells lie within two cells of
+    /// it (a step reads one cell around its particles' cells, and a neighbour's step may move a
+    /// particle one cell across the face into them).
+    face: f64,
+    /// The steps per unit time when each face step waits for every block within its reach to
+    /// have run all its steps before it in the serial order (a conservative, time-ordered
+    /// engine: no rollback), and `handover` units more for the look at those blocks' clocks.
+    conservative: [f64; 2],
+    /// The same when a step waits only for the earlier steps it truly depends on (shared
+    /// particle, or a cell within one cell, before or after either step): what speculation
+    /// with in-order commit and free rollback could reach; `handover` units more when it
+    /// waited for another block.
+    dependency: [f64; 2],
+    /// The largest block's share of the steps over the even share (load balance).
+    imbalance: f64,
+}
+
+fn region_bound(steps: &[Touch], k: usize, periodic: [bool; 3], handover: f64) -> RegionBound {
+    let b = blocks(k);
+    let none = u16::MAX;
+    let mut dims = [0u32; 3];
+    let mut block_of: Vec<[u32; 3]> = vec![];
+    // Per cell: the finish time of the last step that wrote it and the latest finish of a step
+    // that read it (the dependency bound), for each hand-over cost (0 and `handover`).
+    let mut wrote: [Vec<f64>; 2] = [vec![], vec![]];
+    let mut read: [Vec<f64>; 2] = [vec![], vec![]];
+    let mut free_c = [vec![0.0f64; k], vec![0.0f64; k]];
+    let mut free_d = [vec![0.0f64; k], vec![0.0f64; k]];
+    let mut owned = vec![0u64; k];
+    let mut face = 0u64;
+    let h = [0.0, handover];
+    let index = |c: [i64; 3], dims: [u32; 3]| -> Option<usize> {
+        let mut idx = [0i64; 3];
+        for a in 0..3 {
+            let n = dims[a] as i64;
+            let x = if periodic[a] {
+                c[a].rem_euclid(n)
+            } else {
+                c[a]
+            };
+            if x < 0 || x >= n {
+                return None;
+            }
+            idx[a] = x;
+        }
+        Some(((idx[2] * dims[1] as i64 + idx[1]) * dims[0] as i64 + idx[0]) as usize)
+    };
+    let mut reads: Vec<usize> = Vec::with_capacity(4 * 27);
+    let mut near: Vec<usize> = Vec::with_capacity(8);
+    for s in steps {
+        if s.dims != dims {
+            // The grid changed: every block meets (the engine rebuilds its grid between steps).
+            dims = s.dims;
+            let cells = (dims[0] * dims[1] * dims[2]) as usize;
+            for m in 0..2 {
+                let t = free_c[m].iter().cloned().fold(0.0, f64::max);
+                free_c[m].iter_mut().for_each(|f| *f = t);
+                let t = free_d[m].iter().cloned().fold(0.0, f64::max);
+                free_d[m].iter_mut().for_each(|f| *f = t);
+                wrote[m] = vec![t; cells];
+                read[m] = vec![t; cells];
+            }
+            block_of = (0..cells)
+                .map(|c| {
+                    let c = c as u32;
+                    let xyz = [c % dims[0], c / dims[0] % dims[1], c / dims[0] / dims[1]];
+                    [0, 1, 2].map(|a| xyz[a] * b[a] / dims[a])
+                })
+                .collect();
+        }
+        let blk = |c: usize| -> usize {
+            let x = block_of[c];
+            ((x[2] * b[1] + x[1]) * b[0] + x[0]) as usize
+        };
+        let writes: Vec<usize> = s
+            .cells
+            .iter()
+            .filter(|c| c[0] != none)
+            .filter_map(|c| index(c.map(|x| x as i64), dims))
+            .collect();
+        let owner = blk(writes[0]);
+        owned[owner] += 1;
+        reads.clear();
+        near.clear();
+        for &w in &writes {
+            let c = [
+                w as u32 % dims[0],
+                w as u32 / dims[0] % dims[1],
+                w as u32 / dims[0] / dims[1],
+            ];
+            for dz in -2i64..=2 {
+                for dy in -2i64..=2 {
+                    for dx in -2i64..=2 {
+                        let Some(n) =
+                            index([c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz], dims)
+                        else {
+                            continue;
+                        };
+                        if dx.abs() <= 1 && dy.abs() <= 1 && dz.abs() <= 1 {
+                            reads.push(n);
+                        }
+                        let o = blk(n);
+                        if o != owner && !near.contains(&o) {
+                            near.push(o);
+                        }
+                    }
+                }
+            }
+        }
+        reads.sort_unstable();
+        reads.dedup();
+        if !near.is_empty() {
+            face += 1;
+        }
+        for m in 0..2 {
+            // Conservative: a face step waits for the blocks within reach to catch up.
+            let mut start = free_c[m][owner];
+            if !near.is_empty() {
+                for &o in &near {
+                    start = start.max(free_c[m][o]);
+                }
+                start += h[m];
+            }
+            free_c[m][owner] = start + 1.0;
+            // Dependency: the steps it truly depends on.
+            let own = free_d[m][owner];
+            let mut start = own;
+            for &w in &writes {
+                start = start.max(wrote[m][w]).max(read[m][w]);
+            }
+            for &r in &reads {
+                start = start.max(wrote[m][r]);
+            }
+            if start > own {
+                start += h[m];
+            }
+            let end = start + 1.0;
+            free_d[m][owner] = end;
+            for &w in &writes {
+                wrote[m][w] = end;
+            }
+            for &r in &reads {
+                read[m][r] = read[m][r].max(end);
+            }
+        }
+    }
+    let n = steps.len() as f64;
+    let span = |f: &Vec<f64>| n / f.iter().cloned().fold(1e-300, f64::max);
+    RegionBound {
+        face: face as f64 / n,
+        conservative: [span(&free_c[0]), span(&free_c[1])],
+        dependency: [span(&free_d[0]), span(&free_d[1])],
+        imbalance: *owned.iter().max().unwrap() as f64 / (n / k as f64),
+    }
+}
+
 /// SWEEP_BENCH_ONLY=parallelism: how much of the serial event sequence could run at once. For
 /// the hot gas at N = 32768, 262144 and 1048576, the clustered gas at N = 32768 (after the
 /// warm-up) and the tiled N = 1048576, each film: SWEEP_BENCH_PAR_EVENTS steps recorded (after
@@ -600,8 +775,11 @@ fn independence(steps: &[Touch], w: usize, periodic: [bool; 3]) -> (f64, f64) {
 /// share of steps whose particle was the queue's runner-up before the step before them ran (the
 /// queue's prefetch hint), and the share whose particle is not one of the step before's (then
 /// it was the earliest entry of the queue other than that step's particles before that step
-/// ran: only their keys change). SWEEP_BENCH_PAR_STATES (default "hot,clustered,tiled") picks the
-/// states (the clustered ones need the warm-ups).
+/// ran: only their keys change). A third table bounds a region-decomposed engine on the same
+/// steps (see [`region_bound`]): K = 2 to 64 threads, each owning a block of the grid, with
+/// SWEEP_BENCH_PAR_HANDOVER (default 0.1) steps of time for each wait on another block (about
+/// 90 ns against a step of 0.9 us here). SWEEP_BENCH_PAR_STATES (default "hot,clustered,tiled")
+/// picks the states (the clustered ones need the warm-ups).
 fn parallelism_table(events: u64, warm: f64) {
     let pick: Vec<String> = std::env::var("SWEEP_BENCH_PAR_STATES")
         .unwrap_or_else(|_| "hot,clustered,tiled".into())
@@ -609,7 +787,9 @@ fn parallelism_table(events: u64, warm: f64) {
         .map(|s| s.trim().to_string())
         .collect();
     let want = |s: &str| pick.iter().any(|p| p == s);
+    let handover: f64 = env("SWEEP_BENCH_PAR_HANDOVER", 0.1);
     let mut ahead = vec![];
+    let mut regions = vec![];
     println!(
         "| N | film | state | cells | W | independent leading run (steps) | independent share of the window |"
     );
@@ -669,6 +849,23 @@ fn parallelism_table(events: u64, warm: f64) {
                 hinted as f64 / pairs as f64,
                 other as f64 / pairs as f64
             ));
+            for k in [2usize, 4, 8, 16, 32, 64] {
+                let r = region_bound(&steps, k, periodic, handover);
+                let b = blocks(k);
+                regions.push(format!(
+                    "| {} | {film} | {state} | {k} | {}x{}x{} | {:.4} | {:.3} | {:.2} / {:.2} | {:.2} / {:.2} |",
+                    sim.len(),
+                    b[0],
+                    b[1],
+                    b[2],
+                    r.face,
+                    r.imbalance,
+                    r.conservative[0],
+                    r.conservative[1],
+                    r.dependency[0],
+                    r.dependency[1]
+                ));
+            }
             for &w in &windows {
                 let (run, share) = independence(&steps, w, periodic);
                 println!(
@@ -687,6 +884,14 @@ fn parallelism_table(events: u64, warm: f64) {
     );
     println!("|---|---|---|---|---|");
     for line in ahead {
+        println!("{line}");
+    }
+    println!();
+    println!(
+        "| N | film | state | K | blocks | face steps | largest block / even share | conservative speedup (hand-over 0 / {handover}) | dependency speedup (0 / {handover}) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for line in regions {
         println!("{line}");
     }
 }
