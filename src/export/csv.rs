@@ -19,6 +19,7 @@ pub fn field(s: &str) -> Cow<'_, str> {
 pub(super) struct CsvSink {
     out: BufWriter<std::fs::File>,
     path: PathBuf,
+    width: usize,
 }
 
 impl CsvSink {
@@ -33,6 +34,7 @@ impl CsvSink {
         Ok(CsvSink {
             out,
             path: path.to_path_buf(),
+            width: columns.len(),
         })
     }
 
@@ -57,6 +59,10 @@ impl Sink for CsvSink {
     fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError> {
         let r = self.write_row(values);
         r.map_err(io(&self.path))
+    }
+
+    fn width(&self) -> usize {
+        self.width
     }
 
     fn finish(self: Box<Self>) -> Result<(), ExportError> {

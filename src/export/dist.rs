@@ -16,6 +16,8 @@ pub(super) struct Spread {
     pub count: u64,
     /// The entries of the distribution at hand (kept to be refilled, not reallocated).
     entries: Vec<Entry>,
+    /// Their x, y, z, w, entry after entry.
+    tails: Vec<Value<'static>>,
 }
 
 fn real(x: Option<f64>) -> Value<'static> {
@@ -23,12 +25,12 @@ fn real(x: Option<f64>) -> Value<'static> {
 }
 
 impl Spread {
-    /// `stored`: job_id, idx, t, kind, data (the store's distribution row); `each` gets the rows
-    /// job_id, idx, t, kind, x, y, z, w.
+    /// `stored`: job_id, idx, t, kind, data (the store's distribution row); `each` gets the
+    /// rows' shared head job_id, idx, t, kind, and their x, y, z, w, entry after entry.
     pub(super) fn rows(
         &mut self,
         stored: &[Value<'_>],
-        mut each: impl FnMut(&[Value<'_>]) -> Result<(), ExportError>,
+        mut each: impl FnMut(&[Value<'_>], &[Value<'_>]) -> Result<(), ExportError>,
     ) -> Result<(), ExportError> {
         let &[job, idx, t, kind, Value::Text(data)] = stored else {
             unreachable!("a stored distribution is job_id, idx, t, kind, data");
@@ -46,11 +48,14 @@ impl Spread {
                 detail,
             })?;
         }
+        self.tails.clear();
         for xyzw in &self.entries {
-            let [x, y, z, w] = xyzw.map(real);
-            each(&[job, idx, t, kind, x, y, z, w])?;
-            self.count += 1;
+            self.tails.extend(xyzw.map(real));
         }
+        if !self.entries.is_empty() {
+            each(&[job, idx, t, kind], &self.tails)?;
+        }
+        self.count += self.entries.len() as u64;
         Ok(())
     }
 }

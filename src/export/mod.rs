@@ -91,6 +91,24 @@ pub enum ExportError {
 /// A table's writer: takes rows in the table's columns, then finishes the file.
 trait Sink {
     fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError>;
+    /// Rows that share their first columns: each is `head` followed by the next
+    /// `columns - head.len()` values of `tails`. The same as a `row` for each, and a sink may
+    /// take the shared values once (a distribution's job, sample and kind over its entries).
+    fn rows_sharing(&mut self, head: &[Value<'_>], tails: &[Value<'_>]) -> Result<(), ExportError> {
+        let width = self.width() - head.len();
+        if width == 0 {
+            return self.row(head);
+        }
+        let mut row = head.to_vec();
+        for tail in tails.chunks(width) {
+            row.truncate(head.len());
+            row.extend_from_slice(tail);
+            self.row(&row)?;
+        }
+        Ok(())
+    }
+    /// The table's number of columns.
+    fn width(&self) -> usize;
     /// Writes what is buffered and the file's footer, and syncs it to disk.
     fn finish(self: Box<Self>) -> Result<(), ExportError>;
 }
@@ -166,7 +184,7 @@ pub async fn export(
             let mut spread = dist::Spread::default();
             store
                 .export_rows(table, campaign, SAME_TIME, |stored| {
-                    spread.rows(stored, |row| sink.row(row))
+                    spread.rows(stored, |head, tails| sink.rows_sharing(head, tails))
                 })
                 .await?;
             spread.count

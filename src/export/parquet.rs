@@ -249,40 +249,86 @@ fn spread<T: Copy + Default + arrow_buffer::ArrowNativeType>(
     ScalarBuffer::from(out)
 }
 
-impl Sink for ParquetSink {
-    fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError> {
-        debug_assert_eq!(values.len(), self.buffers.len());
-        for (b, &value) in self.buffers.iter_mut().zip(values) {
-            let present = !matches!(value, Value::Null);
-            match (&mut b.values, value) {
-                (_, Value::Null) if b.column.nullable => {}
-                (Values::Text(runs), Value::Text(s)) => match runs.last_mut() {
-                    Some((last, n)) if last == s => *n += 1,
-                    _ => runs.push((s.to_string(), 1)),
-                },
-                (Values::Integer(v), Value::Integer(i)) => v.push(i),
-                (Values::Real(v), Value::Real(x)) => v.push(x),
-                (_, other) => {
-                    return Err(ExportError::Parquet {
-                        path: self.path.clone(),
-                        source: ParquetError::General(format!(
-                            "column {} ({:?}{}) cannot hold {other:?}",
-                            b.column.name,
-                            b.column.kind,
-                            if b.column.nullable { ", nullable" } else { "" }
-                        )),
-                    });
-                }
-            }
-            if b.column.nullable {
-                b.present.push(present);
+impl Buffer {
+    /// Appends `value` to `times` rows of the column.
+    #[inline]
+    fn push(&mut self, value: Value<'_>, times: usize, path: &Path) -> Result<(), ExportError> {
+        let present = !matches!(value, Value::Null);
+        match (&mut self.values, value) {
+            (_, Value::Null) if self.column.nullable => {}
+            (Values::Text(runs), Value::Text(s)) => match runs.last_mut() {
+                Some((last, n)) if last == s => *n += times,
+                _ => runs.push((s.to_string(), times)),
+            },
+            (Values::Integer(v), Value::Integer(i)) if times == 1 => v.push(i),
+            (Values::Real(v), Value::Real(x)) if times == 1 => v.push(x),
+            (Values::Integer(v), Value::Integer(i)) => v.extend(std::iter::repeat_n(i, times)),
+            (Values::Real(v), Value::Real(x)) => v.extend(std::iter::repeat_n(x, times)),
+            (_, other) => {
+                return Err(ExportError::Parquet {
+                    path: path.to_path_buf(),
+                    source: ParquetError::General(format!(
+                        "column {} ({:?}{}) cannot hold {other:?}",
+                        self.column.name,
+                        self.column.kind,
+                        if self.column.nullable {
+                            ", nullable"
+                        } else {
+                            ""
+                        }
+                    )),
+                });
             }
         }
-        self.rows += 1;
-        if self.rows == self.group {
-            self.flush()?;
+        if self.column.nullable {
+            if times == 1 {
+                self.present.push(present);
+            } else {
+                self.present.extend(std::iter::repeat_n(present, times));
+            }
         }
         Ok(())
+    }
+}
+
+impl Sink for ParquetSink {
+    fn row(&mut self, values: &[Value<'_>]) -> Result<(), ExportError> {
+        self.rows_sharing(values, &[])
+    }
+
+    /// The head's values are appended once for all the rows of a row group that share them
+    /// (a text extends its run), the tails' row by row; the row groups end where one row at a
+    /// time would end them.
+    fn rows_sharing(&mut self, head: &[Value<'_>], tails: &[Value<'_>]) -> Result<(), ExportError> {
+        let width = self.buffers.len() - head.len();
+        debug_assert!(width == 0 && tails.is_empty() || width > 0 && tails.len() % width == 0);
+        let mut left = if width == 0 { 1 } else { tails.len() / width };
+        let mut tails = tails;
+        while left > 0 {
+            let take = left.min(self.group - self.rows);
+            let (heads, rest) = self.buffers.split_at_mut(head.len());
+            for (b, &value) in heads.iter_mut().zip(head) {
+                b.push(value, take, &self.path)?;
+            }
+            if width > 0 {
+                for tail in tails[..take * width].chunks_exact(width) {
+                    for (b, &value) in rest.iter_mut().zip(tail) {
+                        b.push(value, 1, &self.path)?;
+                    }
+                }
+                tails = &tails[take * width..];
+            }
+            left -= take;
+            self.rows += take;
+            if self.rows == self.group {
+                self.flush()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn width(&self) -> usize {
+        self.buffers.len()
     }
 
     fn finish(mut self: Box<Self>) -> Result<(), ExportError> {
