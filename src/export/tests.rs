@@ -372,6 +372,85 @@ fn parquet_row_groups_hold_every_row() {
     }
 }
 
+/// Rows given with their shared head once (a distribution's entries) make the same file, byte
+/// for byte, as the same rows one at a time, with row groups that end inside a batch.
+#[test]
+fn parquet_rows_sharing_a_head_are_the_rows_one_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let columns = Table::Distributions.columns();
+    let batches: Vec<(String, i64, Option<f64>, Vec<Value<'static>>)> = vec![
+        (
+            "a".into(),
+            0,
+            Some(0.5),
+            (0..7)
+                .flat_map(|k| {
+                    let x = Value::Real(k as f64);
+                    let z = if k % 3 == 0 {
+                        Value::Null
+                    } else {
+                        Value::Real(-(k as f64))
+                    };
+                    [x, Value::Real(1.0), z, Value::Null]
+                })
+                .collect(),
+        ),
+        (
+            "a".into(),
+            1,
+            None,
+            vec![Value::Real(2.0), Value::Real(3.0), Value::Null, Value::Null],
+        ),
+        (
+            "b".into(),
+            -1,
+            Some(1.5),
+            (0..5)
+                .flat_map(|k| {
+                    [
+                        Value::Real(k as f64),
+                        Value::Real(0.25),
+                        Value::Real(4.0),
+                        Value::Real(k as f64),
+                    ]
+                })
+                .collect(),
+        ),
+    ];
+    let write = |name: &str, shared: bool| -> Vec<u8> {
+        let path = dir.path().join(name);
+        let file = std::fs::File::create(&path).unwrap();
+        let mut sink = parquet::ParquetSink::new(file, &path, columns, "k", 3).unwrap();
+        for (job, idx, t, tails) in &batches {
+            let head = [
+                Value::Text(job),
+                Value::Integer(*idx),
+                t.map_or(Value::Null, Value::Real),
+                Value::Text("mass"),
+            ];
+            if shared {
+                sink.rows_sharing(&head, tails).unwrap();
+            } else {
+                for tail in tails.chunks(4) {
+                    let row: Vec<Value<'_>> = head.iter().chain(tail).copied().collect();
+                    Sink::row(&mut sink, &row).unwrap();
+                }
+            }
+        }
+        Box::new(sink).finish().unwrap();
+        std::fs::read(&path).unwrap()
+    };
+    let (one, shared) = (write("one.parquet", false), write("shared.parquet", true));
+    assert_eq!(one, shared);
+    use ::parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader =
+        SerializedFileReader::new(std::fs::File::open(dir.path().join("shared.parquet")).unwrap())
+            .unwrap();
+    // 13 rows in groups of 3.
+    assert_eq!(reader.metadata().num_row_groups(), 5);
+    assert_eq!(reader.metadata().file_metadata().num_rows(), 13);
+}
+
 /// A file that cannot be written (a full disk, here `/dev/full`) fails the encoder thread; the
 /// sink then says why, naming the file, at its next row group or at its finish.
 #[test]
