@@ -17,6 +17,9 @@ seeds with its standard error in brackets (none with one seed):
     distribution, as `sweep query --csv "select job_id, data from distributions where kind =
     'd_f_by_sample'"` prints it), the slope of D_f against log10 t over the growth window, per
     job by weighted least squares, then averaged over seeds: D_f's drift per decade of time.
+Then, per film, each fitted quantity extrapolated to N -> infinity as the report's trends against
+N do it (y = a + b N^(-1/3) over the sizes with two seeds or more, weighted by their standard
+errors; MODEL.md, "Extrapolation in N"): a +- its error, chi^2 / dof and the sizes used.
 """
 
 import csv
@@ -26,7 +29,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import done_jobs, mean_se  # noqa: E402
+from validation import done_jobs, limit_text, mean_se  # noqa: E402
 
 
 def main():
@@ -101,6 +104,20 @@ def main():
             mean_se([slope(j["job_id"], float(j["t0_theory"])) for j in js]),
         ]
         print("| " + " | ".join(cells) + " |")
+    print()
+    quantities = [
+        ("t0 / t0_theory", lambda j: real(j["t0"]) / float(j["t0_theory"]) if real(j["t0"]) else None, 4),
+        ("D_f gyration", lambda j: real(j["d_f"]), 3),
+        ("D_f box", lambda j: real(j["d_f_box"]), 3),
+        ("xi", lambda j: real(j["xi"]), 2),
+        ("t* / t0", lambda j: real(j["t_star"]) / float(j["t0_theory"]) if real(j["t_star"]) else None, 2),
+    ]
+    print("| film | " + " | ".join(f"{q} as N -> infinity" for q, _, _ in quantities) + " |")
+    print("|" + "---|" * (len(quantities) + 1))
+    for film in sorted({f for f, _ in groups}):
+        sizes = sorted((n, js) for (f, n), js in groups.items() if f == film)
+        cells = [limit_text([(n, [q(j) for j in js]) for n, js in sizes], d) for _, q, d in quantities]
+        print(f"| {film} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

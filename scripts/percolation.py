@@ -16,6 +16,9 @@ Python's standard library only, and prints, per film and N, over the campaign's 
   - then, where the jobs have it (schema 8 on), a second table of t_c_long / t0, the first
     sample with a box-long cluster: the same statistics, the largest fraction there, and how
     long before t_c it comes in the jobs that have both.
+Under each table, per film, t_c / t0 (of the jobs that spanned) and t_c_long / t0 extrapolated
+to N -> infinity as the report's trends against N do it (y = a + b N^(-1/3) over the sizes with
+two seeds or more, weighted by their standard errors): a +- its error, chi^2 / dof, sizes used.
 
 t0 here is t0_theory, as in the `exponents` view. A job that never spanned counts in `jobs` and
 not in the t_c statistics: its t_c lies beyond its end, so the means are a lower bound whenever
@@ -30,7 +33,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import done_jobs  # noqa: E402
+from validation import done_jobs, limit_text  # noqa: E402
 
 
 def stats(v):
@@ -132,8 +135,17 @@ def main():
             f"| {fmt(max(tc) if tc else None)} | {fmt(q[0])} | {fmt(q[2])} | {fmt(h[0])} "
             f"| {fmt(h[2])} | {fmt(a[0])} |"
         )
+    limits(groups, "tc", "t_c / t0")
     if any(j[4] is not None for j in jobs):
         box_long_table(jobs)
+
+
+def limits(groups, key, name):
+    """One line per film: the groups' `key` values extrapolated to N -> infinity."""
+    print()
+    for film in sorted({f for f, _ in groups}):
+        sizes = sorted((n, g[key]) for (f, n), g in groups.items() if f == film)
+        print(f"{film}: {name} as N -> infinity: {limit_text(sizes)}")
 
 
 def box_long_table(jobs):
@@ -165,6 +177,7 @@ def box_long_table(jobs):
             f"| {fmt(min(v) if v else None)} | {fmt(max(v) if v else None)} | {fmt(a[0])} "
             f"| {fmt(d[0])} | {fmt(d[2])} |"
         )
+    limits(groups, "long", "t_c_long / t0")
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ mod layering;
 mod parallel;
 mod physics;
 mod report;
+mod scripts;
 mod slurm;
 mod store;
 mod two_body;
