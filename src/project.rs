@@ -172,7 +172,9 @@ impl Project {
     pub fn dry_run_at(path: impl AsRef<Path>, campaign: &Campaign) -> Result<DryRun, Error> {
         let path = path.as_ref();
         if path.exists() {
-            Project::open_read_only(path)?.dry_run(campaign)
+            let project = Project::open_read_only(path)?;
+            project.require_current("plan --dry-run")?;
+            project.dry_run(campaign)
         } else {
             runtime()?.block_on(exec::plan::dry_run(None, campaign))
         }

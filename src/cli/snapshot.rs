@@ -27,6 +27,7 @@ pub struct Args {
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
     let project = Project::open_read_only(db)?;
+    project.require_current("snapshot")?;
     let job = project.find_job(&a.job)?;
     if a.list {
         let (frames, t0) = project.frames(&job)?;

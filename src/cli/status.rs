@@ -187,6 +187,7 @@ fn queue_lines(subs: &[Submission], sched: &dyn Scheduler) -> Option<Vec<String>
 
 pub fn run(a: Args, db: &Path) -> Result<()> {
     let project = Project::open_read_only(db)?;
+    project.require_current("status")?;
     let names = project.campaigns_in_scope(a.campaign.as_deref())?;
     let model = project.cost_model()?;
     if names.is_empty() {

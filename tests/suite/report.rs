@@ -659,7 +659,16 @@ fn refit_reproduces_the_stored_fits_and_repairs_a_changed_one() {
             .unwrap();
         conn.close().await.unwrap();
     });
-    for args in [["refit", "--dry-run"], ["refit", "--partial"]] {
+    // So do the other commands that only read it, whose queries name the newest columns.
+    let quick_toml = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/quick.toml");
+    let commands: [&[&str]; 5] = [
+        &["refit", "--dry-run"],
+        &["refit", "--partial"],
+        &["status"],
+        &["snapshot", "--list", "1"],
+        &["plan", "--dry-run", quick_toml],
+    ];
+    for args in commands {
         let o = sweep(&db).args(args).output().unwrap();
         let e = stderr(&o);
         assert!(!o.status.success(), "{args:?} ran on an older schema");
