@@ -11,7 +11,10 @@ seeds with its standard error in brackets (none with one seed):
   - t0 / t0_theory (the `t0` fit over the closed form);
   - the growth of the mean cluster mass m_bar (weight-averaged, MODEL.md) from t0 to 2 t0,
     m_bar(2 t0) / m_bar(t0), each read at the sample nearest the time;
-  - D_f by gyration, D_f by box counting below L_co and L_co itself, xi and t* / t0: the fits;
+  - D_f by gyration, D_f by box counting below L_co and L_co itself, xi and t* / t0: the fits
+    (box counting is of the end state: where a size's jobs end elsewhere than the campaign's
+    usual end, its two cells say at what t / t0, and those sizes are left out of the
+    extrapolation of D_f box);
   - the largest cluster's fraction of the gas at 2.5 t0 (nearest sample);
   - where the folder has `d_f_by_sample.csv` (job_id, data: the job's `d_f_by_sample`
     distribution, as `sweep query --csv "select job_id, data from distributions where kind =
@@ -67,6 +70,11 @@ def main():
         sxx, sxy = sum(w * x * x for x, _, w in pts), sum(w * x * y for x, y, w in pts)
         return (s * sxy - sx * sy) / (s * sxx - sx * sx)
 
+    ends = [j["t_end_t0"] for j in jobs]
+    usual = max(set(ends), key=ends.count)
+    at_end = lambda js, text: text if all(j["t_end_t0"] == usual for j in js) else (
+        f"{text} at {float(js[0]['t_end_t0']):g} t0")
+
     groups = {}
     for j in jobs:
         groups.setdefault((j["film"], int(j["n"])), []).append(j)
@@ -96,8 +104,8 @@ def main():
             mean_se(t0, 4),
             mean_se(growth, 1),
             mean_se(col("d_f"), 3),
-            mean_se(col("d_f_box"), 3),
-            mean_se(col("l_co"), 0),
+            at_end(js, mean_se(col("d_f_box"), 3)),
+            at_end(js, mean_se(col("l_co"), 0)),
             mean_se(col("xi")),
             mean_se(t_star),
             mean_se(late),
@@ -108,7 +116,7 @@ def main():
     quantities = [
         ("t0 / t0_theory", lambda j: real(j["t0"]) / float(j["t0_theory"]) if real(j["t0"]) else None, 4),
         ("D_f gyration", lambda j: real(j["d_f"]), 3),
-        ("D_f box", lambda j: real(j["d_f_box"]), 3),
+        ("D_f box", lambda j: real(j["d_f_box"]) if j["t_end_t0"] == usual else None, 3),
         ("xi", lambda j: real(j["xi"]), 2),
         ("t* / t0", lambda j: real(j["t_star"]) / float(j["t0_theory"]) if real(j["t_star"]) else None, 2),
     ]

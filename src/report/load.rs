@@ -1,7 +1,7 @@
 //! Reading a campaign's rows from the store: everything the report needs, as plain rows.
 
 use super::data::Rows;
-use super::points::points;
+use super::points::{Point, points};
 use crate::analysis::schedule::SAME_TIME;
 use crate::store::{Damage, JobInfo, PlanInfo, SampleRow, Store, StoreError, StoredFit, Window};
 use std::collections::HashMap;
@@ -25,6 +25,10 @@ pub struct Input {
 
 /// Frames drawn per parameter point.
 pub const FRAMES_PER_POINT: usize = 3;
+
+/// The most jobs of one point whose frames are asked for in one query, while looking for the
+/// first of its finished jobs that has frames.
+const MAX_FRAME_ASK: usize = 1024;
 
 /// The distributions the report reads and the sample window (in t0) it needs of each.
 pub const DISTRIBUTIONS: [(&str, f64, f64); 6] = [
@@ -59,18 +63,24 @@ pub(super) async fn head(store: &Store, campaign: &str) -> crate::store::Result<
     store.require_campaign(campaign).await?;
     let jobs = store.campaign_jobs(campaign).await?;
     // The frames of the first finished job of each point that has any: the first, middle and
-    // last stored. Asked of each point's first finished job, then of the next for the points
-    // still without, and so on.
+    // last stored. Asked of each point's first finished job, then of its next two, four and
+    // so on for the points still without, so that points whose jobs have no frames cost a
+    // number of queries that grows as the log of their seeds, not as their seeds.
     let pts = points(&jobs);
     // Per point: its job and that job's frames (sample index, time).
     type Chosen<'a> = Option<(&'a String, Vec<(i64, f64)>)>;
     let mut chosen: Vec<Chosen> = vec![None; pts.len()];
-    for k in 0.. {
+    let (mut from, mut width) = (0usize, 1usize);
+    loop {
+        fn slice(p: &Point, from: usize, width: usize) -> &[String] {
+            &p.done[from.min(p.done.len())..(from + width).min(p.done.len())]
+        }
+        let asked = |p| slice(p, from, width);
         let ask: Vec<String> = pts
             .iter()
             .zip(&chosen)
             .filter(|(_, c)| c.is_none())
-            .filter_map(|(p, _)| p.done.get(k).cloned())
+            .flat_map(|(p, _)| asked(p).iter().cloned())
             .collect();
         if ask.is_empty() {
             break;
@@ -81,12 +91,13 @@ pub(super) async fn head(store: &Store, campaign: &str) -> crate::store::Result<
         }
         for (p, c) in pts.iter().zip(&mut chosen) {
             if c.is_none()
-                && let Some(j) = p.done.get(k)
-                && let Some(list) = by_job.remove(j)
+                && let Some(j) = asked(p).iter().find(|j| by_job.contains_key(*j))
             {
-                *c = Some((j, list));
+                *c = Some((j, by_job.remove(j).unwrap()));
             }
         }
+        from += width;
+        width = (width * 2).min(MAX_FRAME_ASK);
     }
     let (mut frames, mut damaged) = (vec![], vec![]);
     for (job, list) in chosen.into_iter().flatten() {

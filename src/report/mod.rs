@@ -390,6 +390,37 @@ mod tests {
         });
     }
 
+    /// Each point's frames are those of its first finished job that has any: found when that
+    /// job is the first, the fourth among seven (asked with the next in one query), or not at
+    /// all, and never a later job's while an earlier one has frames.
+    #[test]
+    fn a_point_draws_the_frames_of_its_first_job_that_has_some() {
+        on_a_new_store(|s, _| async move {
+            synthetic_points(&s, &[100, 200, 300], 7).await;
+            let pts = points(&s.campaign_jobs("k").await.unwrap());
+            let done = |n: usize| pts[n].done.clone();
+            // Point 0: its first job; point 1: its fourth and sixth (the fourth is drawn);
+            // point 2: none.
+            let with = [done(0)[0].clone(), done(1)[3].clone(), done(1)[5].clone()];
+            for job in &with {
+                sqlx::query(
+                    "INSERT INTO snapshots (job_id, idx, t, n, frame, crc32c)
+                     SELECT job_id, idx, t, 1, x'00', NULL FROM samples WHERE job_id = ?1
+                     AND idx >= 0",
+                )
+                .bind(job)
+                .execute(s.pool())
+                .await
+                .unwrap();
+            }
+            let head = load::head(&s, "k").await.unwrap();
+            let mut drawn: Vec<&str> = head.frames.iter().map(|f| f.0.as_str()).collect();
+            drawn.dedup();
+            assert_eq!(drawn, [with[0].as_str(), with[1].as_str()]);
+            assert_eq!(head.frames.len(), 2 * FRAMES_PER_POINT);
+        })
+    }
+
     /// Points are cut into chunks of at least the given number of finished jobs, in order,
     /// never splitting a point and leaving none out.
     #[test]
