@@ -350,10 +350,16 @@ impl Store {
 }
 
 /// The frames a campaign sees, from its view `v`: at its samples, and at its end when kept aside.
+/// The places of the jobs' frames are read first, one search of `snapshots` a job: a frame's
+/// row is kilobytes, more than a page holds, and in a table without rowid every comparison of
+/// a search reads the whole row, so searching it once for each sample (twice, for the end's
+/// frame) took 15 times as long for a campaign of 10^4 jobs.
 macro_rules! frames_select {
     () => {
-        "SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
-         JOIN snapshots f ON f.job_id = s.job_id
+        ", fr AS MATERIALIZED (
+           SELECT f.job_id, f.idx, f.t, f.n FROM cjobs c JOIN snapshots f ON f.job_id = c.job_id)
+         SELECT f.job_id AS job_id, f.idx AS idx, f.t AS t, f.n AS n FROM v s
+         JOIN fr f ON f.job_id = s.job_id
            AND (f.idx = s.idx OR (f.idx = -2 - s.idx AND s.idx >= 0 AND s.pos = s.last))
          ORDER BY f.job_id, s.pos"
     };
