@@ -6,7 +6,8 @@ statements, side by side").
 
 Reads `jobs.csv` and `samples.csv` (as `sweep export --campaign C --csv --tables jobs,samples
 --out DIR` writes them) with Python's standard library only, and prints one Markdown row per
-film and N over the campaign's finished jobs (default: finite-size), each quantity the mean over
+film and N over the campaigns' finished jobs (default: finite-size and finite-size-6t0; names
+separated by commas), each quantity the mean over
 seeds with its standard error in brackets (none with one seed):
   - t0 / t0_theory (the `t0` fit over the closed form);
   - the growth of the mean cluster mass m_bar (weight-averaged, MODEL.md) from t0 to 2 t0,
@@ -32,14 +33,14 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import done_jobs, limit_text, mean_se  # noqa: E402
+from validation import FINITE_SIZE, done_jobs, limit_text, mean_se  # noqa: E402
 
 
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
     folder = sys.argv[1]
-    campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
+    campaign = sys.argv[2] if len(sys.argv) > 2 else FINITE_SIZE
     real = lambda x: float(x) if x not in ("", None) else None
     jobs = done_jobs(folder, campaign)
     if not jobs:

@@ -18,7 +18,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import done_jobs, mean_se  # noqa: E402
+from validation import FINITE_SIZE, done_jobs, mean_se  # noqa: E402
 
 
 def emerged(rows, factor):
@@ -36,7 +36,7 @@ def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
     folder = sys.argv[1]
-    campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
+    campaign = sys.argv[2] if len(sys.argv) > 2 else FINITE_SIZE
     jobs = done_jobs(folder, campaign)
     rows = {}
     with open(os.path.join(folder, "largest_two.csv"), newline="") as f:

@@ -7,7 +7,7 @@
 Reads a store (read-only) or the CSV export of a campaign (`jobs.csv` and `samples.csv`, as
 `sweep export --campaign finite-size --csv --tables jobs,samples --out DIR` writes them), with
 Python's standard library only, and prints, per film and N, over the campaign's finished jobs
-(default campaign: finite-size):
+(default: the campaigns finite-size and finite-size-6t0; names separated by commas):
   - how many jobs there are and how many spanned by their end;
   - t_c / t0 (the first sample with a spanning cluster, the `t_c` fit): mean, its standard
     error, the standard deviation between seeds, median, least and greatest;
@@ -26,6 +26,7 @@ not in the t_c statistics: its t_c lies beyond its end, so the means are a lower
 """
 
 import csv
+import json
 import math
 import os
 import sqlite3
@@ -33,7 +34,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
-from validation import done_jobs, limit_text  # noqa: E402
+from validation import FINITE_SIZE, done_jobs, limit_text  # noqa: E402
 
 
 def stats(v):
@@ -61,8 +62,9 @@ def from_store(path, campaign):
     for job, film, n, t0, t_c, t_c_long in db.execute(
         f"""SELECT e.job_id, e.film, e.n, e.t0_theory, e.t_c, {long} FROM exponents e
            JOIN jobs j ON j.job_id = e.job_id
-           WHERE e.campaign = ?1 AND j.state = 'done' ORDER BY e.film, e.n, e.seed""",
-        (campaign,),
+           WHERE e.campaign IN (SELECT value FROM json_each(?1)) AND j.state = 'done'
+           GROUP BY e.job_id ORDER BY e.film, e.n, e.seed""",
+        (json.dumps(campaign.split(",")),),
     ):
         rows = db.execute(
             "SELECT t, largest_fraction, spanning FROM samples WHERE job_id = ?1 AND idx >= 0 ORDER BY t",
@@ -101,7 +103,7 @@ def from_export(folder, campaign):
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    campaign = sys.argv[2] if len(sys.argv) > 2 else "finite-size"
+    campaign = sys.argv[2] if len(sys.argv) > 2 else FINITE_SIZE
     read = from_export if os.path.isdir(sys.argv[1]) else from_store
     jobs = read(sys.argv[1], campaign)
     if not jobs:

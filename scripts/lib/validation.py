@@ -18,10 +18,23 @@ def mean_se(v, digits=2):
     return f"{m:.{digits}f} ({statistics.stdev(v) / math.sqrt(len(v)):.{digits}f})"
 
 
-def done_jobs(folder, campaign):
-    """The rows of `folder`/jobs.csv (a `sweep export --csv`) of the campaign's finished jobs."""
+# The campaigns of the finite-size study: finite-size (to 8 t0) and finite-size-6t0 (N = 262144,
+# to 6 t0), kept together in validation/finite-size/.
+FINITE_SIZE = "finite-size,finite-size-6t0"
+
+
+def done_jobs(folder, campaigns):
+    """The rows of `folder`/jobs.csv (a `sweep export --csv`) of the finished jobs of the
+    campaigns (names separated by commas), each job once (its first campaign's row)."""
+    names = campaigns.split(",")
     with open(os.path.join(folder, "jobs.csv"), newline="") as f:
-        return [j for j in csv.DictReader(f) if j["campaign"] == campaign and j["state"] == "done"]
+        rows = [j for j in csv.DictReader(f) if j["campaign"] in names and j["state"] == "done"]
+    seen, out = set(), []
+    for j in sorted(rows, key=lambda j: names.index(j["campaign"])):
+        if j["job_id"] not in seen:
+            seen.add(j["job_id"])
+            out.append(j)
+    return out
 
 
 def size_limit(points):
