@@ -8,7 +8,8 @@ a store that ran some of its jobs again or for the first time), or with --add, N
 that KEPT does not hold yet, kept beside it (the study's scripts read several campaigns). In jobs.csv, a job of NEW
 replaces the row of the same job_id in KEPT, in KEPT's order, unless NEW's is not done and
 KEPT's is; new jobs go at the end. In samples.csv, d_f_by_sample.csv and largest_two.csv the
-rows of every job NEW holds as done replace KEPT's rows of it. The columns must match. Files
+rows of every job NEW holds as done replace KEPT's rows of it. NEW may add columns (an export of
+a later schema): KEPT's rows get them empty, as the store holds NULL there. Files
 are written beside KEPT's and renamed over them, so an interrupted merge leaves KEPT whole.
 """
 import csv
@@ -21,6 +22,19 @@ def read(path):
         r = csv.reader(f)
         header = next(r)
         return header, list(r)
+
+
+def widen(path, header, rows, wide):
+    """KEPT's rows under NEW's columns `wide` when those are KEPT's with newer ones added (an
+    export of a later schema): a column KEPT lacks is empty in its rows, as the store holds
+    NULL in rows written before the column was. Exits when KEPT has a column NEW lacks."""
+    if header == wide:
+        return rows
+    if set(header) - set(wide):
+        sys.exit(f"{path}: its columns are not those of the new export (it lacks "
+                 f"{', '.join(sorted(set(header) - set(wide)))})")
+    at = [header.index(c) if c in header else None for c in wide]
+    return [[r[i] if i is not None else "" for i in at] for r in rows]
 
 
 def write(path, header, rows):
@@ -42,8 +56,7 @@ def main():
     kept, new = args
     jh, jobs = read(os.path.join(kept, "jobs.csv"))
     nh, njobs = read(os.path.join(new, "jobs.csv"))
-    if jh != nh:
-        sys.exit(f"{new}/jobs.csv: its columns are not those of {kept}/jobs.csv")
+    jobs, jh = widen(os.path.join(kept, "jobs.csv"), jh, jobs, nh), nh
     idx, state = jh.index("job_id"), jh.index("state")
     camp = jh.index("campaign")
     others = {r[camp] for r in njobs} - {r[camp] for r in jobs}
@@ -66,8 +79,7 @@ def main():
     for name in ["samples.csv", "d_f_by_sample.csv", "largest_two.csv"]:
         h, rows = read(os.path.join(kept, name))
         nh2, nrows = read(os.path.join(new, name))
-        if h != nh2:
-            sys.exit(f"{new}/{name}: its columns are not those of {kept}/{name}")
+        rows, h = widen(os.path.join(kept, name), h, rows, nh2), nh2
         k = h.index("job_id")
         rows = [r for r in rows if r[k] not in done] + [r for r in nrows if r[k] in done]
         pending.append(write(os.path.join(kept, name), h, rows))
