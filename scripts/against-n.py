@@ -42,6 +42,8 @@ def main():
     folder = sys.argv[1]
     campaign = sys.argv[2] if len(sys.argv) > 2 else FINITE_SIZE
     real = lambda x: float(x) if x not in ("", None) else None
+    # A fitted time in units of t0_theory (None where the fit failed).
+    over_t0 = lambda j, name: real(j[name]) / float(j["t0_theory"]) if real(j[name]) else None
     jobs = done_jobs(folder, campaign)
     if not jobs:
         sys.exit(f"{folder}: campaign {campaign!r} has no finished job")
@@ -86,7 +88,7 @@ def main():
     print("|" + "---|" * 12)
     for (film, n), js in sorted(groups.items()):
         col = lambda name: [real(j[name]) for j in js]
-        t0 = [real(j["t0"]) / float(j["t0_theory"]) if real(j["t0"]) else None for j in js]
+        t0 = [over_t0(j, "t0") for j in js]
         growth, late = [], []
         for j in js:
             a, b = nearest(j["job_id"], 1.0), nearest(j["job_id"], 2.0)
@@ -95,9 +97,7 @@ def main():
             c = nearest(j["job_id"], 2.5)
             if c:
                 late.append(float(c["largest_fraction"]))
-        t_star = [
-            real(j["t_star"]) / float(j["t0_theory"]) if real(j["t_star"]) else None for j in js
-        ]
+        t_star = [over_t0(j, "t_star") for j in js]
         cells = [
             film,
             str(n),
@@ -115,11 +115,11 @@ def main():
         print("| " + " | ".join(cells) + " |")
     print()
     quantities = [
-        ("t0 / t0_theory", lambda j: real(j["t0"]) / float(j["t0_theory"]) if real(j["t0"]) else None, 4),
+        ("t0 / t0_theory", lambda j: over_t0(j, "t0"), 4),
         ("D_f gyration", lambda j: real(j["d_f"]), 3),
         ("D_f box", lambda j: real(j["d_f_box"]) if j["t_end_t0"] == usual else None, 3),
         ("xi", lambda j: real(j["xi"]), 2),
-        ("t* / t0", lambda j: real(j["t_star"]) / float(j["t0_theory"]) if real(j["t_star"]) else None, 2),
+        ("t* / t0", lambda j: over_t0(j, "t_star"), 2),
     ]
     print("| film | " + " | ".join(f"{q} as N -> infinity" for q, _, _ in quantities) + " |")
     print("|" + "---|" * (len(quantities) + 1))
